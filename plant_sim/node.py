@@ -1,0 +1,157 @@
+"""The generic plant node: any registered plant, lockstep or realtime.
+
+Publishes ``joint_states`` (what sensors measure; effort = the command applied over the period
+that ended at the stamp), ``ground_truth/joint_states``, ``wrench`` and ``/clock``; subscribes to
+``commands/<effort|voltage>`` (std_msgs/Float64MultiArray in joint order, the ros2_control
+forward-command convention).
+
+Lockstep pairing (Float64MultiArray has no stamp, so pairing is by protocol): at most one sample
+is outstanding; the first valid command received while sample k is outstanding answers k and
+the plant integrates to k+1; a command with no outstanding sample is refused and counted. Until
+the first answer arrives the plant re-sends sample k with the same stamp (discovery races); the
+controller node answers each stamp once, so a re-send never yields a second command.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from geometry_msgs.msg import WrenchStamped
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+
+from plant_sim.simulator import CommandError, Simulator, check_command, parse_plant_node, seconds
+from robotctl_ros.nodes.conversions import QOS_DEPTH, Outbox, fill_joint_state
+from robotctl_ros.nodes.ros_params import declare_kind, declare_validated, override_values
+from robotctl_ros.nodes.spin import run_node
+from robotctl_ros.scenario import PLANT_NODE, ROS_BUILTIN
+
+RESEND_S = 0.25
+
+
+class PlantNode(Node):
+    def __init__(self, **node_kwargs):
+        node_kwargs.setdefault("node_name", PLANT_NODE)
+        super().__init__(**node_kwargs)
+        self.params, plant = parse_plant_node(override_values(self), self.get_name(),
+                                              ROS_BUILTIN)
+        declare_validated(self, self.params)
+        declare_kind(self, "plant", plant.kind)
+        declare_validated(self, plant.params, "plant.")
+        self.plant = plant
+        self.sim = Simulator(plant, self.params)
+        self.n_total = round(self.params.duration_s / self.params.period_s)
+        self.command_topic = f"commands/{plant.input_kind}"
+        self.pub_state = self.create_publisher(JointState, "joint_states", QOS_DEPTH)
+        self.pub_truth = self.create_publisher(JointState, "ground_truth/joint_states",
+                                               QOS_DEPTH)
+        self.pub_wrench = self.create_publisher(WrenchStamped, "wrench", QOS_DEPTH)
+        self.pub_clock = self.create_publisher(ClockMsg, "/clock", QOS_DEPTH)
+        self._sub_command = self.create_subscription(Float64MultiArray, self.command_topic,
+                                                     self._on_command, QOS_DEPTH)
+        self.started = False
+        self.done = False
+        self.outstanding = False
+        self.rejected = 0
+        self.unsolicited = 0
+        self.last_rejection = ""
+        self._u_hold = np.zeros(plant.n)
+        self._outbox = Outbox()
+        self._sent_at = 0.0
+        steady = Clock(clock_type=ClockType.STEADY_TIME)  # the plant is the sim-time source
+        if self.params.mode == "lockstep":
+            self.create_timer(RESEND_S / 5, self._lockstep_watch, clock=steady)
+        else:
+            self.create_timer(self.params.period_s, self._realtime_tick, clock=steady)
+        self.get_logger().info(
+            f"plant '{plant.kind}' ({self.params.mode}, {1 / self.params.period_s:.0f} Hz, "
+            f"{self.params.substeps} RK4 substeps), input {self.command_topic}")
+
+    # -- publishing -----------------------------------------------------------------------
+    def _publish_sample(self) -> None:
+        sim, plant, box = self.sim, self.plant, self._outbox
+        t_ns = sim.t_ns
+        q, dq = plant.measure(sim.x)
+        self.pub_clock.publish(box.clock(t_ns))
+        names, q_true, dq_true = plant.ground_truth(sim.x)
+        self.pub_truth.publish(fill_joint_state(box.joint_state("truth", names), t_ns, q_true,
+                                                dq_true, sim.u_applied))
+        self.pub_wrench.publish(box.wrench(t_ns, plant.wrench(seconds(t_ns), sim.x),
+                                           plant.wrench_frame))
+        self.pub_state.publish(fill_joint_state(box.joint_state("state", plant.joint_names),
+                                                t_ns, q, dq, sim.u_applied))
+        self._sent_at = time.monotonic()
+
+    def _finished(self) -> bool:
+        return self.n_total > 0 and self.sim.k >= self.n_total
+
+    # -- lockstep ---------------------------------------------------------------------------
+    def start(self) -> None:
+        """Publish sample 0 (lockstep) or begin ticking (realtime)."""
+        if self.started:
+            return
+        self.started = True
+        if self.params.mode == "lockstep":
+            self.outstanding = True
+            self._publish_sample()
+
+    def controller_connected(self, state_subscribers: int = 1) -> bool:
+        """A command publisher and at least ``state_subscribers`` joint_states readers exist."""
+        return self.count_publishers(self._sub_command.topic_name) > 0 and \
+            self.pub_state.get_subscription_count() >= state_subscribers
+
+    def _lockstep_watch(self) -> None:
+        publishers = self.count_publishers(self._sub_command.topic_name)
+        if publishers > 1:
+            self.get_logger().error(
+                f"{self.command_topic}: {publishers} publishers; lockstep pairs each sample "
+                f"with the next command, so it needs exactly one", throttle_duration_sec=2.0)
+        if not self.started:
+            if self.params.autostart and self.controller_connected():
+                self.start()
+        elif self.outstanding and time.monotonic() - self._sent_at > RESEND_S:
+            self._publish_sample()
+
+    def _on_command(self, msg: Float64MultiArray) -> None:
+        try:
+            u = check_command(msg.data, self.plant.joint_names, self.command_topic)
+        except CommandError as err:
+            self.rejected += 1
+            self.last_rejection = str(err)
+            self.get_logger().error(str(err), throttle_duration_sec=1.0)
+            return
+        if self.params.mode == "realtime":
+            self._u_hold = u
+            return
+        if not self.outstanding:
+            self.unsolicited += 1
+            self.get_logger().warning(f"{self.command_topic}: command with no outstanding "
+                                      f"sample refused", throttle_duration_sec=1.0)
+            return
+        self.outstanding = False
+        self.sim.advance(u)
+        if self._finished():
+            self.done = True
+            return
+        self.outstanding = True
+        self._publish_sample()
+
+    # -- realtime ---------------------------------------------------------------------------
+    def _realtime_tick(self) -> None:
+        if not self.started:
+            if not self.params.autostart:
+                return
+            self.started = True
+        elif not self.done:
+            self.sim.advance(self._u_hold)
+        if self._finished():
+            self.done = True
+            return
+        self._publish_sample()
+
+
+def main(args=None) -> None:
+    run_node(PlantNode, args)

@@ -1,0 +1,103 @@
+"""The simulated world as a discrete-time system: plant + integrator + sample clock.
+
+Time is kept as an integer sample index k and an integer period in nanoseconds, so the
+sample time t_k = k·period_ns·1e-9 is bit-identical in the offline runner, in the plant node and
+in a controller that reads it back from a message stamp.
+"""
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from plant_sim.integrators import rk4_zoh
+from plant_sim.plants import PLANTS, Plant
+from robotctl_ros.params import ParameterError, build, reject_unknown, spec
+
+NS_PER_S = 1_000_000_000
+
+
+def seconds(t_ns: int) -> float:
+    """Sample time in seconds from integer nanoseconds (the one conversion used everywhere)."""
+    return t_ns * 1e-9
+
+
+def period_ns(period_s: float, key: str = "period_s") -> int:
+    """The period in whole nanoseconds; a period that is not a whole number of ns is an error."""
+    ns = round(period_s * NS_PER_S)
+    if ns <= 0 or abs(ns - period_s * NS_PER_S) > 1e-3:
+        raise ParameterError(key, f"must be a positive whole number of nanoseconds, "
+                             f"got {period_s}")
+    return ns
+
+
+@dataclass(frozen=True)
+class SimulatorParams:
+    """Plant-node parameters besides the ``plant`` section."""
+
+    period_s: float = spec(0.001, "sample (control) period", unit="s", low=0.0, strict_low=True)
+    substeps: int = spec(1, "RK4 steps per sample period", low=1, high=1000)
+    mode: str = spec("lockstep", "lockstep: integrate only when the command for the current "
+                     "sample has arrived; realtime: wall-clock timer, zero-order hold",
+                     choices=("lockstep", "realtime"))
+    duration_s: float = spec(0.0, "stop after this much simulated time (0: run until stopped)",
+                             unit="s", low=0.0)
+    autostart: bool = spec(True, "start as soon as a controller is connected (lockstep) or at "
+                           "once (realtime); the in-process runner starts the plant itself")
+
+
+def parse_plant_node(flat: Mapping[str, Any], node: str = "plant_sim",
+                     ignore: tuple[str, ...] = ()) -> tuple[SimulatorParams, Plant]:
+    """Validate a plant node's flat parameters into simulator settings and a plant instance."""
+    used: set[str] = set()
+    try:
+        sim = build(SimulatorParams, flat, "", used)
+        cls, params = PLANTS.build_section(flat, "plant", used)
+        reject_unknown(flat, used, "", ignore)
+        period_ns(sim.period_s)
+    except ParameterError as err:
+        raise err.under(node + ".") from None
+    return sim, cls(params)
+
+
+class Simulator:
+    """Holds the plant state x_k and advances it one sample period at a time."""
+
+    def __init__(self, plant: Plant, params: SimulatorParams):
+        self.plant = plant
+        self.period_ns = period_ns(params.period_s)
+        self.substeps = params.substeps
+        self.k = 0
+        self.x = plant.initial_state()
+        self.u_applied = np.zeros(plant.n)  # the input held over the last period
+
+    @property
+    def t_ns(self) -> int:
+        return self.k * self.period_ns
+
+    def advance(self, u: np.ndarray) -> None:
+        """x_{k+1} from x_k with ``u`` held over [t_k, t_k+1]; ``u`` must already be checked."""
+        self.x = rk4_zoh(self.plant.derivative, seconds(self.t_ns), self.x, u,
+                         seconds(self.period_ns), self.substeps)
+        self.u_applied = np.array(u, dtype=float)
+        self.k += 1
+
+
+class CommandError(ValueError):
+    """A command message is unusable: wrong length or non-finite values."""
+
+
+def check_command(data, joint_names: tuple[str, ...], topic: str) -> np.ndarray:
+    """The command as a float array, or :class:`CommandError` naming the topic and problem."""
+    u = np.asarray(data, dtype=float)
+    if u.shape != (len(joint_names),):
+        raise CommandError(f"{topic}: expected {len(joint_names)} values "
+                           f"({', '.join(joint_names)}), got {u.size}")
+    bad = ~np.isfinite(u)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise CommandError(f"{topic}: non-finite value {u[i]} for {joint_names[i]} "
+                           f"(index {i}); command rejected, state untouched")
+    return u

@@ -1,0 +1,85 @@
+"""Metrics of a run, the numbers ``metrics.json`` holds (schema in the README).
+
+All per-joint values are lists in joint order. e = q - q_d; u is the command.
+"""
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from robotctl_ros.record import RunRecord
+
+
+def rms(x: np.ndarray) -> np.ndarray:
+    """Root mean square along axis 0."""
+    return np.sqrt(np.mean(x * x, axis=0))
+
+
+def reach_time(t: np.ndarray, e: np.ndarray, band: float) -> float | None:
+    """Earliest sample time after which |e| stays within ``band`` to the end (None: never)."""
+    outside = np.flatnonzero(np.abs(e) > band)
+    if outside.size == 0:
+        return float(t[0])
+    last = outside[-1]
+    return None if last == t.size - 1 else float(t[last + 1])
+
+
+def total_variation(u: np.ndarray) -> np.ndarray:
+    """Σ_k |u_{k+1} - u_k| along axis 0 (chattering measure) [unit of u]."""
+    return np.abs(np.diff(u, axis=0)).sum(axis=0)
+
+
+def _clean(x: Any) -> Any:
+    """JSON-safe: numpy to Python, non-finite floats to None."""
+    if isinstance(x, np.ndarray):
+        return [_clean(v) for v in x.tolist()]
+    if isinstance(x, (list, tuple)):
+        return [_clean(v) for v in x]
+    if isinstance(x, dict):
+        return {k: _clean(v) for k, v in x.items()}
+    if isinstance(x, (float, np.floating)):
+        return float(x) if math.isfinite(x) else None
+    if isinstance(x, np.integer):
+        return int(x)
+    return x
+
+
+def compute_metrics(rec: RunRecord, reach_band: tuple[float, ...] = (0.02,),
+                    window_start_s: float = 3.0) -> dict[str, Any]:
+    """The metrics dictionary of a run (see the README for every key)."""
+    e = rec.error
+    n = len(rec.joint_names)
+    band = np.broadcast_to(np.asarray(reach_band, dtype=float), (n,))
+    win = rec.t >= window_start_s
+    win_duration = float(win.sum()) * rec.period_s
+    tv_win = total_variation(rec.u[win]) if win.sum() > 1 else np.full(n, np.nan)
+    signals = {}
+    for i, label in enumerate(rec.signal_labels):
+        col = rec.signals[:, i]
+        signals[label] = {"max_abs": np.max(np.abs(col)),
+                          "max_abs_window": np.max(np.abs(col[win])) if win.any() else None}
+    return _clean({
+        "joints": list(rec.joint_names),
+        "samples": int(rec.t.size),
+        "dt_s": rec.period_s,
+        "duration_s": rec.t.size * rec.period_s,
+        "per_joint": {
+            "rms_error": rms(e),
+            "max_abs_error": np.max(np.abs(e), axis=0),
+            "final_abs_error": np.abs(e[-1]),
+            "reach_time_s": [reach_time(rec.t, e[:, j], band[j]) for j in range(n)],
+            "reach_band": band,
+        },
+        "control": {
+            "max_abs": np.max(np.abs(rec.u), axis=0),
+            "total_variation": total_variation(rec.u),
+        },
+        "window": {
+            "start_s": window_start_s,
+            "max_abs_error": np.max(np.abs(e[win]), axis=0) if win.any() else [None] * n,
+            "total_variation_per_s": tv_win / win_duration if win_duration > 0 else tv_win,
+        },
+        "signals": signals,
+    })

@@ -1,0 +1,1 @@
+"""Building blocks of the control laws: switching functions, fuzzy systems, RBF networks."""

@@ -1,0 +1,42 @@
+"""Conventional sliding-mode control with sign switching (seed 000, eq. (5)): the baseline.
+
+u = -K sgn(s), s = ė + λ e. Fixed gain K: large K chatters, small K reaches slowly.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from robotctl_ros.blocks.switching import sgn
+from robotctl_ros.control.base import LAWS, ControlLaw
+from robotctl_ros.control.sliding import sliding_surface
+from robotctl_ros.params import REQUIRED, require_size, spec
+
+
+@dataclass(frozen=True)
+class SmcParams:
+    lam: tuple[float, ...] = spec(REQUIRED, "sliding-surface slope λ per joint",
+                                  unit="1/s", low=0.0, strict_low=True, min_size=1)
+    k: tuple[float, ...] = spec(REQUIRED, "switching gain K per joint",
+                                unit="N·m or N", low=0.0, min_size=1)
+
+
+@LAWS.register("smc")
+class SignSmc(ControlLaw):
+    Params = SmcParams
+    signal_names = ("s",)
+
+    def __init__(self, params: SmcParams, joint_names, period_s, section="law"):
+        super().__init__(params, joint_names, period_s, section)
+        require_size(f"{section}.lam", params.lam, self.n, "joint")
+        require_size(f"{section}.k", params.k, self.n, "joint")
+        self._lam = np.array(params.lam)
+        self._k = np.array(params.k)
+
+    def initial_state(self) -> None:
+        return None
+
+    def step(self, t, state, measured, desired):
+        s = sliding_surface(measured, desired, self._lam)
+        return None, -self._k * sgn(s), s

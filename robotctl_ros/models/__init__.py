@@ -1,0 +1,1 @@
+"""Rigid-body models (kinematics and dynamics) shared by plants and controllers."""

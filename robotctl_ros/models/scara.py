@@ -1,0 +1,88 @@
+"""3-link SCARA (RRP), lumped point-mass model of seed 000 (after Wai & Hsieh 2002).
+
+Joints 1, 2 revolute about vertical axes (q1, q2 in rad), joint 3 prismatic along the vertical
+(q3 in m, upward). m1 sits at the end of link 1; m2 and m3 at the end of link 2.
+Equation of motion (models file A.1):  M(q) q̈ + C(q, q̇) q̇ + G = τ, with
+
+    M11 = (m1+m2+m3) l1² + (m2+m3) l2² + 2 (m2+m3) l1 l2 cos q2
+    M12 = M21 = (m2+m3) l2² + (m2+m3) l1 l2 cos q2,   M22 = (m2+m3) l2²,   M33 = m3
+    h = (m2+m3) l1 l2 sin q2:  C = [[-h q̇2, -h (q̇1+q̇2), 0], [h q̇1, 0, 0], [0, 0, 0]]
+    G = [0, 0, m3 g]
+
+C is the Christoffel form, so Ṁ - 2C is skew-symmetric. Units: kg, m, N·m (joints 1, 2), N (3).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from robotctl_ros.params import REQUIRED, spec
+
+
+@dataclass(frozen=True)
+class ScaraModelParams:
+    """Inertial and geometric parameters (all PROPOSED in the models file: unit values)."""
+
+    m: tuple[float, ...] = spec(REQUIRED, "point masses m1, m2, m3", unit="kg",
+                                low=0.0, strict_low=True, size=3)
+    l: tuple[float, ...] = spec(REQUIRED, "link lengths l1, l2", unit="m", low=0.0,
+                                strict_low=True, size=2)
+    g: float = spec(REQUIRED, "gravity acceleration (acts on joint 3)", unit="m/s^2", low=0.0)
+
+
+class ScaraModel:
+    """M(q), C(q, q̇), G and the forward kinematics of the SCARA (pure numpy)."""
+
+    n = 3
+
+    def __init__(self, p: ScaraModelParams):
+        self.p = p
+        m1, m2, m3 = p.m
+        l1, l2 = p.l
+        m23 = m2 + m3
+        self._a = (m1 + m23) * l1**2 + m23 * l2**2   # M11 constant part
+        self._b = m23 * l1 * l2                       # cos/sin coefficient
+        self._c = m23 * l2**2                         # M22
+        self._m3 = m3
+        self._G = np.array([0.0, 0.0, m3 * p.g])
+
+    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
+        """M(q), (3, 3) [kg·m², kg]."""
+        bc = self._b * math.cos(q[1])
+        m12 = self._c + bc
+        return np.array([[self._a + 2.0 * bc, m12, 0.0], [m12, self._c, 0.0],
+                         [0.0, 0.0, self._m3]])
+
+    def coriolis_matrix(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        """C(q, q̇), (3, 3), Christoffel form."""
+        h = self._b * math.sin(q[1])
+        return np.array([[-h * dq[1], -h * (dq[0] + dq[1]), 0.0], [h * dq[0], 0.0, 0.0],
+                         [0.0, 0.0, 0.0]])
+
+    def gravity(self, q: np.ndarray) -> np.ndarray:
+        """G, (3,) [N·m, N·m, N]."""
+        return self._G
+
+    def forward_dynamics(self, q: np.ndarray, dq: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """q̈ = M⁻¹ (τ - C q̇ - G), using the block structure of M (2×2 block + m3)."""
+        c2, s2 = math.cos(q[1]), math.sin(q[1])
+        bc, h = self._b * c2, self._b * s2
+        m11, m12, m22 = self._a + 2.0 * bc, self._c + bc, self._c
+        r0 = tau[0] + h * dq[1] * (2.0 * dq[0] + dq[1])
+        r1 = tau[1] - h * dq[0] * dq[0]
+        det = m11 * m22 - m12 * m12
+        return np.array([(m22 * r0 - m12 * r1) / det, (m11 * r1 - m12 * r0) / det,
+                         (tau[2] - self._G[2]) / self._m3])
+
+    def energy(self, q: np.ndarray, dq: np.ndarray) -> float:
+        """Kinetic + potential energy ½ q̇ᵀ M q̇ + m3 g q3 [J]."""
+        return float(0.5 * dq @ self.mass_matrix(q) @ dq + self._G[2] * q[2])
+
+    def forward_kinematics(self, q: np.ndarray) -> np.ndarray:
+        """Tool position (x, y, z) [m]; z measured from the tool height at q3 = 0."""
+        l1, l2 = self.p.l
+        return np.array([l1 * math.cos(q[0]) + l2 * math.cos(q[0] + q[1]),
+                         l1 * math.sin(q[0]) + l2 * math.sin(q[0] + q[1]), q[2]])
+

@@ -1,0 +1,90 @@
+"""The generic controller node: hosts any registered control law.
+
+Subscribes to ``joint_states`` (matched by joint name, so any publisher - simulator or hardware
+driver - will do); per sample publishes ``commands/<effort|voltage>`` (Float64MultiArray, joint
+order), ``reference`` (JointState: q_d, q̇_d used) and ``controller/state`` (JointState whose
+``name`` are signal labels such as ``s.joint1`` and ``position`` their values: a stamped,
+labelled, numeric standard message every ROS tool plots). Headers carry the sample's stamp.
+
+Each sample stamp is answered once; a state that repeats or precedes the last stamp, one that is
+older than ``state_timeout_s`` on the node clock, or one with missing / non-finite values is
+refused with an error naming the topic, and no command is sent for it.
+"""
+from __future__ import annotations
+
+import numpy as np
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+
+from plant_sim.simulator import seconds
+from robotctl_ros.control.loop import parse_controller_node
+from robotctl_ros.nodes.conversions import (
+    QOS_DEPTH,
+    JointStateReader,
+    Outbox,
+    StateError,
+    fill_joint_state,
+)
+from robotctl_ros.nodes.ros_params import declare_kind, declare_validated, override_values
+from robotctl_ros.scenario import CONTROLLER_NODE, ROS_BUILTIN
+
+
+class ControllerNode(Node):
+    def __init__(self, law_kind: str | None = None, **node_kwargs):
+        node_kwargs.setdefault("node_name", CONTROLLER_NODE)
+        super().__init__(**node_kwargs)
+        self.loop = parse_controller_node(override_values(self), self.get_name(), law_kind,
+                                          ROS_BUILTIN)
+        law, ref = self.loop.law, self.loop.reference
+        declare_validated(self, self.loop.params)
+        declare_kind(self, "law", law.kind)
+        declare_validated(self, law.params, "law.")
+        declare_kind(self, "reference", ref.kind)
+        declare_validated(self, ref.params, "reference.")
+        self.joint_names = self.loop.joint_names
+        self.signal_labels = list(self.loop.signal_labels)
+        self._reader = JointStateReader(self.joint_names, "joint_states")
+        self._timeout_ns = round(self.loop.params.state_timeout_s * 1e9)
+        self._last_ns = -1
+        self._outbox = Outbox()
+        self.rejected = 0
+        self.last_rejection = ""
+        self.pub_command = self.create_publisher(Float64MultiArray, f"commands/{law.output}",
+                                                 QOS_DEPTH)
+        self.pub_reference = self.create_publisher(JointState, "reference", QOS_DEPTH)
+        self.pub_signals = self.create_publisher(JointState, "controller/state", QOS_DEPTH)
+        self.create_subscription(JointState, "joint_states", self._on_state, QOS_DEPTH)
+        self.get_logger().info(f"law '{law.kind}' on {list(self.joint_names)}, "
+                               f"reference '{ref.kind}', output commands/{law.output}")
+
+    def _refuse(self, problem: str) -> None:
+        self.rejected += 1
+        self.last_rejection = problem
+        self.get_logger().error(problem, throttle_duration_sec=1.0)
+
+    def _on_state(self, msg: JointState) -> None:
+        try:
+            t_ns, q, dq = self._reader.read(msg)
+        except StateError as err:
+            self._refuse(f"{err}; no command sent")
+            return
+        if t_ns <= self._last_ns:
+            return  # a re-sent or out-of-order sample: already answered
+        age_ns = self.get_clock().now().nanoseconds - t_ns
+        if age_ns > self._timeout_ns:
+            self._refuse(f"joint_states: stale sample (stamp {t_ns * 1e-9:.6f} s is "
+                         f"{age_ns * 1e-9:.3f} s old > state_timeout_s); no command sent")
+            return
+        out = self.loop.step(seconds(t_ns), q, dq)
+        if not np.isfinite(out.u).all():
+            self._refuse(f"law '{self.loop.law.kind}' produced a non-finite command "
+                         f"{out.u.tolist()} at t = {seconds(t_ns):.6f} s; not sent")
+            return
+        self._last_ns = t_ns
+        box = self._outbox
+        self.pub_command.publish(box.command(out.u))
+        self.pub_reference.publish(fill_joint_state(
+            box.joint_state("reference", self.joint_names), t_ns, out.desired.q, out.desired.dq))
+        self.pub_signals.publish(fill_joint_state(
+            box.joint_state("signals", self.signal_labels), t_ns, out.signals))

@@ -1,0 +1,62 @@
+"""RunRecord: the aligned arrays of one closed-loop run, however it was produced."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class RunRecord:
+    """Per-sample arrays of a run; row k belongs to sample time t[k].
+
+    q, dq: measured state (N, n); u: command answering sample k (N, n);
+    qd, dqd: reference used at sample k (N, n); signals: law internals (N, len(signal_labels)).
+    """
+
+    joint_names: tuple[str, ...]
+    period_s: float
+    t: np.ndarray
+    q: np.ndarray
+    dq: np.ndarray
+    u: np.ndarray
+    qd: np.ndarray
+    dqd: np.ndarray
+    signal_labels: tuple[str, ...]
+    signals: np.ndarray
+
+    @property
+    def error(self) -> np.ndarray:
+        """Tracking error e = q - q_d, (N, n)."""
+        return self.q - self.qd
+
+    def signal(self, label: str) -> np.ndarray:
+        """The column of one labelled internal signal, (N,)."""
+        return self.signals[:, self.signal_labels.index(label)]
+
+
+class RecordBuilder:
+    """Collects samples into preallocated arrays (no per-step allocation beyond a row copy)."""
+
+    def __init__(self, joint_names: tuple[str, ...], period_s: float,
+                 signal_labels: tuple[str, ...], capacity: int):
+        n, m = len(joint_names), len(signal_labels)
+        self.joint_names, self.period_s, self.signal_labels = joint_names, period_s, signal_labels
+        self.t = np.zeros(capacity)
+        self.arrays = {k: np.zeros((capacity, n)) for k in ("q", "dq", "u", "qd", "dqd")}
+        self.signals = np.zeros((capacity, m))
+        self.count = 0
+
+    def add(self, t: float, q, dq, u, qd, dqd, signals) -> None:
+        k = self.count
+        self.t[k] = t
+        a = self.arrays
+        a["q"][k], a["dq"][k], a["u"][k], a["qd"][k], a["dqd"][k] = q, dq, u, qd, dqd
+        self.signals[k] = signals
+        self.count = k + 1
+
+    def build(self) -> RunRecord:
+        k = self.count
+        a = {name: arr[:k].copy() for name, arr in self.arrays.items()}
+        return RunRecord(self.joint_names, self.period_s, self.t[:k].copy(), a["q"], a["dq"],
+                         a["u"], a["qd"], a["dqd"], self.signal_labels, self.signals[:k].copy())

@@ -1,0 +1,33 @@
+"""What a desired-trajectory generator provides: q_d, q̇_d, q̈_d at time t."""
+from __future__ import annotations
+
+from typing import ClassVar, NamedTuple
+
+import numpy as np
+
+from robotctl_ros.registry import Registry
+
+
+class Desired(NamedTuple):
+    """Desired joint position, velocity and acceleration, each (n,)."""
+
+    q: np.ndarray
+    dq: np.ndarray
+    ddq: np.ndarray
+
+
+class Reference:
+    """Maps time t [s] to a :class:`Desired` sample; pure, no state."""
+
+    Params: ClassVar[type]
+    kind: ClassVar[str]
+
+    def __init__(self, params, n: int, section: str = "reference"):
+        self.params = params
+        self.n = n
+
+    def sample(self, t: float) -> Desired:
+        raise NotImplementedError
+
+
+REFERENCES: Registry[Reference] = Registry("reference")

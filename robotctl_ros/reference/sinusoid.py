@@ -1,0 +1,42 @@
+"""q_d,i(t) = offset_i + amplitude_i sin(omega_i t + phase_i).
+
+Seed 000 (models file A.2): offset 1, amplitude 0.1, omega π for all three SCARA joints.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from robotctl_ros.params import REQUIRED, require_size, spec
+from robotctl_ros.reference.base import REFERENCES, Desired, Reference
+
+
+@dataclass(frozen=True)
+class SinusoidParams:
+    offset: tuple[float, ...] = spec(REQUIRED, "offset per joint", unit="rad or m")
+    amplitude: tuple[float, ...] = spec(REQUIRED, "amplitude per joint",
+                                        unit="rad or m")
+    omega: tuple[float, ...] = spec(REQUIRED, "angular frequency per joint",
+                                    unit="rad/s")
+    phase: tuple[float, ...] = spec((0.0, 0.0, 0.0), "phase per joint", unit="rad")
+
+
+@REFERENCES.register("sinusoid")
+class Sinusoid(Reference):
+    Params = SinusoidParams
+
+    def __init__(self, params: SinusoidParams, n: int, section: str = "reference"):
+        super().__init__(params, n, section)
+        for name in ("offset", "amplitude", "omega", "phase"):
+            require_size(f"{section}.{name}", getattr(params, name), n, "joint")
+        self._c = np.array(params.offset)
+        self._a = np.array(params.amplitude)
+        self._w = np.array(params.omega)
+        self._p = np.array(params.phase)
+
+    def sample(self, t: float) -> Desired:
+        arg = self._w * t + self._p
+        s, c = np.sin(arg), np.cos(arg)
+        return Desired(self._c + self._a * s, self._a * self._w * c,
+                       -self._a * self._w**2 * s)

@@ -1,0 +1,33 @@
+"""ament_python package: colcon installs executables to lib/robotctl_ros (setup.cfg)."""
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = "robotctl_ros"
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    packages=find_packages(include=["robotctl_ros", "robotctl_ros.*", "plant_sim",
+                                    "plant_sim.*"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
+        (f"share/{PACKAGE}", ["package.xml"]),
+        (f"share/{PACKAGE}/config", sorted(glob("config/*.yaml"))),
+    ],
+    install_requires=["numpy", "PyYAML"],
+    zip_safe=True,
+    maintainer="robotctl_ros maintainers",
+    maintainer_email="maintainers@robotctl.dev",
+    description="Robot-manipulator control laws from papers as ROS 2 control loops",
+    license="Apache-2.0",
+    python_requires=">=3.11",
+    entry_points={
+        "console_scripts": [
+            "plant_sim = plant_sim.node:main",
+            "rbfnn_fuzzy_smc = robotctl_ros.nodes.executables:rbfnn_fuzzy_smc",
+            "smc = robotctl_ros.nodes.executables:smc",
+            "robotctl = robotctl_ros.cli:main",
+        ],
+    },
+)

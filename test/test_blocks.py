@@ -1,0 +1,94 @@
+"""Fuzzy, RBF and switching blocks on crisp inputs with known answers."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from conftest import CONFIG
+from robotctl_ros.blocks.fuzzy import GaussianSingletonFuzzy
+from robotctl_ros.blocks.rbf import GaussianRBF
+from robotctl_ros.blocks.switching import sgn, shifted_sigmoid
+from robotctl_ros.scenario import load_scenario
+
+LAW = load_scenario(CONFIG / "scara_rbfnn_fsmc.yaml").controller().law
+
+
+def test_sgn_and_shifted_sigmoid():
+    s = np.array([-2.0, -0.1, 0.0, 0.3])
+    np.testing.assert_array_equal(sgn(s), [-1, -1, 0, 1])
+    np.testing.assert_allclose(shifted_sigmoid(s, 5.0), 2 / (1 + np.exp(-5 * s)) - 1,
+                               rtol=1e-14, atol=1e-15)
+    assert shifted_sigmoid(np.array([1e4]), 5.0)[0] == 1.0  # no overflow
+
+
+def test_fuzzy_input_sets_as_models_file():
+    """7 Gaussian sets NB..PB at s_max·{-1..1} step 1/3, width s_max/3."""
+    f = LAW.fuzzy_k
+    np.testing.assert_allclose(f.alpha[0], np.linspace(-1, 1, 7))
+    np.testing.assert_allclose(f.sigma, 1 / 3)
+    mu = f.memberships(np.array([0.0, 1 / 3, -1.0]))
+    assert mu[0].argmax() == 3 and mu[1].argmax() == 4 and mu[2].argmax() == 0
+    np.testing.assert_allclose(mu.max(axis=1), 1.0)
+    # neighbouring sets cross at exp(-1/4) halfway between centres
+    np.testing.assert_allclose(f.memberships(np.array([1 / 6] * 3))[0, 3:5], np.exp(-0.25))
+
+
+@pytest.mark.parametrize("rule, output_set", list(enumerate([3, 2, 1, 0, 1, 2, 3])))
+def test_rule_table_each_entry(rule, output_set):
+    """Firing only rule m (theta one-hot) returns psi_m; the law maps set m to its output."""
+    theta = LAW.fuzzy_k.theta
+    levels = np.array([0.0, 1 / 3, 2 / 3, 1.0])
+    np.testing.assert_allclose(theta[:, rule], np.array([60.0, 40.0, 100.0]) * levels[output_set])
+
+
+def test_fuzzy_gain_values():
+    K = LAW.fuzzy_k
+    k0 = K(np.zeros(3))
+    kmax = K(np.array([1.0, -1.0, 5.0]))  # 5.0 is clipped to s_max
+    kmax_par = np.array([60.0, 40.0, 100.0])
+    # at s = 0: Z fires fully, its neighbours at distance 1/3, 2/3, 1 with exp(-1), -4, -9
+    e = np.exp(-np.array([1.0, 4.0, 9.0]))
+    np.testing.assert_allclose(k0, kmax_par * (2 * e @ [1 / 3, 2 / 3, 1]) / (1 + 2 * e.sum()))
+    # at |s| = s_max: PB fires fully, PM, PS, Z, ... at distances 1/3, 2/3, 1, ...
+    e = np.exp(-np.arange(7.0) ** 2)
+    levels = np.array([1.0, 2 / 3, 1 / 3, 0.0, 1 / 3, 2 / 3, 1.0])
+    np.testing.assert_allclose(kmax, kmax_par * (e @ levels) / e.sum())
+    s = np.linspace(-1, 1, 2001)
+    ks = np.array([K(np.full(3, v))[0] for v in s])
+    np.testing.assert_allclose(ks, ks[::-1], atol=1e-12)  # symmetric in |s|
+    assert np.all(np.diff(ks[1000:]) > 0)  # monotone in |s|, continuous
+    assert np.abs(np.diff(ks)).max() < 0.2
+
+
+def test_fuzzy_rejects_bad_shapes():
+    with pytest.raises(ValueError, match="sigma must be > 0"):
+        GaussianSingletonFuzzy(np.zeros((1, 2)), np.zeros((1, 2)), np.zeros((1, 2)))
+    with pytest.raises(ValueError, match="channels, rules"):
+        GaussianSingletonFuzzy(np.zeros(2), np.ones(2), np.zeros(2))
+
+
+def test_rbf_hidden_output_and_descent():
+    rbf = GaussianRBF(np.array([-2.0, -1.0, 0.0, 1.0, 2.0]),
+                      np.array([0.1, 0.25, 0.4, 0.55, 0.7]))
+    s = np.array([0.5, -0.5, 1.0])
+    d2 = ((s[None, :] - rbf.c[:, None]) ** 2).sum(axis=1)
+    g = rbf.hidden(s)
+    np.testing.assert_allclose(g, np.exp(-d2 / (2 * rbf.sigma**2)))
+    assert g[2] == pytest.approx(np.exp(-1.5 / 0.32))
+    W = np.arange(15.0).reshape(5, 3)
+    np.testing.assert_allclose(rbf.output(W, g), W.T @ g)
+    np.testing.assert_allclose(rbf.descend(W, g, s, 1000.0, 1e-3), W - np.outer(g, s))
+
+
+def test_law_step_is_pure():
+    """Same inputs, same state: same outputs; the passed state is not modified."""
+    from robotctl_ros.control.base import Measured
+    from robotctl_ros.reference.base import Desired
+    W = np.ones((5, 3))
+    m = Measured(np.array([0.1, 0.2, 0.3]), np.zeros(3))
+    d = Desired(np.ones(3), np.zeros(3), np.zeros(3))
+    a = LAW.step(0.0, W, m, d)
+    b = LAW.step(0.0, W, m, d)
+    assert np.array_equal(W, np.ones((5, 3)))
+    for x, y in zip(a, b, strict=True):
+        assert np.array_equal(x, y)

@@ -1,0 +1,50 @@
+"""The robotctl CLI: simulate and run write the same metrics.json; bad input exits 2."""
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from robotctl_ros.cli import main
+
+CORE = {"per_joint": ("rms_error", "max_abs_error", "final_abs_error", "reach_time_s"),
+        "control": ("max_abs", "total_variation")}
+
+
+def test_simulate_and_run_write_identical_metrics(tmp_path, scenario_file, capfd):
+    """(capfd, not capsys: the EventsExecutor enables faulthandler on the real stderr fd.)"""
+    scen = str(scenario_file("scara_rbfnn_fsmc"))
+    assert main(["simulate", scen, "--duration", "0.5", "--out", str(tmp_path / "off")]) == 0
+    assert main(["run", scen, "--duration", "0.5", "--out", str(tmp_path / "ros")]) == 0
+    off = json.loads((tmp_path / "off" / "metrics.json").read_text())
+    ros = json.loads((tmp_path / "ros" / "metrics.json").read_text())
+    for group, keys in CORE.items():
+        for key in keys:
+            assert len(off[group][key]) == 3
+            assert off[group][key] == ros[group][key], f"{group}.{key}"
+    assert off["joints"] == ["joint1", "joint2", "joint3"]
+    assert off["dt_s"] == 0.001 and off["duration_s"] == pytest.approx(0.5)
+    assert (off["mode"], ros["mode"]) == ("offline", "ros_lockstep")
+    assert "reach_time_s" in capfd.readouterr().out
+
+
+def test_bad_scenario_exits_2_naming_key(tmp_path, scenario_file, write_yaml, capsys):
+    text = scenario_file("scara_smc").read_text().replace("k: [60.0, 40.0, 100.0]",
+                                                          "k: [60.0, -40.0, 100.0]")
+    code = main(["simulate", str(write_yaml(text)), "--out", str(tmp_path)])
+    assert code == 2
+    assert "parameter 'controller.law.k[1]': must be >= 0.0, got -40.0" in capsys.readouterr().err
+    assert not (tmp_path / "metrics.json").exists()
+
+
+def test_bad_duration(tmp_path, scenario_file, capsys):
+    assert main(["simulate", str(scenario_file("scara_smc")), "--duration", "-1",
+                 "--out", str(tmp_path)]) == 2
+    assert "'--duration': must be > 0" in capsys.readouterr().err
+
+
+def test_params_table(capsys):
+    assert main(["params", "rbfnn_fuzzy_smc"]) == 0
+    out = capsys.readouterr().out
+    row = "| `law.lam` | required | > 0, >= 1 values | sliding-surface slope λ per joint [1/s] |"
+    assert row in out

@@ -1,0 +1,99 @@
+"""colcon builds the package; ament finds it; every node executable starts from the install
+tree with the scenario params file, publishes within a bounded time and exits on SIGINT."""
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import sysconfig
+from pathlib import Path
+
+import pytest
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+
+from conftest import REPO
+from ros_helpers import RosHarness
+
+NODE_EXECUTABLES = ("plant_sim", "rbfnn_fuzzy_smc", "smc")
+SCENARIO_OF = {"rbfnn_fuzzy_smc": "scara_rbfnn_fsmc", "smc": "scara_smc"}
+
+
+@pytest.fixture(scope="module")
+def install(tmp_path_factory):
+    colcon = shutil.which("colcon", path=str(Path(sys.executable).parent)) or \
+        shutil.which("colcon")
+    assert colcon, "colcon not installed (requirements-test.txt)"
+    base = tmp_path_factory.mktemp("colcon")
+    proc = subprocess.run(
+        [colcon, "--log-base", str(base / "log"), "build", "--paths", str(REPO),
+         "--build-base", str(base / "build"), "--install-base", str(base / "install")],
+        cwd=base, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    prefix = base / "install" / "robotctl_ros"
+    site = Path(sysconfig.get_path("purelib", vars={"base": str(prefix)}))
+    env = dict(os.environ, AMENT_PREFIX_PATH=str(prefix),
+               PYTHONPATH=os.pathsep.join([str(site)] + sys.path[1:]))
+    return prefix, env
+
+
+def test_ament_index_finds_package(install):
+    prefix, env = install
+    code = ("from ament_index_python.packages import get_package_prefix, "
+            "get_package_share_directory as s; print(get_package_prefix('robotctl_ros')); "
+            "print(s('robotctl_ros'))")
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                         timeout=60, cwd="/")
+    assert out.returncode == 0, out.stderr
+    got_prefix, share = out.stdout.split()
+    assert Path(got_prefix) == prefix
+    assert (Path(share) / "package.xml").is_file()
+    assert (Path(share) / "config" / "scara_rbfnn_fsmc.yaml").is_file()
+    for exe in NODE_EXECUTABLES + ("robotctl",):
+        assert os.access(prefix / "lib" / "robotctl_ros" / exe, os.X_OK), exe
+
+
+def start(prefix, env, exe, scenario):
+    return subprocess.Popen(
+        [str(prefix / "lib" / "robotctl_ros" / exe), "--ros-args", "--params-file",
+         str(REPO / "config" / f"{scenario}.yaml")],
+        env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd="/")
+
+
+def stop(proc) -> tuple[int, str]:
+    proc.send_signal(signal.SIGINT)
+    try:
+        out, _ = proc.communicate(timeout=15)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        out, _ = proc.communicate()
+        return -999, out
+    return proc.returncode, out
+
+
+@pytest.mark.parametrize("law", sorted(SCENARIO_OF))
+def test_executables_publish_and_exit_on_sigint(install, law):
+    """plant_sim + <law> as separate processes, as `ros2 run` starts them."""
+    prefix, env = install
+    scenario = SCENARIO_OF[law]
+    h = RosHarness()
+    listener = h.add(Node("listener", context=h.context))
+    got = {"joint_states": 0, "commands/effort": 0}
+    listener.create_subscription(JointState, "joint_states",
+                                 lambda m: got.__setitem__("joint_states",
+                                                           got["joint_states"] + 1), 100)
+    listener.create_subscription(Float64MultiArray, "commands/effort",
+                                 lambda m: got.__setitem__("commands/effort",
+                                                           got["commands/effort"] + 1), 100)
+    procs = [start(prefix, env, "plant_sim", scenario), start(prefix, env, law, scenario)]
+    try:
+        ok = h.spin_until(lambda: min(got.values()) >= 100, timeout_s=30.0)
+    finally:
+        results = [stop(p) for p in procs]
+        h.close()
+    assert ok, f"published {got}; output: {[r[1] for r in results]}"
+    for code, out in results:
+        assert code == 0, out

@@ -1,0 +1,88 @@
+"""The plant node: lockstep pairing, and refusal of bad commands with the state untouched."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+
+from plant_sim.node import PlantNode
+from robotctl_ros.nodes.conversions import stamp_ns
+from ros_helpers import RosHarness
+
+
+@pytest.fixture
+def rig(scenario_file):
+    """A plant node (not started) and a fake controller that records the states it gets."""
+    h = RosHarness(["--ros-args", "--params-file", str(scenario_file("scara_rbfnn_fsmc")),
+                    "-p", "plant_sim:autostart:=false", "-p", "plant_sim:duration_s:=0.05"])
+    plant = h.add(PlantNode(context=h.context))
+    fake = h.add(Node("fake_controller", context=h.context))
+    states: list[JointState] = []  # one per sample stamp (lockstep re-sends dropped)
+    raw: list[JointState] = []       # every message received
+
+    def on_state(msg):
+        raw.append(msg)
+        if not states or stamp_ns(msg.header.stamp) > stamp_ns(states[-1].header.stamp):
+            states.append(msg)
+
+    fake.create_subscription(JointState, "joint_states", on_state, 100)
+    pub = fake.create_publisher(Float64MultiArray, "commands/effort", 100)
+    assert h.spin_until(lambda: pub.get_subscription_count() > 0 and
+                        plant.pub_state.get_subscription_count() > 0)
+    yield h, plant, pub, states, raw
+    h.close()
+
+
+def send(pub, values):
+    msg = Float64MultiArray()
+    msg.data = [float(v) for v in values]
+    pub.publish(msg)
+
+
+def test_each_command_answers_the_outstanding_sample(rig):
+    h, plant, pub, states, raw = rig
+    send(pub, [1.0, 2.0, 3.0])  # before start: no outstanding sample
+    assert h.spin_until(lambda: plant.unsolicited == 1)
+    assert plant.sim.k == 0
+    plant.start()
+    for k in range(50):
+        assert h.spin_until(lambda k=k: len(states) == k + 1), f"no state for sample {k}"
+        assert stamp_ns(states[k].header.stamp) == k * 1_000_000
+        if k > 0:  # effort of sample k is the command that answered sample k-1
+            assert list(states[k].effort) == [float(k - 1), -float(k - 1), 0.5]
+        send(pub, [float(k), -float(k), 0.5])
+    assert h.spin_until(lambda: plant.done)
+    assert plant.sim.k == 50 and len(states) == 50
+    send(pub, [0.0, 0.0, 0.0])  # after the last sample: refused, no integration
+    assert h.spin_until(lambda: plant.unsolicited == 2)
+    assert plant.sim.k == 50
+
+
+@pytest.mark.parametrize("values, problem", [
+    ([float("nan"), 0.0, 0.0], r"commands/effort: non-finite value nan for joint1 \(index 0\)"),
+    ([0.0, float("inf"), 0.0], r"commands/effort: non-finite value inf for joint2"),
+    ([0.0, 0.0], r"commands/effort: expected 3 values \(joint1, joint2, joint3\), got 2"),
+    ([0.0, 0.0, 0.0, 0.0], r"commands/effort: expected 3 values .* got 4"),
+    ([], r"commands/effort: expected 3 values .* got 0"),
+])
+def test_bad_command_refused_state_untouched(rig, values, problem):
+    h, plant, pub, states, raw = rig
+    plant.start()
+    assert h.spin_until(lambda: len(states) == 1)
+    x0, k0 = plant.sim.x.copy(), plant.sim.k
+    send(pub, values)
+    assert h.spin_until(lambda: plant.rejected == 1)
+    assert plant.last_rejection and __import__("re").search(problem, plant.last_rejection)
+    assert np.array_equal(plant.sim.x, x0) and plant.sim.k == k0 and plant.outstanding
+    send(pub, [0.0, 0.0, 0.0])  # a valid command then answers the same sample
+    assert h.spin_until(lambda: plant.sim.k == k0 + 1)
+
+
+def test_lockstep_resends_until_answered(rig):
+    h, plant, pub, states, raw = rig
+    plant.start()
+    assert h.spin_until(lambda: len(raw) >= 2, timeout_s=5.0)
+    assert {stamp_ns(s.header.stamp) for s in raw} == {0}  # the same sample, re-sent
+    assert plant.sim.k == 0
