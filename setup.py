@@ -27,6 +27,7 @@ setup(
             "plant_sim = plant_sim.node:main",
             "rbfnn_fuzzy_smc = robotctl_ros.nodes.executables:rbfnn_fuzzy_smc",
             "smc = robotctl_ros.nodes.executables:smc",
+            "recorder = robotctl_ros.nodes.executables:recorder",
             "robotctl = robotctl_ros.cli:main",
         ],
     },

@@ -1,18 +1,25 @@
-"""``robotctl``: run scenarios offline or over ROS, and write their metrics.
+"""``robotctl``: run scenarios offline or over ROS, record them, report and compare them.
 
     robotctl simulate SCENARIO [--duration S] [--out DIR]   offline, no ROS
-    robotctl run SCENARIO [--duration S] [--out DIR]        plant + controller nodes, lockstep
+    robotctl run SCENARIO [--duration S] [--out DIR]        plant + controller + recorder nodes
+    robotctl report RUN_OR_BAG                              metrics.json, report.md, figures
+    robotctl compare RUN_A RUN_B ... [--out DIR]            overlays and metric tables
+    robotctl bag recover BAG [--out NEW]                    rebuild a bag after a SIGKILL
     robotctl params [KIND ...]                              parameter tables of plants/laws
 """
 from __future__ import annotations
 
 import argparse
 import json
+import shutil
 import sys
 import time
+from datetime import UTC, datetime
 from pathlib import Path
 
-from robotctl_ros.analysis.metrics import compute_metrics
+from robotctl_ros.analysis.report import BAG, RUN_INFO, SCENARIO, write_comparison, write_report
+from robotctl_ros.bag.recover import recover
+from robotctl_ros.bag.writer import BagError, BagWriter
 from robotctl_ros.params import ParameterError, describe
 from robotctl_ros.scenario import load_scenario
 
@@ -45,28 +52,65 @@ def _summary(metrics: dict) -> str:
     return "\n".join(lines)
 
 
+def _default_out(scenario: str) -> Path:
+    stamp = datetime.now(UTC).strftime("%Y%m%d-%H%M%S")
+    return Path("runs") / f"{Path(scenario).stem}-{stamp}"
+
+
 def _run(args, ros: bool) -> int:
     scenario = load_scenario(args.scenario)
+    out = Path(args.out) if args.out else _default_out(args.scenario)
+    bag = out / BAG
+    if bag.exists():
+        raise BagError(f"bag {bag} already exists; refusing to overwrite it (choose another "
+                       f"--out or remove it)")
+    out.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(args.scenario, out / SCENARIO)
     t0 = time.perf_counter()
     if ros:
         from robotctl_ros.nodes.inprocess import run_lockstep
-        record = run_lockstep(scenario, args.duration, progress=_progress)
+        run_lockstep(scenario, bag, args.duration, progress=_progress)
     else:
         from robotctl_ros.runner import simulate
-        record = simulate(scenario, args.duration, progress=_progress)
+        writer = BagWriter(bag)
+        try:
+            simulate(scenario, args.duration, progress=_progress, bag=writer)
+        finally:
+            writer.close()
     wall = time.perf_counter() - t0
-    metrics = compute_metrics(record, scenario.run.reach_band, scenario.run.window_start_s)
-    metrics["scenario"] = str(args.scenario)
-    metrics["mode"] = "ros_lockstep" if ros else "offline"
-    metrics["law"] = scenario.controller().law.kind
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
-    print(f"{metrics['mode']} run of {args.scenario} ({metrics['law']}): "
-          f"{metrics['duration_s']:.3f} s simulated in {wall:.2f} s wall "
-          f"(real-time factor {metrics['duration_s'] / wall:.1f})")
+    mode = "ros_lockstep" if ros else "offline"
+    info = {"scenario": str(args.scenario), "mode": mode,
+            "law": scenario.controller().law.kind, "wall_time_s": round(wall, 3)}
+    (out / RUN_INFO).write_text(json.dumps(info, indent=2) + "\n")
+    report = write_report(out, f"{Path(args.scenario).stem} ({mode})")
+    metrics = json.loads((out / "metrics.json").read_text())
+    print(f"{mode} run of {args.scenario} ({metrics['law']}): {metrics['duration_s']:.3f} s "
+          f"simulated in {wall:.2f} s wall (real-time factor {metrics['duration_s'] / wall:.1f})")
     print(_summary(metrics))
-    print(f"metrics written to {out / 'metrics.json'}")
+    print(f"run directory {out}: bag/, scenario.yaml, metrics.json, {report.name}, figures")
+    return 0
+
+
+def _report(args) -> int:
+    report = write_report(args.path, progress=_progress)
+    metrics = json.loads((report.parent / "metrics.json").read_text())
+    print(_summary(metrics))
+    print(f"wrote {report.parent / 'metrics.json'}, {report} and figures")
+    return 0
+
+
+def _compare(args) -> int:
+    out = Path(args.out) if args.out else Path("runs") / "compare"
+    report = write_comparison(args.runs, out)
+    print(f"wrote {report}, {out / 'compare.json'} and figures")
+    return 0
+
+
+def _recover(args) -> int:
+    path, counts, stopped = recover(args.bag, args.out)
+    print(f"recovered {sum(counts.values())} messages into {path} (scan stopped at: {stopped})")
+    for topic, count in counts.items():
+        print(f"  {topic}: {count}")
     return 0
 
 
@@ -96,23 +140,41 @@ def _params(args) -> int:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="robotctl", description=__doc__.split("\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
-    for name, text in (("simulate", "run a scenario offline (no ROS)"),
-                       ("run", "run a scenario over ROS topics, nodes in-process, lockstep")):
+    for name, text in (("simulate", "run a scenario offline (no ROS), recorded to a bag"),
+                       ("run", "run a scenario over ROS topics, nodes in-process, lockstep, "
+                        "recorded by the recorder node")):
         p = sub.add_parser(name, help=text)
         p.add_argument("scenario", help="scenario params file (config/*.yaml)")
         p.add_argument("--duration", type=float, default=None,
                        help="simulated seconds (default: robotctl.duration_s of the scenario)")
-        p.add_argument("--out", default="runs/latest", help="output directory (metrics.json)")
+        p.add_argument("--out", default=None,
+                       help="run directory (default: runs/<scenario>-<UTC time>)")
+    p = sub.add_parser("report", help="metrics.json, report.md and figures of a run or bag")
+    p.add_argument("path", help="run directory or bag directory")
+    p = sub.add_parser("compare", help="overlay runs and tabulate their metrics")
+    p.add_argument("runs", nargs="+", help="run or bag directories")
+    p.add_argument("--out", default=None, help="output directory (default: runs/compare)")
+    p = sub.add_parser("bag", help="bag utilities")
+    bag_sub = p.add_subparsers(dest="bag_command", required=True)
+    r = bag_sub.add_parser("recover", help="rebuild a bag whose recorder was killed")
+    r.add_argument("bag", help="the bag directory")
+    r.add_argument("--out", default=None, help="new bag (default: <bag>.recovered)")
     p = sub.add_parser("params", help="print the parameter tables of plants, laws, references")
     p.add_argument("kinds", nargs="*", help="only these kinds")
     args = parser.parse_args(argv)
     try:
         if args.command == "params":
             return _params(args)
+        if args.command == "report":
+            return _report(args)
+        if args.command == "compare":
+            return _compare(args)
+        if args.command == "bag":
+            return _recover(args)
         if args.duration is not None and not args.duration > 0:
             raise ParameterError("--duration", f"must be > 0, got {args.duration}")
         return _run(args, ros=args.command == "run")
-    except ParameterError as err:
+    except (ParameterError, BagError) as err:
         print(f"robotctl: error: {err}", file=sys.stderr)
         return 2
 

@@ -19,6 +19,7 @@ from robotctl_ros.params import ParameterError, build, reject_unknown, spec
 PLANT_NODE = "plant_sim"
 CONTROLLER_NODE = "controller"
 RUN_NODE = "robotctl"
+RECORDER_NODE = "recorder"
 #: parameters every rclpy node declares itself; a params file may set them for any node
 ROS_BUILTIN = ("use_sim_time", "start_type_description_service")
 
@@ -68,10 +69,10 @@ def validate(path: Path, nodes: dict[str, dict[str, Any]]) -> Scenario:
     for required in (PLANT_NODE, CONTROLLER_NODE):
         if required not in nodes:
             raise ParameterError(required, f"{path}: missing node section '{required}'")
-    extra = sorted(set(nodes) - {PLANT_NODE, CONTROLLER_NODE, RUN_NODE})
+    extra = sorted(set(nodes) - {PLANT_NODE, CONTROLLER_NODE, RUN_NODE, RECORDER_NODE})
     if extra:
         raise ParameterError(extra[0], f"{path}: unknown node section (expected "
-                             f"{PLANT_NODE}, {CONTROLLER_NODE}, {RUN_NODE})")
+                             f"{PLANT_NODE}, {CONTROLLER_NODE}, {RECORDER_NODE}, {RUN_NODE})")
     run_flat = nodes.get(RUN_NODE, {})
     used: set[str] = set()
     try:
@@ -79,6 +80,15 @@ def validate(path: Path, nodes: dict[str, dict[str, Any]]) -> Scenario:
         reject_unknown(run_flat, used, "", ROS_BUILTIN)
     except ParameterError as err:
         raise err.under(RUN_NODE + ".") from None
+    if RECORDER_NODE in nodes:  # its output directory is given per run
+        from robotctl_ros.bag.recording import RecorderParams
+        rec_flat = {"output": "-", **nodes[RECORDER_NODE]}
+        used = set()
+        try:
+            build(RecorderParams, rec_flat, "", used)
+            reject_unknown(rec_flat, used, "", ROS_BUILTIN)
+        except ParameterError as err:
+            raise err.under(RECORDER_NODE + ".") from None
     scenario = Scenario(path, nodes, run)
     sim, plant = scenario.plant()
     loop = scenario.controller()

@@ -1,4 +1,4 @@
-"""The robotctl CLI: simulate and run write the same metrics.json; bad input exits 2."""
+"""The robotctl CLI: simulate and run write the same run directory; bad input exits 2."""
 from __future__ import annotations
 
 import json
@@ -9,13 +9,18 @@ from robotctl_ros.cli import main
 
 CORE = {"per_joint": ("rms_error", "max_abs_error", "final_abs_error", "reach_time_s"),
         "control": ("max_abs", "total_variation")}
+RUN_FILES = ("bag/metadata.yaml", "scenario.yaml", "run.json", "metrics.json", "report.md",
+             "positions.png", "errors.png", "control.png", "signals.png")
 
 
-def test_simulate_and_run_write_identical_metrics(tmp_path, scenario_file, capfd):
+def test_simulate_and_run_write_identical_runs(tmp_path, scenario_file, capfd):
     """(capfd, not capsys: the EventsExecutor enables faulthandler on the real stderr fd.)"""
     scen = str(scenario_file("scara_rbfnn_fsmc"))
     assert main(["simulate", scen, "--duration", "0.5", "--out", str(tmp_path / "off")]) == 0
     assert main(["run", scen, "--duration", "0.5", "--out", str(tmp_path / "ros")]) == 0
+    for run in ("off", "ros"):
+        for f in RUN_FILES:
+            assert (tmp_path / run / f).is_file(), f"{run}/{f}"
     off = json.loads((tmp_path / "off" / "metrics.json").read_text())
     ros = json.loads((tmp_path / "ros" / "metrics.json").read_text())
     for group, keys in CORE.items():
@@ -26,15 +31,30 @@ def test_simulate_and_run_write_identical_metrics(tmp_path, scenario_file, capfd
     assert off["dt_s"] == 0.001 and off["duration_s"] == pytest.approx(0.5)
     assert (off["mode"], ros["mode"]) == ("offline", "ros_lockstep")
     assert "reach_time_s" in capfd.readouterr().out
+    # a second run into the same directory is refused, nothing overwritten
+    before = (tmp_path / "off" / "bag" / "metadata.yaml").read_bytes()
+    assert main(["simulate", scen, "--duration", "0.5", "--out", str(tmp_path / "off")]) == 2
+    assert "already exists; refusing to overwrite" in capfd.readouterr().err
+    assert (tmp_path / "off" / "bag" / "metadata.yaml").read_bytes() == before
+    # report regenerates from the bag; compare overlays both
+    (tmp_path / "off" / "metrics.json").unlink()
+    assert main(["report", str(tmp_path / "off")]) == 0
+    assert json.loads((tmp_path / "off" / "metrics.json").read_text())["per_joint"] == \
+        off["per_joint"]
+    assert main(["compare", str(tmp_path / "off"), str(tmp_path / "ros"), "--out",
+                 str(tmp_path / "cmp")]) == 0
+    for f in ("compare.md", "compare.json", "compare_errors.png", "compare_control.png"):
+        assert (tmp_path / "cmp" / f).is_file()
+    assert "| off (rbfnn_fuzzy_smc) |" in (tmp_path / "cmp" / "compare.md").read_text()
 
 
 def test_bad_scenario_exits_2_naming_key(tmp_path, scenario_file, write_yaml, capsys):
     text = scenario_file("scara_smc").read_text().replace("k: [60.0, 40.0, 100.0]",
                                                           "k: [60.0, -40.0, 100.0]")
-    code = main(["simulate", str(write_yaml(text)), "--out", str(tmp_path)])
+    code = main(["simulate", str(write_yaml(text)), "--out", str(tmp_path / "run")])
     assert code == 2
     assert "parameter 'controller.law.k[1]': must be >= 0.0, got -40.0" in capsys.readouterr().err
-    assert not (tmp_path / "metrics.json").exists()
+    assert not (tmp_path / "run").exists()
 
 
 def test_bad_duration(tmp_path, scenario_file, capsys):

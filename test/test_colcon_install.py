@@ -16,9 +16,10 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from conftest import REPO
+from robotctl_ros.bag.reader import read_topics
 from ros_helpers import RosHarness
 
-NODE_EXECUTABLES = ("plant_sim", "rbfnn_fuzzy_smc", "smc")
+NODE_EXECUTABLES = ("plant_sim", "rbfnn_fuzzy_smc", "smc", "recorder")
 SCENARIO_OF = {"rbfnn_fuzzy_smc": "scara_rbfnn_fsmc", "smc": "scara_smc"}
 
 
@@ -56,10 +57,10 @@ def test_ament_index_finds_package(install):
         assert os.access(prefix / "lib" / "robotctl_ros" / exe, os.X_OK), exe
 
 
-def start(prefix, env, exe, scenario):
+def start(prefix, env, exe, scenario, *extra):
     return subprocess.Popen(
         [str(prefix / "lib" / "robotctl_ros" / exe), "--ros-args", "--params-file",
-         str(REPO / "config" / f"{scenario}.yaml")],
+         str(REPO / "config" / f"{scenario}.yaml"), *extra],
         env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd="/")
 
 
@@ -75,8 +76,9 @@ def stop(proc) -> tuple[int, str]:
 
 
 @pytest.mark.parametrize("law", sorted(SCENARIO_OF))
-def test_executables_publish_and_exit_on_sigint(install, law):
-    """plant_sim + <law> as separate processes, as `ros2 run` starts them."""
+def test_executables_publish_and_exit_on_sigint(install, law, tmp_path):
+    """plant_sim + <law> + recorder as separate processes, as `ros2 run` starts them; the
+    recorder's bag is complete after SIGINT."""
     prefix, env = install
     scenario = SCENARIO_OF[law]
     h = RosHarness()
@@ -88,7 +90,9 @@ def test_executables_publish_and_exit_on_sigint(install, law):
     listener.create_subscription(Float64MultiArray, "commands/effort",
                                  lambda m: got.__setitem__("commands/effort",
                                                            got["commands/effort"] + 1), 100)
-    procs = [start(prefix, env, "plant_sim", scenario), start(prefix, env, law, scenario)]
+    bag = tmp_path / "bag"
+    procs = [start(prefix, env, "recorder", scenario, "-p", f"recorder:output:={bag}"),
+             start(prefix, env, "plant_sim", scenario), start(prefix, env, law, scenario)]
     try:
         ok = h.spin_until(lambda: min(got.values()) >= 100, timeout_s=30.0)
     finally:
@@ -97,3 +101,5 @@ def test_executables_publish_and_exit_on_sigint(install, law):
     assert ok, f"published {got}; output: {[r[1] for r in results]}"
     for code, out in results:
         assert code == 0, out
+    topics = read_topics(bag)  # closed cleanly: metadata.yaml matches the file
+    assert len(topics["/joint_states"]) >= 100 and len(topics["/commands/effort"]) >= 100

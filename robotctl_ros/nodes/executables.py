@@ -1,9 +1,11 @@
-"""One executable per law (``ros2 run robotctl_ros <law>``), all over the generic node."""
+"""One executable per law (``ros2 run robotctl_ros <law>``), all over the generic node;
+and the recorder."""
 from __future__ import annotations
 
 from functools import partial
 
 from robotctl_ros.nodes.controller_node import ControllerNode
+from robotctl_ros.nodes.recorder_node import RecorderNode
 from robotctl_ros.nodes.spin import run_node
 
 
@@ -13,3 +15,7 @@ def rbfnn_fuzzy_smc(args=None) -> None:
 
 def smc(args=None) -> None:
     run_node(partial(ControllerNode, "smc"), args)
+
+
+def recorder(args=None) -> None:
+    run_node(RecorderNode, args, graceful=True)

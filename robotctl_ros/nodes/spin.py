@@ -1,12 +1,15 @@
 """The executor choice and the ``main()`` shape shared by every executable."""
 from __future__ import annotations
 
+import signal
+import threading
 from collections.abc import Callable
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 
 
 def make_executor(context=None):
@@ -15,9 +18,19 @@ def make_executor(context=None):
     return EventsExecutor(context=context)
 
 
-def run_node(factory: Callable[[], Node], args=None) -> None:
-    """Init rclpy, spin one node until Ctrl-C or shutdown, tear everything down cleanly."""
-    rclpy.init(args=args)
+def run_node(factory: Callable[[], Node], args=None, graceful: bool = False) -> None:
+    """Init rclpy, spin one node until SIGINT/SIGTERM or shutdown, tear down cleanly.
+
+    ``graceful``: on SIGINT/SIGTERM the context stays up and ``node.finish(executor)`` runs
+    (the recorder drains in-flight messages before closing its bag).
+    """
+    stop = threading.Event()
+    if graceful:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, lambda *_: stop.set())
+    else:
+        rclpy.init(args=args)
     node = None
     try:
         node = factory()
@@ -26,8 +39,10 @@ def run_node(factory: Callable[[], Node], args=None) -> None:
         # EventsExecutor.spin() of rclpy 7.1.6 never dispatched timers here (the plant's
         # lockstep watch and realtime tick); spin_once in a loop does, and a SIGINT still ends
         # it through ExternalShutdownException.
-        while rclpy.ok():
+        while rclpy.ok() and not stop.is_set():
             executor.spin_once(timeout_sec=0.1)
+        if stop.is_set():
+            node.finish(executor)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

@@ -1,0 +1,113 @@
+"""Run directories, reports and comparisons: bag -> RunRecord -> metrics.json, report.md, PNGs.
+
+A run directory holds ``bag/`` (rosbag2 MCAP), ``scenario.yaml`` (the file used),
+``metrics.json``, ``report.md`` and the figures. ``robotctl report`` accepts a run directory or a
+bare bag directory.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from robotctl_ros.analysis.metrics import compute_metrics
+from robotctl_ros.analysis.plots import compare_figures, run_figures
+from robotctl_ros.bag.reader import read_topics, record_from_topics
+from robotctl_ros.bag.writer import BagError
+from robotctl_ros.record import RunRecord
+from robotctl_ros.scenario import RunParams, load_scenario
+
+BAG = "bag"
+SCENARIO = "scenario.yaml"
+RUN_INFO = "run.json"  # how the run was made: scenario, mode, law, wall time
+
+
+def locate(path: str | Path) -> tuple[Path, Path]:
+    """(bag directory, output directory) for a run directory or a bare bag directory."""
+    path = Path(path)
+    if (path / BAG).is_dir():
+        return path / BAG, path
+    if path.is_dir() and (any(path.glob("*.mcap")) or (path / "metadata.yaml").exists()):
+        return path, path.with_name(path.name + "_report")
+    raise BagError(f"{path}: neither a run directory (with {BAG}/) nor a bag directory")
+
+
+def run_settings(run_dir: Path) -> RunParams:
+    """The scenario's run settings (reach band, window) if the run saved its scenario."""
+    scenario = run_dir / SCENARIO
+    return load_scenario(scenario).run if scenario.is_file() else RunParams()
+
+
+def analyse(path: str | Path, progress=None) -> tuple[RunRecord, dict[str, Any], Path]:
+    """Read a run (or bag) and compute its metrics; returns (record, metrics, output dir)."""
+    bag, out = locate(path)
+    rec = record_from_topics(read_topics(bag, progress), bag)
+    settings = run_settings(out)
+    metrics = compute_metrics(rec, settings.reach_band, settings.window_start_s)
+    return rec, metrics, out
+
+
+def _table(rows: list[tuple[str, list]], header: list[str]) -> str:
+    def fmt(v):
+        return "never" if v is None else f"{v:.4g}" if isinstance(v, float) else str(v)
+    lines = ["| " + " | ".join(header) + " |", "|" + " --- |" * len(header)]
+    lines += ["| " + " | ".join([name] + [fmt(v) for v in values]) + " |"
+              for name, values in rows]
+    return "\n".join(lines)
+
+
+CORE_ROWS = (("rms_error", "per_joint"), ("max_abs_error", "per_joint"),
+             ("final_abs_error", "per_joint"), ("reach_time_s", "per_joint"),
+             ("max_abs_error", "window"), ("total_variation_per_s", "window"),
+             ("max_abs", "control"), ("total_variation", "control"))
+
+
+def run_info(run_dir: Path) -> dict[str, Any]:
+    path = run_dir / RUN_INFO
+    return json.loads(path.read_text()) if path.is_file() else {}
+
+
+def write_report(path: str | Path, title: str | None = None, progress=None) -> Path:
+    """metrics.json, report.md and the figures of one run; returns the report path."""
+    rec, metrics, out = analyse(path, progress)
+    metrics.update(run_info(out))
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+    title = title or out.name
+    figures = run_figures(rec, out, title)
+    rows = [(f"{group}.{key}", metrics[group][key]) for key, group in CORE_ROWS]
+    md = [f"# {title}", "", f"- samples: {metrics['samples']} at {metrics['dt_s']} s "
+          f"({metrics['duration_s']:.3f} s)"]
+    md += [f"- {k}: {metrics[k]}" for k in ("scenario", "mode", "law", "wall_time_s")
+           if k in metrics]
+    md += ["", _table(rows, ["metric"] + metrics["joints"]), ""]
+    md += [f"![{f.stem}]({f.name})" for f in figures]
+    report = out / "report.md"
+    report.write_text("\n".join(md) + "\n")
+    return report
+
+
+def write_comparison(paths: list[str | Path], out: str | Path) -> Path:
+    """Overlay several runs and tabulate their metrics in ``out/compare.md``."""
+    out = Path(out)
+    runs, metrics = {}, {}
+    for p in paths:
+        rec, m, run_out = analyse(p)
+        law = run_info(run_out).get("law")
+        name = f"{run_out.name} ({law})" if law else run_out.name
+        if name in runs:
+            name = f"{p} ({law})" if law else str(p)
+        runs[name], metrics[name] = rec, m
+    joints = {tuple(r.joint_names) for r in runs.values()}
+    if len(joints) != 1:
+        raise BagError(f"runs control different joints {sorted(joints)}; cannot overlay them")
+    figures = compare_figures(runs, out)
+    md = [f"# Comparison of {', '.join(runs)}", ""]
+    for key, group in CORE_ROWS:
+        rows = [(name, m[group][key]) for name, m in metrics.items()]
+        md += [f"## {group}.{key}", "", _table(rows, ["run"] + next(iter(metrics.values()))[
+            "joints"]), ""]
+    md += [f"![{f.stem}]({f.name})" for f in figures]
+    (out / "compare.md").write_text("\n".join(md) + "\n")
+    (out / "compare.json").write_text(json.dumps(metrics, indent=2) + "\n")
+    return out / "compare.md"

@@ -1,0 +1,177 @@
+"""Bags: a lockstep ROS bag and an offline bag decode to the same values with rosbags and with
+mcap-ros2-support; metadata counts match the file; overwrite is refused; broken bags give
+errors that say what is wrong; a bag cut after its last flush is recovered."""
+from __future__ import annotations
+
+import shutil
+
+import numpy as np
+import pytest
+import yaml
+from mcap.reader import make_reader
+from mcap_ros2.reader import read_ros2_messages
+
+from robotctl_ros.bag.reader import read_topics, record_from_bag
+from robotctl_ros.bag.recover import recover
+from robotctl_ros.bag.writer import BagError, BagWriter
+from robotctl_ros.cli import main
+from robotctl_ros.nodes.inprocess import run_lockstep
+from robotctl_ros.runner import simulate
+from robotctl_ros.scenario import load_scenario
+
+
+@pytest.fixture(scope="module")
+def bags(tmp_path_factory):
+    from conftest import CONFIG
+    scen = load_scenario(CONFIG / "scara_rbfnn_fsmc.yaml")
+    base = tmp_path_factory.mktemp("bags")
+    writer = BagWriter(base / "offline")
+    simulate(scen, 0.5, bag=writer)
+    writer.close()
+    run_lockstep(scen, base / "ros", 0.5, timeout_s=60.0)
+    return base / "offline", base / "ros"
+
+
+def values(msg):
+    """Every field of a decoded message as plain Python/numpy values, recursively."""
+    if hasattr(msg, "__slots__") or hasattr(msg, "__dataclass_fields__"):
+        names = getattr(msg, "__dataclass_fields__", None) or msg.__slots__
+        return {n: values(getattr(msg, n)) for n in names if n != "__msgtype__"}
+    if isinstance(msg, (list, tuple)):
+        return [values(v) for v in msg]
+    if isinstance(msg, np.ndarray):
+        return msg.tolist()
+    return msg
+
+
+def test_ros_and_offline_bags_decode_to_the_same_values_with_rosbags(bags):
+    offline, ros = (read_topics(b) for b in bags)
+    assert set(offline) == set(ros) == {"/clock", "/joint_states", "/ground_truth/joint_states",
+                                        "/wrench", "/commands/effort", "/reference",
+                                        "/controller/state"}
+    for topic in offline:
+        assert len(offline[topic]) == len(ros[topic]) == 500, topic
+        for a, b in zip(offline[topic], ros[topic], strict=True):
+            assert values(a) == values(b), topic
+
+
+def mcap_messages(bag):
+    (path,) = bag.glob("*.mcap")
+    out: dict[str, list] = {}
+    for m in read_ros2_messages(str(path)):
+        out.setdefault(m.channel.topic, []).append(m.ros_msg)
+    return out
+
+
+def plain(msg):
+    """A mcap_ros2 dynamic message as plain values (its fields are in __slots__)."""
+    if hasattr(msg, "__slots__"):
+        return {n: plain(getattr(msg, n)) for n in msg.__slots__}
+    if isinstance(msg, (list, tuple)):
+        return [plain(v) for v in msg]
+    return msg
+
+
+def test_mcap_ros2_support_decodes_the_same(bags):
+    offline, ros = (mcap_messages(b) for b in bags)
+    via_rosbags = read_topics(bags[0])
+    assert set(offline) == set(ros) == set(via_rosbags)
+    for topic in offline:
+        assert [plain(m) for m in offline[topic]] == [plain(m) for m in ros[topic]], topic
+    js = offline["/joint_states"][7]
+    ref = via_rosbags["/joint_states"][7]
+    assert list(js.position) == ref.position.tolist() and list(js.name) == ref.name
+    assert js.header.stamp.nanosec == 7_000_000
+
+
+@pytest.mark.parametrize("which", [0, 1])
+def test_metadata_counts_match_the_file(bags, which):
+    bag = bags[which]
+    meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    (path,) = bag.glob("*.mcap")
+    counted: dict[str, int] = {}
+    with path.open("rb") as f:
+        for _schema, channel, _msg in make_reader(f).iter_messages():
+            counted[channel.topic] = counted.get(channel.topic, 0) + 1
+    listed = {t["topic_metadata"]["name"]: t["message_count"]
+              for t in meta["topics_with_message_count"]}
+    assert listed == counted
+    assert meta["message_count"] == sum(counted.values()) == 3500
+    assert meta["storage_identifier"] == "mcap" and meta["version"] == 8
+    for t in meta["topics_with_message_count"]:
+        assert t["topic_metadata"]["offered_qos_profiles"]  # stored for replay
+
+
+def test_bag_round_trips_to_the_run_record(bags, scenario_file):
+    rec = simulate(load_scenario(scenario_file("scara_rbfnn_fsmc")), 0.5)
+    for bag in bags:
+        back = record_from_bag(bag)
+        for name in ("t", "q", "dq", "u", "qd", "dqd", "signals"):
+            np.testing.assert_array_equal(getattr(back, name), getattr(rec, name), name)
+
+
+def test_overwrite_refused(bags):
+    with pytest.raises(BagError, match=r"already exists; refusing to overwrite"):
+        BagWriter(bags[0])
+
+
+def damaged(bags, tmp_path, how):
+    bag = tmp_path / "bag"
+    shutil.copytree(bags[0], bag)
+    (mcap,) = bag.glob("*.mcap")
+    data = bytearray(mcap.read_bytes())
+    if how == "truncated":
+        mcap.write_bytes(data[: len(data) // 2])
+    elif how == "corrupted":
+        mid = len(data) // 2
+        data[mid: mid + 64] = b"\xff" * 64
+        mcap.write_bytes(bytes(data))
+    elif how == "no metadata":
+        (bag / "metadata.yaml").unlink()
+    elif how == "no mcap":
+        mcap.unlink()
+    return bag
+
+
+@pytest.mark.parametrize("how, problem", [
+    ("truncated", r"cannot be opened \(ReaderError: File end magic is invalid.\).*truncated"),
+    ("corrupted", r"truncated or corrupt|has \d+ messages but metadata.yaml says"),
+    ("no metadata", r"metadata.yaml is missing; if the recorder was killed, `robotctl bag "
+                    r"recover"),
+    ("no mcap", r"cannot be opened \(ReaderError: Some database files are missing"),
+])
+def test_report_of_a_broken_bag_says_what_is_wrong(bags, tmp_path, capfd, how, problem):
+    bag = damaged(bags, tmp_path, how)
+    assert main(["report", str(bag)]) == 2
+    err = capfd.readouterr().err
+    assert err.startswith(f"robotctl: error: bag {bag}")
+    assert __import__("re").search(problem, err), err
+    assert "Traceback" not in err
+
+
+def test_recover_keeps_everything_flushed(tmp_path):
+    """Write 1000 messages, flushing every 100; cut the file as a SIGKILL would leave it after
+    message 750 (no summary, no metadata.yaml, a partial chunk): 700 are recovered."""
+    from robotctl_ros.bag.contract import CONTRACT_QOS
+    from robotctl_ros.bag.offline import _F64, _LAYOUT
+    from robotctl_ros.bag.writer import TYPESTORE
+    writer = BagWriter(tmp_path / "bag")
+    writer.add_topic("/commands/effort", "std_msgs/msg/Float64MultiArray", [CONTRACT_QOS])
+    (mcap,) = (tmp_path / "bag").glob("*.mcap")
+    snapshot = b""
+    for i in range(1000):
+        msg = _F64(layout=_LAYOUT(dim=[], data_offset=0), data=np.array([float(i)]))
+        writer.write("/commands/effort", i * 1000, TYPESTORE.serialize_cdr(msg, msg.__msgtype__))
+        if (i + 1) % 100 == 0:
+            writer.flush()
+        if i == 749:
+            snapshot = mcap.read_bytes()
+    killed = tmp_path / "killed"
+    killed.mkdir()
+    (killed / "killed.mcap").write_bytes(snapshot + b"\x05\x10\x00")  # a torn record
+    path, counts, stopped = recover(killed)
+    assert counts == {"/commands/effort": 700}
+    data = [m.data[0] for m in read_topics(path)["/commands/effort"]]
+    assert data == [float(i) for i in range(700)]
+    assert stopped != "end of file"
+    assert (killed / "killed.mcap").read_bytes() == snapshot + b"\x05\x10\x00"  # untouched
