@@ -5,7 +5,7 @@
 All figures come from one run on one machine, so compare them as ratios:
 - plant: µs per Simulator.advance (one 1 ms sample, RK4 with the scenario's substeps);
 - law: µs per ControlLoop.step (reference + law) on the states of a recorded run;
-- offline: real-time factor of `simulate` (plant + law + recording) at 1 kHz;
+- offline: real-time factor of `simulate` (plant + law + arrays) at 1 kHz, and with the bag;
 - lockstep: ROS samples/s of `run_lockstep` after discovery, and its ratio to a raw rclpy
   ping-pong (JointState out, Float64MultiArray back, same executor, same process) and to a
   raw rclpy replica that exchanges the lockstep run's full message set per sample;
@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -26,6 +27,7 @@ os.environ.setdefault("ROS_DOMAIN_ID", str(1 + os.getpid() % 100))
 
 
 from plant_sim.simulator import Simulator  # noqa: E402
+from robotctl_ros.bag.writer import BagWriter  # noqa: E402
 from robotctl_ros.runner import simulate  # noqa: E402
 from robotctl_ros.scenario import load_scenario  # noqa: E402
 
@@ -57,6 +59,13 @@ def bench_core(seconds: float) -> dict[str, float]:
         t0 = time.perf_counter()
         simulate(scen, seconds)
         out[f"offline RTF {name} [x real time]"] = seconds / (time.perf_counter() - t0)
+        with tempfile.TemporaryDirectory() as tmp:
+            bag = BagWriter(Path(tmp) / "bag")
+            t0 = time.perf_counter()
+            simulate(scen, seconds, bag=bag)
+            bag.close()
+            out[f"offline RTF {name}, writing the bag [x real time]"] = \
+                seconds / (time.perf_counter() - t0)
     return out
 
 
@@ -108,7 +117,7 @@ def ping_pong(executor_factory, n: int) -> float:
 def lockstep_replica(executor_factory, n: int) -> float:
     """Samples/s of raw rclpy nodes exchanging exactly the lockstep run's messages per sample
     (plant: /clock, ground truth, wrench, joint_states; controller: /clock and joint_states in,
-    command, reference and 13 labelled signals out; probe: the four it records), with no
+    command, reference and 13 labelled signals out; a recorder taking four of them), with no
     model, law, validation or conversion: the messaging floor of a lockstep sample."""
     import rclpy
     from geometry_msgs.msg import WrenchStamped
@@ -182,7 +191,9 @@ def bench_ros(seconds: float) -> dict[str, float]:
     out = {}
     marks: list[tuple[float, int]] = []
     scen = load_scenario(REPO / "config" / "scara_rbfnn_fsmc.yaml")
-    run_lockstep(scen, seconds, progress=lambda k, n: marks.append((time.perf_counter(), k)))
+    with tempfile.TemporaryDirectory() as tmp:
+        run_lockstep(scen, Path(tmp) / "bag", seconds,
+                     progress=lambda k, n: marks.append((time.perf_counter(), k)))
     (t_a, k_a), (t_b, k_b) = marks[0], marks[-1]
     lockstep = (k_b - k_a) / (t_b - t_a)
     n = max(2000, int(seconds * 1000))

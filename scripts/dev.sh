@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The README's two commands, on a fresh Debian/Ubuntu machine with Python >= 3.11:
-#   bash scripts/dev.sh run [SCENARIO]   set up, run SCENARIO over ROS (lockstep), print metrics
+#   bash scripts/dev.sh run [SCENARIO]   set up, run SCENARIO over ROS (lockstep), recorded to a
+#                                        bag, with metrics.json, report.md and figures
 #   bash scripts/dev.sh test [PYTEST ARGS]   set up, run the test suite
 # plus `bash scripts/dev.sh lock` to regenerate requirements.lock from requirements.txt.
 # Everything is installed into .venv (override with ROBOTCTL_VENV) from the pinned lock file.
@@ -49,8 +50,7 @@ case "${1:-}" in
   run)
     setup
     scenario=${2:-config/scara_rbfnn_fsmc.yaml}
-    exec "$VENV/bin/robotctl" run "$scenario" --out "runs/$(basename "$scenario" .yaml)" \
-      "${@:3}"
+    exec "$VENV/bin/robotctl" run "$scenario" "${@:3}"
     ;;
   test)
     setup

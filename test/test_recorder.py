@@ -11,6 +11,7 @@ import time
 
 import numpy as np
 import pytest
+from rclpy.duration import Duration
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
 
@@ -58,6 +59,7 @@ def test_signal_closes_bag_with_everything(tmp_path, publisher, sig):
             publish(pub, i)
             if i % 100 == 0:
                 h.executor.spin_once(timeout_sec=0.0)
+        assert pub.wait_for_all_acked(Duration(seconds=10))  # all reached the recorder's DDS
         proc.send_signal(sig)
         out, _ = proc.communicate(timeout=20)
     finally:
