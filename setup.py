@@ -27,6 +27,8 @@ setup(
             "plant_sim = plant_sim.node:main",
             "rbfnn_fuzzy_smc = robotctl_ros.nodes.executables:rbfnn_fuzzy_smc",
             "smc = robotctl_ros.nodes.executables:smc",
+            "ismc = robotctl_ros.nodes.executables:ismc",
+            "afismc = robotctl_ros.nodes.executables:afismc",
             "recorder = robotctl_ros.nodes.executables:recorder",
             "robotctl = robotctl_ros.cli:main",
         ],

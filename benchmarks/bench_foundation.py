@@ -31,7 +31,7 @@ from robotctl_ros.bag.writer import BagWriter  # noqa: E402
 from robotctl_ros.runner import simulate  # noqa: E402
 from robotctl_ros.scenario import load_scenario  # noqa: E402
 
-SCENARIOS = ("scara_rbfnn_fsmc", "scara_smc")
+SCENARIOS = ("scara_rbfnn_fsmc", "scara_smc", "planar_ismc_perturbed", "planar_afismc_perturbed")
 
 
 def per_call_us(fn, args_list, repeat=3) -> float:

@@ -57,9 +57,10 @@ def parse_plant_node(flat: Mapping[str, Any], node: str = "plant_sim",
         cls, params = PLANTS.build_section(flat, "plant", used)
         reject_unknown(flat, used, "", ignore)
         period_ns(sim.period_s)
+        plant = cls(params)
     except ParameterError as err:
         raise err.under(node + ".") from None
-    return sim, cls(params)
+    return sim, plant
 
 
 class Simulator:

@@ -19,8 +19,9 @@ from conftest import REPO
 from robotctl_ros.bag.reader import read_topics
 from ros_helpers import RosHarness
 
-NODE_EXECUTABLES = ("plant_sim", "rbfnn_fuzzy_smc", "smc", "recorder")
-SCENARIO_OF = {"rbfnn_fuzzy_smc": "scara_rbfnn_fsmc", "smc": "scara_smc"}
+NODE_EXECUTABLES = ("plant_sim", "rbfnn_fuzzy_smc", "smc", "ismc", "afismc", "recorder")
+SCENARIO_OF = {"rbfnn_fuzzy_smc": "scara_rbfnn_fsmc", "smc": "scara_smc",
+               "ismc": "planar_ismc", "afismc": "planar_afismc"}
 
 
 @pytest.fixture(scope="module")

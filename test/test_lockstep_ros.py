@@ -9,7 +9,8 @@ from robotctl_ros.runner import simulate
 from robotctl_ros.scenario import load_scenario
 
 
-@pytest.mark.parametrize("name", ["scara_rbfnn_fsmc", "scara_smc"])
+@pytest.mark.parametrize("name", ["scara_rbfnn_fsmc", "scara_smc", "planar_ismc_perturbed",
+                                  "planar_afismc_perturbed"])
 def test_lockstep_equals_offline(scenario_file, tmp_path, name):
     """max |Δq| ≤ 1e-9 over 2 s at 1 kHz (in practice the runs are bit-identical)."""
     scen = load_scenario(scenario_file(name))

@@ -17,6 +17,37 @@ GOOD_LAW = {k: v for k, v in FILES["scara_rbfnn_fsmc"]["controller"].items()
 GOOD_SMC = {k: v for k, v in FILES["scara_smc"]["controller"].items() if k != "use_sim_time"}
 GOOD_PLANT = {k: v for k, v in FILES["scara_rbfnn_fsmc"]["plant_sim"].items()
               if k != "use_sim_time"}
+AFISMC = {k: v for k, v in load_params_file(CONFIG / "planar_afismc.yaml")["controller"].items()
+          if k != "use_sim_time"}
+
+
+@pytest.mark.parametrize("overrides, key, problem", [
+    ({"law.kp_rules": [0, 1, 2]}, r"controller\.law\.kp_rules", r"needs 5×5 = 25 entries"),
+    ({"law.ki_rules": [9] * 25}, r"controller\.law\.ki_rules", "entries index"),
+    ({"law.ks_rules": []}, r"controller\.law\.ks_rules", "at least 1 values"),
+    ({"law.ks_rules": [0, 1, 2]}, r"controller\.law\.ks_rules", "one entry per s set"),
+    ({"law.ks_centres": [0.01, 0.0, -0.01, 0.02, 0.03, 0.04, 0.05]},
+     r"controller\.law\.ks_centres", "increase strictly"),
+    ({"law.ks_bar": [2.0, -1.0, 2.0]}, r"controller\.law\.ks_bar\[1\]", ">= 0"),
+    ({"law.ks_bar": [2.0, 2.0]}, r"controller\.law\.ks_bar", "expected 3 values"),
+    ({"law.gain_input_half_width": 0.0}, r"gain_input_half_width", "> 0"),
+    ({"law.kind": "ismc", "law.kp": [20.0] * 3, "law.ki": [-1.0, 1.0, 1.0],
+      "law.ks": [2.0] * 3, "law.phi": 0.01}, r"controller\.law\.ki\[0\]", "> 0"),
+    ({"reference.elbow": 0}, r"controller\.reference\.elbow", r"must be \+1 or -1"),
+    ({"nominal.kind": "scara"}, r"controller\.nominal\.(m|l|g)", "required"),
+])
+def test_afismc_params_rejected(overrides, key, problem):
+    flat = {k: v for k, v in AFISMC.items() if not (
+        overrides.get("law.kind") == "ismc" and k.startswith("law."))}
+    with pytest.raises(ParameterError, match=f"{key}.*{problem}"):
+        parse_controller_node({**flat, **overrides})
+
+
+def test_model_based_law_needs_a_nominal_model():
+    flat = {k: v for k, v in AFISMC.items() if not k.startswith("nominal.")}
+    with pytest.raises(ParameterError, match=r"controller\.nominal\.kind.*'afismc' needs a "
+                                             r"nominal model"):
+        parse_controller_node(flat)
 
 
 @pytest.mark.parametrize("overrides, key, problem", [

@@ -2,7 +2,8 @@
 
 - ``sgn(s)``: 1, 0, -1 (seed 000, eq. (5): the classical corrective term, which chatters);
 - ``shifted_sigmoid(s, a) = 2 / (1 + exp(-a s)) - 1 = tanh(a s / 2)`` (seed 000, the
-  replacement for sgn; ``a`` is the slope, 1/(unit of s)).
+  replacement for sgn; ``a`` is the slope, 1/(unit of s));
+- ``sat(s / Φ)``: the boundary-layer saturation of seed 001, eq. (3.48).
 """
 from __future__ import annotations
 
@@ -17,3 +18,8 @@ def sgn(s: np.ndarray) -> np.ndarray:
 def shifted_sigmoid(s: np.ndarray, a: np.ndarray | float) -> np.ndarray:
     """2/(1+exp(-a s)) - 1, computed as tanh(a s / 2) (identical, and overflow-free)."""
     return np.tanh(0.5 * a * s)
+
+
+def sat(x: np.ndarray) -> np.ndarray:
+    """Saturation: x clipped to [-1, 1]."""
+    return np.clip(x, -1.0, 1.0)

@@ -10,6 +10,7 @@ from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 
+from robotctl_ros.params import ParameterError
 from robotctl_ros.reference import Desired
 from robotctl_ros.registry import Registry
 
@@ -35,12 +36,18 @@ class ControlLaw:
     signal_names: ClassVar[tuple[str, ...]] = ()
     scalar_signal_names: ClassVar[tuple[str, ...]] = ()
 
+    #: whether the law needs a nominal model (the controller's ``nominal`` section)
+    needs_model: ClassVar[bool] = False
+
     def __init__(self, params, joint_names: tuple[str, ...], period_s: float,
-                 section: str = "law"):
+                 section: str = "law", model=None):
         self.params = params
         self.joint_names = tuple(joint_names)
         self.n = len(joint_names)
         self.Ts = period_s
+        if self.needs_model and model is None:
+            raise ParameterError("nominal.kind", f"law '{self.kind}' needs a nominal model")
+        self.model = model
 
     @property
     def signal_labels(self) -> tuple[str, ...]:

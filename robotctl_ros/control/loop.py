@@ -12,6 +12,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from robotctl_ros.control import LAWS, ControlLaw, Measured
+from robotctl_ros.models import MODELS
 from robotctl_ros.params import REQUIRED, ParameterError, build, reject_unknown, spec
 from robotctl_ros.reference import REFERENCES, Desired, Reference
 
@@ -39,10 +40,12 @@ class ControlOutput(NamedTuple):
 class ControlLoop:
     """Steps a law against a reference, holding the law state between samples."""
 
-    def __init__(self, params: ControllerParams, law: ControlLaw, reference: Reference):
+    def __init__(self, params: ControllerParams, law: ControlLaw, reference: Reference,
+                 model=None):
         self.params = params
         self.law = law
         self.reference = reference
+        self.model = model  # the nominal model, if the scenario names one
         self.joint_names = tuple(params.joint_names)
         self.state: Any = law.initial_state()
 
@@ -72,10 +75,14 @@ def parse_controller_node(flat: Mapping[str, Any], node: str = "controller",
             raise ParameterError("law.kind", f"this executable runs '{law_kind}', the "
                                  f"parameters ask for '{law_cls.kind}'")
         ref_cls, ref_params = REFERENCES.build_section(flat, "reference", used)
+        model = None
+        if "nominal.kind" in flat:
+            model_cls, model_params = MODELS.build_section(flat, "nominal", used)
+            model = model_cls(model_params)
         reject_unknown(flat, used, "", ignore)
         n = len(params.joint_names)
-        law = law_cls(law_params, params.joint_names, params.period_s)
-        reference = ref_cls(ref_params, n)
+        law = law_cls(law_params, params.joint_names, params.period_s, model=model)
+        reference = ref_cls(ref_params, n, model=model)
     except ParameterError as err:
         raise err.under(node + ".") from None
-    return ControlLoop(params, law, reference)
+    return ControlLoop(params, law, reference, model)

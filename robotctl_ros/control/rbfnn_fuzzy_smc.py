@@ -71,8 +71,9 @@ class RbfnnFuzzySmc(ControlLaw):
     signal_names = ("s", "K", "u_eq", "u_c")
     scalar_signal_names = ("W_norm",)
 
-    def __init__(self, params: RbfnnFuzzySmcParams, joint_names, period_s, section="law"):
-        super().__init__(params, joint_names, period_s, section)
+    def __init__(self, params: RbfnnFuzzySmcParams, joint_names, period_s, section="law",
+                 model=None):
+        super().__init__(params, joint_names, period_s, section, model)
         for name in ("lam", "k_max", "s_max"):
             require_size(f"{section}.{name}", getattr(params, name), self.n, "joint")
         p = params

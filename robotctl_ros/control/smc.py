@@ -27,8 +27,8 @@ class SignSmc(ControlLaw):
     Params = SmcParams
     signal_names = ("s",)
 
-    def __init__(self, params: SmcParams, joint_names, period_s, section="law"):
-        super().__init__(params, joint_names, period_s, section)
+    def __init__(self, params: SmcParams, joint_names, period_s, section="law", model=None):
+        super().__init__(params, joint_names, period_s, section, model)
         require_size(f"{section}.lam", params.lam, self.n, "joint")
         require_size(f"{section}.k", params.k, self.n, "joint")
         self._lam = np.array(params.lam)

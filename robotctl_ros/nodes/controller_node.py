@@ -42,6 +42,9 @@ class ControllerNode(Node):
         declare_validated(self, law.params, "law.")
         declare_kind(self, "reference", ref.kind)
         declare_validated(self, ref.params, "reference.")
+        if self.loop.model is not None:
+            declare_kind(self, "nominal", self.loop.model.kind)
+            declare_validated(self, self.loop.model.p, "nominal.")
         self.joint_names = self.loop.joint_names
         self.signal_labels = list(self.loop.signal_labels)
         self._reader = JointStateReader(self.joint_names, "joint_states")

@@ -17,5 +17,13 @@ def smc(args=None) -> None:
     run_node(partial(ControllerNode, "smc"), args)
 
 
+def ismc(args=None) -> None:
+    run_node(partial(ControllerNode, "ismc"), args)
+
+
+def afismc(args=None) -> None:
+    run_node(partial(ControllerNode, "afismc"), args)
+
+
 def recorder(args=None) -> None:
     run_node(RecorderNode, args, graceful=True)

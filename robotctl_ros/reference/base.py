@@ -22,9 +22,10 @@ class Reference:
     Params: ClassVar[type]
     kind: ClassVar[str]
 
-    def __init__(self, params, n: int, section: str = "reference"):
+    def __init__(self, params, n: int, section: str = "reference", model=None):
         self.params = params
         self.n = n
+        self.model = model
 
     def sample(self, t: float) -> Desired:
         raise NotImplementedError

@@ -26,8 +26,8 @@ class SinusoidParams:
 class Sinusoid(Reference):
     Params = SinusoidParams
 
-    def __init__(self, params: SinusoidParams, n: int, section: str = "reference"):
-        super().__init__(params, n, section)
+    def __init__(self, params: SinusoidParams, n: int, section: str = "reference", model=None):
+        super().__init__(params, n, section, model)
         for name in ("offset", "amplitude", "omega", "phase"):
             require_size(f"{section}.{name}", getattr(params, name), n, "joint")
         self._c = np.array(params.offset)

@@ -1,0 +1,172 @@
+"""Integral sliding-mode control with a nominal computed-torque part (seed 001, 3.2), and its
+adaptive fuzzy version (AFISMC).
+
+    e = θ - θ_d, ė = θ̇ - θ̇_d
+    s = ė + z,  ż = K_p ė + K_i e,  z(0) = -ė(0)  =>  s(0) = 0       (3.46, 3.47, 3.49-3.53)
+    τ_eq = M0(θ)(θ̈_d - K_p ė - K_i e) + C0(θ, θ̇) θ̇ + G0(θ)            (3.51, 3.57, 3.58)
+    τ_1  = -K_s sat(s/Φ)                                             (3.48, 3.55)
+    τ    = τ_eq + τ_1                                                (3.59, 3.60)
+
+ISMC: fixed K_p, K_i, K_s, Φ. AFISMC (3.2.2): K_p, K_i from a Mamdani tuner on (e, ė) with
+the 25 printed rules, and τ_1 = -(K̄_s / y_Ks(s_max)) y_Ks(s) from a Mamdani tuner on s with
+seven sets (its output is the saturated switching term itself: a signed output cannot multiply
+sat(s), models file B.3 item 8). The models file divides by the universe bound 0.01 instead;
+the centroid of the edge set is only 0.891 of it, so that reading caps the switching torque at
+0.891 K̄_s and lets joint 1 of the perturbed arm leave the boundary layer (README).
+Law state: z, (n,); it is set to -ė at the first sample.
+Discretisation: z_{k+1} = z_k + Ts (K_p ė_k + K_i e_k), with the gains of sample k.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from robotctl_ros.blocks.mamdani import Mamdani, TriangularSets
+from robotctl_ros.blocks.switching import sat
+from robotctl_ros.control.base import LAWS, ControlLaw
+from robotctl_ros.params import REQUIRED, ParameterError, require_size, spec
+
+
+@dataclass(frozen=True)
+class IsmcParams:
+    kp: tuple[float, ...] = spec(REQUIRED, "K_p of the integral surface, per joint", unit="1/s",
+                                 low=0.0, strict_low=True, min_size=1)
+    ki: tuple[float, ...] = spec(REQUIRED, "K_i of the integral surface, per joint",
+                                 unit="1/s^2", low=0.0, strict_low=True, min_size=1)
+    ks: tuple[float, ...] = spec(REQUIRED, "switching gain K_s, per joint", unit="N·m",
+                                 low=0.0, min_size=1)
+    phi: float = spec(REQUIRED, "boundary layer Φ of sat(s/Φ)", unit="rad/s", low=0.0,
+                      strict_low=True)
+
+
+class IntegralSmcBase(ControlLaw):
+    """The integral-sliding-mode structure; subclasses choose the gains and the switching."""
+
+    needs_model = True
+    signal_names = ("s", "Kp", "Ki", "tau_eq", "tau_1")
+
+    def gains(self, e: np.ndarray, de: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        raise NotImplementedError
+
+    def switching(self, s: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def initial_state(self) -> None:
+        return None  # z is set at the first sample, so that s(0) = 0
+
+    def step(self, t, z, measured, desired):
+        q, dq = measured.q, measured.dq
+        e, de = q - desired.q, dq - desired.dq
+        if z is None:
+            z = -de
+        s = de + z
+        kp, ki = self.gains(e, de)
+        m = self.model
+        tau_eq = m.mass_matrix(q) @ (desired.ddq - kp * de - ki * e) + \
+            m.coriolis_matrix(q, dq) @ dq + m.gravity(q)
+        tau_1 = self.switching(s)
+        z_next = z + self.Ts * (kp * de + ki * e)
+        return z_next, tau_eq + tau_1, np.concatenate([s, kp, ki, tau_eq, tau_1])
+
+
+@LAWS.register("ismc")
+class Ismc(IntegralSmcBase):
+    Params = IsmcParams
+
+    def __init__(self, params: IsmcParams, joint_names, period_s, section="law", model=None):
+        super().__init__(params, joint_names, period_s, section, model)
+        for name in ("kp", "ki", "ks"):
+            require_size(f"{section}.{name}", getattr(params, name), self.n, "joint")
+        self._kp, self._ki = np.array(params.kp), np.array(params.ki)
+        self._ks, self._phi = np.array(params.ks), params.phi
+
+    def gains(self, e, de):
+        return self._kp, self._ki
+
+    def switching(self, s):
+        return -self._ks * sat(s / self._phi)
+
+
+@dataclass(frozen=True)
+class AfismcParams:
+    gain_input_centres: tuple[float, ...] = spec(REQUIRED, "centres of the 5 sets NB, N, Z, P, "
+                                                 "PB on e and ė (inputs clipped to their "
+                                                 "range)", unit="rad, rad/s", min_size=2)
+    gain_input_half_width: float = spec(REQUIRED, "half-width of the e, ė sets",
+                                        unit="rad, rad/s", low=0.0, strict_low=True)
+    gain_output_centres: tuple[float, ...] = spec(REQUIRED, "centres of the output sets Z, PS, "
+                                                  "PM, P, PB on the normalised gain y",
+                                                  min_size=2)
+    gain_output_half_width: float = spec(REQUIRED, "half-width of the output sets", low=0.0,
+                                         strict_low=True)
+    kp_rules: tuple[int, ...] = spec(REQUIRED, "K_p rule table, ė-major (row ė, column e), "
+                                     "entries index gain_output_centres", low=0, min_size=1)
+    ki_rules: tuple[int, ...] = spec(REQUIRED, "K_i rule table, same layout", low=0,
+                                     min_size=1)
+    kp_offset: float = spec(REQUIRED, "K_p = kp_offset + kp_scale·y_p", unit="1/s", low=0.0)
+    kp_scale: float = spec(REQUIRED, "see kp_offset", unit="1/s", low=0.0)
+    ki_offset: float = spec(REQUIRED, "K_i = ki_offset + ki_scale·y_i", unit="1/s^2", low=0.0)
+    ki_scale: float = spec(REQUIRED, "see ki_offset", unit="1/s^2", low=0.0)
+    ks_centres: tuple[float, ...] = spec(REQUIRED, "centres of the 7 sets on s and on y_Ks "
+                                         "(NB..PB, LL..LR)", unit="rad/s", min_size=2)
+    ks_half_width: float = spec(REQUIRED, "half-width of the s and y_Ks sets", unit="rad/s",
+                                low=0.0, strict_low=True)
+    ks_rules: tuple[int, ...] = spec(REQUIRED, "K_s rule table: output set of each s set",
+                                     low=0, min_size=1)
+    ks_bar: tuple[float, ...] = spec(REQUIRED, "K̄_s: τ_1 = -(K̄_s / y_Ks(s_max))·y_Ks(s), "
+                                     "per joint", unit="N·m", low=0.0, min_size=1)
+
+    def check(self) -> None:
+        m = len(self.gain_input_centres)
+        for key in ("kp_rules", "ki_rules"):
+            rules = getattr(self, key)
+            if len(rules) != m * m:
+                raise ParameterError(key, f"needs {m}×{m} = {m * m} entries (one per pair of "
+                                     f"e and ė sets), got {len(rules)}")
+            if max(rules) >= len(self.gain_output_centres):
+                raise ParameterError(key, f"entries index gain_output_centres (0.."
+                                     f"{len(self.gain_output_centres) - 1}), got {max(rules)}")
+        if len(self.ks_rules) != len(self.ks_centres):
+            raise ParameterError("ks_rules", f"needs one entry per s set "
+                                 f"({len(self.ks_centres)}), got {len(self.ks_rules)}")
+        if max(self.ks_rules) >= len(self.ks_centres):
+            raise ParameterError("ks_rules", f"entries index the {len(self.ks_centres)} output "
+                                 f"sets, got {max(self.ks_rules)}")
+        for key in ("gain_input_centres", "gain_output_centres", "ks_centres"):
+            values = getattr(self, key)
+            if any(b <= a for a, b in zip(values, values[1:], strict=False)):
+                raise ParameterError(key, "centres must increase strictly")
+
+
+@LAWS.register("afismc")
+class Afismc(IntegralSmcBase):
+    Params = AfismcParams
+
+    def __init__(self, params: AfismcParams, joint_names, period_s, section="law", model=None):
+        super().__init__(params, joint_names, period_s, section, model)
+        p = params
+        require_size(f"{section}.ks_bar", p.ks_bar, self.n, "joint")
+        m = len(p.gain_input_centres)
+        e_sets = TriangularSets(p.gain_input_centres, p.gain_input_half_width)
+        out = TriangularSets(p.gain_output_centres, p.gain_output_half_width)
+        # the printed tables are ė-major; Mamdani's first input indexes rows, so inputs (ė, e)
+        self.kp_tuner = Mamdani([e_sets, e_sets], np.reshape(p.kp_rules, (m, m)), out)
+        self.ki_tuner = Mamdani([e_sets, e_sets], np.reshape(p.ki_rules, (m, m)), out)
+        s_sets = TriangularSets(p.ks_centres, p.ks_half_width)
+        self.ks_tuner = Mamdani([s_sets], p.ks_rules, s_sets)
+        # normalise by the largest output the tuner reaches (the edge set's centroid, 0.891 of
+        # the universe here), so that K̄_s is the switching authority, as K_s is for ISMC
+        y_max = float(self.ks_tuner(np.array([p.ks_centres[-1]]))[0])
+        if not y_max > 0:
+            raise ParameterError(f"{section}.ks_rules", "the K_s tuner's output at s = "
+                                 f"{p.ks_centres[-1]} is {y_max}, not > 0")
+        self._ks_gain = np.array(p.ks_bar) / y_max
+
+    def gains(self, e, de):
+        p = self.params
+        return (p.kp_offset + p.kp_scale * self.kp_tuner(de, e),
+                p.ki_offset + p.ki_scale * self.ki_tuner(de, e))
+
+    def switching(self, s):
+        return -self._ks_gain * self.ks_tuner(s)
