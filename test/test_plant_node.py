@@ -86,3 +86,27 @@ def test_lockstep_resends_until_answered(rig):
     assert h.spin_until(lambda: len(raw) >= 2, timeout_s=5.0)
     assert {stamp_ns(s.header.stamp) for s in raw} == {0}  # the same sample, re-sent
     assert plant.sim.k == 0
+
+
+def test_realtime_mode_holds_the_latest_command(scenario_file):
+    """Realtime: the plant ticks on the wall clock whether or not commands arrive, and applies
+    the latest valid command (zero-order hold) over each period."""
+    from robotctl_ros.nodes.controller_node import ControllerNode
+    h = RosHarness(["--ros-args", "--params-file", str(scenario_file("scara_rbfnn_fsmc")),
+                    "-p", "plant_sim:mode:=realtime", "-p", "plant_sim:period_s:=0.01",
+                    "-p", "controller:period_s:=0.01", "-p", "plant_sim:duration_s:=0.5"])
+    try:
+        plant = h.add(PlantNode(context=h.context))
+        fake = h.add(Node("observer", context=h.context))
+        states: list[JointState] = []
+        fake.create_subscription(JointState, "joint_states", states.append, 100)
+        assert h.spin_until(lambda: plant.sim.k >= 5, 10.0)  # ticks with no controller at all
+        assert np.array_equal(plant.sim.u_applied, np.zeros(3))
+        ctrl = h.add(ControllerNode("rbfnn_fuzzy_smc", context=h.context))
+        assert h.spin_until(lambda: plant.done, 20.0)
+        assert plant.sim.k == 50 and plant.rejected == 0
+        stamps = [stamp_ns(s.header.stamp) for s in states]
+        assert stamps == sorted(set(stamps))  # one state per tick, in order
+        assert ctrl.rejected == 0 and np.any(plant.sim.u_applied != 0.0)  # commands applied
+    finally:
+        h.close()
