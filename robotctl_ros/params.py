@@ -209,3 +209,14 @@ def require_size(key: str, values: tuple, n: int, what: str) -> None:
     """Raise a :class:`ParameterError` unless ``values`` has ``n`` entries (one per ``what``)."""
     if len(values) != n:
         raise ParameterError(key, f"expected {n} values (one per {what}), got {len(values)}")
+
+
+def check_rule_table(key: str, rules: tuple[int, ...], entries: int, per: str,
+                     outputs: int, output_name: str) -> None:
+    """A fuzzy rule table: ``entries`` entries (one per ``per``), each indexing one of
+    ``outputs`` output sets called ``output_name``; raise naming ``key`` otherwise."""
+    if len(rules) != entries:
+        raise ParameterError(key, f"needs {entries} entries (one per {per}), got {len(rules)}")
+    if max(rules) >= outputs:
+        raise ParameterError(key, f"entries index {output_name} (0..{outputs - 1}), got "
+                             f"{max(rules)}")

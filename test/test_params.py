@@ -22,10 +22,10 @@ AFISMC = {k: v for k, v in load_params_file(CONFIG / "planar_afismc.yaml")["cont
 
 
 @pytest.mark.parametrize("overrides, key, problem", [
-    ({"law.kp_rules": [0, 1, 2]}, r"controller\.law\.kp_rules", r"needs 5×5 = 25 entries"),
+    ({"law.kp_rules": [0, 1, 2]}, r"controller\.law\.kp_rules", r"needs 25 entries .*5×5"),
     ({"law.ki_rules": [9] * 25}, r"controller\.law\.ki_rules", "entries index"),
     ({"law.ks_rules": []}, r"controller\.law\.ks_rules", "at least 1 values"),
-    ({"law.ks_rules": [0, 1, 2]}, r"controller\.law\.ks_rules", "one entry per s set"),
+    ({"law.ks_rules": [0, 1, 2]}, r"controller\.law\.ks_rules", r"7 entries \(one per s set\)"),
     ({"law.ks_centres": [0.01, 0.0, -0.01, 0.02, 0.03, 0.04, 0.05]},
      r"controller\.law\.ks_centres", "increase strictly"),
     ({"law.ks_bar": [2.0, -1.0, 2.0]}, r"controller\.law\.ks_bar\[1\]", ">= 0"),
@@ -59,7 +59,7 @@ def test_model_based_law_needs_a_nominal_model():
     ({"law.eta": True}, r"controller\.law\.eta", "expected a number"),
     ({"law.eta": -1.0}, r"controller\.law\.eta", ">= 0"),
     ({"law.k_max": [60.0, 40.0]}, r"controller\.law\.k_max", "expected 3 values"),
-    ({"law.rules": [3, 2, 1]}, r"controller\.law\.rules", "one entry per input set"),
+    ({"law.rules": [3, 2, 1]}, r"controller\.law\.rules", r"7 entries \(one per input set\)"),
     ({"law.rules": [9, 2, 1, 0, 1, 2, 3]}, r"controller\.law\.rules", "index output_levels"),
     ({"law.rbf_spreads": [0.1, 0.2]}, r"controller\.law\.rbf_spreads", "one spread per"),
     ({"law.rbf_spreads": [0.1, 0.0, 0.2, 0.3, 0.4]}, r"rbf_spreads\[1\]", "> 0"),

@@ -29,3 +29,17 @@ CONTRACT_QOS = Qos(QosHistory.KEEP_LAST, 100, QosReliability.RELIABLE, QosDurabi
 def bag_topic(name: str) -> str:
     """The absolute name a relative topic has in a bag recorded in the root namespace."""
     return name if name.startswith("/") else "/" + name
+
+
+def _qos_time(duration) -> QosTime:
+    sec, nsec = divmod(duration.nanoseconds, 1_000_000_000)
+    return QosTime(sec, nsec)
+
+
+def to_bag_qos(p) -> Qos:
+    """An rclpy QoSProfile (duck-typed: no rclpy import here) -> the rosbags Qos stored as
+    offered_qos_profiles. The policy enums share rmw's numbering."""
+    return Qos(QosHistory(int(p.history)), p.depth, QosReliability(int(p.reliability)),
+               QosDurability(int(p.durability)), _qos_time(p.deadline), _qos_time(p.lifespan),
+               QosLiveliness(int(p.liveliness)), _qos_time(p.liveliness_lease_duration),
+               p.avoid_ros_namespace_conventions)

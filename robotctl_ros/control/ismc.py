@@ -25,7 +25,7 @@ import numpy as np
 from robotctl_ros.blocks.mamdani import Mamdani, TriangularSets
 from robotctl_ros.blocks.switching import sat
 from robotctl_ros.control.base import LAWS, ControlLaw
-from robotctl_ros.params import REQUIRED, ParameterError, require_size, spec
+from robotctl_ros.params import REQUIRED, ParameterError, check_rule_table, require_size, spec
 
 
 @dataclass(frozen=True)
@@ -120,19 +120,10 @@ class AfismcParams:
     def check(self) -> None:
         m = len(self.gain_input_centres)
         for key in ("kp_rules", "ki_rules"):
-            rules = getattr(self, key)
-            if len(rules) != m * m:
-                raise ParameterError(key, f"needs {m}×{m} = {m * m} entries (one per pair of "
-                                     f"e and ė sets), got {len(rules)}")
-            if max(rules) >= len(self.gain_output_centres):
-                raise ParameterError(key, f"entries index gain_output_centres (0.."
-                                     f"{len(self.gain_output_centres) - 1}), got {max(rules)}")
-        if len(self.ks_rules) != len(self.ks_centres):
-            raise ParameterError("ks_rules", f"needs one entry per s set "
-                                 f"({len(self.ks_centres)}), got {len(self.ks_rules)}")
-        if max(self.ks_rules) >= len(self.ks_centres):
-            raise ParameterError("ks_rules", f"entries index the {len(self.ks_centres)} output "
-                                 f"sets, got {max(self.ks_rules)}")
+            check_rule_table(key, getattr(self, key), m * m, f"pair of the {m}×{m} e and ė "
+                             "sets", len(self.gain_output_centres), "gain_output_centres")
+        check_rule_table("ks_rules", self.ks_rules, len(self.ks_centres), "s set",
+                         len(self.ks_centres), "the s output sets")
         for key in ("gain_input_centres", "gain_output_centres", "ks_centres"):
             values = getattr(self, key)
             if any(b <= a for a, b in zip(values, values[1:], strict=False)):

@@ -23,7 +23,7 @@ from robotctl_ros.blocks.rbf import GaussianRBF
 from robotctl_ros.blocks.switching import shifted_sigmoid
 from robotctl_ros.control.base import LAWS, ControlLaw
 from robotctl_ros.control.sliding import sliding_surface
-from robotctl_ros.params import REQUIRED, ParameterError, require_size, spec
+from robotctl_ros.params import REQUIRED, ParameterError, check_rule_table, require_size, spec
 
 
 @dataclass(frozen=True)
@@ -54,12 +54,8 @@ class RbfnnFuzzySmcParams:
     eta: float = spec(REQUIRED, "learning rate η of the weight update", low=0.0)
 
     def check(self) -> None:
-        if len(self.rules) != len(self.input_centres):
-            raise ParameterError("rules", f"needs one entry per input set "
-                                 f"({len(self.input_centres)}), got {len(self.rules)}")
-        if max(self.rules) >= len(self.output_levels):
-            raise ParameterError("rules", f"entries index output_levels (0.."
-                                 f"{len(self.output_levels) - 1}), got {max(self.rules)}")
+        check_rule_table("rules", self.rules, len(self.input_centres), "input set",
+                         len(self.output_levels), "output_levels")
         if len(self.rbf_spreads) != len(self.rbf_centres):
             raise ParameterError("rbf_spreads", f"needs one spread per centre "
                                  f"({len(self.rbf_centres)}), got {len(self.rbf_spreads)}")

@@ -14,16 +14,8 @@ import time
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from rosbags.interfaces import (
-    Qos,
-    QosDurability,
-    QosHistory,
-    QosLiveliness,
-    QosReliability,
-    QosTime,
-)
 
-from robotctl_ros.bag.contract import CONTRACT_QOS, CONTRACT_TOPICS
+from robotctl_ros.bag.contract import CONTRACT_QOS, CONTRACT_TOPICS, to_bag_qos
 from robotctl_ros.bag.recording import RecorderParams
 from robotctl_ros.bag.writer import BagWriter
 from robotctl_ros.nodes.ros_params import declare_validated, override_values
@@ -31,19 +23,6 @@ from robotctl_ros.params import ParameterError, build, reject_unknown
 from robotctl_ros.scenario import RECORDER_NODE, ROS_BUILTIN
 
 DRAIN_MAX_S = 5.0
-
-
-def _qos_time(d) -> QosTime:
-    sec, nsec = divmod(d.nanoseconds, 1_000_000_000)
-    return QosTime(sec, nsec)
-
-
-def to_bag_qos(p: QoSProfile) -> Qos:
-    """rclpy QoSProfile -> the rosbags Qos stored as offered_qos_profiles."""
-    return Qos(QosHistory(int(p.history)), p.depth, QosReliability(int(p.reliability)),
-               QosDurability(int(p.durability)), _qos_time(p.deadline), _qos_time(p.lifespan),
-               QosLiveliness(int(p.liveliness)), _qos_time(p.liveliness_lease_duration),
-               p.avoid_ros_namespace_conventions)
 
 
 def message_class(msgtype: str):
