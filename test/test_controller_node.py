@@ -82,3 +82,15 @@ def test_stale_state_refused(rig):
     assert "joint_states: stale sample (stamp 2.000000 s is 8.000 s old" in ctrl.last_rejection
     pub.publish(joint_state_msg(9_900 * MS, NAMES, [0.0] * 3, [0.0] * 3))  # fresh enough
     assert h.spin_until(lambda: len(commands) == 1)
+
+
+def test_parameters_declared_read_only_with_units(rig):
+    """Every schema parameter is a declared, read-only ROS parameter carrying its unit."""
+    from rclpy.parameter import Parameter
+    _, ctrl, _, _, _ = rig
+    assert list(ctrl.get_parameter("law.lam").value) == [2.5, 3.0, 14.0]
+    assert ctrl.get_parameter("law.kind").value == "rbfnn_fuzzy_smc"
+    (desc,) = ctrl.describe_parameters(["law.lam"])
+    assert desc.read_only and "[1/s]" in desc.description
+    result = ctrl.set_parameters([Parameter("law.eta", value=1.0)])[0]
+    assert not result.successful and ctrl.get_parameter("law.eta").value == 1000.0
