@@ -104,3 +104,23 @@ def test_executables_publish_and_exit_on_sigint(install, law, tmp_path):
         assert code == 0, out
     topics = read_topics(bag)  # closed cleanly: metadata.yaml matches the file
     assert len(topics["/joint_states"]) >= 100 and len(topics["/commands/effort"]) >= 100
+
+
+def test_pip_builds_a_wheel_with_every_executable_and_the_configs(tmp_path):
+    """`pip install .` path: the wheel carries both packages, the console scripts and the
+    ament resource / configs as data files."""
+    import zipfile
+    proc = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps",
+                           "--no-build-isolation", "-q", "-w", str(tmp_path), str(REPO)],
+                          capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    (wheel,) = tmp_path.glob("robotctl_ros-*.whl")
+    names = zipfile.ZipFile(wheel).namelist()
+    assert "robotctl_ros/cli.py" in names and "plant_sim/node.py" in names
+    entry_points = zipfile.ZipFile(wheel).read(next(n for n in names if
+                                                   n.endswith("entry_points.txt"))).decode()
+    for exe in NODE_EXECUTABLES + ("robotctl",):
+        assert f"{exe} = " in entry_points, exe
+    assert any(n.endswith("share/robotctl_ros/config/scara_rbfnn_fsmc.yaml") for n in names)
+    assert any(n.endswith("share/ament_index/resource_index/packages/robotctl_ros")
+               for n in names)
