@@ -110,8 +110,11 @@ def test_pip_builds_a_wheel_with_every_executable_and_the_configs(tmp_path):
     """`pip install .` path: the wheel carries both packages, the console scripts and the
     ament resource / configs as data files."""
     import zipfile
+    src = tmp_path / "src"  # setuptools builds in-tree: build a copy, leave the repo clean
+    shutil.copytree(REPO, src, ignore=shutil.ignore_patterns(".venv", ".git", "runs", "build",
+                                                             "*.egg-info", "__pycache__"))
     proc = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps",
-                           "--no-build-isolation", "-q", "-w", str(tmp_path), str(REPO)],
+                           "--no-build-isolation", "-q", "-w", str(tmp_path), str(src)],
                           capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     (wheel,) = tmp_path.glob("robotctl_ros-*.whl")

@@ -33,7 +33,7 @@ class ScaraModelParams:
 
 
 class ScaraModel:
-    """M(q), C(q, q̇), G and the forward kinematics of the SCARA (pure numpy)."""
+    """M(q), C(q, q̇), G of the SCARA (pure numpy)."""
 
     n = 3
 
@@ -79,10 +79,3 @@ class ScaraModel:
     def energy(self, q: np.ndarray, dq: np.ndarray) -> float:
         """Kinetic + potential energy ½ q̇ᵀ M q̇ + m3 g q3 [J]."""
         return float(0.5 * dq @ self.mass_matrix(q) @ dq + self._G[2] * q[2])
-
-    def forward_kinematics(self, q: np.ndarray) -> np.ndarray:
-        """Tool position (x, y, z) [m]; z measured from the tool height at q3 = 0."""
-        l1, l2 = self.p.l
-        return np.array([l1 * math.cos(q[0]) + l2 * math.cos(q[0] + q[1]),
-                         l1 * math.sin(q[0]) + l2 * math.sin(q[0] + q[1]), q[2]])
-
