@@ -1,0 +1,168 @@
+"""Single flexible link clamped to a rotating hub, with a tip point mass: Euler-Bernoulli beam,
+assumed modes (seed 002; models file flexible_arms.md, A.1.3-A.1.6).
+
+Modes: the clamped-free + tip-mass eigenfunctions
+    φ_i(x) = C_i [cosh β_i x - cos β_i x - σ_i (sinh β_i x - sin β_i x)],
+    σ_i = (cosh λ_i + cos λ_i) / (sinh λ_i + sin λ_i),  λ_i = β_i L roots of
+    1 + cos λ cosh λ + μ λ (cos λ sinh λ - sin λ cosh λ) = 0,  μ = m / (ρ L),
+    ω_i = β_i² √(EI/ρ), mass-orthonormal with the tip mass: ∫ρ φ_i φ_j dx + m φ_i(L) φ_j(L) = δ_ij
+    (then ∫EI φ_i'' φ_j'' dx = ω_i² δ_ij).
+Reduced model, x1 = [θ, q_1..q_N] (eq. 11-12): M(x1) ẍ1 + V(x1, x2) x2 + F(x2) + K(x1) = [τ, 0..]
+    M = [[J_t + Σq², hᵀ], [h, I]],  J_t = I_h + ρL³/3 + mL²,  h_i = ∫ρ x φ_i dx + m L φ_i(L)
+    V = [[Σ q_i q̇_i, θ̇ qᵀ], [-θ̇ q, 0]] (Christoffel form),  F = [b θ̇; D_q q̇],
+    D_q = γ0 ∫ρ φ_i φ_j dx + γ1 diag(ω²),  K = [0; diag(ω²) q].
+Units: m, kg, N·m², kg/m, kg·m², rad; q_i in kg^½·m (w = φ·q in m).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from robotctl_ros.params import REQUIRED, ParameterError, spec
+
+
+@dataclass(frozen=True)
+class FlexibleLinkParams:
+    EI: float = spec(REQUIRED, "flexural rigidity", unit="N·m^2", low=0.0, strict_low=True)
+    rho: float = spec(REQUIRED, "linear density ρ", unit="kg/m", low=0.0, strict_low=True)
+    L: float = spec(REQUIRED, "link length", unit="m", low=0.0, strict_low=True)
+    m_tip: float = spec(REQUIRED, "tip point mass m", unit="kg", low=0.0)
+    I_h: float = spec(REQUIRED, "hub inertia", unit="kg·m^2", low=0.0, strict_low=True)
+    gamma0: float = spec(REQUIRED, "mass-proportional (external) damping factor γ0",
+                         unit="1/s", low=0.0)
+    gamma1: float = spec(REQUIRED, "stiffness-proportional (internal) damping factor γ1",
+                         unit="s", low=0.0)
+    b: float = spec(REQUIRED, "hub viscous friction", unit="N·m·s/rad", low=0.0)
+    modes: int = spec(REQUIRED, "number of assumed modes N", low=1, high=6)
+
+
+def characteristic(lam: float, mu: float) -> float:
+    """The clamped-free + tip-mass frequency equation divided by cosh λ (same roots, bounded)."""
+    return (1.0 / math.cosh(lam) + math.cos(lam)
+            + mu * lam * (math.cos(lam) * math.tanh(lam) - math.sin(lam)))
+
+
+def eigenvalues(mu: float, count: int) -> np.ndarray:
+    """The first ``count`` positive roots λ_i of :func:`characteristic` (scan + bisection)."""
+    roots, step, a = [], 0.01, 1e-6
+    fa = characteristic(a, mu)
+    while len(roots) < count:
+        b = a + step
+        fb = characteristic(b, mu)
+        if fa * fb < 0:
+            lo, hi, flo = a, b, fa
+            for _ in range(200):
+                mid = 0.5 * (lo + hi)
+                fm = characteristic(mid, mu)
+                if flo * fm <= 0:
+                    hi = mid
+                else:
+                    lo, flo = mid, fm
+            roots.append(0.5 * (lo + hi))
+        a, fa = b, fb
+    return np.array(roots)
+
+
+class FlexibleLinkModel:
+    """Assumed-modes model of the flexible link (pure numpy); state x = [θ, q, θ̇, q̇]."""
+
+    def __init__(self, p: FlexibleLinkParams):
+        self.p = p
+        self.n_modes = p.modes
+        self.n = 1 + p.modes
+        mu = p.m_tip / (p.rho * p.L)
+        self.lam = eigenvalues(mu, p.modes)
+        self.beta = self.lam / p.L
+        self.omega = self.beta**2 * math.sqrt(p.EI / p.rho)
+        self.sigma = (np.cosh(self.lam) + np.cos(self.lam)) / (np.sinh(self.lam) +
+                                                                np.sin(self.lam))
+        nodes, weights = np.polynomial.legendre.leggauss(96)
+        self._x = 0.5 * p.L * (nodes + 1.0)
+        self._w = 0.5 * p.L * weights
+        raw = self._shape(self._x, np.ones(p.modes))
+        raw_tip = self._shape(np.array([p.L]), np.ones(p.modes))[:, 0]
+        self.C = 1.0 / np.sqrt((p.rho * raw**2) @ self._w + p.m_tip * raw_tip**2)
+        phi = raw * self.C[:, None]
+        self.phi_tip = raw_tip * self.C
+        self.beam_mass = p.rho * (phi * self._w) @ phi.T           # ∫ρ φ_i φ_j dx
+        self.h = p.rho * (phi * self._x * self._w).sum(axis=1) + p.m_tip * p.L * self.phi_tip
+        self.J_t = p.I_h + p.rho * p.L**3 / 3.0 + p.m_tip * p.L**2
+        self.D_q = p.gamma0 * self.beam_mass + p.gamma1 * np.diag(self.omega**2)
+        self._k = self.omega**2
+
+    def _shape(self, x: np.ndarray, C: np.ndarray, derivative: int = 0) -> np.ndarray:
+        """C_i times the (derivative of the) raw mode shape at x, shape (modes, len(x))."""
+        bx = self.beta[:, None] * x[None, :]
+        s = self.sigma[:, None]
+        b = self.beta[:, None] ** derivative
+        ch, c, sh, sn = np.cosh(bx), np.cos(bx), np.sinh(bx), np.sin(bx)
+        forms = {0: (ch - c - s * (sh - sn)), 1: (sh + sn - s * (ch - c)),
+                 2: (ch + c - s * (sh + sn)), 3: (sh - sn - s * (ch + c))}
+        return C[:, None] * b * forms[derivative]
+
+    def mode_shapes(self, x: np.ndarray, derivative: int = 0) -> np.ndarray:
+        """φ_i^(derivative)(x), the normalised shapes, (modes, len(x)) [kg^-½ · m^-derivative]."""
+        return self._shape(np.asarray(x, dtype=float), self.C, derivative)
+
+    def tip_deflection(self, q: np.ndarray) -> float:
+        """w(L, t) = Σ φ_i(L) q_i [m]."""
+        return float(self.phi_tip @ q)
+
+    def mass_matrix(self, x1: np.ndarray) -> np.ndarray:
+        q = x1[1:]
+        M = np.eye(self.n)
+        M[0, 0] = self.J_t + q @ q
+        M[0, 1:] = M[1:, 0] = self.h
+        return M
+
+    def coriolis_matrix(self, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
+        q, dth, dq = x1[1:], x2[0], x2[1:]
+        V = np.zeros((self.n, self.n))
+        V[0, 0] = q @ dq
+        V[0, 1:] = dth * q
+        V[1:, 0] = -dth * q
+        return V
+
+    def damping(self, x2: np.ndarray) -> np.ndarray:
+        """F(x2) = [b θ̇; D_q q̇]."""
+        out = np.empty(self.n)
+        out[0] = self.p.b * x2[0]
+        out[1:] = self.D_q @ x2[1:]
+        return out
+
+    def stiffness(self, x1: np.ndarray) -> np.ndarray:
+        """K(x1) = [0; ω² q]."""
+        out = np.zeros(self.n)
+        out[1:] = self._k * x1[1:]
+        return out
+
+    def forward_dynamics(self, x1: np.ndarray, x2: np.ndarray, tau: float) -> np.ndarray:
+        """ẍ1 = M⁻¹ ([τ, 0..] - V x2 - F - K) (solve: M is badly conditioned, cond ≈ 460)."""
+        rhs = -self.coriolis_matrix(x1, x2) @ x2 - self.damping(x2) - self.stiffness(x1)
+        rhs[0] += tau
+        return np.linalg.solve(self.mass_matrix(x1), rhs)
+
+    def energy(self, x1: np.ndarray, x2: np.ndarray) -> float:
+        """½ x2ᵀ M x2 + ½ Σ ω_i² q_i² [J]."""
+        q = x1[1:]
+        return float(0.5 * x2 @ self.mass_matrix(x1) @ x2 + 0.5 * (self._k * q) @ q)
+
+
+def check_modes_resolved(model: FlexibleLinkModel, period_s: float, substeps: int,
+                         key: str = "substeps") -> None:
+    """RK4 is stable for |λ h| ≲ 2.8; refuse an internal step too coarse for the stiffest
+    free-hub mode (raise naming ``key``)."""
+    M0 = model.mass_matrix(np.zeros(model.n))
+    K0 = np.diag(np.concatenate([[0.0], model._k]))
+    D0 = np.diag(np.concatenate([[model.p.b], np.zeros(model.n_modes)]))
+    D0[1:, 1:] = model.D_q
+    Minv = np.linalg.inv(M0)
+    A = np.block([[np.zeros((model.n, model.n)), np.eye(model.n)], [-Minv @ K0, -Minv @ D0]])
+    fastest = np.abs(np.linalg.eigvals(A)).max()
+    h = period_s / substeps
+    if fastest * h > 2.0:
+        raise ParameterError(key, f"RK4 step {h:.3g} s is too coarse for the fastest mode "
+                             f"(|λ| = {fastest:.1f} 1/s): need h·|λ| <= 2, i.e. substeps >= "
+                             f"{math.ceil(fastest * period_s / 2.0)}")
