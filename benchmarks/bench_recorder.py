@@ -5,6 +5,8 @@
 A publisher floods `commands/effort` (Float64MultiArray of 3 doubles, the contract's command)
 with a history deep enough never to overwrite unacknowledged samples; the figure is messages
 recorded per second over the flood, and "dropped" counts published-but-not-recorded messages.
+A burst larger than the recorder's queue depth (10000) overflows it: with rclpy 7.1.6's
+EventsExecutor the in-process recorder was then seen to stall, which the output shows.
 """
 from __future__ import annotations
 
@@ -100,13 +102,15 @@ def cross_process(n: int, out: Path) -> tuple[float, int]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--messages", type=int, default=20000)
+    parser.add_argument("--messages", type=int, nargs="+", default=[5000, 20000],
+                        help="burst sizes (the recorder's queue depth is 10000)")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
-        rate, dropped = in_process(args.messages, Path(tmp) / "in")
-        print(f"recorder in-process     {rate:10.0f} msgs/s   dropped {dropped}")
-        rate, dropped = cross_process(args.messages, Path(tmp) / "cross")
-        print(f"recorder cross-process  {rate:10.0f} msgs/s   dropped {dropped}")
+        for n in args.messages:
+            rate, dropped = in_process(n, Path(tmp) / f"in{n}")
+            print(f"burst {n:6d}  recorder in-process     {rate:10.0f} msgs/s   dropped {dropped}")
+            rate, dropped = cross_process(n, Path(tmp) / f"cross{n}")
+            print(f"burst {n:6d}  recorder cross-process  {rate:10.0f} msgs/s   dropped {dropped}")
 
 
 if __name__ == "__main__":

@@ -152,16 +152,14 @@ def test_report_of_a_broken_bag_says_what_is_wrong(bags, tmp_path, capfd, how, p
 def test_recover_keeps_everything_flushed(tmp_path):
     """Write 1000 messages, flushing every 100; cut the file as a SIGKILL would leave it after
     message 750 (no summary, no metadata.yaml, a partial chunk): 700 are recovered."""
+    from robotctl_ros.bag import cdr
     from robotctl_ros.bag.contract import CONTRACT_QOS
-    from robotctl_ros.bag.offline import _F64, _LAYOUT
-    from robotctl_ros.bag.writer import TYPESTORE
     writer = BagWriter(tmp_path / "bag")
     writer.add_topic("/commands/effort", "std_msgs/msg/Float64MultiArray", [CONTRACT_QOS])
     (mcap,) = (tmp_path / "bag").glob("*.mcap")
     snapshot = b""
     for i in range(1000):
-        msg = _F64(layout=_LAYOUT(dim=[], data_offset=0), data=np.array([float(i)]))
-        writer.write("/commands/effort", i * 1000, TYPESTORE.serialize_cdr(msg, msg.__msgtype__))
+        writer.write("/commands/effort", i * 1000, cdr.float64_multi_array([float(i)]))
         if (i + 1) % 100 == 0:
             writer.flush()
         if i == 749:
