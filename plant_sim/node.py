@@ -23,9 +23,16 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from plant_sim.simulator import CommandError, Simulator, check_command, parse_plant_node, seconds
+from plant_sim.simulator import (
+    CommandError,
+    Simulator,
+    check_command,
+    n_samples,
+    parse_plant_node,
+    seconds,
+)
 from robotctl_ros.nodes.conversions import QOS_DEPTH, Outbox, fill_joint_state
-from robotctl_ros.nodes.ros_params import declare_kind, declare_validated, override_values
+from robotctl_ros.nodes.ros_params import declare_section, declare_validated, override_values
 from robotctl_ros.nodes.spin import run_node
 from robotctl_ros.scenario import PLANT_NODE, ROS_BUILTIN
 
@@ -39,11 +46,11 @@ class PlantNode(Node):
         self.params, plant = parse_plant_node(override_values(self), self.get_name(),
                                               ROS_BUILTIN)
         declare_validated(self, self.params)
-        declare_kind(self, "plant", plant.kind)
-        declare_validated(self, plant.params, "plant.")
+        declare_section(self, "plant", plant.kind, plant.params)
         self.plant = plant
         self.sim = Simulator(plant, self.params)
-        self.n_total = round(self.params.duration_s / self.params.period_s)
+        self.n_total = (n_samples(self.params.duration_s, self.params.period_s)
+                        if self.params.duration_s > 0 else 0)  # 0: run until stopped
         self.command_topic = f"commands/{plant.input_kind}"
         self.pub_state = self.create_publisher(JointState, "joint_states", QOS_DEPTH)
         self.pub_truth = self.create_publisher(JointState, "ground_truth/joint_states",

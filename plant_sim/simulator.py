@@ -33,6 +33,11 @@ def period_ns(period_s: float, key: str = "period_s") -> int:
     return ns
 
 
+def n_samples(duration_s: float, period_s: float) -> int:
+    """Number of control samples in a run of ``duration_s`` (at least one)."""
+    return max(1, round(duration_s / period_s))
+
+
 @dataclass(frozen=True)
 class SimulatorParams:
     """Plant-node parameters besides the ``plant`` section."""

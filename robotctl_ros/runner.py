@@ -4,16 +4,11 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from plant_sim.simulator import Simulator, check_command, seconds
+from plant_sim.simulator import Simulator, check_command, n_samples, seconds
 from robotctl_ros.bag.offline import OfflineBag
 from robotctl_ros.bag.writer import BagWriter
 from robotctl_ros.record import RecordBuilder, RunRecord
 from robotctl_ros.scenario import Scenario
-
-
-def n_samples(duration_s: float, period_s: float) -> int:
-    """Number of control samples in a run of ``duration_s``."""
-    return max(1, round(duration_s / period_s))
 
 
 def simulate(scenario: Scenario, duration_s: float | None = None,

@@ -12,6 +12,7 @@ from typing import Any
 
 from plant_sim.plants import Plant
 from plant_sim.simulator import SimulatorParams, parse_plant_node
+from robotctl_ros.bag.recording import RecorderParams
 from robotctl_ros.control.loop import ControlLoop, parse_controller_node
 from robotctl_ros.paramfile import load_params_file
 from robotctl_ros.params import ParameterError, build, reject_unknown, spec
@@ -81,7 +82,6 @@ def validate(path: Path, nodes: dict[str, dict[str, Any]]) -> Scenario:
     except ParameterError as err:
         raise err.under(RUN_NODE + ".") from None
     if RECORDER_NODE in nodes:  # its output directory is given per run
-        from robotctl_ros.bag.recording import RecorderParams
         rec_flat = {"output": "-", **nodes[RECORDER_NODE]}
         used = set()
         try:

@@ -46,8 +46,6 @@ def read_topics(path: str | Path,
             done += 1
             if progress is not None and done % 20000 == 0:
                 progress(done, total)
-    except BagError:
-        raise
     except Exception as err:
         raise BagError(f"bag {path}: reading message {done + 1} of {total} failed "
                        f"({type(err).__name__}: {err}); the bag is truncated or corrupt; "
@@ -91,8 +89,10 @@ def record_from_topics(topics: dict[str, list[Any]], path: str | Path = "") -> R
     stamps = np.array([stamp_ns(s) for s in states])
     period_ns = int(np.median(np.diff(stamps))) if stamps.size > 1 else 0
     rec = RecordBuilder(joints, period_ns * 1e-9, labels, len(states))
+    index: dict[tuple[str, ...], list[int]] = {}
     for k, s in enumerate(states):
-        idx = [list(s.name).index(j) for j in joints]
+        names = tuple(s.name)
+        idx = index.get(names) or index.setdefault(names, [names.index(j) for j in joints])
         r, g = refs[stamps[k]], sigs[stamps[k]]
         rec.add(stamps[k] * 1e-9, s.position[idx], s.velocity[idx], commands[k].data,
                 r.position, r.velocity, g.position)

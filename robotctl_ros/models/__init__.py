@@ -5,12 +5,10 @@ plant's true ones); laws and references that need a model receive this one.
 """
 from __future__ import annotations
 
-from robotctl_ros.models.planar3 import Planar3Model, Planar3Params
-from robotctl_ros.models.scara import ScaraModel, ScaraModelParams
+from robotctl_ros.models.planar3 import Planar3Model
+from robotctl_ros.models.scara import ScaraModel
 from robotctl_ros.registry import Registry
 
 MODELS: Registry = Registry("model")
-ScaraModel.Params = ScaraModelParams
-Planar3Model.Params = Planar3Params
 MODELS.register("scara")(ScaraModel)
 MODELS.register("planar3")(Planar3Model)

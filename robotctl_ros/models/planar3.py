@@ -53,6 +53,7 @@ class Planar3Model:
     """Kinematics and dynamics of the planar RRR arm (pure numpy)."""
 
     n = 3
+    Params = Planar3Params
 
     def __init__(self, p: Planar3Params):
         self.p = p

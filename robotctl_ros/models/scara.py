@@ -36,6 +36,7 @@ class ScaraModel:
     """M(q), C(q, q̇), G of the SCARA (pure numpy)."""
 
     n = 3
+    Params = ScaraModelParams
 
     def __init__(self, p: ScaraModelParams):
         self.p = p

@@ -26,7 +26,7 @@ from robotctl_ros.nodes.conversions import (
     StateError,
     fill_joint_state,
 )
-from robotctl_ros.nodes.ros_params import declare_kind, declare_validated, override_values
+from robotctl_ros.nodes.ros_params import declare_section, declare_validated, override_values
 from robotctl_ros.scenario import CONTROLLER_NODE, ROS_BUILTIN
 
 
@@ -38,13 +38,10 @@ class ControllerNode(Node):
                                           ROS_BUILTIN)
         law, ref = self.loop.law, self.loop.reference
         declare_validated(self, self.loop.params)
-        declare_kind(self, "law", law.kind)
-        declare_validated(self, law.params, "law.")
-        declare_kind(self, "reference", ref.kind)
-        declare_validated(self, ref.params, "reference.")
+        declare_section(self, "law", law.kind, law.params)
+        declare_section(self, "reference", ref.kind, ref.params)
         if self.loop.model is not None:
-            declare_kind(self, "nominal", self.loop.model.kind)
-            declare_validated(self, self.loop.model.p, "nominal.")
+            declare_section(self, "nominal", self.loop.model.kind, self.loop.model.p)
         self.joint_names = self.loop.joint_names
         self.signal_labels = list(self.loop.signal_labels)
         self._reader = JointStateReader(self.joint_names, "joint_states")

@@ -14,12 +14,12 @@ import rclpy
 from rclpy.node import Node
 
 from plant_sim.node import PlantNode
+from plant_sim.simulator import n_samples
 from robotctl_ros.bag.reader import record_from_bag
 from robotctl_ros.nodes.controller_node import ControllerNode
 from robotctl_ros.nodes.recorder_node import RecorderNode
 from robotctl_ros.nodes.spin import make_executor
 from robotctl_ros.record import RunRecord
-from robotctl_ros.runner import n_samples
 from robotctl_ros.scenario import Scenario
 
 

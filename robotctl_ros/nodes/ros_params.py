@@ -30,13 +30,12 @@ def declare_validated(node: Node, schema_instance: Any, prefix: str = "") -> Non
     """Declare every parameter of a validated schema instance, read-only, with description."""
     for info in describe(schema_instance, prefix):
         value = list(info.default) if isinstance(info.default, tuple) else info.default
-        if node.has_parameter(info.name):
-            continue
         node.declare_parameter(info.name, value, ParameterDescriptor(
             description=info.description, read_only=True, dynamic_typing=True))
 
 
-def declare_kind(node: Node, section: str, kind: str) -> None:
-    """Declare the ``<section>.kind`` selector read-only."""
+def declare_section(node: Node, section: str, kind: str, params: Any) -> None:
+    """Declare ``<section>.kind`` and the selected class's validated parameters, read-only."""
     node.declare_parameter(f"{section}.kind", kind, ParameterDescriptor(
         description=f"which {section} implementation runs", read_only=True, dynamic_typing=True))
+    declare_validated(node, params, f"{section}.")
