@@ -39,6 +39,7 @@ def test_step_ramp_sine_known_answers():
     assert c["total_variation"][1] == pytest.approx(3999 * DT)
     assert m["window"]["total_variation_per_s"][0] == pytest.approx(0.0)  # step before window
     assert m["window"]["max_abs_error"][0] == 0.0
+    assert m["window"]["rms_error"][2] == pytest.approx(0.5 / np.sqrt(2), rel=1e-6)
     assert m["signals"]["s.j0"] == {"max_abs": 1.0, "max_abs_window": 0.0}
     assert m["samples"] == 4000 and m["duration_s"] == pytest.approx(4.0)
     assert m["joints"] == ["j0", "j1", "j2"] and m["dt_s"] == DT

@@ -43,6 +43,12 @@ def runs():
             tv=total_variation(rec.u[win]) / (rec.t[-1] - 1.0),
             s0=sig["s"][0], s_max=np.abs(sig["s"]).max(axis=0), kp=sig["Kp"], ki=sig["Ki"],
             tau1=sig["tau_1"][win])
+    print("\nlaw     plant      offset  RMS e (t >= 1 s)                 max|s|     TV(u)/s"
+          "                  K_p range")
+    for (law, plant, off), r in out.items():
+        print(f"{law:7s} {plant:10s} {off!s:6s}  {np.array2string(r['rms'], precision=2)}  "
+              f"{r['s_max'].max():.2g}  {np.array2string(r['tv'], precision=3)}  "
+              f"{r['kp'].min():.2f}-{r['kp'].max():.2f}")
     return out
 
 

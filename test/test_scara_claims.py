@@ -57,8 +57,11 @@ def test_a_c2_no_chattering(runs):
     tv_smc = np.array(m_smc["window"]["total_variation_per_s"])
     assert np.all(tv <= 100.0)
     assert np.all(tv <= 0.05 * tv_smc)
-    for j in JOINTS:
-        assert sign_changes_per_s(rec, f"s.{j}") <= 10.0
+    rates = [sign_changes_per_s(rec, f"s.{j}") for j in JOINTS]
+    smc_rates = [sign_changes_per_s(runs["scara_smc"][0], f"s.{j}") for j in JOINTS]
+    print(f"\nzero crossings of s per second (t >= 3 s): RBFNN-FSMC {np.round(rates, 2)}, "
+          f"sign-SMC {np.round(smc_rates, 1)}; TV/s ratio {np.round(tv / tv_smc * 100, 4)} %")
+    assert max(rates) <= 10.0
 
 
 def test_a_c3_sliding_surfaces_converge(runs):

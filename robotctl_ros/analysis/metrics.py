@@ -79,6 +79,7 @@ def compute_metrics(rec: RunRecord, reach_band: tuple[float, ...] = (0.02,),
         "window": {
             "start_s": window_start_s,
             "max_abs_error": np.max(np.abs(e[win]), axis=0) if win.any() else [None] * n,
+            "rms_error": rms(e[win]) if win.any() else [None] * n,
             "total_variation_per_s": tv_win / win_duration if win_duration > 0 else tv_win,
         },
         "signals": signals,
