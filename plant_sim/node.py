@@ -1,7 +1,9 @@
 """The generic plant node: any registered plant, lockstep or realtime.
 
 Publishes ``joint_states`` (what sensors measure; effort = the command applied over the period
-that ended at the stamp), ``ground_truth/joint_states``, ``wrench`` and ``/clock``; subscribes to
+that ended at the stamp; no velocity if the plant has no rate sensors),
+``ground_truth/joint_states``, ``wrench``, ``/clock`` and, for plants with extra outputs,
+``plant/outputs`` (JointState: names = output labels, position = values); subscribes to
 ``commands/<effort|voltage>`` (std_msgs/Float64MultiArray in joint order, the ros2_control
 forward-command convention).
 
@@ -57,6 +59,8 @@ class PlantNode(Node):
                                                QOS_DEPTH)
         self.pub_wrench = self.create_publisher(WrenchStamped, "wrench", QOS_DEPTH)
         self.pub_clock = self.create_publisher(ClockMsg, "/clock", QOS_DEPTH)
+        self.pub_outputs = (self.create_publisher(JointState, "plant/outputs", QOS_DEPTH)
+                            if plant.output_labels else None)
         self._sub_command = self.create_subscription(Float64MultiArray, self.command_topic,
                                                      self._on_command, QOS_DEPTH)
         self.started = False
@@ -88,6 +92,10 @@ class PlantNode(Node):
                                                 dq_true, sim.u_applied))
         self.pub_wrench.publish(box.wrench(t_ns, plant.wrench(seconds(t_ns), sim.x),
                                            plant.wrench_frame))
+        if self.pub_outputs is not None:
+            self.pub_outputs.publish(fill_joint_state(
+                box.joint_state("outputs", plant.output_labels), t_ns,
+                plant.outputs(seconds(t_ns), sim.x)))
         self.pub_state.publish(fill_joint_state(box.joint_state("state", plant.joint_names),
                                                 t_ns, q, dq, sim.u_applied))
         self._sent_at = time.monotonic()
@@ -105,10 +113,10 @@ class PlantNode(Node):
             self.outstanding = True
             self._publish_sample()
 
-    def controller_connected(self, state_subscribers: int = 1) -> bool:
-        """A command publisher and at least ``state_subscribers`` joint_states readers exist."""
+    def controller_connected(self) -> bool:
+        """A command publisher and a joint_states reader (controller or observer) exist."""
         return self.count_publishers(self._sub_command.topic_name) > 0 and \
-            self.pub_state.get_subscription_count() >= state_subscribers
+            self.pub_state.get_subscription_count() > 0
 
     def _lockstep_watch(self) -> None:
         publishers = self.count_publishers(self._sub_command.topic_name)
@@ -124,7 +132,8 @@ class PlantNode(Node):
 
     def _on_command(self, msg: Float64MultiArray) -> None:
         try:
-            u = check_command(msg.data, self.plant.joint_names, self.command_topic)
+            u = check_command(msg.data, self.plant.joint_names, self.command_topic,
+                              self.plant.actuated)
         except CommandError as err:
             self.rejected += 1
             self.last_rejection = str(err)

@@ -63,6 +63,7 @@ def parse_plant_node(flat: Mapping[str, Any], node: str = "plant_sim",
         reject_unknown(flat, used, "", ignore)
         period_ns(sim.period_s)
         plant = cls(params)
+        plant.check_step(sim.period_s / sim.substeps, "substeps")
     except ParameterError as err:
         raise err.under(node + ".") from None
     return sim, plant
@@ -95,8 +96,10 @@ class CommandError(ValueError):
     """A command message is unusable: wrong length or non-finite values."""
 
 
-def check_command(data, joint_names: tuple[str, ...], topic: str) -> np.ndarray:
-    """The command as a float array, or :class:`CommandError` naming the topic and problem."""
+def check_command(data, joint_names: tuple[str, ...], topic: str,
+                  actuated: tuple[bool, ...] | None = None) -> np.ndarray:
+    """The command as a float array, or :class:`CommandError` naming the topic and problem
+    (wrong length, non-finite, non-zero on a coordinate ``actuated`` marks as undriven)."""
     u = np.asarray(data, dtype=float)
     if u.shape != (len(joint_names),):
         raise CommandError(f"{topic}: expected {len(joint_names)} values "
@@ -106,4 +109,10 @@ def check_command(data, joint_names: tuple[str, ...], topic: str) -> np.ndarray:
         i = int(np.argmax(bad))
         raise CommandError(f"{topic}: non-finite value {u[i]} for {joint_names[i]} "
                            f"(index {i}); command rejected, state untouched")
+    if actuated is not None:
+        for i, (ok, value) in enumerate(zip(actuated, u, strict=True)):
+            if not ok and value != 0.0:
+                raise CommandError(f"{topic}: {value} for {joint_names[i]} (index {i}), which "
+                                   f"no actuator drives (must be 0); command rejected, state "
+                                   f"untouched")
     return u

@@ -1,5 +1,5 @@
-"""The offline closed-loop runner: the same plant, integrator and ControlLoop objects as the ROS
-nodes, stepped in a plain loop (no ROS)."""
+"""The offline closed-loop runner: the same plant, integrator, observer and ControlLoop objects as
+the ROS nodes, stepped in a plain loop (no ROS)."""
 from __future__ import annotations
 
 from collections.abc import Callable
@@ -16,30 +16,51 @@ def simulate(scenario: Scenario, duration_s: float | None = None,
              bag: BagWriter | None = None) -> RunRecord:
     """Run the scenario offline for ``duration_s`` (default: the scenario's) and record it.
 
-    Per sample k: measure x_k, step the controller at t_k, check the command exactly as the plant
-    node does, record, integrate to x_{k+1}. With ``bag``, every sample's contract messages are
-    also written to it, as the nodes would publish them.
+    Per sample k, in the order the nodes react to each other: the plant measures x_k; the
+    observer (if any) updates its estimate from the positions and the torque applied since
+    k-1; the controller steps at t_k on its input topic (``robotctl.controller_input``); the
+    command is checked exactly as the plant node checks it; the plant integrates to x_{k+1}.
+    With ``bag``, every sample's contract messages are also written to it, as the nodes would
+    publish them.
     """
     sim_params, plant = scenario.plant()
     loop = scenario.controller()
+    observer = scenario.observer()
+    source = scenario.run.controller_input
     sim = Simulator(plant, sim_params)
     n = n_samples(duration_s or scenario.run.duration_s, sim_params.period_s)
     topic = f"commands/{plant.input_kind}"
-    idx = [plant.joint_names.index(j) for j in loop.joint_names]
-    rec = RecordBuilder(loop.joint_names, sim_params.period_s, loop.signal_labels, n)
-    sink = OfflineBag(bag, topic) if bag is not None else None
+    if observer is not None:  # (the controller's joints are the plant's, in order)
+        obs_idx = [plant.joint_names.index(j) for j in observer.joint_names]
+        est_idx = [observer.joint_names.index(j) for j in loop.joint_names]
+    rec = RecordBuilder(loop.joint_names, sim_params.period_s, loop.signal_labels, n,
+                        plant.output_labels, observer is not None)
+    sink = OfflineBag(bag, topic, scenario.topics()) if bag is not None else None
     every = max(1, n // 20)
+    dq_est = None
     for k in range(n):
         t = seconds(sim.t_ns)
         if sink is not None:
             sink.plant_sample(sim.t_ns, plant, sim.x, sim.u_applied)
+        _, q_true, dq_true = plant.ground_truth(sim.x)
         q, dq = plant.measure(sim.x)
-        q, dq = q[idx], dq[idx]
+        if observer is not None:
+            x_hat = observer.step(sim.t_ns, q[obs_idx], sim.u_applied[obs_idx[0]])
+            dq_obs = x_hat[observer.n:]
+            dq_est = dq_obs[est_idx]
+            if sink is not None:
+                sink.observer_sample(sim.t_ns, observer.joint_names, q[obs_idx], dq_obs,
+                                     sim.u_applied[obs_idx])
+        if source == "ground_truth/joint_states":
+            q, dq = q_true, dq_true
+        elif source == "observer/joint_states":
+            dq = dq_est
         out = loop.step(t, q, dq)
-        u = check_command(out.u, loop.joint_names, topic)
+        u = check_command(out.u, plant.joint_names, topic, plant.actuated)
         if sink is not None:
             sink.controller_sample(sim.t_ns, loop.joint_names, loop.signal_labels, out)
-        rec.add(t, q, dq, u, out.desired.q, out.desired.dq, out.signals)
+        rec.add(t, q_true, dq_true, u, out.desired.q, out.desired.dq, out.signals,
+                plant.outputs(t, sim.x), dq_est)
         sim.advance(u)
         if progress is not None and (k + 1) % every == 0:
             progress(k + 1, n)

@@ -1,8 +1,11 @@
 """A scenario: one ROS 2 params file holding every node's parameters plus the run settings.
 
-Node names in the file: ``plant_sim`` (the plant node), ``controller`` (the controller node) and
-``robotctl`` (run settings read only by the ``robotctl`` CLI; no ROS node has that name). The same
-file is what ``ros2 run ... --ros-args --params-file`` takes.
+Node names in the file: ``plant_sim`` (the plant node), ``controller`` (the controller node),
+optionally ``observer`` and ``recorder``, and ``robotctl`` (run settings read only by the
+``robotctl`` CLI; no ROS node has that name). The same file is what ``ros2 run ... --ros-args
+--params-file`` takes. ``robotctl.controller_input`` says which topic the controller's
+``joint_states`` is remapped to; ``robotctl run`` applies the remap, by hand it is
+``--ros-args -r joint_states:=observer/joint_states``.
 """
 from __future__ import annotations
 
@@ -12,8 +15,10 @@ from typing import Any
 
 from plant_sim.plants import Plant
 from plant_sim.simulator import SimulatorParams, parse_plant_node
+from robotctl_ros.bag.contract import CONTRACT_TOPICS, CONTROLLER_INPUTS
 from robotctl_ros.bag.recording import RecorderParams
 from robotctl_ros.control.loop import ControlLoop, parse_controller_node
+from robotctl_ros.observers.flexible_link import FlexibleLinkObserver, parse_observer_node
 from robotctl_ros.paramfile import load_params_file
 from robotctl_ros.params import ParameterError, build, reject_unknown, spec
 
@@ -21,6 +26,7 @@ PLANT_NODE = "plant_sim"
 CONTROLLER_NODE = "controller"
 RUN_NODE = "robotctl"
 RECORDER_NODE = "recorder"
+OBSERVER_NODE = "observer"
 #: parameters every rclpy node declares itself; a params file may set them for any node
 ROS_BUILTIN = ("use_sim_time", "start_type_description_service")
 
@@ -35,6 +41,9 @@ class RunParams:
                                          min_size=1)
     window_start_s: float = spec(3.0, "start of the steady-state window of the window metrics",
                                  unit="s", low=0.0)
+    controller_input: str = spec("joint_states", "topic the controller's joint_states is "
+                                 "remapped to: measured state, the simulator's true state, or "
+                                 "the observer's estimate", choices=CONTROLLER_INPUTS)
 
 
 @dataclass(frozen=True)
@@ -51,6 +60,26 @@ class Scenario:
     def controller(self) -> ControlLoop:
         return parse_controller_node(self.nodes[CONTROLLER_NODE], CONTROLLER_NODE,
                                      ignore=ROS_BUILTIN)
+
+    def observer(self) -> FlexibleLinkObserver | None:
+        if OBSERVER_NODE not in self.nodes:
+            return None
+        return parse_observer_node(self.nodes[OBSERVER_NODE], OBSERVER_NODE, ROS_BUILTIN)
+
+    def remaps(self) -> list[str]:
+        """``-r`` rules of the controller node (empty: it reads joint_states)."""
+        target = self.run.controller_input
+        return [] if target == "joint_states" else [f"joint_states:={target}"]
+
+    def topics(self) -> list[str]:
+        """The contract topics this scenario's nodes publish (what the recorder records)."""
+        _, plant = self.plant()
+        skip = {"commands/effort", "commands/voltage"} - {f"commands/{plant.input_kind}"}
+        if not plant.output_labels:
+            skip.add("plant/outputs")
+        if OBSERVER_NODE not in self.nodes:
+            skip.add("observer/joint_states")
+        return [t for t in CONTRACT_TOPICS if t not in skip]
 
 
 def load_scenario(path: str | Path) -> Scenario:
@@ -70,10 +99,11 @@ def validate(path: Path, nodes: dict[str, dict[str, Any]]) -> Scenario:
     for required in (PLANT_NODE, CONTROLLER_NODE):
         if required not in nodes:
             raise ParameterError(required, f"{path}: missing node section '{required}'")
-    extra = sorted(set(nodes) - {PLANT_NODE, CONTROLLER_NODE, RUN_NODE, RECORDER_NODE})
+    known = (PLANT_NODE, CONTROLLER_NODE, OBSERVER_NODE, RECORDER_NODE, RUN_NODE)
+    extra = sorted(set(nodes) - set(known))
     if extra:
-        raise ParameterError(extra[0], f"{path}: unknown node section (expected "
-                             f"{PLANT_NODE}, {CONTROLLER_NODE}, {RECORDER_NODE}, {RUN_NODE})")
+        raise ParameterError(extra[0], f"{path}: unknown node section (expected one of "
+                             f"{', '.join(known)})")
     run_flat = nodes.get(RUN_NODE, {})
     used: set[str] = set()
     try:
@@ -95,10 +125,11 @@ def validate(path: Path, nodes: dict[str, dict[str, Any]]) -> Scenario:
     if loop.params.period_s != sim.period_s:
         raise ParameterError(f"{CONTROLLER_NODE}.period_s", f"{loop.params.period_s} differs "
                              f"from {PLANT_NODE}.period_s = {sim.period_s}")
-    missing = [j for j in loop.joint_names if j not in plant.joint_names]
-    if missing:
-        raise ParameterError(f"{CONTROLLER_NODE}.joint_names", f"{missing} not published by "
-                             f"the plant (it has {list(plant.joint_names)})")
+    if loop.joint_names != plant.joint_names:
+        raise ParameterError(f"{CONTROLLER_NODE}.joint_names", f"{list(loop.joint_names)} "
+                             f"differ from the plant's {list(plant.joint_names)}: commands are "
+                             f"in the plant's joint order")
+    _check_wiring(scenario, plant, loop)
     if loop.law.output != plant.input_kind:
         raise ParameterError(f"{CONTROLLER_NODE}.law.kind", f"'{loop.law.kind}' commands "
                              f"{loop.law.output}, the plant takes {plant.input_kind}")
@@ -106,3 +137,34 @@ def validate(path: Path, nodes: dict[str, dict[str, Any]]) -> Scenario:
         raise ParameterError(f"{RUN_NODE}.reach_band", f"give 1 or {len(loop.joint_names)} "
                              f"values, got {len(run.reach_band)}")
     return scenario
+
+
+def _check_wiring(scenario: Scenario, plant: Plant, loop: ControlLoop) -> None:
+    """The controller's input topic exists and carries what the law needs; the observer reads
+    joints the plant publishes; a barrier law's bound holds at t = 0."""
+    source = scenario.run.controller_input
+    key = f"{RUN_NODE}.controller_input"
+    observer = scenario.observer()
+    if source == "observer/joint_states" and observer is None:
+        raise ParameterError(key, f"'{source}' needs an '{OBSERVER_NODE}' node section")
+    x0 = plant.initial_state()
+    if source == "joint_states" and plant.measure(x0)[1] is None:
+        raise ParameterError(key, f"plant '{plant.kind}' measures no velocities, so "
+                             f"joint_states has none: read 'observer/joint_states' (or "
+                             f"'ground_truth/joint_states' for true rates)")
+    if observer is not None:
+        missing = [j for j in observer.joint_names if j not in plant.joint_names]
+        if missing:
+            raise ParameterError(f"{OBSERVER_NODE}.joint_names", f"{missing} not published "
+                                 f"by the plant (it has {list(plant.joint_names)})")
+        unseen = [j for j in loop.joint_names if j not in observer.joint_names]
+        if source == "observer/joint_states" and unseen:
+            raise ParameterError(f"{OBSERVER_NODE}.joint_names", f"the controller reads "
+                                 f"{unseen} from the observer, which does not estimate them")
+    check = getattr(loop.law, "check_initial_error", None)
+    if check is not None:
+        q0, _ = plant.measure(x0)
+        try:
+            check(q0 - loop.reference.sample(0.0).q)
+        except ParameterError as err:
+            raise err.under(f"{CONTROLLER_NODE}.") from None

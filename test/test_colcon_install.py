@@ -96,6 +96,7 @@ def test_executables_publish_and_exit_on_sigint(install, law, tmp_path):
              start(prefix, env, "plant_sim", scenario), start(prefix, env, law, scenario)]
     try:
         ok = h.spin_until(lambda: min(got.values()) >= 100, timeout_s=30.0)
+        h.spin_for(1.0)  # the recorder process may match the publishers later than we did
     finally:
         results = [stop(p) for p in procs]
         h.close()

@@ -154,8 +154,8 @@ def test_wildcard_applies_to_every_node(write_yaml):
       "joint_names: [joint1, joint2, wrist]\n    reference"), r"controller\.joint_names.*wrist"),
     (("robotctl:\n  ros__parameters:", "robotctl:\n  ros__parameters:\n    speed: 1.0"),
      r"robotctl\.speed.*unknown"),
-    (("robotctl:", "observer:\n  ros__parameters: {a: 1}\nrobotctl:"),
-     r"observer.*unknown node section"),
+    (("robotctl:", "estimator:\n  ros__parameters: {a: 1}\nrobotctl:"),
+     r"estimator.*unknown node section"),
     (("reach_band: [0.02]", "reach_band: [0.02, 0.02]"), r"robotctl\.reach_band.*give 1 or 3"),
 ])
 def test_scenario_cross_checks(scenario_file, write_yaml, edit, problem):

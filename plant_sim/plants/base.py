@@ -13,6 +13,11 @@ class Plant:
 
     Subclasses set ``Params`` (a schema), ``input_kind`` ("effort" [N·m / N] or "voltage" [V]),
     and implement :meth:`derivative`, :meth:`initial_state`, :meth:`measure`.
+
+    The command has one entry per joint (generalised force on every coordinate, joint order);
+    ``actuated[i]`` False marks a coordinate no actuator drives (a flexible mode): its command
+    entry must be 0. ``output_labels`` name extra measured or evaluation outputs (tip deflection,
+    contact force, ...) published on ``plant/outputs``.
     """
 
     Params: ClassVar[type]
@@ -24,6 +29,9 @@ class Plant:
         self.params = params
         self.joint_names: tuple[str, ...] = tuple(params.joint_names)
         self.n = len(self.joint_names)
+        self.actuated: tuple[bool, ...] = (True,) * self.n
+
+    output_labels: tuple[str, ...] = ()
 
     def initial_state(self) -> np.ndarray:
         raise NotImplementedError
@@ -31,9 +39,17 @@ class Plant:
     def derivative(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         raise NotImplementedError
 
-    def measure(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """What the joint sensors give: positions and velocities, each (n,)."""
+    def measure(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """What the joint sensors give: positions and velocities, each (n,); velocities None
+        where the plant has no velocity sensors (then ``joint_states`` carries no velocity)."""
         raise NotImplementedError
+
+    def check_step(self, step_s: float, key: str) -> None:
+        """Refuse an integration step too coarse for the plant (ParameterError naming key)."""
+
+    def outputs(self, t: float, x: np.ndarray) -> np.ndarray:
+        """Values of ``output_labels`` at state x, (len(output_labels),)."""
+        return np.zeros(0)
 
     def ground_truth(self, x: np.ndarray) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
         """The full true state as (names, positions, velocities), for evaluation only."""

@@ -19,7 +19,13 @@ CONTRACT_TOPICS: dict[str, str] = {
     "commands/effort": "std_msgs/msg/Float64MultiArray",
     "reference": "sensor_msgs/msg/JointState",
     "controller/state": "sensor_msgs/msg/JointState",
+    "plant/outputs": "sensor_msgs/msg/JointState",
+    "observer/joint_states": "sensor_msgs/msg/JointState",
 }
+
+#: topics a controller node's ``joint_states`` subscription may be remapped to: the measured
+#: state, the simulator's full true state, or the observer's estimate
+CONTROLLER_INPUTS = ("joint_states", "ground_truth/joint_states", "observer/joint_states")
 
 #: the profile every contract publisher offers: reliable, volatile, keep last 100
 CONTRACT_QOS = Qos(QosHistory.KEEP_LAST, 100, QosReliability.RELIABLE, QosDurability.VOLATILE,

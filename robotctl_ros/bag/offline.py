@@ -13,13 +13,11 @@ from robotctl_ros.bag.writer import BagWriter
 class OfflineBag:
     """Writes one sample's contract messages to a :class:`BagWriter` at the sample time."""
 
-    def __init__(self, bag: BagWriter, command_topic: str):
+    def __init__(self, bag: BagWriter, command_topic: str, topics: list[str]):
         self.bag = bag
         self.command_topic = bag_topic(command_topic)
-        for topic, msgtype in CONTRACT_TOPICS.items():
-            if topic.startswith("commands/") and bag_topic(topic) != self.command_topic:
-                continue
-            bag.add_topic(bag_topic(topic), msgtype, [CONTRACT_QOS])
+        for topic in topics:
+            bag.add_topic(bag_topic(topic), CONTRACT_TOPICS[topic], [CONTRACT_QOS])
 
     def plant_sample(self, t_ns: int, plant, x: np.ndarray, u_applied: np.ndarray) -> None:
         """/clock, ground truth, wrench and joint_states of sample k (as the plant node)."""
@@ -30,8 +28,17 @@ class OfflineBag:
               cdr.joint_state(t_ns, names, q_true, dq_true, u_applied))
         write("/wrench", t_ns, cdr.wrench_stamped(t_ns, plant.wrench(t_ns * 1e-9, x),
                                                   plant.wrench_frame))
+        if plant.output_labels:
+            write("/plant/outputs", t_ns, cdr.joint_state(t_ns, plant.output_labels,
+                                                          plant.outputs(t_ns * 1e-9, x)))
         q, dq = plant.measure(x)
-        write("/joint_states", t_ns, cdr.joint_state(t_ns, plant.joint_names, q, dq, u_applied))
+        write("/joint_states", t_ns, cdr.joint_state(t_ns, plant.joint_names, q,
+                                                     () if dq is None else dq, u_applied))
+
+    def observer_sample(self, t_ns: int, joint_names, q, dq_est, effort) -> None:
+        """observer/joint_states of sample k (as the observer node)."""
+        self.bag.write("/observer/joint_states", t_ns,
+                       cdr.joint_state(t_ns, joint_names, q, dq_est, effort))
 
     def controller_sample(self, t_ns: int, joint_names, signal_labels, out) -> None:
         """Command, reference and controller/state answering sample k (as the controller)."""

@@ -63,39 +63,54 @@ def stamp_ns(msg) -> int:
     return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
 
 
+def _by_stamp(messages: list[Any]) -> dict[int, Any]:
+    return {stamp_ns(m): m for m in messages}
+
+
 def record_from_topics(topics: dict[str, list[Any]], path: str | Path = "") -> RunRecord:
     """The RunRecord of a bag's contract topics: sample k = the k-th distinct joint_states
-    stamp; its command is the k-th command (lockstep pairing), its reference and signals those
-    stamped k."""
+    stamp; its command is the k-th command (lockstep pairing), its true state, reference,
+    signals, plant outputs and observer estimate those stamped k. Without
+    ground_truth/joint_states (a hardware run) the state is the measured one."""
     need = ["/joint_states", "/reference", "/controller/state"]
     cmd_topic = next((t for t in topics if t.startswith("/commands/")), None)
     missing = [t for t in need if not topics.get(t)] + ([] if cmd_topic else ["/commands/*"])
     if missing:
         raise BagError(f"bag {path}: no messages on {missing}; not a robotctl run bag")
-    refs = {stamp_ns(m): m for m in topics["/reference"]}
-    sigs = {stamp_ns(m): m for m in topics["/controller/state"]}
+    refs = _by_stamp(topics["/reference"])
+    sigs = _by_stamp(topics["/controller/state"])
+    truth = _by_stamp(topics.get("/ground_truth/joint_states") or topics["/joint_states"])
+    outputs = _by_stamp(topics.get("/plant/outputs", []))
+    estimates = _by_stamp(topics.get("/observer/joint_states", []))
     states, seen = [], set()
     for m in topics["/joint_states"]:
         t = stamp_ns(m)
         if t not in seen:  # lockstep re-sends repeat a stamp
             seen.add(t)
             states.append(m)
-    commands = topics[cmd_topic]
-    n = min(len(states), len(commands))
-    states = [s for s in states[:n] if stamp_ns(s) in refs and stamp_ns(s) in sigs]
-    first_ref = topics["/reference"][0]
-    joints = tuple(first_ref.name)
+    wanted = [refs, sigs, truth] + [d for d in (outputs, estimates) if d]
+    pairs = [(stamp_ns(s), c) for s, c in zip(states, topics[cmd_topic], strict=False)
+             if all(stamp_ns(s) in d for d in wanted)]
+    joints = tuple(topics["/reference"][0].name)
     labels = tuple(topics["/controller/state"][0].name)
-    stamps = np.array([stamp_ns(s) for s in states])
+    out_labels = tuple(topics["/plant/outputs"][0].name) if outputs else ()
+    stamps = np.array([t for t, _ in pairs])
     period_ns = int(np.median(np.diff(stamps))) if stamps.size > 1 else 0
-    rec = RecordBuilder(joints, period_ns * 1e-9, labels, len(states))
+    rec = RecordBuilder(joints, period_ns * 1e-9, labels, len(states), out_labels,
+                        bool(estimates))
     index: dict[tuple[str, ...], list[int]] = {}
-    for k, s in enumerate(states):
-        names = tuple(s.name)
+
+    def pick(msg, field: str) -> np.ndarray:
+        names = tuple(msg.name)
         idx = index.get(names) or index.setdefault(names, [names.index(j) for j in joints])
-        r, g = refs[stamps[k]], sigs[stamps[k]]
-        rec.add(stamps[k] * 1e-9, s.position[idx], s.velocity[idx], commands[k].data,
-                r.position, r.velocity, g.position)
+        return getattr(msg, field)[idx]
+
+    for stamp, command in pairs:
+        g, r, c = truth[stamp], refs[stamp], sigs[stamp]
+        rec.add(stamp * 1e-9, pick(g, "position"), pick(g, "velocity"), command.data,
+                r.position, r.velocity, c.position,
+                outputs[stamp].position if outputs else (),
+                pick(estimates[stamp], "velocity") if estimates else None)
     return rec.build()
 
 

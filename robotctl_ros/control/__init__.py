@@ -1,7 +1,8 @@
 """Control laws: a scenario's ``law.kind`` selects one of these classes."""
 from __future__ import annotations
 
-from robotctl_ros.control import ismc, rbfnn_fuzzy_smc, smc  # noqa: F401  (register the laws)
+# importing the modules registers the laws
+from robotctl_ros.control import absmc, ismc, pd, rbfnn_fuzzy_smc, smc  # noqa: F401
 from robotctl_ros.control.base import LAWS, ControlLaw, Measured
 
 __all__ = ["LAWS", "ControlLaw", "Measured"]

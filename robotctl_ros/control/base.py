@@ -15,6 +15,11 @@ from robotctl_ros.reference import Desired
 from robotctl_ros.registry import Registry
 
 
+class ControlLawError(ValueError):
+    """The law cannot produce a command for this sample (e.g. a barrier Lyapunov function's
+    constraint is violated, where the law is undefined); the message says why."""
+
+
 class Measured(NamedTuple):
     """Measured joint positions [rad or m] and velocities [rad/s or m/s], each (n,)."""
 

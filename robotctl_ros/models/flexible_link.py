@@ -91,6 +91,7 @@ class FlexibleLinkModel:
         self.J_t = p.I_h + p.rho * p.L**3 / 3.0 + p.m_tip * p.L**2
         self.D_q = p.gamma0 * self.beam_mass + p.gamma1 * np.diag(self.omega**2)
         self._k = self.omega**2
+        self._hh = float(self.h @ self.h)
 
     def _shape(self, x: np.ndarray, C: np.ndarray, derivative: int = 0) -> np.ndarray:
         """C_i times the (derivative of the) raw mode shape at x, shape (modes, len(x))."""
@@ -138,16 +139,70 @@ class FlexibleLinkModel:
         out[1:] = self._k * x1[1:]
         return out
 
+    def solve_mass(self, x1: np.ndarray, r: np.ndarray) -> np.ndarray:
+        """M(x1)⁻¹ r by the Schur complement of the identity block (M = [[a, hᵀ], [h, I]]):
+        θ̈ = (r_θ - hᵀ r_q) / (a - hᵀh), q̈ = r_q - h θ̈. Exact, no inverse; a - hᵀh > I_h > 0
+        for every q (models file A.5.2), so M is positive definite everywhere."""
+        q = x1[1:]
+        h = self.h
+        out = np.empty(self.n)
+        out[0] = (r[0] - h @ r[1:]) / (self.J_t + q @ q - self._hh)
+        out[1:] = r[1:] - h * out[0]
+        return out
+
     def forward_dynamics(self, x1: np.ndarray, x2: np.ndarray, tau: float) -> np.ndarray:
-        """ẍ1 = M⁻¹ ([τ, 0..] - V x2 - F - K) (solve: M is badly conditioned, cond ≈ 460)."""
-        rhs = -self.coriolis_matrix(x1, x2) @ x2 - self.damping(x2) - self.stiffness(x1)
-        rhs[0] += tau
-        return np.linalg.solve(self.mass_matrix(x1), rhs)
+        """ẍ1 = M⁻¹ ([τ, 0..] - V x2 - F - K) (eq. 12)."""
+        q, dth, dq = x1[1:], x2[0], x2[1:]
+        r = np.empty(self.n)
+        r[0] = tau - 2.0 * dth * (q @ dq) - self.p.b * dth
+        r[1:] = dth * dth * q - self.D_q @ dq - self._k * q
+        return self.solve_mass(x1, r)
+
+    def parameters(self) -> np.ndarray:
+        """The true ϑ of eq. (13) for this model, named by :func:`parameter_names` (μ_q = 1
+        under the mass-orthonormal modes)."""
+        N = self.n_modes
+        d = [self.D_q[i, j] for i in range(N) for j in range(i, N)]
+        return np.concatenate([[self.J_t], self.h, [1.0, self.p.b], d, self._k])
 
     def energy(self, x1: np.ndarray, x2: np.ndarray) -> float:
         """½ x2ᵀ M x2 + ½ Σ ω_i² q_i² [J]."""
         q = x1[1:]
         return float(0.5 * x2 @ self.mass_matrix(x1) @ x2 + 0.5 * (self._k * q) @ q)
+
+
+def parameter_names(modes: int) -> tuple[str, ...]:
+    """Names of ϑ = [J_t, h_i, μ_q, b, d_ij (i <= j), k_i] (models file A.3.2: μ_q is the modal
+    mass, k_i = μ_q ω_i², d_ij the modal damping)."""
+    N = modes
+    return (("J_t",) + tuple(f"h{i + 1}" for i in range(N)) + ("mu_q", "b")
+            + tuple(f"d{i + 1}{j + 1}" for i in range(N) for j in range(i, N))
+            + tuple(f"k{i + 1}" for i in range(N)))
+
+
+def regressor(x1: np.ndarray, x2: np.ndarray, a: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """W(x1, x2, a, v) with M(x1) a + V(x1, x2) v + F(x2) + K(x1) = W ϑ exactly (eq. 13;
+    explicit W of models file A.3.2, here for any number of modes N = len(x1) - 1), shape
+    (1 + N, len(ϑ)). Needs only the model's structure, none of its values."""
+    N = len(x1) - 1
+    q, dth, dq = x1[1:], x2[0], x2[1:]
+    W = np.zeros((1 + N, 3 + 2 * N + N * (N + 1) // 2))
+    W[0, 0] = a[0]
+    W[0, 1:1 + N] = a[1:]
+    W[1:, 1:1 + N] = np.eye(N) * a[0]
+    mu = 1 + N
+    W[0, mu] = (q @ q) * a[0] + (q @ dq) * v[0] + dth * (q @ v[1:])
+    W[1:, mu] = a[1:] - dth * q * v[0]
+    W[0, mu + 1] = dth
+    col = mu + 2
+    for i in range(N):
+        for j in range(i, N):
+            W[1 + i, col] = dq[j]
+            if j != i:
+                W[1 + j, col] = dq[i]
+            col += 1
+    W[1:, col:] = np.diag(q)
+    return W
 
 
 def check_modes_resolved(model: FlexibleLinkModel, period_s: float, substeps: int,

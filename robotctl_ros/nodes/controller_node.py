@@ -8,7 +8,8 @@ labelled, numeric standard message every ROS tool plots). Headers carry the samp
 
 Each sample stamp is answered once; a state that repeats or precedes the last stamp, one that is
 older than ``state_timeout_s`` on the node clock, or one with missing / non-finite values is
-refused with an error naming the topic, and no command is sent for it.
+refused with an error naming the topic, and no command is sent for it; so is a sample where the
+law itself cannot answer (:class:`ControlLawError`, e.g. a violated barrier).
 """
 from __future__ import annotations
 
@@ -18,6 +19,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from plant_sim.simulator import seconds
+from robotctl_ros.control.base import ControlLawError
 from robotctl_ros.control.loop import parse_controller_node
 from robotctl_ros.nodes.conversions import (
     QOS_DEPTH,
@@ -76,7 +78,12 @@ class ControllerNode(Node):
             self._refuse(f"joint_states: stale sample (stamp {t_ns * 1e-9:.6f} s is "
                          f"{age_ns * 1e-9:.3f} s old > state_timeout_s); no command sent")
             return
-        out = self.loop.step(seconds(t_ns), q, dq)
+        try:
+            out = self.loop.step(seconds(t_ns), q, dq)
+        except ControlLawError as err:
+            self._refuse(f"law '{self.loop.law.kind}' at t = {seconds(t_ns):.6f} s: {err}; "
+                         f"no command sent")
+            return
         if not np.isfinite(out.u).all():
             self._refuse(f"law '{self.loop.law.kind}' produced a non-finite command "
                          f"{out.u.tolist()} at t = {seconds(t_ns):.6f} s; not sent")

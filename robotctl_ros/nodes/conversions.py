@@ -112,3 +112,13 @@ class JointStateReader:
             raise StateError(f"{self.topic}: non-finite position or velocity {q.tolist()}, "
                              f"{dq.tolist()}")
         return stamp_ns(msg.header.stamp), q, dq
+
+    def effort(self, msg: JointState) -> np.ndarray:
+        """The effort of ``joint_names`` in a message already :meth:`read`, or StateError."""
+        if len(msg.effort) != len(msg.name):
+            raise StateError(f"{self.topic}: {len(msg.name)} names but {len(msg.effort)} "
+                             f"efforts (the applied input is needed)")
+        u = np.asarray(msg.effort)[self._idx]
+        if not np.isfinite(u).all():
+            raise StateError(f"{self.topic}: non-finite effort {u.tolist()}")
+        return u

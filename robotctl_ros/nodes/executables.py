@@ -25,5 +25,17 @@ def afismc(args=None) -> None:
     run_node(partial(ControllerNode, "afismc"), args)
 
 
+def absmc_qf(args=None) -> None:
+    run_node(partial(ControllerNode, "absmc_qf"), args)
+
+
+def absmc_blf(args=None) -> None:
+    run_node(partial(ControllerNode, "absmc_blf"), args)
+
+
+def pd(args=None) -> None:
+    run_node(partial(ControllerNode, "pd"), args)
+
+
 def recorder(args=None) -> None:
     run_node(RecorderNode, args, graceful=True)

@@ -1,8 +1,10 @@
-"""``robotctl run``: plant, controller and recorder nodes spun in one process, lockstep.
+"""``robotctl run``: plant, (observer,) controller and recorder nodes spun in one process,
+lockstep.
 
-The nodes get exactly what ``ros2 run`` gives them (``--ros-args --params-file SCENARIO``); the
-recorder writes the run's bag, which is read back into the same :class:`RunRecord` the offline
-runner produces, so the two can be compared sample for sample.
+The nodes get exactly what ``ros2 run`` gives them (``--ros-args --params-file SCENARIO``, and
+the controller its ``-r joint_states:=...`` remap); the recorder writes the run's bag, which is
+read back into the same :class:`RunRecord` the offline runner produces, so the two can be
+compared sample for sample.
 """
 from __future__ import annotations
 
@@ -17,6 +19,7 @@ from plant_sim.node import PlantNode
 from plant_sim.simulator import n_samples
 from robotctl_ros.bag.reader import record_from_bag
 from robotctl_ros.nodes.controller_node import ControllerNode
+from robotctl_ros.nodes.observer_node import ObserverNode
 from robotctl_ros.nodes.recorder_node import RecorderNode
 from robotctl_ros.nodes.spin import make_executor
 from robotctl_ros.record import RunRecord
@@ -25,6 +28,17 @@ from robotctl_ros.scenario import Scenario
 
 class RunTimeout(RuntimeError):
     """A lockstep run did not complete within its wall-clock deadline."""
+
+
+def matched(nodes: list[Node]) -> bool:
+    """Every publisher of these nodes is matched to every subscription of these nodes on its
+    topic (discovery is complete for the in-process graph)."""
+    wanted: dict[str, int] = {}
+    for node in nodes:
+        for sub in node.subscriptions:
+            wanted[sub.topic_name] = wanted.get(sub.topic_name, 0) + 1
+    return all(pub.get_subscription_count() >= wanted.get(pub.topic_name, 0)
+               for node in nodes for pub in node.publishers)
 
 
 def run_lockstep(scenario: Scenario, bag: str | Path, duration_s: float | None = None,
@@ -42,16 +56,21 @@ def run_lockstep(scenario: Scenario, bag: str | Path, duration_s: float | None =
     args = ["--ros-args", "--params-file", str(Path(scenario.path).resolve()),
             "-p", f"plant_sim:duration_s:={n * sim_params.period_s!r}",
             "-p", "plant_sim:autostart:=false", "-p", "plant_sim:mode:=lockstep",
-            "-p", f"recorder:output:={Path(bag).resolve()}"]
+            "-p", f"recorder:output:={Path(bag).resolve()}",
+            "-p", f"recorder:topics:={scenario.topics()!r}"]
     context = rclpy.Context()
     rclpy.init(context=context, args=args)
     nodes: list[Node] = []
     executor = make_executor(context)
     try:
         plant = PlantNode(context=context)
-        controller = ControllerNode(context=context)
+        remap = [a for rule in scenario.remaps() for a in ("-r", rule)]
+        controller = ControllerNode(context=context,
+                                    cli_args=["--ros-args", *remap] if remap else None)
         recorder = RecorderNode(context=context)
         nodes = [plant, controller, recorder]
+        if scenario.observer() is not None:
+            nodes.append(ObserverNode(context=context))
         for node in nodes:
             executor.add_node(node)
         deadline = time.monotonic() + timeout
@@ -67,7 +86,7 @@ def run_lockstep(scenario: Scenario, bag: str | Path, duration_s: float | None =
                         f"{recorder.counts})")
                 executor.spin_once(timeout_sec=0.05)
 
-        spin_until(lambda: recorder.connected() and plant.controller_connected(2), "discovery")
+        spin_until(lambda: recorder.connected() and matched(nodes), "discovery")
         plant.start()
         every = max(1, n // 20)
         while not plant.done:

@@ -1,0 +1,76 @@
+# Single-link flexible arm (seed 002) under ABSMC, barrier Lyapunov function (BLF), rates from the nonlinear observer (eq. 38).
+# Values: ../shared/models/flexible_arms.md part A (A.1.2 RECOVERED, L DERIVED; gains
+# A.3.9 PROPOSED there). The same file serves ros2 run, robotctl and tests.
+# ros2 run: remap the controller's input: --ros-args -r joint_states:=observer/joint_states
+/**:
+  ros__parameters:
+    use_sim_time: true
+
+plant_sim:
+  ros__parameters:
+    period_s: 0.0001                   # 10 kHz: at 1 kHz the sampled loop is unstable (README)
+    substeps: 1                        # RK4 h = 0.1 ms; convergence: test_flexible_plant.py
+    mode: lockstep
+    plant:
+      kind: flexible_link
+      joint_names: [hub, mode1, mode2]  # θ [rad], modal coordinates q_i [kg^½·m]
+      model:                           # seed 002, RECOVERED (L DERIVED from ω1, ω2)
+        EI: 6.3                        # N·m²
+        rho: 0.32                      # kg/m
+        L: 1.00232                     # m: least-squares fit of 10.32 / 77.31 rad/s
+        m_tip: 0.1                     # kg
+        I_h: 0.0025                    # kg·m²
+        gamma0: 0.05                   # 1/s, external (viscous) beam damping
+        gamma1: 0.01                   # s, internal (structural) beam damping
+        b: 0.1                         # N·m·s/rad, hub friction
+        modes: 2
+      q0: [0.2, 0.0, 0.0]              # seed 002: x(0) = [0.2 0 0 0.1 0 0]
+      dq0: [0.1, 0.0, 0.0]
+      velocity_sensors: false          # rates are not measurable (seed 002)
+
+observer:
+  ros__parameters:
+    joint_names: [hub, mode1, mode2]
+    model:                             # the observer's model = the plant's
+      EI: 6.3
+      rho: 0.32
+      L: 1.00232
+      m_tip: 0.1
+      I_h: 0.0025
+      gamma0: 0.05
+      gamma1: 0.01
+      b: 0.1
+      modes: 2
+    K01: [20.0, 20.0, 20.0]            # 1/s  (PROPOSED: double error pole at -10 rad/s)
+    K02: [100.0, 100.0, 100.0]         # 1/s²
+    x_hat0: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]   # seed 002: observer starts at zero
+    max_step_s: 0.0001
+
+controller:
+  ros__parameters:
+    period_s: 0.0001                   # 10 kHz: at 1 kHz the sampled loop is unstable (README)
+    joint_names: [hub, mode1, mode2]
+    reference:                         # θd = sin t, q_d = 0 (seed 002)
+      kind: sinusoid
+      offset: [0.0, 0.0, 0.0]
+      amplitude: [1.0, 0.0, 0.0]
+      omega: [1.0, 1.0, 1.0]
+    law:
+      kind: absmc_blf
+      c1: [16.0, 400.0, 400.0]         # = 1/kb²: effective gain 1 at z1 = 0
+      lam: [1.0, 1.0, 1.0]             # 1/s
+      k: [15.0, 60.0, 60.0]            # N·m·s/rad (k22, k33 act on discarded rows of U)
+      eta: [0.5, 0.5, 0.5]
+      delta: 1.0                       # sat(s) = clip(s, -Δ, Δ)
+      gamma: [10.0]                    # Γ = 10 I
+      theta_hat0: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]  # seed 002: zero
+      actuated: [true, false, false]   # eq. (43): τ = [1, 0, 0] U
+      sigma: 0.0                       # no σ-modification: the paper's law
+      kb: [0.25, 0.05, 0.05]           # kc1 - A0 (seed 002)
+
+robotctl:
+  ros__parameters:
+    duration_s: 10.0
+    controller_input: observer/joint_states
+    reach_band: [0.01]                 # rad (and kg^½·m)
+    window_start_s: 2.0                # models file A.4: metrics after transients use t >= 2 s

@@ -1,0 +1,146 @@
+"""Adaptive backstepping sliding-mode control of the flexible link (seed 002).
+
+Errors and surface (eq. 15-22): z1 = x1 - x1d, z2 = x2 - α, s = λ z1 + z2.
+Virtual control α (the two forms differ only here):
+  QF  (eq. 19-20):  V1 = ½ z1ᵀz1,                    α = ẋ1d - c1 z1
+  BLF (eq. 29-30):  V1 = ½ Σ log(kb²/(kb² - z1²)),   α = ẋ1d - c1 z1 (kb² - z1²)
+Control (eq. 17, 43):  U = W ϑ̂ - η sat(s) - k s,  applied τ = [1, 0..] U (the modal rows of U
+are computed and discarded: only the hub is actuated), sat(s) = clip(s, -Δ, Δ).
+Adaptation (eq. 18):   ϑ̂̇ = -Γ (Wᵀ s + σ ϑ̂), W = W(x1, x2, a, v) of eq. (13) with
+v = α - λ z1, a = α̇ - λ ż1 (the reference velocity and its derivative).
+The sign: with U = +W ϑ̂ and ϑ̃ = ϑ̂ - ϑ, V̇2 ≤ 0 needs -ΓWᵀs (models file A.3.6; the issue's
+"Γ Wᵀ s" is the same law with the opposite sign convention). σ = 0 is the paper's law; σ > 0
+is σ-modification, NOT in the paper, an explicit option against the drift of ϑ̂ driven by the
+unactuated modal rows (models file A.3.10). ϑ̂ is advanced by forward Euler at the sample period.
+With observed rates (eq. 42) the controller simply reads x̂2 in place of x2 (topic remapping).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from robotctl_ros.blocks.switching import sat
+from robotctl_ros.control.base import LAWS, ControlLaw, ControlLawError
+from robotctl_ros.models.flexible_link import parameter_names, regressor
+from robotctl_ros.params import REQUIRED, ParameterError, require_size, spec
+
+
+@dataclass(frozen=True)
+class AbsmcQfParams:
+    c1: tuple[float, ...] = spec(REQUIRED, "backstepping gain c1 per coordinate (diagonal)",
+                                 unit="1/s", low=0.0, strict_low=True, min_size=2)
+    lam: tuple[float, ...] = spec(REQUIRED, "surface slope λ per coordinate", unit="1/s",
+                                  low=0.0, strict_low=True, min_size=2)
+    k: tuple[float, ...] = spec(REQUIRED, "linear surface gain k per coordinate",
+                                unit="N·m·s/rad", low=0.0, strict_low=True, min_size=2)
+    eta: tuple[float, ...] = spec(REQUIRED, "robust switching gain η per coordinate",
+                                  unit="N·m/(unit of s)", low=0.0, min_size=2)
+    delta: float = spec(REQUIRED, "saturation level Δ of sat(s) = clip(s, -Δ, Δ)",
+                        unit="unit of s", low=0.0, strict_low=True)
+    gamma: tuple[float, ...] = spec(REQUIRED, "adaptation gain Γ: one value (Γ = γ I) or one "
+                                    "per parameter", low=0.0, strict_low=True, min_size=1)
+    theta_hat0: tuple[float, ...] = spec(REQUIRED, "initial estimate ϑ̂(0) of [J_t, h_i, μ_q, "
+                                         "b, d_ij, k_i] (seed 002: zero)")
+    actuated: tuple[bool, ...] = spec(REQUIRED, "which entries of U are applied (seed 002, "
+                                      "eq. 43: τ = [1, 0, 0] U)", min_size=2)
+    sigma: float = spec(0.0, "σ-modification -Γσϑ̂ against parameter drift: NOT in the paper "
+                        "(0 = the paper's law)", unit="1/(unit of ϑ)", low=0.0)
+
+
+@dataclass(frozen=True)
+class AbsmcBlfParams(AbsmcQfParams):
+    kb: tuple[float, ...] = spec(REQUIRED, "output-constraint bound kb per coordinate: "
+                                 "|x1 - x1d| < kb (seed 002: kc1 - A0 = [0.25, 0.05, 0.05])",
+                                 unit="rad, kg^½·m", low=0.0, strict_low=True, min_size=2)
+
+
+class AbsmcBase(ControlLaw):
+    """The shared ABSMC step; subclasses give α and α̇ (the Lyapunov form)."""
+
+    signal_names = ("z1", "s")
+    needs_model = False
+
+    def __init__(self, params, joint_names, period_s, section="law", model=None):
+        super().__init__(params, joint_names, period_s, section, model)
+        n = self.n
+        for name in ("c1", "lam", "k", "eta", "actuated"):
+            require_size(f"{section}.{name}", getattr(params, name), n, "coordinate")
+        self.theta_names = parameter_names(n - 1)
+        p = len(self.theta_names)
+        require_size(f"{section}.theta_hat0", params.theta_hat0, p, f"parameter of "
+                     f"{list(self.theta_names)}")
+        if len(params.gamma) not in (1, p):
+            raise ParameterError(f"{section}.gamma", f"give 1 or {p} values, got "
+                                 f"{len(params.gamma)}")
+        self.scalar_signal_names = tuple(f"theta_hat.{n}" for n in self.theta_names) + (
+            "theta_hat_norm",)
+        self._c, self._lam = np.array(params.c1), np.array(params.lam)
+        self._k, self._eta = np.array(params.k), np.array(params.eta)
+        self._gamma = np.broadcast_to(np.array(params.gamma), (p,)).copy()
+        self._mask = np.array(params.actuated, dtype=float)
+
+    def initial_state(self) -> np.ndarray:
+        return np.array(self.params.theta_hat0, dtype=float)
+
+    def virtual_control(self, z1, dz1, desired) -> tuple[np.ndarray, np.ndarray]:
+        """(α, α̇)."""
+        raise NotImplementedError
+
+    def step(self, t, state, measured, desired):
+        x1, x2 = measured.q, measured.dq
+        z1 = x1 - desired.q
+        dz1 = x2 - desired.dq
+        alpha, dalpha = self.virtual_control(z1, dz1, desired)
+        s = self._lam * z1 + x2 - alpha                    # s = λ z1 + z2 (eq. 22)
+        W = regressor(x1, x2, dalpha - self._lam * dz1, alpha - self._lam * z1)
+        d = self.params.delta
+        U = W @ state - self._eta * (d * sat(s / d)) - self._k * s
+        theta = state - self.Ts * self._gamma * (W.T @ s + self.params.sigma * state)
+        signals = np.concatenate([z1, s, state, [np.linalg.norm(state)]])
+        return theta, self._mask * U, signals
+
+
+@LAWS.register("absmc_qf")
+class AbsmcQf(AbsmcBase):
+    """Quadratic Lyapunov form (eq. 19-28)."""
+
+    Params = AbsmcQfParams
+
+    def virtual_control(self, z1, dz1, desired):
+        c = self._c
+        return desired.dq - c * z1, desired.ddq - c * dz1
+
+
+@LAWS.register("absmc_blf")
+class AbsmcBlf(AbsmcBase):
+    """Barrier Lyapunov form (eq. 29-34): |z1_i| < kb_i for all t if it holds at t = 0
+    (Lemma 1). Outside the barrier the law is undefined: a sample with |z1_i| >= kb_i raises
+    :class:`ControlLawError` naming the coordinate."""
+
+    Params = AbsmcBlfParams
+
+    def __init__(self, params, joint_names, period_s, section="law", model=None):
+        super().__init__(params, joint_names, period_s, section, model)
+        require_size(f"{section}.kb", params.kb, self.n, "coordinate")
+        self._kb2 = np.array(params.kb) ** 2
+        self.section = section
+
+    def check_initial_error(self, z1: np.ndarray) -> None:
+        """Lemma 1 needs |z1(0)| < kb: raise a ParameterError naming ``kb`` otherwise."""
+        bad = np.flatnonzero(z1 * z1 >= self._kb2)
+        if bad.size:
+            i = int(bad[0])
+            raise ParameterError(f"{self.section}.kb", f"kb[{i}] = {self.params.kb[i]} must "
+                                 f"exceed |z1(0)| = {abs(z1[i]):.6g} for {self.joint_names[i]} "
+                                 f"(the barrier is undefined outside |z1| < kb)")
+
+    def virtual_control(self, z1, dz1, desired):
+        room = self._kb2 - z1 * z1
+        if (room <= 0).any():
+            i = int(np.argmax(room <= 0))
+            raise ControlLawError(f"barrier violated: |z1| = {abs(z1[i]):.6g} >= kb = "
+                                  f"{self.params.kb[i]} for {self.joint_names[i]}")
+        c = self._c
+        return (desired.dq - c * z1 * room,
+                desired.ddq - c * (self._kb2 - 3.0 * z1 * z1) * dz1)

@@ -1,0 +1,39 @@
+"""PD baseline (seed 002, section V): τ = -k_p (θ - θd) - k_v (θ̇ - θ̇d), per coordinate.
+
+Seed 002 uses k_p = 35 N·m/rad, k_v = 25 N·m·s/rad on the hub with the observer's hub rate and
+no modal feedback (zero gains on the modal coordinates, whose command entries must be 0).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from robotctl_ros.control.base import LAWS, ControlLaw
+from robotctl_ros.params import REQUIRED, require_size, spec
+
+
+@dataclass(frozen=True)
+class PdParams:
+    kp: tuple[float, ...] = spec(REQUIRED, "proportional gain per joint", unit="N·m/rad",
+                                 low=0.0, min_size=1)
+    kv: tuple[float, ...] = spec(REQUIRED, "derivative gain per joint", unit="N·m·s/rad",
+                                 low=0.0, min_size=1)
+
+
+@LAWS.register("pd")
+class Pd(ControlLaw):
+    Params = PdParams
+
+    def __init__(self, params: PdParams, joint_names, period_s, section="law", model=None):
+        super().__init__(params, joint_names, period_s, section, model)
+        require_size(f"{section}.kp", params.kp, self.n, "joint")
+        require_size(f"{section}.kv", params.kv, self.n, "joint")
+        self._kp, self._kv = np.array(params.kp), np.array(params.kv)
+
+    def initial_state(self) -> None:
+        return None
+
+    def step(self, t, state, measured, desired):
+        u = -self._kp * (measured.q - desired.q) - self._kv * (measured.dq - desired.dq)
+        return None, u, np.zeros(0)

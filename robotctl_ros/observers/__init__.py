@@ -1,0 +1,1 @@
+"""State observers: estimate unmeasured rates from measured positions and the applied input."""
