@@ -19,7 +19,8 @@ from conftest import REPO
 from robotctl_ros.bag.reader import read_topics
 from ros_helpers import RosHarness
 
-NODE_EXECUTABLES = ("plant_sim", "rbfnn_fuzzy_smc", "smc", "ismc", "afismc", "recorder")
+NODE_EXECUTABLES = ("plant_sim", "rbfnn_fuzzy_smc", "smc", "ismc", "afismc", "absmc_qf",
+                    "absmc_blf", "pd", "flexible_observer", "recorder")
 SCENARIO_OF = {"rbfnn_fuzzy_smc": "scara_rbfnn_fsmc", "smc": "scara_smc",
                "ismc": "planar_ismc", "afismc": "planar_afismc"}
 
@@ -128,3 +129,32 @@ def test_pip_builds_a_wheel_with_every_executable_and_the_configs(tmp_path):
     assert any(n.endswith("share/robotctl_ros/config/scara_rbfnn_fsmc.yaml") for n in names)
     assert any(n.endswith("share/ament_index/resource_index/packages/robotctl_ros")
                for n in names)
+
+
+@pytest.mark.parametrize("law", ["absmc_qf", "absmc_blf", "pd"])
+def test_flexible_chain_runs_as_processes_with_a_remap(install, law):
+    """plant_sim -> flexible_observer -> <law> as three processes, the controller remapped to
+    observer/joint_states on its command line, as the scenario files' header says."""
+    prefix, env = install
+    scenario = f"flexible_{law}_observer"
+    h = RosHarness()
+    listener = h.add(Node("listener", context=h.context))
+    got = {"observer/joint_states": 0, "commands/effort": 0}
+
+    def count(topic):
+        return lambda m: got.__setitem__(topic, got[topic] + 1)
+    listener.create_subscription(JointState, "observer/joint_states",
+                                 count("observer/joint_states"), 100)
+    listener.create_subscription(Float64MultiArray, "commands/effort",
+                                 count("commands/effort"), 100)
+    procs = [start(prefix, env, "plant_sim", scenario),
+             start(prefix, env, "flexible_observer", scenario),
+             start(prefix, env, law, scenario, "-r", "joint_states:=observer/joint_states")]
+    try:
+        ok = h.spin_until(lambda: min(got.values()) >= 200, timeout_s=30.0)
+    finally:
+        results = [stop(p) for p in procs]
+        h.close()
+    assert ok, f"published {got}; output: {[r[1] for r in results]}"
+    for code, out in results:
+        assert code == 0, out

@@ -10,6 +10,8 @@ from robotctl_ros.models.flexible_link import (
     FlexibleLinkModel,
     FlexibleLinkParams,
     check_modes_resolved,
+    parameter_names,
+    regressor,
 )
 from robotctl_ros.params import ParameterError
 
@@ -110,3 +112,32 @@ def test_integration_step_checked_against_the_fastest_mode():
     check_modes_resolved(MODEL, 1e-3, 1)
     with pytest.raises(ParameterError, match=r"substeps.*too coarse.*substeps >= 4"):
         check_modes_resolved(MODEL, 0.05, 1)
+
+
+def test_forward_dynamics_equals_a_dense_solve():
+    """The Schur-complement forward dynamics against np.linalg.solve of eq. (12)."""
+    rng = np.random.default_rng(5)
+    for _ in range(100):
+        x1, x2 = rng.normal(size=(2, 3)) * [1.0, 0.05, 0.05]
+        tau = rng.normal() * 10
+        rhs = -MODEL.coriolis_matrix(x1, x2) @ x2 - MODEL.damping(x2) - MODEL.stiffness(x1)
+        rhs[0] += tau
+        np.testing.assert_allclose(MODEL.forward_dynamics(x1, x2, tau),
+                                   np.linalg.solve(MODEL.mass_matrix(x1), rhs),
+                                   rtol=1e-10, atol=1e-9)
+
+
+@pytest.mark.parametrize("modes", [1, 2, 3])
+def test_regressor_parameterises_the_model_exactly(modes):
+    """Eq. (13): M(x1) a + V(x1, x2) v + F(x2) + K(x1) = W(x1, x2, a, v) ϑ for any arguments,
+    with ϑ = [J_t, h, μ_q = 1, b, d_ij, k_i] of the model (models file A.3.2)."""
+    model = FlexibleLinkModel(FlexibleLinkParams(L=1.0, **{**SEED, "modes": modes}))
+    theta = model.parameters()
+    assert len(theta) == len(parameter_names(modes)) == 3 + 2 * modes + modes * (modes + 1) // 2
+    rng = np.random.default_rng(modes)
+    for _ in range(50):
+        x1, x2, a, v = rng.normal(size=(4, 1 + modes))
+        lhs = (model.mass_matrix(x1) @ a + model.coriolis_matrix(x1, x2) @ v
+               + model.damping(x2) + model.stiffness(x1))
+        np.testing.assert_allclose(regressor(x1, x2, a, v) @ theta, lhs, rtol=1e-12,
+                                   atol=1e-9)

@@ -8,18 +8,27 @@ from robotctl_ros.nodes.inprocess import run_lockstep
 from robotctl_ros.runner import simulate
 from robotctl_ros.scenario import load_scenario
 
+FIELDS = ("q", "dq", "u", "signals", "outputs")
 
-@pytest.mark.parametrize("name", ["scara_rbfnn_fsmc", "scara_smc", "planar_ismc_perturbed",
-                                  "planar_afismc_perturbed"])
-def test_lockstep_equals_offline(scenario_file, tmp_path, name):
-    """max |Δq| ≤ 1e-9 over 2 s at 1 kHz (in practice the runs are bit-identical)."""
+
+@pytest.mark.parametrize("name, duration, samples", [
+    ("scara_rbfnn_fsmc", 2.0, 2000), ("scara_smc", 2.0, 2000),
+    ("planar_ismc_perturbed", 2.0, 2000), ("planar_afismc_perturbed", 2.0, 2000),
+    # plant -> observer node -> controller (remapped to observer/joint_states) -> plant
+    ("flexible_absmc_blf_observer", 0.3, 3000),
+    ("flexible_pd", 0.3, 3000),  # controller remapped to ground_truth/joint_states
+])
+def test_lockstep_equals_offline(scenario_file, tmp_path, name, duration, samples):
+    """max |Δ| ≤ 1e-9 over every recorded array (in practice the runs are bit-identical)."""
     scen = load_scenario(scenario_file(name))
-    offline = simulate(scen, 2.0)
-    ros = run_lockstep(scen, tmp_path / "bag", 2.0, timeout_s=60.0)
-    assert ros.t.size == offline.t.size == 2000
+    offline = simulate(scen, duration)
+    ros = run_lockstep(scen, tmp_path / "bag", duration, timeout_s=60.0)
+    assert ros.t.size == offline.t.size == samples
     np.testing.assert_array_equal(ros.t, offline.t)
-    assert np.abs(ros.q - offline.q).max() <= 1e-9
-    assert np.abs(ros.dq - offline.dq).max() <= 1e-9
-    assert np.abs(ros.u - offline.u).max() <= 1e-9
-    assert np.abs(ros.signals - offline.signals).max() <= 1e-9
+    for field in FIELDS:
+        a, b = getattr(ros, field), getattr(offline, field)
+        assert a.shape == b.shape and (a.size == 0 or np.abs(a - b).max() <= 1e-9), field
+    assert (ros.dq_est is None) == (offline.dq_est is None)
+    if offline.dq_est is not None:
+        assert np.abs(ros.dq_est - offline.dq_est).max() <= 1e-9
     np.testing.assert_array_equal(ros.qd, offline.qd)

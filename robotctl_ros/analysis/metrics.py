@@ -31,6 +31,31 @@ def total_variation(u: np.ndarray) -> np.ndarray:
     return np.abs(np.diff(u, axis=0)).sum(axis=0)
 
 
+def settle_time(t: np.ndarray, norm: np.ndarray, fraction: float) -> float | None:
+    """Earliest sample time after which ``norm`` stays at or below ``fraction`` of its initial
+    value (None: never, or an initial value of 0)."""
+    return reach_time(t, norm, fraction * norm[0]) if norm[0] > 0 else None
+
+
+def output_metrics(rec: RunRecord, win: np.ndarray) -> dict[str, Any]:
+    """Per plant output (tip deflection, ...): peak |y|, RMS over the run and in the window."""
+    return {label: {"max_abs": np.max(np.abs(y)), "rms": float(rms(y)),
+                    "rms_window": float(rms(y[win])) if win.any() else None}
+            for label, y in ((lab, rec.output(lab)) for lab in rec.output_labels)}
+
+
+def observer_metrics(rec: RunRecord, win: np.ndarray) -> dict[str, Any]:
+    """Rate estimation error x̃2 = q̇ - q̇̂ (true minus estimate): per joint and as a norm."""
+    err = rec.dq - rec.dq_est
+    norm = np.linalg.norm(err, axis=1)
+    at_1s = np.searchsorted(rec.t, 1.0 - 1e-9)
+    return {"rms_error": rms(err), "max_abs_error": np.max(np.abs(err), axis=0),
+            "max_abs_error_window": np.max(np.abs(err[win]), axis=0) if win.any() else None,
+            "error_norm_initial": norm[0], "error_norm_peak": norm.max(),
+            "error_norm_at_1s": norm[at_1s] if at_1s < norm.size else None,
+            "settle_1pct_s": settle_time(rec.t, norm, 0.01)}
+
+
 def _clean(x: Any) -> Any:
     """JSON-safe: numpy to Python, non-finite floats to None."""
     if isinstance(x, np.ndarray):
@@ -60,6 +85,11 @@ def compute_metrics(rec: RunRecord, reach_band: tuple[float, ...] = (0.02,),
         col = rec.signals[:, i]
         signals[label] = {"max_abs": np.max(np.abs(col)),
                           "max_abs_window": np.max(np.abs(col[win])) if win.any() else None}
+    extra: dict[str, Any] = {}
+    if rec.output_labels:
+        extra["outputs"] = output_metrics(rec, win)
+    if rec.dq_est is not None:
+        extra["observer"] = observer_metrics(rec, win)
     return _clean({
         "joints": list(rec.joint_names),
         "samples": int(rec.t.size),
@@ -83,4 +113,5 @@ def compute_metrics(rec: RunRecord, reach_band: tuple[float, ...] = (0.02,),
             "total_variation_per_s": tv_win / win_duration if win_duration > 0 else tv_win,
         },
         "signals": signals,
+        **extra,
     })

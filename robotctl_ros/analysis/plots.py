@@ -4,6 +4,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -58,6 +59,20 @@ def run_figures(rec: RunRecord, out: Path, title: str) -> list[Path]:
         ax.plot(rec.t, rec.u[:, j], lw=0.8)
         ax.set_ylabel(rec.joint_names[j])
     paths.append(_save(fig, out / "control.png"))
+    if rec.output_labels:
+        fig, axes = _grid(len(rec.output_labels), f"{title}: plant outputs", 1.8)
+        for ax, label in zip(axes, rec.output_labels, strict=True):
+            ax.plot(rec.t, rec.output(label), lw=0.8)
+            ax.set_ylabel(label)
+        paths.append(_save(fig, out / "outputs.png"))
+    if rec.dq_est is not None:
+        fig, axes = _grid(n, f"{title}: rates, true and observed")
+        for j, ax in enumerate(axes):
+            ax.plot(rec.t, rec.dq[:, j], label="true")
+            ax.plot(rec.t, rec.dq_est[:, j], "--", label="observer")
+            ax.set_ylabel(rec.joint_names[j])
+            ax.legend(loc="upper right", fontsize="small")
+        paths.append(_save(fig, out / "observer.png"))
     groups = signal_groups(rec.signal_labels)
     if groups:
         fig, axes = _grid(len(groups), f"{title}: controller signals", 1.8)
@@ -71,19 +86,32 @@ def run_figures(rec: RunRecord, out: Path, title: str) -> list[Path]:
 
 
 def compare_figures(runs: dict[str, RunRecord], out: Path) -> list[Path]:
-    """Errors and control inputs of several runs overlaid, joint by joint."""
+    """Errors and control inputs of several runs overlaid, joint by joint; plant outputs when
+    every run has the same ones; rate-estimation error norms of the runs with an observer."""
     out.mkdir(parents=True, exist_ok=True)
     first = next(iter(runs.values()))
-    n = len(first.joint_names)
+    panels = [("tracking error e", lambda r: r.error, first.joint_names, "compare_errors.png"),
+              ("control input u", lambda r: r.u, first.joint_names, "compare_control.png")]
+    if first.output_labels and all(r.output_labels == first.output_labels
+                                   for r in runs.values()):
+        panels.append(("plant outputs", lambda r: r.outputs, first.output_labels,
+                       "compare_outputs.png"))
+    observed = {k: r for k, r in runs.items() if r.dq_est is not None}
     paths = []
-    for what, get, name in (("tracking error e", lambda r: r.error, "compare_errors.png"),
-                            ("control input u", lambda r: r.u, "compare_control.png")):
-        fig, axes = _grid(n, f"comparison: {what}")
+    for what, get, names, name in panels:
+        fig, axes = _grid(len(names), f"comparison: {what}")
         for z, (label, rec) in enumerate(runs.items()):  # the first run is drawn on top
             for j, ax in enumerate(axes):
                 ax.plot(rec.t, get(rec)[:, j], lw=0.8, label=label, zorder=len(runs) - z)
         for j, ax in enumerate(axes):
-            ax.set_ylabel(first.joint_names[j])
+            ax.set_ylabel(names[j])
         axes[0].legend(loc="upper right", fontsize="small")
         paths.append(_save(fig, out / name))
+    if observed:
+        fig, axes = _grid(1, "comparison: rate estimation error |q̇ - q̇̂|")
+        for label, rec in observed.items():
+            axes[0].semilogy(rec.t, np.linalg.norm(rec.dq - rec.dq_est, axis=1), lw=0.8,
+                             label=label)
+        axes[0].legend(loc="upper right", fontsize="small")
+        paths.append(_save(fig, out / "compare_observer.png"))
     return paths

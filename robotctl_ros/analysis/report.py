@@ -81,10 +81,29 @@ def write_report(path: str | Path, title: str | None = None, progress=None) -> P
     md += [f"- {k}: {metrics[k]}" for k in ("scenario", "mode", "law", "wall_time_s")
            if k in metrics]
     md += ["", _table(rows, ["metric"] + metrics["joints"]), ""]
+    md += _extra_tables({title: metrics})
     md += [f"![{f.stem}]({f.name})" for f in figures]
     report = out / "report.md"
     report.write_text("\n".join(md) + "\n")
     return report
+
+
+def _extra_tables(metrics: dict[str, dict[str, Any]]) -> list[str]:
+    """Tables of plant outputs and observer figures, for the runs that have them."""
+    md: list[str] = []
+    outputs = {name: m["outputs"] for name, m in metrics.items() if "outputs" in m}
+    if outputs:
+        labels = list(next(iter(outputs.values())))
+        for key in ("max_abs", "rms", "rms_window"):
+            rows = [(name, [o.get(lab, {}).get(key) for lab in labels])
+                    for name, o in outputs.items()]
+            md += [f"## outputs.{key}", "", _table(rows, ["run"] + labels), ""]
+    observer = {name: m["observer"] for name, m in metrics.items() if "observer" in m}
+    if observer:
+        keys = ["settle_1pct_s", "error_norm_initial", "error_norm_peak", "error_norm_at_1s"]
+        rows = [(name, [o[k] for k in keys]) for name, o in observer.items()]
+        md += ["## observer", "", _table(rows, ["run"] + keys), ""]
+    return md
 
 
 def write_comparison(paths: list[str | Path], out: str | Path) -> Path:
@@ -107,6 +126,7 @@ def write_comparison(paths: list[str | Path], out: str | Path) -> Path:
         rows = [(name, m[group][key]) for name, m in metrics.items()]
         md += [f"## {group}.{key}", "", _table(rows, ["run"] + next(iter(metrics.values()))[
             "joints"]), ""]
+    md += _extra_tables(metrics)
     md += [f"![{f.stem}]({f.name})" for f in figures]
     (out / "compare.md").write_text("\n".join(md) + "\n")
     (out / "compare.json").write_text(json.dumps(metrics, indent=2) + "\n")

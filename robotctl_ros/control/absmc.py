@@ -13,6 +13,10 @@ The sign: with U = +W ϑ̂ and ϑ̃ = ϑ̂ - ϑ, V̇2 ≤ 0 needs -ΓWᵀs (mode
 is σ-modification, NOT in the paper, an explicit option against the drift of ϑ̂ driven by the
 unactuated modal rows (models file A.3.10). ϑ̂ is advanced by forward Euler at the sample period.
 With observed rates (eq. 42) the controller simply reads x̂2 in place of x2 (topic remapping).
+BLF option ``cancel_coupling`` (NOT in the paper): U -= Δ z1 removes the cross term
+Σ Δ_i z1i s_i of V̇2, so V̇2 ≤ -Σ(c_i + Δ_i λ_i) z1i² - sᵀks for the actuated rows whatever the
+gains; the paper instead needs Q_B > 0, i.e. (c_i + Δ_i λ_i) k_i > ¼ Δ_i², which fails as
+|z1i| → kb_i when k_i is small (README, Paper C).
 """
 from __future__ import annotations
 
@@ -53,6 +57,10 @@ class AbsmcBlfParams(AbsmcQfParams):
     kb: tuple[float, ...] = spec(REQUIRED, "output-constraint bound kb per coordinate: "
                                  "|x1 - x1d| < kb (seed 002: kc1 - A0 = [0.25, 0.05, 0.05])",
                                  unit="rad, kg^½·m", low=0.0, strict_low=True, min_size=2)
+    cancel_coupling: bool = spec(False, "add -Δ z1 to U, Δ = diag(1/(kb² - z1²)), cancelling "
+                                 "the barrier's z1-s cross term in V̇2 (the standard BLF "
+                                 "backstepping step, Tee et al. 2009): NOT in the paper, whose "
+                                 "Q_B > 0 condition fails near the barrier")
 
 
 class AbsmcBase(ControlLaw):
@@ -87,6 +95,10 @@ class AbsmcBase(ControlLaw):
         """(α, α̇)."""
         raise NotImplementedError
 
+    def coupling(self, z1: np.ndarray) -> np.ndarray | float:
+        """An extra term subtracted from U (none in the paper's laws)."""
+        return 0.0
+
     def step(self, t, state, measured, desired):
         x1, x2 = measured.q, measured.dq
         z1 = x1 - desired.q
@@ -95,7 +107,7 @@ class AbsmcBase(ControlLaw):
         s = self._lam * z1 + x2 - alpha                    # s = λ z1 + z2 (eq. 22)
         W = regressor(x1, x2, dalpha - self._lam * dz1, alpha - self._lam * z1)
         d = self.params.delta
-        U = W @ state - self._eta * (d * sat(s / d)) - self._k * s
+        U = W @ state - self._eta * (d * sat(s / d)) - self._k * s - self.coupling(z1)
         theta = state - self.Ts * self._gamma * (W.T @ s + self.params.sigma * state)
         signals = np.concatenate([z1, s, state, [np.linalg.norm(state)]])
         return theta, self._mask * U, signals
@@ -134,6 +146,9 @@ class AbsmcBlf(AbsmcBase):
             raise ParameterError(f"{self.section}.kb", f"kb[{i}] = {self.params.kb[i]} must "
                                  f"exceed |z1(0)| = {abs(z1[i]):.6g} for {self.joint_names[i]} "
                                  f"(the barrier is undefined outside |z1| < kb)")
+
+    def coupling(self, z1):
+        return z1 / (self._kb2 - z1 * z1) if self.params.cancel_coupling else 0.0
 
     def virtual_control(self, z1, dz1, desired):
         room = self._kb2 - z1 * z1

@@ -54,22 +54,25 @@ class FlexibleLinkObserver:
         require_size(f"{section}K02", params.K02, n, "coordinate")
         require_size(f"{section}x_hat0", params.x_hat0, 2 * n, "state")
         self.joint_names = tuple(params.joint_names)
-        self._K01, self._K02 = np.array(params.K01), np.array(params.K02)
+        self._K01, self._K02 = list(params.K01), list(params.K02)
         self.x_hat = np.array(params.x_hat0, dtype=float)
         self._last: tuple[int, np.ndarray] | None = None  # (stamp [ns], x1) of the last sample
 
-    def derivative(self, x_hat: np.ndarray, x1: np.ndarray, tau: float) -> np.ndarray:
-        """x̂̇ of eq. (38) at measured positions x1 and applied hub torque τ [N·m]."""
-        n = self.n
-        err = x1 - x_hat[:n]
-        out = np.empty(2 * n)
-        out[:n] = x_hat[n:] + self._K01 * err
-        out[n:] = self.model.forward_dynamics(x1, x_hat[n:], tau) + self._K02 * err
+    def derivative(self, x_hat: list[float], x1: list[float], tau: float) -> list[float]:
+        """x̂̇ of eq. (38) at measured positions x1 and applied hub torque τ [N·m] (floats)."""
+        n, K01, K02 = self.n, self._K01, self._K02
+        acc = self.model.accelerations(x1, x_hat[n:], tau)
+        out = [0.0] * (2 * n)
+        for i in range(n):
+            err = x1[i] - x_hat[i]
+            out[i] = x_hat[n + i] + K01[i] * err
+            out[n + i] = acc[i] + K02[i] * err
         return out
 
     def step(self, t_ns: int, x1: np.ndarray, tau: float) -> np.ndarray:
         """The estimate x̂ at stamp ``t_ns`` given the positions measured then and the torque
         applied since the previous sample; a repeated stamp returns the same estimate."""
+        x1 = [float(v) for v in x1]
         if self._last is not None:
             t0_ns, x1_0 = self._last
             if t_ns < t0_ns:
@@ -78,20 +81,22 @@ class FlexibleLinkObserver:
                 return self.x_hat
             dt = (t_ns - t0_ns) * 1e-9
             steps = max(1, math.ceil(dt / self.params.max_step_s - 1e-9))
-            h, x = dt / steps, self.x_hat
-            slope = (x1 - x1_0) / dt
-            f = self.derivative
+            h = dt / steps
+            slope = [(b - a) / dt for a, b in zip(x1_0, x1, strict=True)]
+            f, x = self.derivative, self.x_hat.tolist()
             for i in range(steps):
-                a = x1_0 + slope * (i * h)
-                m = a + slope * (0.5 * h)
-                b = a + slope * h
+                t_a = i * h
+                a = [p + s * t_a for p, s in zip(x1_0, slope, strict=True)]
+                m = [p + s * (t_a + 0.5 * h) for p, s in zip(x1_0, slope, strict=True)]
+                b = [p + s * (t_a + h) for p, s in zip(x1_0, slope, strict=True)]
                 k1 = f(x, a, tau)
-                k2 = f(x + (0.5 * h) * k1, m, tau)
-                k3 = f(x + (0.5 * h) * k2, m, tau)
-                k4 = f(x + h * k3, b, tau)
-                x = x + (h / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
-            self.x_hat = x
-        self._last = (t_ns, np.array(x1, dtype=float))
+                k2 = f([x_ + 0.5 * h * k_ for x_, k_ in zip(x, k1, strict=True)], m, tau)
+                k3 = f([x_ + 0.5 * h * k_ for x_, k_ in zip(x, k2, strict=True)], m, tau)
+                k4 = f([x_ + h * k_ for x_, k_ in zip(x, k3, strict=True)], b, tau)
+                x = [x_ + (h / 6.0) * (p + 2.0 * (q + r) + s)
+                     for x_, p, q, r, s in zip(x, k1, k2, k3, k4, strict=True)]
+            self.x_hat = np.array(x)
+        self._last = (t_ns, x1)
         return self.x_hat
 
     def error_matrix(self, x1: np.ndarray, x2_hat: np.ndarray) -> np.ndarray:
