@@ -14,34 +14,18 @@ All figures come from one run on one machine, so compare them as ratios:
 from __future__ import annotations
 
 import argparse
-import os
-import sys
 import tempfile
 import time
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
-os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-os.environ.setdefault("ROS_DOMAIN_ID", str(1 + os.getpid() % 100))
+from common import REPO, per_call_us  # (puts the repo on sys.path, isolates DDS)
 
-
-from plant_sim.simulator import Simulator  # noqa: E402
-from robotctl_ros.bag.writer import BagWriter  # noqa: E402
-from robotctl_ros.runner import simulate  # noqa: E402
-from robotctl_ros.scenario import load_scenario  # noqa: E402
+from plant_sim.simulator import Simulator
+from robotctl_ros.bag.writer import BagWriter
+from robotctl_ros.runner import simulate
+from robotctl_ros.scenario import load_scenario
 
 SCENARIOS = ("scara_rbfnn_fsmc", "scara_smc", "planar_ismc_perturbed", "planar_afismc_perturbed")
-
-
-def per_call_us(fn, args_list, repeat=3) -> float:
-    best = float("inf")
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        for a in args_list:
-            fn(*a)
-        best = min(best, (time.perf_counter() - t0) / len(args_list))
-    return best * 1e6
 
 
 def bench_core(seconds: float) -> dict[str, float]:

@@ -20,18 +20,14 @@ import threading
 import time
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
-os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-os.environ.setdefault("ROS_DOMAIN_ID", str(1 + os.getpid() % 100))
+import rclpy
+from common import REPO  # (puts the repo on sys.path, isolates DDS)
+from rclpy.duration import Duration
+from std_msgs.msg import Float64MultiArray
 
-import rclpy  # noqa: E402
-from rclpy.duration import Duration  # noqa: E402
-from std_msgs.msg import Float64MultiArray  # noqa: E402
-
-from robotctl_ros.bag.reader import open_reader  # noqa: E402
-from robotctl_ros.nodes.recorder_node import RecorderNode  # noqa: E402
-from robotctl_ros.nodes.spin import make_executor  # noqa: E402
+from robotctl_ros.bag.reader import open_reader
+from robotctl_ros.nodes.recorder_node import RecorderNode
+from robotctl_ros.nodes.spin import make_executor
 
 TOPIC = "commands/effort"
 

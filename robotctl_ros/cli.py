@@ -4,6 +4,7 @@
     robotctl run SCENARIO [--duration S] [--out DIR]        plant + controller + recorder nodes
     robotctl report RUN_OR_BAG                              metrics.json, report.md, figures
     robotctl compare RUN_A RUN_B ... [--out DIR]            overlays and metric tables
+    robotctl figures PAPER [--out DIR] [--ros]              run a paper's scenarios, compare
     robotctl bag recover BAG [--out NEW]                    rebuild a bag after a SIGKILL
     robotctl params [KIND ...]                              parameter tables of plants/laws
 """
@@ -58,36 +59,53 @@ def _default_out(scenario: str) -> Path:
 
 
 def _run(args, ros: bool) -> int:
-    scenario = load_scenario(args.scenario)
     out = Path(args.out) if args.out else _default_out(args.scenario)
+    _run_one(Path(args.scenario), out, args.duration, ros)
+    return 0
+
+
+def _run_one(path: Path, out: Path, duration: float | None, ros: bool) -> None:
+    """One recorded run into the run directory ``out``, with its report."""
+    scenario = load_scenario(path)
     bag = out / BAG
     if bag.exists():
         raise BagError(f"bag {bag} already exists; refusing to overwrite it (choose another "
                        f"--out or remove it)")
     out.mkdir(parents=True, exist_ok=True)
-    shutil.copyfile(args.scenario, out / SCENARIO)
+    shutil.copyfile(path, out / SCENARIO)
     t0 = time.perf_counter()
     if ros:
         from robotctl_ros.nodes.inprocess import run_lockstep
-        run_lockstep(scenario, bag, args.duration, progress=_progress)
+        run_lockstep(scenario, bag, duration, progress=_progress)
     else:
         from robotctl_ros.runner import simulate
         writer = BagWriter(bag)
         try:
-            simulate(scenario, args.duration, progress=_progress, bag=writer)
+            simulate(scenario, duration, progress=_progress, bag=writer)
         finally:
             writer.close()
     wall = time.perf_counter() - t0
     mode = "ros_lockstep" if ros else "offline"
-    info = {"scenario": str(args.scenario), "mode": mode,
+    info = {"scenario": str(path), "mode": mode,
             "law": scenario.controller().law.kind, "wall_time_s": round(wall, 3)}
     (out / RUN_INFO).write_text(json.dumps(info, indent=2) + "\n")
-    report = write_report(out, f"{Path(args.scenario).stem} ({mode})")
+    report = write_report(out, f"{path.stem} ({mode})")
     metrics = json.loads((out / "metrics.json").read_text())
-    print(f"{mode} run of {args.scenario} ({metrics['law']}): {metrics['duration_s']:.3f} s "
+    print(f"{mode} run of {path} ({metrics['law']}): {metrics['duration_s']:.3f} s "
           f"simulated in {wall:.2f} s wall (real-time factor {metrics['duration_s'] / wall:.1f})")
     print(_summary(metrics))
     print(f"run directory {out}: bag/, scenario.yaml, metrics.json, {report.name}, figures")
+
+
+def _figures(args) -> int:
+    from robotctl_ros.papers import paper_scenarios
+    title, paths = paper_scenarios(args.paper, Path(args.config) if args.config else None)
+    out = Path(args.out) if args.out else Path("runs") / f"figures-{args.paper}"
+    print(f"{args.paper}: {title}")
+    for path in paths:
+        _run_one(path, out / path.stem, args.duration, args.ros)
+    report = write_comparison([out / p.stem for p in paths], out)
+    print(f"wrote {report}, {out / 'compare.json'} and the comparison figures")
     return 0
 
 
@@ -154,6 +172,15 @@ def main(argv=None) -> int:
     p = sub.add_parser("compare", help="overlay runs and tabulate their metrics")
     p.add_argument("runs", nargs="+", help="run or bag directories")
     p.add_argument("--out", default=None, help="output directory (default: runs/compare)")
+    p = sub.add_parser("figures", help="run a paper's scenarios and write its comparison")
+    p.add_argument("paper", help="scara | planar | flexible")
+    p.add_argument("--out", default=None, help="output directory (default: "
+                   "runs/figures-<paper>); one run directory per scenario inside")
+    p.add_argument("--duration", type=float, default=None, help="simulated seconds per run")
+    p.add_argument("--ros", action="store_true", help="run over ROS in lockstep (default: "
+                   "offline)")
+    p.add_argument("--config", default=None, help="scenario directory (default: installed "
+                   "share/robotctl_ros/config, else the source tree's config/)")
     p = sub.add_parser("bag", help="bag utilities")
     bag_sub = p.add_subparsers(dest="bag_command", required=True)
     r = bag_sub.add_parser("recover", help="rebuild a bag whose recorder was killed")
@@ -173,6 +200,8 @@ def main(argv=None) -> int:
             return _recover(args)
         if args.duration is not None and not args.duration > 0:
             raise ParameterError("--duration", f"must be > 0, got {args.duration}")
+        if args.command == "figures":
+            return _figures(args)
         return _run(args, ros=args.command == "run")
     except (ParameterError, BagError) as err:
         print(f"robotctl: error: {err}", file=sys.stderr)

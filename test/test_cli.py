@@ -68,3 +68,24 @@ def test_params_table(capsys):
     out = capsys.readouterr().out
     row = "| `law.lam` | required | > 0, >= 1 values | sliding-surface slope λ per joint [1/s] |"
     assert row in out
+
+
+def test_figures_runs_a_papers_scenarios_and_compares_them(tmp_path, capfd):
+    """`robotctl figures flexible`: one run directory per scenario, then the comparison with
+    the plant-output and observer overlays and tables."""
+    out = tmp_path / "fig"
+    assert main(["figures", "flexible", "--duration", "0.2", "--out", str(out)]) == 0
+    stems = ("flexible_absmc_blf_observer", "flexible_absmc_qf_observer",
+             "flexible_pd_observer")
+    for stem in stems:
+        assert (out / stem / "bag" / "metadata.yaml").is_file()
+        assert (out / stem / "outputs.png").is_file() and (out / stem / "observer.png").is_file()
+    for f in ("compare.md", "compare.json", "compare_errors.png", "compare_outputs.png",
+              "compare_observer.png"):
+        assert (out / f).is_file(), f
+    md = (out / "compare.md").read_text()
+    assert "## outputs.max_abs" in md and "| flexible_pd_observer (pd) |" in md
+    metrics = json.loads((out / "compare.json").read_text())
+    assert {m["observer"]["error_norm_initial"] for m in metrics.values()} == {0.1}
+    assert main(["figures", "nosuch"]) == 2
+    assert "parameter 'paper': unknown paper 'nosuch'" in capfd.readouterr().err

@@ -77,33 +77,41 @@ def stop(proc) -> tuple[int, str]:
     return proc.returncode, out
 
 
-@pytest.mark.parametrize("law", sorted(SCENARIO_OF))
-def test_executables_publish_and_exit_on_sigint(install, law, tmp_path):
-    """plant_sim + <law> + recorder as separate processes, as `ros2 run` starts them; the
-    recorder's bag is complete after SIGINT."""
-    prefix, env = install
-    scenario = SCENARIO_OF[law]
+def run_processes(procs, topics: dict, count: int, linger_s: float = 0.0) -> dict:
+    """Spin a listener until every topic of ``topics`` ({name: type}) has ``count`` messages
+    (30 s at most), stop ``procs`` with SIGINT; each must exit 0. Returns the counts."""
     h = RosHarness()
     listener = h.add(Node("listener", context=h.context))
-    got = {"joint_states": 0, "commands/effort": 0}
-    listener.create_subscription(JointState, "joint_states",
-                                 lambda m: got.__setitem__("joint_states",
-                                                           got["joint_states"] + 1), 100)
-    listener.create_subscription(Float64MultiArray, "commands/effort",
-                                 lambda m: got.__setitem__("commands/effort",
-                                                           got["commands/effort"] + 1), 100)
-    bag = tmp_path / "bag"
-    procs = [start(prefix, env, "recorder", scenario, "-p", f"recorder:output:={bag}"),
-             start(prefix, env, "plant_sim", scenario), start(prefix, env, law, scenario)]
+    got = dict.fromkeys(topics, 0)
+
+    def counter(topic):
+        return lambda _m: got.__setitem__(topic, got[topic] + 1)
+    for topic, msgtype in topics.items():
+        listener.create_subscription(msgtype, topic, counter(topic), 100)
     try:
-        ok = h.spin_until(lambda: min(got.values()) >= 100, timeout_s=30.0)
-        h.spin_for(1.0)  # the recorder process may match the publishers later than we did
+        ok = h.spin_until(lambda: min(got.values()) >= count, timeout_s=30.0)
+        h.spin_for(linger_s)
     finally:
         results = [stop(p) for p in procs]
         h.close()
     assert ok, f"published {got}; output: {[r[1] for r in results]}"
     for code, out in results:
         assert code == 0, out
+    return got
+
+
+@pytest.mark.parametrize("law", sorted(SCENARIO_OF))
+def test_executables_publish_and_exit_on_sigint(install, law, tmp_path):
+    """plant_sim + <law> + recorder as separate processes, as `ros2 run` starts them; the
+    recorder's bag is complete after SIGINT."""
+    prefix, env = install
+    scenario = SCENARIO_OF[law]
+    bag = tmp_path / "bag"
+    procs = [start(prefix, env, "recorder", scenario, "-p", f"recorder:output:={bag}"),
+             start(prefix, env, "plant_sim", scenario), start(prefix, env, law, scenario)]
+    # linger: the recorder process may match the publishers later than the listener did
+    run_processes(procs, {"joint_states": JointState, "commands/effort": Float64MultiArray},
+                  100, linger_s=1.0)
     topics = read_topics(bag)  # closed cleanly: metadata.yaml matches the file
     assert len(topics["/joint_states"]) >= 100 and len(topics["/commands/effort"]) >= 100
 
@@ -137,24 +145,8 @@ def test_flexible_chain_runs_as_processes_with_a_remap(install, law):
     observer/joint_states on its command line, as the scenario files' header says."""
     prefix, env = install
     scenario = f"flexible_{law}_observer"
-    h = RosHarness()
-    listener = h.add(Node("listener", context=h.context))
-    got = {"observer/joint_states": 0, "commands/effort": 0}
-
-    def count(topic):
-        return lambda m: got.__setitem__(topic, got[topic] + 1)
-    listener.create_subscription(JointState, "observer/joint_states",
-                                 count("observer/joint_states"), 100)
-    listener.create_subscription(Float64MultiArray, "commands/effort",
-                                 count("commands/effort"), 100)
     procs = [start(prefix, env, "plant_sim", scenario),
              start(prefix, env, "flexible_observer", scenario),
              start(prefix, env, law, scenario, "-r", "joint_states:=observer/joint_states")]
-    try:
-        ok = h.spin_until(lambda: min(got.values()) >= 200, timeout_s=30.0)
-    finally:
-        results = [stop(p) for p in procs]
-        h.close()
-    assert ok, f"published {got}; output: {[r[1] for r in results]}"
-    for code, out in results:
-        assert code == 0, out
+    run_processes(procs, {"observer/joint_states": JointState,
+                          "commands/effort": Float64MultiArray}, 200)

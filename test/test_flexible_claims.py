@@ -34,6 +34,9 @@ def runs():
     """{(law, 'observer' | 'true'): (record, metrics)} for the six scenarios."""
     scenarios = {(law, rates): _load(f"flexible_{law}{suffix}") for law in LAWS
                  for rates, suffix in (("observer", "_observer"), ("true", ""))}
+    for law in LAWS:  # the models file's reference length, L = 1.0 m, in plant and observer
+        scen = with_overrides(scenarios[law, "observer"], "plant_sim", {"plant.model.L": 1.0})
+        scenarios[law, "L=1.0"] = with_overrides(scen, "observer", {"model.L": 1.0})
     records = simulate_all({key: (scen, None) for key, scen in scenarios.items()})
     out = {key: (rec, compute_metrics(rec, scenarios[key].run.reach_band,
                                       scenarios[key].run.window_start_s))
@@ -42,6 +45,8 @@ def runs():
           "| RMS w(L) t≥2 s | τ(0) [N·m] | TV τ [N·m] | observer 1 % [s] |")
     print("|" + " --- |" * 11)
     for (law, rates), (rec, m) in out.items():
+        if rates == "L=1.0":
+            continue
         w = m["outputs"]["tip_deflection"]
         obs = m.get("observer", {}).get("settle_1pct_s")
         print(f"| {law} | {rates} | {m['per_joint']['rms_error'][0]:.5f} | "
@@ -50,6 +55,32 @@ def runs():
               f"{rec.u[0, 0]:.2f} | {m['control']['total_variation'][0]:.1f} | "
               f"{'-' if obs is None else f'{obs:.3f}'} |")
     return out
+
+
+#: models file A.5.3 (continuous time, L = 1.0 m): RMS e, max|e| t >= 2 s, |e(10)|, max|w(L)|,
+#: RMS w(L), RMS w(L) t >= 2 s, τ(0), TV τ, observer 1 % time
+REFERENCE = {
+    "pd": (0.02234, 0.00635, 2.57e-3, 0.02226, 0.00823, 0.00674, 18.0, 20.9, 0.876),
+    "absmc_qf": (0.02028, 0.00380, 1.5e-4, 0.02759, 0.00868, 0.00675, 9.30, 13.1, 0.876),
+    "absmc_blf": (0.02123, 0.00419, 1.6e-4, 0.02104, 0.00826, 0.00675, 11.28, 14.3, 0.875),
+}
+
+
+def figures(rec, m):
+    w = m["outputs"]["tip_deflection"]
+    return (m["per_joint"]["rms_error"][0], m["window"]["max_abs_error"][0],
+            m["per_joint"]["final_abs_error"][0], w["max_abs"], w["rms"], w["rms_window"],
+            rec.u[0, 0], m["control"]["total_variation"][0], m["observer"]["settle_1pct_s"])
+
+
+@pytest.mark.parametrize("law", LAWS)
+def test_sampled_runs_reproduce_the_continuous_reference(runs, law):
+    """At the reference's L = 1.0 m, the 10 kHz sampled loop matches every figure of models
+    file A.5.3 within 1 % (|e(10)| within 6 %: it is printed to two digits)."""
+    got = figures(*runs[law, "L=1.0"])
+    print(f"\n{law} at L = 1.0: {np.round(got, 5).tolist()}\n   reference: {REFERENCE[law]}")
+    for i, (g, r) in enumerate(zip(got, REFERENCE[law], strict=True)):
+        assert abs(g / r - 1) < (0.06 if i == 2 else 0.01), (i, g, r)
 
 
 def hub_error(rec):

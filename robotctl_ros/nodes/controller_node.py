@@ -14,7 +14,6 @@ law itself cannot answer (:class:`ControlLawError`, e.g. a violated barrier).
 from __future__ import annotations
 
 import numpy as np
-from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
@@ -23,16 +22,15 @@ from robotctl_ros.control.base import ControlLawError
 from robotctl_ros.control.loop import parse_controller_node
 from robotctl_ros.nodes.conversions import (
     QOS_DEPTH,
-    JointStateReader,
     Outbox,
-    StateError,
     fill_joint_state,
 )
+from robotctl_ros.nodes.intake import Intake, IntakeNode
 from robotctl_ros.nodes.ros_params import declare_section, declare_validated, override_values
 from robotctl_ros.scenario import CONTROLLER_NODE, ROS_BUILTIN
 
 
-class ControllerNode(Node):
+class ControllerNode(IntakeNode):
     def __init__(self, law_kind: str | None = None, **node_kwargs):
         node_kwargs.setdefault("node_name", CONTROLLER_NODE)
         super().__init__(**node_kwargs)
@@ -46,12 +44,9 @@ class ControllerNode(Node):
             declare_section(self, "nominal", self.loop.model.kind, self.loop.model.p)
         self.joint_names = self.loop.joint_names
         self.signal_labels = list(self.loop.signal_labels)
-        self._reader = JointStateReader(self.joint_names, "joint_states")
-        self._timeout_ns = round(self.loop.params.state_timeout_s * 1e9)
+        self.intake = Intake(self, self.joint_names, self.loop.params.state_timeout_s)
         self._last_ns = -1
         self._outbox = Outbox()
-        self.rejected = 0
-        self.last_rejection = ""
         self.pub_command = self.create_publisher(Float64MultiArray, f"commands/{law.output}",
                                                  QOS_DEPTH)
         self.pub_reference = self.create_publisher(JointState, "reference", QOS_DEPTH)
@@ -60,32 +55,23 @@ class ControllerNode(Node):
         self.get_logger().info(f"law '{law.kind}' on {list(self.joint_names)}, "
                                f"reference '{ref.kind}', output commands/{law.output}")
 
-    def _refuse(self, problem: str) -> None:
-        self.rejected += 1
-        self.last_rejection = problem
-        self.get_logger().error(problem, throttle_duration_sec=1.0)
-
     def _on_state(self, msg: JointState) -> None:
-        try:
-            t_ns, q, dq = self._reader.read(msg)
-        except StateError as err:
-            self._refuse(f"{err}; no command sent")
+        state = self.intake.read(msg, "no command sent")
+        if state is None:
             return
+        t_ns, q, dq = state
         if t_ns <= self._last_ns:
             return  # a re-sent or out-of-order sample: already answered
-        age_ns = self.get_clock().now().nanoseconds - t_ns
-        if age_ns > self._timeout_ns:
-            self._refuse(f"joint_states: stale sample (stamp {t_ns * 1e-9:.6f} s is "
-                         f"{age_ns * 1e-9:.3f} s old > state_timeout_s); no command sent")
+        if not self.intake.fresh(t_ns, "no command sent"):
             return
         try:
             out = self.loop.step(seconds(t_ns), q, dq)
         except ControlLawError as err:
-            self._refuse(f"law '{self.loop.law.kind}' at t = {seconds(t_ns):.6f} s: {err}; "
+            self.intake.refuse(f"law '{self.loop.law.kind}' at t = {seconds(t_ns):.6f} s: {err}; "
                          f"no command sent")
             return
         if not np.isfinite(out.u).all():
-            self._refuse(f"law '{self.loop.law.kind}' produced a non-finite command "
+            self.intake.refuse(f"law '{self.loop.law.kind}' produced a non-finite command "
                          f"{out.u.tolist()} at t = {seconds(t_ns):.6f} s; not sent")
             return
         self._last_ns = t_ns

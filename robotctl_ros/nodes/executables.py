@@ -1,5 +1,5 @@
 """One executable per law (``ros2 run robotctl_ros <law>``), all over the generic node;
-and the recorder."""
+and the recorder. Each law's ``main`` is the generic controller node dedicated to it."""
 from __future__ import annotations
 
 from functools import partial
@@ -9,32 +9,22 @@ from robotctl_ros.nodes.recorder_node import RecorderNode
 from robotctl_ros.nodes.spin import run_node
 
 
-def rbfnn_fuzzy_smc(args=None) -> None:
-    run_node(partial(ControllerNode, "rbfnn_fuzzy_smc"), args)
+def law_main(kind: str):
+    """The ``main(args)`` of the controller node that runs law ``kind``."""
+    def main(args=None) -> None:
+        run_node(partial(ControllerNode, kind), args)
+    main.__name__ = kind
+    main.__doc__ = f"ros2 run robotctl_ros {kind}: the controller node with law '{kind}'."
+    return main
 
 
-def smc(args=None) -> None:
-    run_node(partial(ControllerNode, "smc"), args)
-
-
-def ismc(args=None) -> None:
-    run_node(partial(ControllerNode, "ismc"), args)
-
-
-def afismc(args=None) -> None:
-    run_node(partial(ControllerNode, "afismc"), args)
-
-
-def absmc_qf(args=None) -> None:
-    run_node(partial(ControllerNode, "absmc_qf"), args)
-
-
-def absmc_blf(args=None) -> None:
-    run_node(partial(ControllerNode, "absmc_blf"), args)
-
-
-def pd(args=None) -> None:
-    run_node(partial(ControllerNode, "pd"), args)
+rbfnn_fuzzy_smc = law_main("rbfnn_fuzzy_smc")
+smc = law_main("smc")
+ismc = law_main("ismc")
+afismc = law_main("afismc")
+absmc_qf = law_main("absmc_qf")
+absmc_blf = law_main("absmc_blf")
+pd = law_main("pd")
 
 
 def recorder(args=None) -> None:

@@ -1,0 +1,23 @@
+"""What the benchmark scripts share: the repo on sys.path, DDS isolation, per-call timing."""
+from __future__ import annotations
+
+import os
+import sys
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+os.environ.setdefault("ROS_DOMAIN_ID", str(1 + os.getpid() % 100))
+
+
+def per_call_us(fn, args_list, repeat=3) -> float:
+    """Best-of-``repeat`` mean wall time of ``fn(*args)`` over ``args_list`` [µs]."""
+    best = float("inf")
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for a in args_list:
+            fn(*a)
+        best = min(best, (time.perf_counter() - t0) / len(args_list))
+    return best * 1e6
