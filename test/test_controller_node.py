@@ -94,3 +94,41 @@ def test_parameters_declared_read_only_with_units(rig):
     assert desc.read_only and "[1/s]" in desc.description
     result = ctrl.set_parameters([Parameter("law.eta", value=1.0)])[0]
     assert not result.successful and ctrl.get_parameter("law.eta").value == 1000.0
+
+
+def test_discovery_races_lose_no_command_and_duplicate_none(scenario_file):
+    """No subscriber matched: the sample is not answered and the law not stepped. A re-send of
+    the last answered sample is answered again (same command, law not stepped) only when a
+    subscriber was matched after the answer; otherwise it stays unanswered."""
+    h = RosHarness(["--ros-args", "--params-file", str(scenario_file("scara_rbfnn_fsmc"))])
+    try:
+        ctrl = h.add(ControllerNode("rbfnn_fuzzy_smc", context=h.context))
+        fake = h.add(Node("fake_plant", context=h.context))
+        pub = fake.create_publisher(JointState, "joint_states", 100)
+        assert h.spin_until(lambda: pub.get_subscription_count() > 0)
+        state0 = joint_state_msg(0, NAMES, [0.1, 0.2, 0.3], [0.0, 0.0, 0.0])
+        pub.publish(state0)
+        h.spin_for(0.2)
+        assert ctrl._last_ns == -1  # nobody listens: not answered, law not stepped
+        first: list[list[float]] = []
+        fake.create_subscription(Float64MultiArray, "commands/effort",
+                                 lambda m: first.append(list(m.data)), 100)
+        assert h.spin_until(lambda: ctrl.pub_command.get_subscription_count() == 1)
+        pub.publish(state0)  # the plant's re-send
+        assert h.spin_until(lambda: len(first) == 1)
+        law_state = [np.copy(x) for x in np.atleast_1d(ctrl.loop.state)]
+        pub.publish(state0)  # re-sent again, nobody new: no duplicate
+        h.spin_for(0.2)
+        assert len(first) == 1
+        late = h.add(Node("late_plant", context=h.context))
+        second: list[list[float]] = []
+        late.create_subscription(Float64MultiArray, "commands/effort",
+                                 lambda m: second.append(list(m.data)), 100)
+        assert h.spin_until(lambda: ctrl.pub_command.get_subscription_count() == 2)
+        pub.publish(state0)  # a subscriber joined after the answer: it gets the same command
+        assert h.spin_until(lambda: len(second) == 1)
+        assert second[0] == first[0] and len(first) == 2 and first[1] == first[0]
+        for before, after in zip(law_state, np.atleast_1d(ctrl.loop.state), strict=True):
+            np.testing.assert_array_equal(before, after)
+    finally:
+        h.close()

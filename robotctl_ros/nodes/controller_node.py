@@ -6,10 +6,14 @@ order), ``reference`` (JointState: q_d, q̇_d used) and ``controller/state`` (Jo
 ``name`` are signal labels such as ``s.joint1`` and ``position`` their values: a stamped,
 labelled, numeric standard message every ROS tool plots). Headers carry the sample's stamp.
 
-Each sample stamp is answered once; a state that repeats or precedes the last stamp, one that is
-older than ``state_timeout_s`` on the node clock, or one with missing / non-finite values is
-refused with an error naming the topic, and no command is sent for it; so is a sample where the
-law itself cannot answer (:class:`ControlLawError`, e.g. a violated barrier).
+Each sample stamp is answered once; a state that repeats or precedes the last stamp is not
+answered again, and one older than ``state_timeout_s`` on the node clock or with missing /
+non-finite values is refused with an error naming the topic, and no command is sent for it; so
+is a sample where the law itself cannot answer (:class:`ControlLawError`, e.g. a violated
+barrier). Discovery races: a sample that arrives while no subscriber is matched to the command
+topic is left unanswered (the plant re-sends it), and a re-send of the sample answered last gets
+the same command again (law not stepped) only if a subscriber was matched after the answer,
+i.e. may have missed it; so no command is lost and none is duplicated.
 """
 from __future__ import annotations
 
@@ -46,6 +50,7 @@ class ControllerNode(IntakeNode):
         self.signal_labels = list(self.loop.signal_labels)
         self.intake = Intake(self, self.joint_names, self.loop.params.state_timeout_s)
         self._last_ns = -1
+        self._matched_at_answer = 0
         self._outbox = Outbox()
         self.pub_command = self.create_publisher(Float64MultiArray, f"commands/{law.output}",
                                                  QOS_DEPTH)
@@ -55,26 +60,46 @@ class ControllerNode(IntakeNode):
         self.get_logger().info(f"law '{law.kind}' on {list(self.joint_names)}, "
                                f"reference '{ref.kind}', output commands/{law.output}")
 
+    def _answer_again(self) -> None:
+        """A re-send of the sample answered last. Reliable delivery reached every subscriber
+        matched when the command was published; if more are matched now, one of them (the
+        plant, after a discovery race) missed it: publish the same command again, the law is
+        not stepped twice. If none was added, the plant has it, and re-publishing would make
+        it pair a duplicate with its next sample."""
+        matched = self.pub_command.get_subscription_count()
+        if matched > self._matched_at_answer:
+            self._matched_at_answer = matched
+            self.pub_command.publish(self._outbox.command_msg)
+
     def _on_state(self, msg: JointState) -> None:
         state = self.intake.read(msg, "no command sent")
         if state is None:
             return
         t_ns, q, dq = state
         if t_ns <= self._last_ns:
-            return  # a re-sent or out-of-order sample: already answered
+            if t_ns == self._last_ns:
+                self._answer_again()
+            return  # out of order, or answered already
         if not self.intake.fresh(t_ns, "no command sent"):
+            return
+        if self.pub_command.get_subscription_count() == 0:
+            # nobody would receive the command: leave the sample unanswered (and the law
+            # unstepped) until a re-send of it finds the plant listening
+            self.get_logger().warning(f"{self.pub_command.topic_name}: no subscriber matched "
+                                      f"yet; sample not answered", throttle_duration_sec=1.0)
             return
         try:
             out = self.loop.step(seconds(t_ns), q, dq)
         except ControlLawError as err:
-            self.intake.refuse(f"law '{self.loop.law.kind}' at t = {seconds(t_ns):.6f} s: {err}; "
-                         f"no command sent")
+            self.intake.refuse(f"law '{self.loop.law.kind}' at t = {seconds(t_ns):.6f} s: "
+                               f"{err}; no command sent")
             return
         if not np.isfinite(out.u).all():
             self.intake.refuse(f"law '{self.loop.law.kind}' produced a non-finite command "
-                         f"{out.u.tolist()} at t = {seconds(t_ns):.6f} s; not sent")
+                               f"{out.u.tolist()} at t = {seconds(t_ns):.6f} s; not sent")
             return
         self._last_ns = t_ns
+        self._matched_at_answer = self.pub_command.get_subscription_count()
         box = self._outbox
         self.pub_command.publish(box.command(out.u))
         self.pub_reference.publish(fill_joint_state(

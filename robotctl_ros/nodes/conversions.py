@@ -80,6 +80,11 @@ class Outbox:
         self._command.data = np.asarray(u, dtype=float).tolist()
         return self._command
 
+    @property
+    def command_msg(self) -> Float64MultiArray:
+        """The command message as last filled."""
+        return self._command
+
 
 class JointStateReader:
     """Reads q, q̇ of ``joint_names`` from JointState messages, matching joints by name."""

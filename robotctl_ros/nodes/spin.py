@@ -21,29 +21,28 @@ def make_executor(context=None):
 def run_node(factory: Callable[[], Node], args=None, graceful: bool = False) -> None:
     """Init rclpy, spin one node until SIGINT/SIGTERM or shutdown, tear down cleanly.
 
-    ``graceful``: on SIGINT/SIGTERM the context stays up and ``node.finish(executor)`` runs
-    (the recorder drains in-flight messages before closing its bag).
+    SIGINT/SIGTERM only set a flag: the current callback finishes, the loop ends, then the node
+    and the context are shut down (rclpy's own handler would invalidate the context under a
+    callback that is publishing, which at 10 kHz happens nearly every time). ``graceful``: the
+    node's ``finish(executor)`` runs first (the recorder drains in-flight messages before
+    closing its bag).
     """
     stop = threading.Event()
-    if graceful:
-        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-        for sig in (signal.SIGINT, signal.SIGTERM):
-            signal.signal(sig, lambda *_: stop.set())
-    else:
-        rclpy.init(args=args)
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
     node = None
     try:
         node = factory()
         executor = make_executor()
         executor.add_node(node)
         # EventsExecutor.spin() of rclpy 7.1.6 never dispatched timers here (the plant's
-        # lockstep watch and realtime tick); spin_once in a loop does, and a SIGINT still ends
-        # it through ExternalShutdownException.
+        # lockstep watch and realtime tick); spin_once in a loop does.
         while rclpy.ok() and not stop.is_set():
             executor.spin_once(timeout_sec=0.1)
-        if stop.is_set():
+        if stop.is_set() and graceful:
             node.finish(executor)
-    except (KeyboardInterrupt, ExternalShutdownException):
+    except ExternalShutdownException:
         pass
     finally:
         if node is not None:
