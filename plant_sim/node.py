@@ -97,7 +97,8 @@ class PlantNode(Node):
                 box.joint_state("outputs", plant.output_labels), t_ns,
                 plant.outputs(seconds(t_ns), sim.x)))
         self.pub_state.publish(fill_joint_state(box.joint_state("state", plant.joint_names),
-                                                t_ns, q, dq, sim.u_applied))
+                                                t_ns, q, dq,
+                                                plant.measured_effort(sim.x, sim.u_applied)))
         self._sent_at = time.monotonic()
 
     def _finished(self) -> bool:

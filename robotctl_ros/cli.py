@@ -47,6 +47,7 @@ def _summary(metrics: dict) -> str:
              row("final_abs_error", pj["final_abs_error"]),
              row("reach_time_s", pj["reach_time_s"], "{:.3f}", "never"),
              row(f"max_abs_error (t >= {w['start_s']} s)", w["max_abs_error"]),
+             f"  {'':<30}" + "".join(f"{j:>12}" for j in metrics["commands"]),
              row("control.max_abs", c["max_abs"]),
              row("control.total_variation", c["total_variation"]),
              row("total_variation_per_s (window)", w["total_variation_per_s"])]

@@ -10,7 +10,9 @@ import numpy as np
 class RunRecord:
     """Per-sample arrays of a run; row k belongs to sample time t[k].
 
-    q, dq: the true state of the controller's joints (the simulator's ground truth; a bag
+    joint_names: the coordinates the reference tracks (the controller's joints, or task
+    coordinates such as ``x``, ``phi_z`` for a task-space law); command_names: the entries of u.
+    q, dq: the true state of those coordinates (the simulator's ground truth; a bag
     without one falls back to joint_states) (N, n); u: command answering sample k (N, n);
     qd, dqd: reference used at sample k (N, n); signals: law internals (N, len(signal_labels));
     outputs: the plant's extra outputs (N, len(output_labels)); dq_est: the observer's rate
@@ -30,6 +32,11 @@ class RunRecord:
     output_labels: tuple[str, ...] = ()
     outputs: np.ndarray | None = None
     dq_est: np.ndarray | None = None
+    command_names: tuple[str, ...] = ()
+
+    def __post_init__(self):
+        if not self.command_names:
+            self.command_names = self.joint_names
 
     def output(self, label: str) -> np.ndarray:
         """The column of one plant output, (N,)."""
@@ -50,13 +57,16 @@ class RecordBuilder:
 
     def __init__(self, joint_names: tuple[str, ...], period_s: float,
                  signal_labels: tuple[str, ...], capacity: int,
-                 output_labels: tuple[str, ...] = (), estimates: bool = False):
+                 output_labels: tuple[str, ...] = (), estimates: bool = False,
+                 command_names: tuple[str, ...] = ()):
         n, m = len(joint_names), len(signal_labels)
         self.joint_names, self.period_s, self.signal_labels = joint_names, period_s, signal_labels
         self.output_labels, self.estimates = output_labels, estimates
+        self.command_names = command_names or joint_names
         self.t = np.zeros(capacity)
-        names = ("q", "dq", "u", "qd", "dqd") + (("dq_est",) if estimates else ())
+        names = ("q", "dq", "qd", "dqd") + (("dq_est",) if estimates else ())
         self.arrays = {k: np.zeros((capacity, n)) for k in names}
+        self.arrays["u"] = np.zeros((capacity, len(self.command_names)))
         self.signals = np.zeros((capacity, m))
         self.outputs = np.zeros((capacity, len(output_labels)))
         self.count = 0
@@ -77,4 +87,5 @@ class RecordBuilder:
         a = {name: arr[:k].copy() for name, arr in self.arrays.items()}
         return RunRecord(self.joint_names, self.period_s, self.t[:k].copy(), a["q"], a["dq"],
                          a["u"], a["qd"], a["dqd"], self.signal_labels, self.signals[:k].copy(),
-                         self.output_labels, self.outputs[:k].copy(), a.get("dq_est"))
+                         self.output_labels, self.outputs[:k].copy(), a.get("dq_est"),
+                         self.command_names)

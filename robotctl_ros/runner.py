@@ -33,8 +33,14 @@ def simulate(scenario: Scenario, duration_s: float | None = None,
     if observer is not None:  # (the controller's joints are the plant's, in order)
         obs_idx = [plant.joint_names.index(j) for j in observer.joint_names]
         est_idx = [observer.joint_names.index(j) for j in loop.joint_names]
-    rec = RecordBuilder(loop.joint_names, sim_params.period_s, loop.signal_labels, n,
-                        plant.output_labels, observer is not None)
+    truth_names = plant.ground_truth(sim.x)[0]
+    missing = [c for c in loop.reference_names if c not in truth_names]
+    if missing:
+        raise ValueError(f"the plant's ground truth has no {missing} (the reference's "
+                         f"coordinates); it has {list(truth_names)}")
+    tracked = [truth_names.index(c) for c in loop.reference_names]
+    rec = RecordBuilder(loop.reference_names, sim_params.period_s, loop.signal_labels, n,
+                        plant.output_labels, observer is not None, plant.joint_names)
     sink = OfflineBag(bag, topic, scenario.topics()) if bag is not None else None
     every = max(1, n // 20)
     dq_est = None
@@ -44,23 +50,24 @@ def simulate(scenario: Scenario, duration_s: float | None = None,
             sink.plant_sample(sim.t_ns, plant, sim.x, sim.u_applied)
         _, q_true, dq_true = plant.ground_truth(sim.x)
         q, dq = plant.measure(sim.x)
+        effort = plant.measured_effort(sim.x, sim.u_applied)
         if observer is not None:
-            x_hat = observer.step(sim.t_ns, q[obs_idx], sim.u_applied[obs_idx[0]])
+            x_hat = observer.step(sim.t_ns, q[obs_idx], effort[obs_idx[0]])
             dq_obs = x_hat[observer.n:]
             dq_est = dq_obs[est_idx]
             if sink is not None:
                 sink.observer_sample(sim.t_ns, observer.joint_names, q[obs_idx], dq_obs,
-                                     sim.u_applied[obs_idx])
+                                     effort[obs_idx])
         if source == "ground_truth/joint_states":
-            q, dq = q_true, dq_true
+            q, dq = q_true[:plant.n], dq_true[:plant.n]
         elif source == "observer/joint_states":
             dq = dq_est
-        out = loop.step(t, q, dq)
+        out = loop.step(t, q, dq, effort, plant.wrench(t, sim.x))
         u = check_command(out.u, plant.joint_names, topic, plant.actuated)
         if sink is not None:
-            sink.controller_sample(sim.t_ns, loop.joint_names, loop.signal_labels, out)
-        rec.add(t, q_true, dq_true, u, out.desired.q, out.desired.dq, out.signals,
-                plant.outputs(t, sim.x), dq_est)
+            sink.controller_sample(sim.t_ns, loop.reference_names, loop.signal_labels, out)
+        rec.add(t, q_true[tracked], dq_true[tracked], u, out.desired.q, out.desired.dq,
+                out.signals, plant.outputs(t, sim.x), dq_est)
         sim.advance(u)
         if progress is not None and (k + 1) % every == 0:
             progress(k + 1, n)

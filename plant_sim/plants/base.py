@@ -44,6 +44,11 @@ class Plant:
         where the plant has no velocity sensors (then ``joint_states`` carries no velocity)."""
         raise NotImplementedError
 
+    def measured_effort(self, x: np.ndarray, u_applied: np.ndarray) -> np.ndarray:
+        """The ``effort`` of ``joint_states``: by default the command applied over the period
+        that ended now (torques); a motor-driven plant reports its armature currents [A]."""
+        return u_applied
+
     def check_step(self, step_s: float, key: str) -> None:
         """Refuse an integration step too coarse for the plant (ParameterError naming key)."""
 

@@ -79,7 +79,7 @@ def compute_metrics(rec: RunRecord, reach_band: tuple[float, ...] = (0.02,),
     band = np.broadcast_to(np.asarray(reach_band, dtype=float), (n,))
     win = rec.t >= window_start_s
     win_duration = float(win.sum()) * rec.period_s
-    tv_win = total_variation(rec.u[win]) if win.sum() > 1 else np.full(n, np.nan)
+    tv_win = total_variation(rec.u[win]) if win.sum() > 1 else np.full(rec.u.shape[1], np.nan)
     signals = {}
     for i, label in enumerate(rec.signal_labels):
         col = rec.signals[:, i]
@@ -92,6 +92,7 @@ def compute_metrics(rec: RunRecord, reach_band: tuple[float, ...] = (0.02,),
         extra["observer"] = observer_metrics(rec, win)
     return _clean({
         "joints": list(rec.joint_names),
+        "commands": list(rec.command_names),
         "samples": int(rec.t.size),
         "dt_s": rec.period_s,
         "duration_s": rec.t.size * rec.period_s,

@@ -54,10 +54,10 @@ def run_figures(rec: RunRecord, out: Path, title: str) -> list[Path]:
         ax.plot(rec.t, rec.error[:, j])
         ax.set_ylabel(rec.joint_names[j])
     paths.append(_save(fig, out / "errors.png"))
-    fig, axes = _grid(n, f"{title}: control input u")
+    fig, axes = _grid(len(rec.command_names), f"{title}: control input u")
     for j, ax in enumerate(axes):
         ax.plot(rec.t, rec.u[:, j], lw=0.8)
-        ax.set_ylabel(rec.joint_names[j])
+        ax.set_ylabel(rec.command_names[j])
     paths.append(_save(fig, out / "control.png"))
     if rec.output_labels:
         fig, axes = _grid(len(rec.output_labels), f"{title}: plant outputs", 1.8)
@@ -91,7 +91,7 @@ def compare_figures(runs: dict[str, RunRecord], out: Path) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     first = next(iter(runs.values()))
     panels = [("tracking error e", lambda r: r.error, first.joint_names, "compare_errors.png"),
-              ("control input u", lambda r: r.u, first.joint_names, "compare_control.png")]
+              ("control input u", lambda r: r.u, first.command_names, "compare_control.png")]
     if first.output_labels and all(r.output_labels == first.output_labels
                                    for r in runs.values()):
         panels.append(("plant outputs", lambda r: r.outputs, first.output_labels,

@@ -56,10 +56,12 @@ def _table(rows: list[tuple[str, list]], header: list[str]) -> str:
     return "\n".join(lines)
 
 
-CORE_ROWS = (("rms_error", "per_joint"), ("max_abs_error", "per_joint"),
-             ("final_abs_error", "per_joint"), ("reach_time_s", "per_joint"),
-             ("max_abs_error", "window"), ("total_variation_per_s", "window"),
-             ("max_abs", "control"), ("total_variation", "control"))
+#: (key, group, header): rows per tracked coordinate ("joints") or per command entry
+CORE_ROWS = (("rms_error", "per_joint", "joints"), ("max_abs_error", "per_joint", "joints"),
+             ("final_abs_error", "per_joint", "joints"), ("reach_time_s", "per_joint", "joints"),
+             ("max_abs_error", "window", "joints"),
+             ("total_variation_per_s", "window", "commands"),
+             ("max_abs", "control", "commands"), ("total_variation", "control", "commands"))
 
 
 def run_info(run_dir: Path) -> dict[str, Any]:
@@ -75,12 +77,15 @@ def write_report(path: str | Path, title: str | None = None, progress=None) -> P
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     title = title or out.name
     figures = run_figures(rec, out, title)
-    rows = [(f"{group}.{key}", metrics[group][key]) for key, group in CORE_ROWS]
     md = [f"# {title}", "", f"- samples: {metrics['samples']} at {metrics['dt_s']} s "
           f"({metrics['duration_s']:.3f} s)"]
     md += [f"- {k}: {metrics[k]}" for k in ("scenario", "mode", "law", "wall_time_s")
            if k in metrics]
-    md += ["", _table(rows, ["metric"] + metrics["joints"]), ""]
+    for header in ("joints", "commands"):
+        rows = [(f"{group}.{key}", metrics[group][key]) for key, group, h in CORE_ROWS
+                if h == header]
+        md += ["", _table(rows, ["metric"] + metrics[header])]
+    md += [""]
     md += _extra_tables({title: metrics})
     md += [f"![{f.stem}]({f.name})" for f in figures]
     report = out / "report.md"
@@ -122,10 +127,10 @@ def write_comparison(paths: list[str | Path], out: str | Path) -> Path:
         raise BagError(f"runs control different joints {sorted(joints)}; cannot overlay them")
     figures = compare_figures(runs, out)
     md = [f"# Comparison of {', '.join(runs)}", ""]
-    for key, group in CORE_ROWS:
+    for key, group, header in CORE_ROWS:
         rows = [(name, m[group][key]) for name, m in metrics.items()]
         md += [f"## {group}.{key}", "", _table(rows, ["run"] + next(iter(metrics.values()))[
-            "joints"]), ""]
+            header]), ""]
     md += _extra_tables(metrics)
     md += [f"![{f.stem}]({f.name})" for f in figures]
     (out / "compare.md").write_text("\n".join(md) + "\n")

@@ -33,17 +33,18 @@ class OfflineBag:
                                                           plant.outputs(t_ns * 1e-9, x)))
         q, dq = plant.measure(x)
         write("/joint_states", t_ns, cdr.joint_state(t_ns, plant.joint_names, q,
-                                                     () if dq is None else dq, u_applied))
+                                                     () if dq is None else dq,
+                                                     plant.measured_effort(x, u_applied)))
 
     def observer_sample(self, t_ns: int, joint_names, q, dq_est, effort) -> None:
         """observer/joint_states of sample k (as the observer node)."""
         self.bag.write("/observer/joint_states", t_ns,
                        cdr.joint_state(t_ns, joint_names, q, dq_est, effort))
 
-    def controller_sample(self, t_ns: int, joint_names, signal_labels, out) -> None:
+    def controller_sample(self, t_ns: int, reference_names, signal_labels, out) -> None:
         """Command, reference and controller/state answering sample k (as the controller)."""
         write = self.bag.write
         write(self.command_topic, t_ns, cdr.float64_multi_array(out.u))
-        write("/reference", t_ns, cdr.joint_state(t_ns, joint_names, out.desired.q,
+        write("/reference", t_ns, cdr.joint_state(t_ns, reference_names, out.desired.q,
                                                   out.desired.dq))
         write("/controller/state", t_ns, cdr.joint_state(t_ns, signal_labels, out.signals))

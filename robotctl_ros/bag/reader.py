@@ -97,7 +97,7 @@ def record_from_topics(topics: dict[str, list[Any]], path: str | Path = "") -> R
     stamps = np.array([t for t, _ in pairs])
     period_ns = int(np.median(np.diff(stamps))) if stamps.size > 1 else 0
     rec = RecordBuilder(joints, period_ns * 1e-9, labels, len(states), out_labels,
-                        bool(estimates))
+                        bool(estimates), tuple(states[0].name) if states else ())
     index: dict[tuple[str, ...], list[int]] = {}
 
     def pick(msg, field: str) -> np.ndarray:

@@ -21,10 +21,14 @@ class ControlLawError(ValueError):
 
 
 class Measured(NamedTuple):
-    """Measured joint positions [rad or m] and velocities [rad/s or m/s], each (n,)."""
+    """Measured joint positions [rad or m] and velocities [rad/s or m/s], each (n,); the
+    ``effort`` of joint_states (torques, or armature currents [A] of a motor-driven plant) and
+    the external ``wrench`` (fx, fy, fz, tx, ty, tz) [N, N·m], for the laws that read them."""
 
     q: np.ndarray
     dq: np.ndarray
+    effort: np.ndarray | None = None
+    wrench: np.ndarray | None = None
 
 
 class ControlLaw:
@@ -43,6 +47,9 @@ class ControlLaw:
 
     #: whether the law needs a nominal model (the controller's ``nominal`` section)
     needs_model: ClassVar[bool] = False
+    #: whether the law reads the effort of joint_states / the ``wrench`` topic
+    needs_effort: ClassVar[bool] = False
+    needs_wrench: ClassVar[bool] = False
 
     def __init__(self, params, joint_names: tuple[str, ...], period_s: float,
                  section: str = "law", model=None):

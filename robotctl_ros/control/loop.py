@@ -49,13 +49,17 @@ class ControlLoop:
         self.joint_names = tuple(params.joint_names)
         self.state: Any = law.initial_state()
 
+        self.reference_names = reference.names(self.joint_names)
+
     @property
     def signal_labels(self) -> tuple[str, ...]:
         return self.law.signal_labels
 
-    def step(self, t: float, q: np.ndarray, dq: np.ndarray) -> ControlOutput:
+    def step(self, t: float, q: np.ndarray, dq: np.ndarray, effort: np.ndarray | None = None,
+             wrench: np.ndarray | None = None) -> ControlOutput:
         desired = self.reference.sample(t)
-        self.state, u, signals = self.law.step(t, self.state, Measured(q, dq), desired)
+        self.state, u, signals = self.law.step(t, self.state, Measured(q, dq, effort, wrench),
+                                               desired)
         return ControlOutput(u, desired, signals)
 
 

@@ -1,10 +1,13 @@
 """The generic controller node: hosts any registered control law.
 
 Subscribes to ``joint_states`` (matched by joint name, so any publisher - simulator or hardware
-driver - will do); per sample publishes ``commands/<effort|voltage>`` (Float64MultiArray, joint
-order), ``reference`` (JointState: q_d, q̇_d used) and ``controller/state`` (JointState whose
-``name`` are signal labels such as ``s.joint1`` and ``position`` their values: a stamped,
-labelled, numeric standard message every ROS tool plots). Headers carry the sample's stamp.
+driver - will do; its ``effort`` too if the law reads it), and to ``wrench`` if the law reads
+the contact force (the sample with the state's stamp is used). Per sample publishes
+``commands/<effort|voltage>`` (Float64MultiArray, joint order), ``reference`` (JointState: the
+desired coordinates used, q_d in position, q̇_d in velocity; joint names, or task coordinates
+for a task-space reference) and ``controller/state`` (JointState whose ``name`` are signal
+labels such as ``s.joint1`` and ``position`` their values: a stamped, labelled, numeric
+standard message every ROS tool plots). Headers carry the sample's stamp.
 
 Each sample stamp is answered once; a state that repeats or precedes the last stamp is not
 answered again, and one older than ``state_timeout_s`` on the node clock or with missing /
@@ -18,6 +21,7 @@ i.e. may have missed it; so no command is lost and none is duplicated.
 from __future__ import annotations
 
 import numpy as np
+from geometry_msgs.msg import WrenchStamped
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
@@ -27,7 +31,9 @@ from robotctl_ros.control.loop import parse_controller_node
 from robotctl_ros.nodes.conversions import (
     QOS_DEPTH,
     Outbox,
+    StateError,
     fill_joint_state,
+    stamp_ns,
 )
 from robotctl_ros.nodes.intake import Intake, IntakeNode
 from robotctl_ros.nodes.ros_params import declare_section, declare_validated, override_values
@@ -56,6 +62,9 @@ class ControllerNode(IntakeNode):
                                                  QOS_DEPTH)
         self.pub_reference = self.create_publisher(JointState, "reference", QOS_DEPTH)
         self.pub_signals = self.create_publisher(JointState, "controller/state", QOS_DEPTH)
+        self._wrench: tuple[int, np.ndarray] | None = None
+        if law.needs_wrench:
+            self.create_subscription(WrenchStamped, "wrench", self._on_wrench, QOS_DEPTH)
         self.create_subscription(JointState, "joint_states", self._on_state, QOS_DEPTH)
         self.get_logger().info(f"law '{law.kind}' on {list(self.joint_names)}, "
                                f"reference '{ref.kind}', output commands/{law.output}")
@@ -70,6 +79,34 @@ class ControllerNode(IntakeNode):
         if matched > self._matched_at_answer:
             self._matched_at_answer = matched
             self.pub_command.publish(self._outbox.command_msg)
+
+    def _on_wrench(self, msg: WrenchStamped) -> None:
+        f, tq = msg.wrench.force, msg.wrench.torque
+        self._wrench = (stamp_ns(msg.header.stamp),
+                        np.array([f.x, f.y, f.z, tq.x, tq.y, tq.z]))
+
+    def _inputs(self, msg: JointState, t_ns: int):
+        """(effort, wrench) for the law, as it needs them, or None after a refusal: the wrench
+        must carry the same stamp as the state (the plant publishes it first)."""
+        law = self.loop.law
+        effort = wrench = None
+        try:
+            if law.needs_effort:
+                effort = self.intake.reader.effort(msg)
+        except StateError as err:
+            self.intake.refuse(f"{err}; no command sent")
+            return None
+        if law.needs_wrench:
+            if self._wrench is None or self._wrench[0] != t_ns:
+                got = "none" if self._wrench is None else f"{self._wrench[0] * 1e-9:.6f} s"
+                self.intake.refuse(f"wrench: no sample stamped {t_ns * 1e-9:.6f} s (latest: "
+                                   f"{got}); no command sent")
+                return None
+            wrench = self._wrench[1]
+            if not np.isfinite(wrench).all():
+                self.intake.refuse(f"wrench: non-finite {wrench.tolist()}; no command sent")
+                return None
+        return effort, wrench
 
     def _on_state(self, msg: JointState) -> None:
         state = self.intake.read(msg, "no command sent")
@@ -88,8 +125,11 @@ class ControllerNode(IntakeNode):
             self.get_logger().warning(f"{self.pub_command.topic_name}: no subscriber matched "
                                       f"yet; sample not answered", throttle_duration_sec=1.0)
             return
+        inputs = self._inputs(msg, t_ns)
+        if inputs is None:
+            return
         try:
-            out = self.loop.step(seconds(t_ns), q, dq)
+            out = self.loop.step(seconds(t_ns), q, dq, *inputs)
         except ControlLawError as err:
             self.intake.refuse(f"law '{self.loop.law.kind}' at t = {seconds(t_ns):.6f} s: "
                                f"{err}; no command sent")
@@ -103,6 +143,7 @@ class ControllerNode(IntakeNode):
         box = self._outbox
         self.pub_command.publish(box.command(out.u))
         self.pub_reference.publish(fill_joint_state(
-            box.joint_state("reference", self.joint_names), t_ns, out.desired.q, out.desired.dq))
+            box.joint_state("reference", self.loop.reference_names), t_ns, out.desired.q,
+            out.desired.dq))
         self.pub_signals.publish(fill_joint_state(
             box.joint_state("signals", self.signal_labels), t_ns, out.signals))

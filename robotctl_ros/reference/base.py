@@ -27,6 +27,11 @@ class Reference:
         self.n = n
         self.model = model
 
+    def names(self, joint_names: tuple[str, ...]) -> tuple[str, ...]:
+        """The coordinates the reference gives: the controller's joints (joint-space
+        references) or task coordinates (task-space references override this)."""
+        return tuple(joint_names)
+
     def sample(self, t: float) -> Desired:
         raise NotImplementedError
 

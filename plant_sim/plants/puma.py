@@ -1,0 +1,95 @@
+"""PUMA 560 driven by permanent-magnet DC motors through gears, touching a stiff wall
+(seed 003; models file puma_pmdc.md 1.1-1.6). State x = [q, q̇, I_a] (18), input: voltages.
+
+    (D(q) + J_m r⁻²) q̈ = K_m r⁻¹ I_a - C(q, q̇) q̇ - g(q) - B_m r⁻² q̇ - J_vᵀ(q) F_e
+    L İ_a = sat(v) - R I_a - K_b r⁻¹ q̇
+    F_e = [f_e, 0, 0],  f_e = k_e (p_x - x_e) while p_x >= x_e, else 0   (a frictionless spring)
+
+F_e is the force the end effector exerts on the wall (+x while penetrating; the robot feels
+-F_e), published on ``wrench`` in the base frame. ``joint_states``: q, q̇ and, in ``effort``,
+the measured armature currents I_a [A]. ``plant/outputs``: the contact force f_e [N] and the
+end-effector pose x = [p, φ] [m, rad].
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from plant_sim.plants.base import PLANTS, Plant
+from robotctl_ros.models.pmdc import PmdcDrives, PmdcParams
+from robotctl_ros.models.puma560 import JOINTS, Puma560Model, Puma560Params
+from robotctl_ros.params import REQUIRED, ParameterError, spec
+
+
+@dataclass(frozen=True)
+class WallParams:
+    x_e: float = spec(REQUIRED, "wall plane x = x_e (seed 003: 0.55 m)", unit="m")
+    k_e: float = spec(REQUIRED, "wall stiffness (seed 003: 5000 N/m)", unit="N/m", low=0.0)
+
+
+@dataclass(frozen=True)
+class PumaPmdcPlantParams:
+    joint_names: tuple[str, ...] = spec(REQUIRED, "joint names, in DH order", size=JOINTS)
+    model: Puma560Params = spec(Puma560Params, "true kinematic and inertial values")
+    motors: PmdcParams = spec(PmdcParams, "true motor, gear and amplifier values")
+    wall: WallParams = spec(WallParams, "the environment")
+    q0: tuple[float, ...] = spec(REQUIRED, "initial joint angles", unit="rad", size=JOINTS)
+    dq0: tuple[float, ...] = spec(REQUIRED, "initial joint rates", unit="rad/s", size=JOINTS)
+    I0: tuple[float, ...] = spec(REQUIRED, "initial armature currents", unit="A", size=JOINTS)
+
+
+@PLANTS.register("puma560_pmdc")
+class PumaPmdcPlant(Plant):
+    Params = PumaPmdcPlantParams
+    input_kind = "voltage"
+    wrench_frame = "base"
+    output_labels = ("contact_force", "tip_x", "tip_y", "tip_z", "tip_phi_x", "tip_phi_y",
+                     "tip_phi_z")
+
+    def __init__(self, params: PumaPmdcPlantParams):
+        super().__init__(params)
+        self.drives = PmdcDrives(params.motors, JOINTS, "plant.motors")
+        self.model = Puma560Model(params.model, armature=self.drives.armature)
+        p0 = self.model.fk(np.array(params.q0))[0]
+        wall = params.wall
+        if p0[0] >= wall.x_e:
+            raise ParameterError("plant.q0", f"puts the end effector at x = {p0[0]:.4f} m, "
+                                 f"inside the wall (x_e = {wall.x_e} m): start in free space")
+
+    def contact(self, q: np.ndarray) -> tuple[float, np.ndarray]:
+        """(f_e [N], the joint torques J_vᵀ [f_e, 0, 0] it causes [N·m])."""
+        p = self.model.fk(q)[0]
+        depth = p[0] - self.params.wall.x_e
+        if depth <= 0.0:
+            return 0.0, np.zeros(JOINTS)
+        f = self.params.wall.k_e * depth
+        return f, f * self.model.jacobian(q)[0]
+
+    def initial_state(self) -> np.ndarray:
+        p = self.params
+        return np.concatenate([p.q0, p.dq0, p.I0]).astype(float)
+
+    def derivative(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        n, d = JOINTS, self.drives
+        q, dq, I = x[:n], x[n:2 * n], x[2 * n:]
+        _, tau_contact = self.contact(q)
+        out = np.empty(3 * n)
+        out[:n] = dq
+        out[n:2 * n] = self.model.forward_dynamics(q, dq, d.joint_torque(I, dq) - tau_contact)
+        out[2 * n:] = d.current_rate(d.applied(u), I, dq)
+        return out
+
+    def measure(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return x[:JOINTS].copy(), x[JOINTS:2 * JOINTS].copy()
+
+    def measured_effort(self, x: np.ndarray, u_applied: np.ndarray) -> np.ndarray:
+        return x[2 * JOINTS:].copy()
+
+    def wrench(self, t: float, x: np.ndarray) -> np.ndarray:
+        f, _ = self.contact(x[:JOINTS])
+        return np.array([f, 0.0, 0.0, 0.0, 0.0, 0.0])
+
+    def outputs(self, t: float, x: np.ndarray) -> np.ndarray:
+        q = x[:JOINTS]
+        return np.concatenate([[self.contact(q)[0]], self.model.pose(q)])
