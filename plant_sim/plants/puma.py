@@ -18,7 +18,7 @@ import numpy as np
 
 from plant_sim.plants.base import PLANTS, Plant
 from robotctl_ros.models.pmdc import PmdcDrives, PmdcParams
-from robotctl_ros.models.puma560 import JOINTS, Puma560Model, Puma560Params
+from robotctl_ros.models.puma560 import JOINTS, TASK_COORDINATES, Puma560Model, Puma560Params
 from robotctl_ros.params import REQUIRED, ParameterError, spec
 
 
@@ -85,6 +85,14 @@ class PumaPmdcPlant(Plant):
 
     def measured_effort(self, x: np.ndarray, u_applied: np.ndarray) -> np.ndarray:
         return x[2 * JOINTS:].copy()
+
+    def ground_truth(self, x: np.ndarray) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
+        """Joints, then the task coordinates x = [p, φ] and ẋ = J_a q̇ (what a task-space
+        reference is compared with)."""
+        q, dq = x[:JOINTS], x[JOINTS:2 * JOINTS]
+        pose, J_a = self.model.analytical_jacobian(q)
+        return (self.joint_names + TASK_COORDINATES, np.concatenate([q, pose]),
+                np.concatenate([dq, J_a @ dq]))
 
     def wrench(self, t: float, x: np.ndarray) -> np.ndarray:
         f, _ = self.contact(x[:JOINTS])

@@ -17,6 +17,7 @@ CONTRACT_TOPICS: dict[str, str] = {
     "ground_truth/joint_states": "sensor_msgs/msg/JointState",
     "wrench": "geometry_msgs/msg/WrenchStamped",
     "commands/effort": "std_msgs/msg/Float64MultiArray",
+    "commands/voltage": "std_msgs/msg/Float64MultiArray",
     "reference": "sensor_msgs/msg/JointState",
     "controller/state": "sensor_msgs/msg/JointState",
     "plant/outputs": "sensor_msgs/msg/JointState",

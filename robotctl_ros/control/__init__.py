@@ -2,7 +2,15 @@
 from __future__ import annotations
 
 # importing the modules registers the laws
-from robotctl_ros.control import absmc, ismc, pd, rbfnn_fuzzy_smc, smc  # noqa: F401
+from robotctl_ros.control import (  # noqa: F401
+    absmc,
+    fs_impedance,
+    ismc,
+    pd,
+    rbfnn_fuzzy_smc,
+    smc,
+    voltage_impedance,
+)
 from robotctl_ros.control.base import LAWS, ControlLaw, Measured
 
 __all__ = ["LAWS", "ControlLaw", "Measured"]

@@ -21,6 +21,8 @@ import pinocchio as pin
 from robotctl_ros.params import REQUIRED, spec
 
 JOINTS = 6
+#: names of the task coordinates x = [p, φ] (ground truth, task-space references)
+TASK_COORDINATES = ("x", "y", "z", "phi_x", "phi_y", "phi_z")
 
 
 @dataclass(frozen=True)

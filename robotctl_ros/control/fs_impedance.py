@@ -1,0 +1,111 @@
+"""Fourier-series-based robust impedance control with voltage commands (seed 003, section 3;
+models file puma_pmdc.md 3.1, reading A). Task space x = [p, φ], per axis i:
+
+    (17) ẍ_r = ẍ_d + M_r⁻¹ [-F_e - B_r (ẋ_r - ẋ_d) - K_r (x_r - x_d)]   target impedance
+    (20) u_i = ẍ_r,i + k_d (ẋ_r,i - ẋ_i) + k_p (x_r,i - x_i) - Ŵ_iᵀ Z(t)
+    (31) Ŵ̇_i = Γ (Z(t) Bᵀ P h_i - σ Ŵ_i),  h_i = [x_i - x_r,i, ẋ_i - ẋ_r,i],  AᵀP + PA = -Q,
+         A = [[0, 1], [-k_p, -k_d]], B = [0, 1]ᵀ
+    (16) v = J_aᵀ(q) u   [V]  (the motor voltages; the amplifier clamps at v_max)
+
+Z(t) = [1, cos ω_f t, sin ω_f t, .., cos Nω_f t, sin Nω_f t]: the Fourier basis of the lumped
+uncertainty d_i of the disturbed double integrator ẍ_i = u_i + d_i (seed eq. 18-19). F_e is the
+measured wrench (the force the end effector exerts on the environment). The controller needs
+only the kinematics (φ(q), J_a(q) from the nominal model): no dynamics, no motor values.
+Discrete form at the sample period T_s: u from the state at t_k; Ŵ, ẋ_r, x_r advanced by
+semi-implicit Euler (x_r(0) = x_d(0), seed 003).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from robotctl_ros.control.base import LAWS, ControlLaw
+from robotctl_ros.models.puma560 import TASK_COORDINATES
+from robotctl_ros.params import REQUIRED, require_size, spec
+
+AXES = 6
+
+
+def lyapunov_2x2(k_p: float, k_d: float, q_diag: tuple[float, float]) -> np.ndarray:
+    """P with AᵀP + PA = -Q for A = [[0, 1], [-k_p, -k_d]], Q = diag(q) (eq. 34)."""
+    A = np.array([[0.0, 1.0], [-k_p, -k_d]])
+    eye = np.eye(2)
+    lhs = np.kron(eye, A.T) + np.kron(A.T, eye)       # acts on vec(P), column-major
+    P = np.linalg.solve(lhs, -np.diag(q_diag).flatten(order="F")).reshape(2, 2, order="F")
+    return 0.5 * (P + P.T)
+
+
+def fourier_basis(t: float, omega: float, harmonics: int) -> np.ndarray:
+    """Z(t) = [1, cos ωt, sin ωt, .., cos Nωt, sin Nωt]."""
+    k = np.arange(1, harmonics + 1) * omega * t
+    return np.concatenate([[1.0], np.column_stack([np.cos(k), np.sin(k)]).ravel()])
+
+
+@dataclass(frozen=True)
+class FsImpedanceParams:
+    M_r: tuple[float, ...] = spec(REQUIRED, "target inertia, diagonal", unit="kg (kg·m²)",
+                                  low=0.0, strict_low=True, size=AXES)
+    B_r: tuple[float, ...] = spec(REQUIRED, "target damping, diagonal", unit="N·s/m",
+                                  low=0.0, size=AXES)
+    K_r: tuple[float, ...] = spec(REQUIRED, "target stiffness, diagonal", unit="N/m",
+                                  low=0.0, size=AXES)
+    k_p: float = spec(REQUIRED, "reference-model stiffness k_p", unit="1/s²", low=0.0,
+                      strict_low=True)
+    k_d: float = spec(REQUIRED, "reference-model damping k_d", unit="1/s", low=0.0,
+                      strict_low=True)
+    harmonics: int = spec(REQUIRED, "Fourier harmonics N (seed 003: 5 terms = N 2)", low=0)
+    omega_f: float = spec(REQUIRED, "Fourier base frequency ω_f", unit="rad/s", low=0.0)
+    gamma: float = spec(REQUIRED, "adaptation gain Γ = γ I", low=0.0)
+    Q: tuple[float, ...] = spec(REQUIRED, "diag of the Lyapunov Q of eq. (34)", low=0.0,
+                                strict_low=True, size=2)
+    sigma: float = spec(REQUIRED, "σ-modification (seed 003: zero)", low=0.0)
+    W0: float = spec(REQUIRED, "initial value of every Fourier weight (seed 003: zero)")
+    dx_r0: tuple[float, ...] = spec(REQUIRED, "initial target-impedance rate ẋ_r(0)",
+                                    unit="m/s, rad/s", size=AXES)
+
+
+@LAWS.register("fs_impedance")
+class FsImpedance(ControlLaw):
+    Params = FsImpedanceParams
+    output = "voltage"
+    needs_model = True
+    needs_wrench = True
+
+    def __init__(self, params: FsImpedanceParams, joint_names, period_s, section="law",
+                 model=None):
+        super().__init__(params, joint_names, period_s, section, model)
+        require_size("joint_names", self.joint_names, AXES, "task axis")
+        p = params
+        self._Mr, self._Br, self._Kr = np.array(p.M_r), np.array(p.B_r), np.array(p.K_r)
+        P = lyapunov_2x2(p.k_p, p.k_d, tuple(p.Q))
+        self._P12, self._P22 = P[0, 1], P[1, 1]
+        self.terms = 1 + 2 * p.harmonics
+        self.scalar_signal_names = tuple(f"{s}.{a}" for s in ("x_r", "x_err")
+                                         for a in TASK_COORDINATES) + ("W_norm",)
+
+    def initial_state(self):
+        """(x_r, ẋ_r, Ŵ (6, terms)); x_r is set to x_d(0) at the first sample."""
+        return (None, np.array(self.params.dx_r0, dtype=float),
+                np.full((AXES, self.terms), float(self.params.W0)))
+
+    def step(self, t, state, measured, desired):
+        p, Ts = self.params, self.Ts
+        x_r, dx_r, W = state
+        if x_r is None:
+            x_r = desired.q.copy()
+        x, J_a = self.model.analytical_jacobian(measured.q)
+        dx = J_a @ measured.dq
+        F_e = measured.wrench
+        ddx_r = desired.ddq + (-F_e - self._Br * (dx_r - desired.dq)
+                               - self._Kr * (x_r - desired.q)) / self._Mr      # (17)
+        Z = fourier_basis(t, p.omega_f, p.harmonics)
+        u = ddx_r + p.k_d * (dx_r - dx) + p.k_p * (x_r - x) - W @ Z          # (20), (28)-(29)
+        v = J_a.T @ u                                                        # (16)
+        bph = self._P12 * (x - x_r) + self._P22 * (dx - dx_r)                # Bᵀ P h_i
+        W_next = W + Ts * p.gamma * (np.outer(bph, Z) - p.sigma * W)         # (31)
+        dx_r_next = dx_r + Ts * ddx_r
+        x_r_next = x_r + Ts * dx_r_next
+        signals = np.concatenate([x_r, x - x_r, [np.linalg.norm(W)]])
+        return (x_r_next, dx_r_next, W_next), v, signals
+

@@ -1,0 +1,53 @@
+"""A task-space circle in a horizontal plane at constant orientation (seed 003, section 5):
+
+    x_d(t) = [c_x + ρ sin ωt, c_y - ρ cos ωt, c_z, φ_x, φ_y, φ_z]
+
+(starts at (c_x, c_y - ρ) heading +x, counter-clockwise seen from +z). Task coordinates
+x = [p, φ] with R = Rz(φ_z) Ry(φ_y) Rx(φ_x) [m, rad]; seed 003: ρ = 0.2 m, x_d(0) = [0.4, -0.2,
+0.4, π/2, π/4, 0]; the models file's centre (0.4, 0, 0.4) and ω = π rad/s (contact at 0.27 s).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from robotctl_ros.models.puma560 import TASK_COORDINATES
+from robotctl_ros.params import REQUIRED, ParameterError, spec
+from robotctl_ros.reference.base import REFERENCES, Desired, Reference
+
+
+@dataclass(frozen=True)
+class TaskCircleParams:
+    centre: tuple[float, ...] = spec(REQUIRED, "circle centre (c_x, c_y, c_z)", unit="m", size=3)
+    radius: float = spec(REQUIRED, "radius ρ", unit="m", low=0.0)
+    omega: float = spec(REQUIRED, "angular rate ω", unit="rad/s")
+    orientation: tuple[float, ...] = spec(REQUIRED, "constant (φ_x, φ_y, φ_z), ZYX",
+                                          unit="rad", size=3)
+
+
+@REFERENCES.register("task_circle")
+class TaskCircle(Reference):
+    Params = TaskCircleParams
+
+    def __init__(self, params: TaskCircleParams, n: int, section: str = "reference",
+                 model=None):
+        super().__init__(params, n, section, model)
+        if n != len(TASK_COORDINATES):
+            raise ParameterError(f"{section}.kind", f"a 6-D task reference for {n} joints")
+        self._c = np.array(params.centre)
+        self._phi = np.array(params.orientation)
+
+    def names(self, joint_names: tuple[str, ...]) -> tuple[str, ...]:
+        return TASK_COORDINATES
+
+    def sample(self, t: float) -> Desired:
+        rho, w = self.params.radius, self.params.omega
+        s, c = math.sin(w * t), math.cos(w * t)
+        q = np.concatenate([self._c + [rho * s, -rho * c, 0.0], self._phi])
+        dq = np.zeros(6)
+        ddq = np.zeros(6)
+        dq[:2] = rho * w * c, rho * w * s
+        ddq[:2] = -rho * w * w * s, rho * w * w * c
+        return Desired(q, dq, ddq)
