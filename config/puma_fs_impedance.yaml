@@ -70,7 +70,7 @@ controller:
       k_d: 80.0
       harmonics: 2                                # 5 Fourier terms (seed 003)
       omega_f: 3.141592653589793                  # PROPOSED: the trajectory frequency
-      gamma: 1.0e+6                               # PROPOSED: the models file's 2e6 is unstable sampled (README)
+      gamma: 1.0e+6                               # PROPOSED; the models file's 2e6 is unstable sampled (README)
       Q: [1.0e+4, 1.0]                           # PROPOSED
       sigma: 0.0                                  # seed 003
       W0: 0.0                                     # seed 003: FS coefficients start at zero

@@ -1,0 +1,115 @@
+"""PUMA 560 kinematics and dynamics on Pinocchio (seed 003; models file puma_pmdc.md 1.1-1.3,
+5.1) and the PMDC drives (1.4): the models file's numbers, and the structural properties."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from plant_sim.integrators import rk4_zoh
+from robotctl_ros.models.pmdc import PmdcDrives
+from robotctl_ros.scenario import load_scenario
+
+Q0 = np.array([2.3358, 1.5480, 0.1431, -1.6952, 0.7725, -0.6125])
+
+
+@pytest.fixture(scope="module")
+def plant():
+    from conftest import CONFIG
+    return load_scenario(CONFIG / "puma_fs_impedance.yaml").plant()[1]
+
+
+@pytest.fixture(scope="module")
+def model(plant):
+    from robotctl_ros.models.puma560 import Puma560Model
+    return Puma560Model(plant.params.model)  # link-only (no armature), as the models file
+
+
+def test_forward_kinematics_of_q0_is_the_papers_initial_pose(model):
+    """Seed 003: x(0) = [0.4, -0.2, 0.4, π/2, π/4, 0]; q0 is given to 4 decimals, so 1e-4."""
+    np.testing.assert_allclose(model.pose(Q0), [0.4, -0.2, 0.4, np.pi / 2, np.pi / 4, 0.0],
+                               atol=1e-4)
+
+
+def test_mass_matrix_gravity_and_jacobian_at_q0_match_the_models_file(model):
+    np.testing.assert_allclose(np.diag(model.mass_matrix(Q0)),
+                               [1.85964, 2.02088, 0.36089, 0.00174, 0.00064, 0.00004], atol=1e-5)
+    assert model.mass_matrix(Q0)[0, 1] == pytest.approx(-0.67710, abs=1e-5)
+    np.testing.assert_allclose(model.gravity(Q0), [0, -8.906, -8.731, -0.0194, 0.0049, 0],
+                               atol=1e-3)
+    _, J_a = model.analytical_jacobian(Q0)
+    np.testing.assert_allclose(J_a[:, 1], [0.2770, -0.2886, -0.4213, 1.0201, 0.6926, 0.7213],
+                               atol=1e-4)
+
+
+def test_jacobians_equal_finite_differences(model):
+    rng = np.random.default_rng(0)
+    h = 1e-6
+    for q in [Q0] + list(rng.uniform(-1.2, 1.2, size=(5, 6))):
+        x, J_a = model.analytical_jacobian(q)
+        J = model.jacobian(q)
+        fd = np.empty((6, 6))
+        fd_w = np.empty((3, 6))
+        for j in range(6):
+            dq = np.zeros(6)
+            dq[j] = h
+            fd[:, j] = (model.pose(q + dq) - model.pose(q - dq)) / (2 * h)
+            Rp, Rm = model.fk(q + dq)[1], model.fk(q - dq)[1]
+            W = (Rp - Rm) / (2 * h) @ model.fk(q)[1].T                  # [ω]x
+            fd_w[:, j] = [W[2, 1], W[0, 2], W[1, 0]]
+        np.testing.assert_allclose(J_a, fd, atol=1e-7)
+        np.testing.assert_allclose(J[:3], fd[:3], atol=1e-7)
+        np.testing.assert_allclose(J[3:], fd_w, atol=1e-7)
+
+
+def test_mass_matrix_spd_and_the_skew_property(model):
+    """D(q) symmetric positive definite; q̇ᵀ(Ḋ - 2C)q̇ = 0 with Ḋ by central differences."""
+    rng = np.random.default_rng(1)
+    h = 1e-6
+    for _ in range(20):
+        q, dq = rng.uniform(-np.pi, np.pi, 6), rng.normal(size=6)
+        D = model.mass_matrix(q)
+        assert np.array_equal(D, D.T) and np.linalg.eigvalsh(D).min() > 0
+        Ddot = (model.mass_matrix(q + h * dq) - model.mass_matrix(q - h * dq)) / (2 * h)
+        N = Ddot - 2 * model.coriolis_matrix(q, dq)
+        assert abs(dq @ N @ dq) < 1e-7 * (1 + np.abs(Ddot).max())
+        np.testing.assert_allclose(model.coriolis_matrix(q, dq) @ dq + model.gravity(q),
+                                   model.bias(q, dq), atol=1e-10)
+
+
+def test_gravity_is_the_gradient_of_the_potential_energy(model):
+    rng = np.random.default_rng(2)
+    h = 1e-6
+    for q in rng.uniform(-np.pi, np.pi, size=(10, 6)):
+        grad = [(model.potential_energy(q + h * e) - model.potential_energy(q - h * e)) / (2 * h)
+                for e in np.eye(6)]
+        np.testing.assert_allclose(model.gravity(q), grad, atol=1e-6)
+
+
+def test_motor_locked_rotor_and_free_running_steady_states(plant):
+    """Locked rotor (q̇ = 0): I_a → V/R, joint torque K_m V/(R r). Free running (the motor and
+    its rotor alone, no link): θ̇_m → K_m V / (R B_m + K_m K_b), I_a → B_m θ̇_m / K_m."""
+    drives = PmdcDrives(plant.params.motors, 6)
+    p = plant.params.motors
+    V = np.full(6, 12.0)
+    R, Km, Kb, Bm, r = (np.array(getattr(p, k)) for k in ("R", "K_m", "K_b", "B_m", "r"))
+
+    def locked(t, I, u):
+        return drives.current_rate(drives.applied(u), I, np.zeros(6))
+    I = np.zeros(6)
+    for _ in range(200):  # 20 ms = 25 electrical time constants
+        I = rk4_zoh(locked, 0.0, I, V, 1e-4, 1)
+    np.testing.assert_allclose(I, V / R, rtol=1e-9)
+    np.testing.assert_allclose(drives.joint_torque(I, np.zeros(6)), Km * V / (R * r), rtol=1e-9)
+
+    def free(t, x, u):  # x = [q, q̇, I]; reflected rotor inertia J_m r⁻² is the only load
+        q, dq, I = x[:6], x[6:12], x[12:]
+        return np.concatenate([dq, drives.joint_torque(I, dq) / drives.armature,
+                               drives.current_rate(drives.applied(u), I, dq)])
+    x = np.zeros(18)
+    for _ in range(3000):  # 3 s, > 10 mechanical time constants
+        x = rk4_zoh(free, 0.0, x, V, 1e-3, 4)
+    speed = Km * V / (R * Bm + Km * Kb)
+    np.testing.assert_allclose(x[6:12] / r, speed, rtol=1e-6)
+    np.testing.assert_allclose(x[12:], Bm * speed / Km, rtol=1e-6)
+    np.testing.assert_allclose(drives.applied(np.array([-80.0, -60, 0, 59, 60, 90])),
+                               [-60, -60, 0, 59, 60, 60])
