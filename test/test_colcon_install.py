@@ -20,9 +20,11 @@ from robotctl_ros.bag.reader import read_topics
 from ros_helpers import RosHarness
 
 NODE_EXECUTABLES = ("plant_sim", "rbfnn_fuzzy_smc", "smc", "ismc", "afismc", "absmc_qf",
-                    "absmc_blf", "pd", "flexible_observer", "recorder")
+                    "absmc_blf", "pd", "flexible_observer", "fs_impedance", "voltage_impedance",
+                    "recorder")
 SCENARIO_OF = {"rbfnn_fuzzy_smc": "scara_rbfnn_fsmc", "smc": "scara_smc",
-               "ismc": "planar_ismc", "afismc": "planar_afismc"}
+               "ismc": "planar_ismc", "afismc": "planar_afismc",
+               "fs_impedance": "puma_fs_impedance", "voltage_impedance": "puma_voltage_impedance"}
 
 
 @pytest.fixture(scope="module")
@@ -109,11 +111,12 @@ def test_executables_publish_and_exit_on_sigint(install, law, tmp_path):
     bag = tmp_path / "bag"
     procs = [start(prefix, env, "recorder", scenario, "-p", f"recorder:output:={bag}"),
              start(prefix, env, "plant_sim", scenario), start(prefix, env, law, scenario)]
+    command = "commands/voltage" if law.endswith("impedance") else "commands/effort"
     # linger: the recorder process may match the publishers later than the listener did
-    run_processes(procs, {"joint_states": JointState, "commands/effort": Float64MultiArray},
+    run_processes(procs, {"joint_states": JointState, command: Float64MultiArray},
                   100, linger_s=1.0)
     topics = read_topics(bag)  # closed cleanly: metadata.yaml matches the file
-    assert len(topics["/joint_states"]) >= 100 and len(topics["/commands/effort"]) >= 100
+    assert len(topics["/joint_states"]) >= 100 and len(topics[f"/{command}"]) >= 100
 
 
 def test_pip_builds_a_wheel_with_every_executable_and_the_configs(tmp_path):

@@ -17,6 +17,8 @@ FIELDS = ("q", "dq", "u", "signals", "outputs")
     # plant -> observer node -> controller (remapped to observer/joint_states) -> plant
     ("flexible_absmc_blf_observer", 0.3, 3000),
     ("flexible_pd", 0.3, 3000),  # controller remapped to ground_truth/joint_states
+    # voltage commands; the laws read the wrench topic (and the baseline the currents)
+    ("puma_fs_impedance", 0.1, 1000), ("puma_voltage_impedance", 0.1, 1000),
 ])
 def test_lockstep_equals_offline(scenario_file, tmp_path, name, duration, samples):
     """max |Δ| ≤ 1e-9 over every recorded array (in practice the runs are bit-identical)."""

@@ -113,3 +113,10 @@ def test_motor_locked_rotor_and_free_running_steady_states(plant):
     np.testing.assert_allclose(x[12:], Bm * speed / Km, rtol=1e-6)
     np.testing.assert_allclose(drives.applied(np.array([-80.0, -60, 0, 59, 60, 90])),
                                [-60, -60, 0, 59, 60, 60])
+
+
+def test_euler_rate_matrix_inverse_in_closed_form():
+    from robotctl_ros.models.puma560 import euler_rate_matrix, euler_rate_matrix_inverse
+    for phi in np.random.default_rng(3).uniform(-1.4, 1.4, size=(50, 3)):
+        np.testing.assert_allclose(euler_rate_matrix(phi) @ euler_rate_matrix_inverse(phi),
+                                   np.eye(3), atol=1e-12)

@@ -54,6 +54,14 @@ def euler_rate_matrix(phi: np.ndarray) -> np.ndarray:
     return np.array([[cy * cz, -sz, 0.0], [cy * sz, cz, 0.0], [-sy, 0.0, 1.0]])
 
 
+def euler_rate_matrix_inverse(phi: np.ndarray) -> np.ndarray:
+    """T(φ)⁻¹ in closed form (φ̇ = T⁻¹ ω)."""
+    cy, sy = math.cos(phi[1]), math.sin(phi[1])
+    cz, sz = math.cos(phi[2]), math.sin(phi[2])
+    return np.array([[cz / cy, sz / cy, 0.0], [-sz, cz, 0.0],
+                     [cz * sy / cy, sz * sy / cy, 1.0]])
+
+
 def _dh(d: float, a: float, alpha: float) -> pin.SE3:
     """The fixed part Tz(d) Tx(a) Rx(α) of a DH transform."""
     ca, sa = math.cos(alpha), math.sin(alpha)
@@ -108,10 +116,14 @@ class Puma560Model:
                                         pin.ReferenceFrame.LOCAL_WORLD_ALIGNED).copy()
 
     def analytical_jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(x, J_a) with ẋ = J_a q̇ (J_a = blkdiag(I3, T(φ)⁻¹) J_geo)."""
-        x = self.pose(q)
-        J = self.jacobian(q)
-        J[3:] = np.linalg.solve(euler_rate_matrix(x[3:]), J[3:])
+        """(x, J_a) with ẋ = J_a q̇ (J_a = blkdiag(I3, T(φ)⁻¹) J_geo), one kinematics pass."""
+        model, data = self.model, self.data
+        pin.computeJointJacobians(model, data, q)       # also the joint placements
+        pin.updateFramePlacement(model, data, self.tool)
+        M = data.oMf[self.tool]
+        x = np.concatenate([M.translation, rpy_zyx(M.rotation)])
+        J = pin.getFrameJacobian(model, data, self.tool, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        J[3:] = euler_rate_matrix_inverse(x[3:]) @ J[3:]
         return x, J
 
     # -- dynamics ---------------------------------------------------------------------------

@@ -25,6 +25,8 @@ afismc = law_main("afismc")
 absmc_qf = law_main("absmc_qf")
 absmc_blf = law_main("absmc_blf")
 pd = law_main("pd")
+fs_impedance = law_main("fs_impedance")
+voltage_impedance = law_main("voltage_impedance")
 
 
 def recorder(args=None) -> None:
