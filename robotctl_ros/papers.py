@@ -14,6 +14,9 @@ PAPERS: dict[str, tuple[str, tuple[str, ...]]] = {
     "flexible": ("seed 002: ABSMC (BLF, QF) vs PD on the flexible link, observed rates",
                  ("flexible_absmc_blf_observer", "flexible_absmc_qf_observer",
                   "flexible_pd_observer")),
+    "puma": ("seed 003: FS robust impedance vs the voltage-based impedance control of [1], "
+             "PUMA 560 with PMDC motors against a wall",
+             ("puma_fs_impedance", "puma_voltage_impedance")),
 }
 
 

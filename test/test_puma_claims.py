@@ -124,8 +124,8 @@ def test_c6_c7_force_follows_the_target_impedance_in_one_contact_per_revolution(
     f = rec.output("contact_force")
     touching = (f > 0) | (f_target > 0)
     rms = np.sqrt(np.mean((f - f_target)[touching] ** 2))
-    print(f"\nforce vs target in contact: RMS {rms:.3f} N, max {np.abs(f - f_target).max():.2f} N; "
-          f"peak {f.max():.2f} N vs {f_target.max():.2f} N")
+    print(f"\nforce vs target in contact: RMS {rms:.3f} N, max "
+          f"{np.abs(f - f_target).max():.2f} N; peak {f.max():.2f} N vs {f_target.max():.2f} N")
     assert rms <= 2.0 and abs(f.max() / f_target.max() - 1) <= 0.05
     edges = rec.t[np.flatnonzero(np.diff((f > 0).astype(int))) + 1]
     print(f"contact intervals: {edges.round(4).tolist()}")

@@ -102,7 +102,7 @@ def test_motor_locked_rotor_and_free_running_steady_states(plant):
     np.testing.assert_allclose(drives.joint_torque(I, np.zeros(6)), Km * V / (R * r), rtol=1e-9)
 
     def free(t, x, u):  # x = [q, q̇, I]; reflected rotor inertia J_m r⁻² is the only load
-        q, dq, I = x[:6], x[6:12], x[12:]
+        dq, I = x[6:12], x[12:]
         return np.concatenate([dq, drives.joint_torque(I, dq) / drives.armature,
                                drives.current_rate(drives.applied(u), I, dq)])
     x = np.zeros(18)

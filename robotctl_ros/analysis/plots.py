@@ -107,6 +107,22 @@ def compare_figures(runs: dict[str, RunRecord], out: Path) -> list[Path]:
             ax.set_ylabel(names[j])
         axes[0].legend(loc="upper right", fontsize="small")
         paths.append(_save(fig, out / name))
+    if all({"tip_x", "tip_y"} <= set(r.output_labels) for r in runs.values()):
+        fig, ax = plt.subplots(figsize=(6.5, 6))
+        for label, rec in runs.items():
+            ax.plot(rec.output("tip_x"), rec.output("tip_y"), lw=0.8, label=label)
+        if first.joint_names[:2] == ("x", "y"):  # a task-space reference: draw it
+            ax.plot(first.qd[:, 0], first.qd[:, 1], "k--", lw=0.6, label="desired")
+        ax.set_xlabel("tip x [m]")
+        ax.set_ylabel("tip y [m]")
+        ax.set_aspect("equal")
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="upper right", fontsize="small")
+        ax.set_title("comparison: end-effector path")
+        fig.tight_layout()
+        fig.savefig(out / "compare_path.png", dpi=100)
+        plt.close(fig)
+        paths.append(out / "compare_path.png")
     if observed:
         fig, axes = _grid(1, "comparison: rate estimation error |q̇ - q̇̂|")
         for label, rec in observed.items():

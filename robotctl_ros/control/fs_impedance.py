@@ -81,8 +81,10 @@ class FsImpedance(ControlLaw):
         P = lyapunov_2x2(p.k_p, p.k_d, tuple(p.Q))
         self._P12, self._P22 = P[0, 1], P[1, 1]
         self.terms = 1 + 2 * p.harmonics
-        self.scalar_signal_names = tuple(f"{s}.{a}" for s in ("x_r", "x_err")
-                                         for a in TASK_COORDINATES) + ("W_norm",)
+        self.scalar_signal_names = (
+            tuple(f"{s}.{a}" for s in ("x_r", "x_err") for a in TASK_COORDINATES)
+            + tuple(f"W.{a}.{k}" for a in TASK_COORDINATES for k in range(self.terms))
+            + ("W_norm",))
 
     def initial_state(self):
         """(x_r, ẋ_r, Ŵ (6, terms)); x_r is set to x_d(0) at the first sample."""
@@ -106,6 +108,6 @@ class FsImpedance(ControlLaw):
         W_next = W + Ts * p.gamma * (np.outer(bph, Z) - p.sigma * W)         # (31)
         dx_r_next = dx_r + Ts * ddx_r
         x_r_next = x_r + Ts * dx_r_next
-        signals = np.concatenate([x_r, x - x_r, [np.linalg.norm(W)]])
+        signals = np.concatenate([x_r, x - x_r, W.ravel(), [np.linalg.norm(W)]])
         return (x_r_next, dx_r_next, W_next), v, signals
 
