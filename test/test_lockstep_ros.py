@@ -15,7 +15,7 @@ FIELDS = ("q", "dq", "u", "signals", "outputs")
     ("scara_rbfnn_fsmc", 2.0, 2000), ("scara_smc", 2.0, 2000),
     ("planar_ismc_perturbed", 2.0, 2000), ("planar_afismc_perturbed", 2.0, 2000),
     # plant -> observer node -> controller (remapped to observer/joint_states) -> plant
-    ("flexible_absmc_blf_observer", 0.3, 3000),
+    ("flexible_absmc_blf_observer", 0.3, 3000), ("flexible_absmc_qf_observer", 0.1, 1000),
     ("flexible_pd", 0.3, 3000),  # controller remapped to ground_truth/joint_states
     # voltage commands; the laws read the wrench topic (and the baseline the currents)
     ("puma_fs_impedance", 0.1, 1000), ("puma_voltage_impedance", 0.1, 1000),

@@ -87,3 +87,17 @@ def test_bad_voltage_commands_are_rejected(scenario, data, problem):
     _, plant = scenario.plant()
     with pytest.raises(CommandError, match=problem):
         check_command(data, plant.joint_names, "commands/voltage", plant.actuated)
+
+
+def test_over_ros_the_plant_takes_voltages_and_publishes_currents_and_the_wall_force(
+        scenario, tmp_path):
+    """A lockstep ROS run's bag: commands on commands/voltage, armature currents as the
+    joint_states effort (I_a(0) at the first sample), the wrench in the base frame."""
+    from robotctl_ros.bag.reader import read_topics
+    from robotctl_ros.nodes.inprocess import run_lockstep
+    run_lockstep(scenario, tmp_path / "bag", 0.02, timeout_s=60.0)
+    topics = read_topics(tmp_path / "bag")
+    assert len(topics["/commands/voltage"]) == 200 and "/commands/effort" not in topics
+    np.testing.assert_array_equal(topics["/joint_states"][0].effort, scenario.plant()[1].params.I0)
+    assert {m.header.frame_id for m in topics["/wrench"]} == {"base"}
+    assert topics["/reference"][0].name == ["x", "y", "z", "phi_x", "phi_y", "phi_z"]
