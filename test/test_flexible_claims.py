@@ -30,17 +30,27 @@ def _load(name):
 
 
 @pytest.fixture(scope="module")
-def runs():
-    """{(law, 'observer' | 'true'): (record, metrics)} for the six scenarios."""
+def all_runs():
+    """Every offline run of this module in one 2-worker pool, the two 60 s drift runs first:
+    {(law, 'observer' | 'true' | 'L=1.0'): (scenario, record)} and {('drift', σ): ...}."""
     scenarios = {(law, rates): _load(f"flexible_{law}{suffix}") for law in LAWS
                  for rates, suffix in (("observer", "_observer"), ("true", ""))}
     for law in LAWS:  # the models file's reference length, L = 1.0 m, in plant and observer
         scen = with_overrides(scenarios[law, "observer"], "plant_sim", {"plant.model.L": 1.0})
         scenarios[law, "L=1.0"] = with_overrides(scen, "observer", {"model.L": 1.0})
-    records = simulate_all({key: (scen, None) for key, scen in scenarios.items()})
-    out = {key: (rec, compute_metrics(rec, scenarios[key].run.reach_band,
-                                      scenarios[key].run.window_start_s))
-           for key, rec in records.items()}
+    base = scenarios["absmc_qf", "observer"]
+    jobs = {("drift", sigma): (with_overrides(base, "controller", {"law.sigma": sigma}), 60.0)
+            for sigma in SIGMAS}
+    jobs.update({key: (scen, None) for key, scen in scenarios.items()})
+    records = simulate_all(jobs)
+    return {key: (jobs[key][0], rec) for key, rec in records.items()}
+
+
+@pytest.fixture(scope="module")
+def runs(all_runs):
+    """{(law, rates): (record, metrics)} of the 10 s runs."""
+    out = {key: (rec, compute_metrics(rec, scen.run.reach_band, scen.run.window_start_s))
+           for key, (scen, rec) in all_runs.items() if key[0] != "drift"}
     print("\n| law | rates | RMS e [rad] | max|e| t≥2 s | |e(10)| | max|w(L)| [m] | RMS w(L) "
           "| RMS w(L) t≥2 s | τ(0) [N·m] | TV τ [N·m] | observer 1 % [s] |")
     print("|" + " --- |" * 11)
@@ -195,17 +205,15 @@ def test_kb_not_above_the_initial_error_is_refused_at_load():
                        {"law.kb": [0.2, 0.05, 0.05]})
 
 
-def test_parameter_drift_over_60_s_and_the_sigma_option():
+def test_parameter_drift_over_60_s_and_the_sigma_option(all_runs):
     """The paper's law (σ = 0): ĥ1 keeps drifting (driven by the unactuated modal rows) while
     tracking stays fine; σ-modification (an explicit option, off in the paper's scenario)
     bounds ϑ̂ and here even keeps ĥ1 near its true value, at the price of a larger periodic
     tracking error (ϑ̂ no longer carries the full feed-forward). 60 s each with the observer,
     as in the paper."""
     out = {}
-    base = _load("flexible_absmc_qf_observer")
-    records = simulate_all({sigma: (with_overrides(base, "controller", {"law.sigma": sigma}),
-                                    60.0) for sigma in SIGMAS})
-    for sigma, rec in records.items():
+    for sigma in SIGMAS:
+        rec = all_runs["drift", sigma][1]
         norm, h1 = rec.signal("theta_hat_norm"), rec.signal("theta_hat.h1")
         at = [rec.t.searchsorted(t) for t in (10.0, 20.0, 30.0, 40.0, 50.0)] + [-1]
         late = np.abs(hub_error(rec)[rec.t >= 50.0]).max()
