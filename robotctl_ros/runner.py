@@ -33,11 +33,7 @@ def simulate(scenario: Scenario, duration_s: float | None = None,
     if observer is not None:  # (the controller's joints are the plant's, in order)
         obs_idx = [plant.joint_names.index(j) for j in observer.joint_names]
         est_idx = [observer.joint_names.index(j) for j in loop.joint_names]
-    truth_names = plant.ground_truth(sim.x)[0]
-    missing = [c for c in loop.reference_names if c not in truth_names]
-    if missing:
-        raise ValueError(f"the plant's ground truth has no {missing} (the reference's "
-                         f"coordinates); it has {list(truth_names)}")
+    truth_names = plant.ground_truth(sim.x)[0]  # has the reference's coordinates (validated)
     tracked = [truth_names.index(c) for c in loop.reference_names]
     rec = RecordBuilder(loop.reference_names, sim_params.period_s, loop.signal_labels, n,
                         plant.output_labels, observer is not None, plant.joint_names)

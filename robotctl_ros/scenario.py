@@ -148,6 +148,12 @@ def _check_wiring(scenario: Scenario, plant: Plant, loop: ControlLoop) -> None:
     if source == "observer/joint_states" and observer is None:
         raise ParameterError(key, f"'{source}' needs an '{OBSERVER_NODE}' node section")
     x0 = plant.initial_state()
+    truth = plant.ground_truth(x0)[0]
+    untracked = [c for c in loop.reference_names if c not in truth]
+    if untracked:
+        raise ParameterError(f"{CONTROLLER_NODE}.reference.kind", f"'{loop.reference.kind}' "
+                             f"gives {untracked}, which plant '{plant.kind}' does not report "
+                             f"(its ground truth has {list(truth)})")
     if source == "joint_states" and plant.measure(x0)[1] is None:
         raise ParameterError(key, f"plant '{plant.kind}' measures no velocities, so "
                              f"joint_states has none: read 'observer/joint_states' (or "

@@ -101,3 +101,4 @@ def test_over_ros_the_plant_takes_voltages_and_publishes_currents_and_the_wall_f
     np.testing.assert_array_equal(topics["/joint_states"][0].effort, scenario.plant()[1].params.I0)
     assert {m.header.frame_id for m in topics["/wrench"]} == {"base"}
     assert topics["/reference"][0].name == ["x", "y", "z", "phi_x", "phi_y", "phi_z"]
+
