@@ -12,6 +12,10 @@ is outstanding; the first valid command received while sample k is outstanding a
 the plant integrates to k+1; a command with no outstanding sample is refused and counted. Until
 the first answer arrives the plant re-sends sample k with the same stamp (discovery races); the
 controller node answers each stamp once, so a re-send never yields a second command.
+
+Realtime watchdog: when no valid command has arrived for ``command_timeout_s`` (wall time), the
+plant applies ``safe_command`` (``zero``: zero effort or voltage; ``hold``: the last valid
+command), logs it once, and releases it at the next valid command.
 """
 from __future__ import annotations
 
@@ -70,6 +74,8 @@ class PlantNode(Node):
         self.unsolicited = 0
         self.last_rejection = ""
         self._u_hold = np.zeros(plant.n)
+        self._last_command_at: float | None = None  # monotonic time of the last valid command
+        self.watchdog_tripped = False
         self._outbox = Outbox()
         self._sent_at = 0.0
         steady = Clock(clock_type=ClockType.STEADY_TIME)  # the plant is the sim-time source
@@ -142,6 +148,11 @@ class PlantNode(Node):
             return
         if self.params.mode == "realtime":
             self._u_hold = u
+            self._last_command_at = time.monotonic()
+            if self.watchdog_tripped:
+                self.watchdog_tripped = False
+                self.get_logger().info(f"{self.command_topic}: commands resumed; watchdog "
+                                       f"released")
             return
         if not self.outstanding:
             self.unsolicited += 1
@@ -157,7 +168,23 @@ class PlantNode(Node):
         self._publish_sample()
 
     # -- realtime ---------------------------------------------------------------------------
+    def _watchdog(self) -> None:
+        """Realtime: no valid command for command_timeout_s -> apply the safe command, once
+        said; released by the next valid command. (Before the first command the hold is 0.)"""
+        if self.watchdog_tripped or self._last_command_at is None:
+            return
+        silent = time.monotonic() - self._last_command_at
+        if silent > self.params.command_timeout_s:
+            self.watchdog_tripped = True
+            if self.params.safe_command == "zero":
+                self._u_hold = np.zeros(self.plant.n)
+            self.get_logger().error(
+                f"{self.command_topic}: no valid command for {silent:.3f} s > "
+                f"command_timeout_s = {self.params.command_timeout_s} s; applying the safe "
+                f"command '{self.params.safe_command}' {self._u_hold.tolist()}")
+
     def _realtime_tick(self) -> None:
+        self._watchdog()
         if not self.started:
             if not self.params.autostart:
                 return

@@ -51,6 +51,11 @@ class SimulatorParams:
                              unit="s", low=0.0)
     autostart: bool = spec(True, "start as soon as a controller is connected (lockstep) or at "
                            "once (realtime); the in-process runner starts the plant itself")
+    command_timeout_s: float = spec(0.1, "realtime watchdog: after this long without a valid "
+                                    "command the plant applies safe_command (wall time)",
+                                    unit="s", low=0.0, strict_low=True)
+    safe_command: str = spec("zero", "what the watchdog applies: zero effort / zero voltage, or "
+                             "hold the last valid command", choices=("zero", "hold"))
 
 
 def parse_plant_node(flat: Mapping[str, Any], node: str = "plant_sim",

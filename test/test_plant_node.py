@@ -1,6 +1,8 @@
 """The plant node: lockstep pairing, and refusal of bad commands with the state untouched."""
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pytest
 from rclpy.node import Node
@@ -110,3 +112,52 @@ def test_realtime_mode_holds_the_latest_command(scenario_file):
         assert ctrl.rejected == 0 and np.any(plant.sim.u_applied != 0.0)  # commands applied
     finally:
         h.close()
+
+
+@pytest.mark.parametrize("safe", ["zero", "hold"])
+def test_realtime_watchdog_applies_the_safe_command_and_releases_it(scenario_file, safe):
+    """The controller (in its own context, as if in its own process) stops mid-run: within
+    command_timeout_s the plant applies the safe command and says so; a restarted controller's
+    commands release it."""
+    from robotctl_ros.nodes.controller_node import ControllerNode
+    args = ["--ros-args", "--params-file", str(scenario_file("scara_rbfnn_fsmc")),
+            "-p", "plant_sim:mode:=realtime", "-p", "plant_sim:period_s:=0.005",
+            "-p", "controller:period_s:=0.005", "-p", "controller:state_timeout_s:=5.0",
+            "-p", "plant_sim:command_timeout_s:=0.1", "-p", f"plant_sim:safe_command:={safe}"]
+    world = RosHarness(args)
+    plant = world.add(PlantNode(context=world.context))
+    brains: list[RosHarness] = []
+
+    def start_controller():
+        brain = RosHarness(args)
+        brain.add(ControllerNode("rbfnn_fuzzy_smc", context=brain.context))
+        brains.append(brain)
+
+    def spin_until(cond, timeout_s):
+        deadline = time.monotonic() + timeout_s
+        while not cond():
+            if time.monotonic() > deadline:
+                return False
+            for h in [world] + [b for b in brains if b.context.ok()]:
+                h.executor.spin_once(timeout_sec=0.001)
+        return True
+    try:
+        start_controller()
+        assert spin_until(lambda: plant._last_command_at is not None and plant.sim.k > 40, 10)
+        assert np.any(plant._u_hold != 0.0) and not plant.watchdog_tripped
+        brains[0].close()                      # the controller dies
+        t0 = time.monotonic()
+        assert spin_until(lambda: plant.watchdog_tripped, 2.0)
+        assert time.monotonic() - t0 < 0.1 + 0.2   # the timeout plus scheduling slack
+        expected = np.zeros(3) if safe == "zero" else plant._u_hold.copy()  # the last valid
+        assert np.any(expected != 0.0) or safe == "zero"
+        spin_until(lambda: False, 0.05)
+        np.testing.assert_array_equal(plant.sim.u_applied, expected)
+        start_controller()                     # restarted
+        assert spin_until(lambda: not plant.watchdog_tripped, 10.0)
+        spin_until(lambda: False, 0.05)
+        assert not np.array_equal(plant.sim.u_applied, expected)     # control resumed
+    finally:
+        for b in brains:
+            b.close()
+        world.close()
