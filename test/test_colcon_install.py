@@ -8,6 +8,7 @@ import signal
 import subprocess
 import sys
 import sysconfig
+import time
 from pathlib import Path
 
 import pytest
@@ -153,3 +154,42 @@ def test_flexible_chain_runs_as_processes_with_a_remap(install, law):
              start(prefix, env, law, scenario, "-r", "joint_states:=observer/joint_states")]
     run_processes(procs, {"observer/joint_states": JointState,
                           "commands/effort": Float64MultiArray}, 200)
+
+
+def test_watchdog_when_the_controller_process_is_killed_and_restarted(install):
+    """Realtime plant + controller as processes: SIGKILL the controller, the plant's applied
+    effort (joint_states effort) goes to the safe command 0 within command_timeout_s; a
+    restarted controller resumes control."""
+    prefix, env = install
+    realtime = ("-p", "plant_sim:mode:=realtime", "-p", "plant_sim:period_s:=0.005",
+                "-p", "controller:period_s:=0.005", "-p", "controller:state_timeout_s:=5.0",
+                "-p", "plant_sim:command_timeout_s:=0.1")
+    h = RosHarness()
+    listener = h.add(Node("listener", context=h.context))
+    efforts: list[tuple[float, list[float]]] = []
+    listener.create_subscription(
+        JointState, "joint_states",
+        lambda m: efforts.append((time.monotonic(), list(m.effort))), 100)
+    plant = start(prefix, env, "plant_sim", "scara_rbfnn_fsmc", *realtime)
+    ctrl = start(prefix, env, "rbfnn_fuzzy_smc", "scara_rbfnn_fsmc", *realtime)
+    procs = [plant, ctrl]
+    try:
+        def controlled():
+            return bool(efforts) and any(efforts[-1][1])
+        assert h.spin_until(controlled, timeout_s=30.0), "no command reached the plant"
+        ctrl.kill()
+        killed_at = time.monotonic()
+        ctrl.communicate(timeout=10)
+        assert h.spin_until(lambda: efforts[-1][0] > killed_at and not any(efforts[-1][1]),
+                            timeout_s=5.0)
+        safe_at = next(t for t, e in efforts if t > killed_at and not any(e))
+        assert safe_at - killed_at < 0.1 + 0.3      # the timeout plus scheduling slack
+        ctrl = start(prefix, env, "rbfnn_fuzzy_smc", "scara_rbfnn_fsmc", *realtime)
+        procs = [plant, ctrl]
+        assert h.spin_until(controlled, timeout_s=30.0), "control did not resume"
+    finally:
+        results = [stop(p) for p in procs]
+        h.close()
+    assert results[0][0] == 0, results[0][1]
+    assert "applying the safe command 'zero'" in results[0][1]
+    assert "commands resumed" in results[0][1]
