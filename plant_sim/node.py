@@ -13,6 +13,10 @@ the plant integrates to k+1; a command with no outstanding sample is refused and
 the first answer arrives the plant re-sends sample k with the same stamp (discovery races); the
 controller node answers each stamp once, so a re-send never yields a second command.
 
+Loop statistics (``/diagnostics``, :mod:`robotctl_ros.nodes.diagnostics`): per sample the
+work of the command callback (lockstep) or the tick (realtime), and the latency from publishing
+a sample to receiving its command.
+
 Realtime watchdog: when no valid command has arrived for ``command_timeout_s`` (wall time), the
 plant applies ``safe_command`` (``zero``: zero effort or voltage; ``hold``: the last valid
 command), logs it once, and releases it at the next valid command.
@@ -38,6 +42,7 @@ from plant_sim.simulator import (
     seconds,
 )
 from robotctl_ros.nodes.conversions import QOS_DEPTH, Outbox, fill_joint_state
+from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns
 from robotctl_ros.nodes.ros_params import declare_section, declare_validated, override_values
 from robotctl_ros.nodes.spin import run_node
 from robotctl_ros.scenario import PLANT_NODE, ROS_BUILTIN
@@ -78,6 +83,9 @@ class PlantNode(Node):
         self.watchdog_tripped = False
         self._outbox = Outbox()
         self._sent_at = 0.0
+        self._sent_at_ns = 0
+        self._latency_ns: int | None = None  # realtime: last sample -> command round trip
+        self.diagnostics = LoopDiagnostics(self, "sample", self.params.period_s)
         steady = Clock(clock_type=ClockType.STEADY_TIME)  # the plant is the sim-time source
         if self.params.mode == "lockstep":
             self.create_timer(RESEND_S / 5, self._lockstep_watch, clock=steady)
@@ -106,6 +114,7 @@ class PlantNode(Node):
                                                 t_ns, q, dq,
                                                 plant.measured_effort(sim.x, sim.u_applied)))
         self._sent_at = time.monotonic()
+        self._sent_at_ns = now_ns()
 
     def _finished(self) -> bool:
         return self.n_total > 0 and self.sim.k >= self.n_total
@@ -138,6 +147,7 @@ class PlantNode(Node):
             self._publish_sample()
 
     def _on_command(self, msg: Float64MultiArray) -> None:
+        start = now_ns()
         try:
             u = check_command(msg.data, self.plant.joint_names, self.command_topic,
                               self.plant.actuated)
@@ -148,6 +158,7 @@ class PlantNode(Node):
             return
         if self.params.mode == "realtime":
             self._u_hold = u
+            self._latency_ns = start - self._sent_at_ns
             self._last_command_at = time.monotonic()
             if self.watchdog_tripped:
                 self.watchdog_tripped = False
@@ -160,12 +171,14 @@ class PlantNode(Node):
                                       f"sample refused", throttle_duration_sec=1.0)
             return
         self.outstanding = False
+        latency = start - self._sent_at_ns  # sample k published -> its command back
         self.sim.advance(u)
         if self._finished():
             self.done = True
-            return
-        self.outstanding = True
-        self._publish_sample()
+        else:
+            self.outstanding = True
+            self._publish_sample()
+        self.diagnostics.stats.sample(start, now_ns(), latency)
 
     # -- realtime ---------------------------------------------------------------------------
     def _watchdog(self) -> None:
@@ -184,6 +197,7 @@ class PlantNode(Node):
                 f"command '{self.params.safe_command}' {self._u_hold.tolist()}")
 
     def _realtime_tick(self) -> None:
+        start = now_ns()
         self._watchdog()
         if not self.started:
             if not self.params.autostart:
@@ -195,6 +209,8 @@ class PlantNode(Node):
             self.done = True
             return
         self._publish_sample()
+        self.diagnostics.stats.sample(start, now_ns(), self._latency_ns)
+        self._latency_ns = None
 
 
 def main(args=None) -> None:

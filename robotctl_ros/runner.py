@@ -37,7 +37,9 @@ def simulate(scenario: Scenario, duration_s: float | None = None,
     tracked = [truth_names.index(c) for c in loop.reference_names]
     rec = RecordBuilder(loop.reference_names, sim_params.period_s, loop.signal_labels, n,
                         plant.output_labels, observer is not None, plant.joint_names)
-    sink = OfflineBag(bag, topic, scenario.topics()) if bag is not None else None
+    # (no /diagnostics offline: loop statistics belong to nodes running on a clock)
+    offline_topics = [t for t in scenario.topics() if t != "/diagnostics"]
+    sink = OfflineBag(bag, topic, offline_topics) if bag is not None else None
     every = max(1, n // 20)
     dq_est = None
     for k in range(n):

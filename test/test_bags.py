@@ -46,9 +46,9 @@ def values(msg):
 
 def test_ros_and_offline_bags_decode_to_the_same_values_with_rosbags(bags):
     offline, ros = (read_topics(b) for b in bags)
-    assert set(offline) == set(ros) == {"/clock", "/joint_states", "/ground_truth/joint_states",
-                                        "/wrench", "/commands/effort", "/reference",
-                                        "/controller/state"}
+    assert set(offline) == set(ros) - {"/diagnostics"} == {
+        "/clock", "/joint_states", "/ground_truth/joint_states", "/wrench", "/commands/effort",
+        "/reference", "/controller/state"}  # loop statistics exist only over ROS
     for topic in offline:
         assert len(offline[topic]) == len(ros[topic]) == 500, topic
         for a, b in zip(offline[topic], ros[topic], strict=True):
@@ -75,7 +75,7 @@ def plain(msg):
 def test_mcap_ros2_support_decodes_the_same(bags):
     offline, ros = (mcap_messages(b) for b in bags)
     via_rosbags = read_topics(bags[0])
-    assert set(offline) == set(ros) == set(via_rosbags)
+    assert set(offline) == set(ros) - {"/diagnostics"} == set(via_rosbags)
     for topic in offline:
         assert [plain(m) for m in offline[topic]] == [plain(m) for m in ros[topic]], topic
     js = offline["/joint_states"][7]
@@ -96,7 +96,8 @@ def test_metadata_counts_match_the_file(bags, which):
     listed = {t["topic_metadata"]["name"]: t["message_count"]
               for t in meta["topics_with_message_count"]}
     assert listed == counted
-    assert meta["message_count"] == sum(counted.values()) == 3500
+    assert meta["message_count"] == sum(counted.values())
+    assert sum(c for t, c in counted.items() if t != "/diagnostics") == 3500
     assert meta["storage_identifier"] == "mcap" and meta["version"] == 8
     for t in meta["topics_with_message_count"]:
         assert t["topic_metadata"]["offered_qos_profiles"]  # stored for replay

@@ -56,14 +56,24 @@ def observer_metrics(rec: RunRecord, win: np.ndarray) -> dict[str, Any]:
             "settle_1pct_s": settle_time(rec.t, norm, 0.01)}
 
 
-def _clean(x: Any) -> Any:
+def loop_summary(diagnostics: list[Any]) -> dict[str, dict[str, float]]:
+    """``{status name: {key: value}}`` from the last DiagnosticArray status of each loop
+    (``/diagnostics`` of a ROS run; the statistics are cumulative, so the last is the run's)."""
+    out: dict[str, dict[str, float]] = {}
+    for msg in diagnostics:
+        for status in msg.status:
+            out[status.name] = {kv.key: float(kv.value) for kv in status.values}
+    return out
+
+
+def clean(x: Any) -> Any:
     """JSON-safe: numpy to Python, non-finite floats to None."""
     if isinstance(x, np.ndarray):
-        return [_clean(v) for v in x.tolist()]
+        return [clean(v) for v in x.tolist()]
     if isinstance(x, (list, tuple)):
-        return [_clean(v) for v in x]
+        return [clean(v) for v in x]
     if isinstance(x, dict):
-        return {k: _clean(v) for k, v in x.items()}
+        return {k: clean(v) for k, v in x.items()}
     if isinstance(x, (float, np.floating)):
         return float(x) if math.isfinite(x) else None
     if isinstance(x, np.integer):
@@ -90,7 +100,7 @@ def compute_metrics(rec: RunRecord, reach_band: tuple[float, ...] = (0.02,),
         extra["outputs"] = output_metrics(rec, win)
     if rec.dq_est is not None:
         extra["observer"] = observer_metrics(rec, win)
-    return _clean({
+    return clean({
         "joints": list(rec.joint_names),
         "commands": list(rec.command_names),
         "samples": int(rec.t.size),

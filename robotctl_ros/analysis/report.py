@@ -10,7 +10,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from robotctl_ros.analysis.metrics import compute_metrics
+from robotctl_ros.analysis.metrics import clean, compute_metrics, loop_summary
 from robotctl_ros.analysis.plots import compare_figures, run_figures
 from robotctl_ros.bag.reader import read_topics, record_from_topics
 from robotctl_ros.bag.writer import BagError
@@ -41,9 +41,13 @@ def run_settings(run_dir: Path) -> RunParams:
 def analyse(path: str | Path, progress=None) -> tuple[RunRecord, dict[str, Any], Path]:
     """Read a run (or bag) and compute its metrics; returns (record, metrics, output dir)."""
     bag, out = locate(path)
-    rec = record_from_topics(read_topics(bag, progress), bag)
+    topics = read_topics(bag, progress)
+    rec = record_from_topics(topics, bag)
     settings = run_settings(out)
     metrics = compute_metrics(rec, settings.reach_band, settings.window_start_s)
+    loops = loop_summary(topics.get("/diagnostics", []))
+    if loops:
+        metrics["loops"] = clean(loops)
     return rec, metrics, out
 
 
@@ -103,6 +107,13 @@ def _extra_tables(metrics: dict[str, dict[str, Any]]) -> list[str]:
             rows = [(name, [o.get(lab, {}).get(key) for lab in labels])
                     for name, o in outputs.items()]
             md += [f"## outputs.{key}", "", _table(rows, ["run"] + labels), ""]
+    loops = {name: m["loops"] for name, m in metrics.items() if "loops" in m}
+    if loops:
+        keys = ["samples", "overruns", "period_p99_us", "jitter_p99_us", "compute_p99_us",
+                "compute_max_us", "latency_p99_us"]
+        rows = [(f"{name}: {loop}", [values.get(k) for k in keys])
+                for name, per in loops.items() for loop, values in per.items()]
+        md += ["## loop statistics (/diagnostics)", "", _table(rows, ["run: loop"] + keys), ""]
     observer = {name: m["observer"] for name, m in metrics.items() if "observer" in m}
     if observer:
         keys = ["settle_1pct_s", "error_norm_initial", "error_norm_peak", "error_norm_at_1s"]

@@ -22,6 +22,7 @@ CONTRACT_TOPICS: dict[str, str] = {
     "controller/state": "sensor_msgs/msg/JointState",
     "plant/outputs": "sensor_msgs/msg/JointState",
     "observer/joint_states": "sensor_msgs/msg/JointState",
+    "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
 }
 
 #: topics a controller node's ``joint_states`` subscription may be remapped to: the measured

@@ -35,6 +35,7 @@ from robotctl_ros.nodes.conversions import (
     fill_joint_state,
     stamp_ns,
 )
+from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns
 from robotctl_ros.nodes.intake import Intake, IntakeNode
 from robotctl_ros.nodes.ros_params import declare_section, declare_validated, override_values
 from robotctl_ros.scenario import CONTROLLER_NODE, ROS_BUILTIN
@@ -66,6 +67,7 @@ class ControllerNode(IntakeNode):
         if law.needs_wrench:
             self.create_subscription(WrenchStamped, "wrench", self._on_wrench, QOS_DEPTH)
         self.create_subscription(JointState, "joint_states", self._on_state, QOS_DEPTH)
+        self.diagnostics = LoopDiagnostics(self, "control", self.loop.params.period_s)
         self.get_logger().info(f"law '{law.kind}' on {list(self.joint_names)}, "
                                f"reference '{ref.kind}', output commands/{law.output}")
 
@@ -109,6 +111,7 @@ class ControllerNode(IntakeNode):
         return effort, wrench
 
     def _on_state(self, msg: JointState) -> None:
+        start = now_ns()
         state = self.intake.read(msg, "no command sent")
         if state is None:
             return
@@ -147,3 +150,4 @@ class ControllerNode(IntakeNode):
             out.desired.dq))
         self.pub_signals.publish(fill_joint_state(
             box.joint_state("signals", self.signal_labels), t_ns, out.signals))
+        self.diagnostics.stats.sample(start, now_ns())

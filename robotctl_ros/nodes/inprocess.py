@@ -98,6 +98,12 @@ def run_lockstep(scenario: Scenario, bag: str | Path, duration_s: float | None =
                     controller.pub_signals.topic_name]
         spin_until(lambda: min(recorder.counts[t] for t in answered) >= n,
                    "all samples recorded")
+        before = recorder.counts["/diagnostics"]
+        loops = [node for node in nodes if hasattr(node, "diagnostics")]
+        for node in loops:  # each loop's final statistics, whatever the timer has sent
+            node.diagnostics.publish()
+        spin_until(lambda: recorder.counts["/diagnostics"] >= before + len(loops),
+                   "final loop statistics recorded")
         recorder.close()
         return record_from_bag(bag)
     finally:

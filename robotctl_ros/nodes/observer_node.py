@@ -15,6 +15,7 @@ from __future__ import annotations
 from sensor_msgs.msg import JointState
 
 from robotctl_ros.nodes.conversions import QOS_DEPTH, Outbox, StateError, fill_joint_state
+from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns
 from robotctl_ros.nodes.intake import Intake, IntakeNode
 from robotctl_ros.nodes.ros_params import declare_validated, override_values
 from robotctl_ros.nodes.spin import run_node
@@ -36,9 +37,11 @@ class ObserverNode(IntakeNode):
         self._outbox = Outbox()
         self.pub = self.create_publisher(JointState, "observer/joint_states", QOS_DEPTH)
         self.create_subscription(JointState, "joint_states", self._on_state, QOS_DEPTH)
+        self.diagnostics = LoopDiagnostics(self, "estimate", self.observer.params.max_step_s)
         self.get_logger().info(f"observing {list(self.joint_names)} on joint_states")
 
     def _on_state(self, msg: JointState) -> None:
+        start = now_ns()
         skipped = "estimate not advanced, nothing published"
         state = self.intake.read(msg, skipped)
         if state is None:
@@ -57,6 +60,7 @@ class ObserverNode(IntakeNode):
         self._last_ns = t_ns
         self.pub.publish(fill_joint_state(self._outbox.joint_state("estimate", self.joint_names),
                                           t_ns, q, x_hat[self.observer.n:], u))
+        self.diagnostics.stats.sample(start, now_ns())
 
 
 def main(args=None) -> None:

@@ -1,0 +1,40 @@
+"""Loop statistics on /diagnostics over ROS: documented keys, plausible values, and the run's
+metrics.json summary."""
+from __future__ import annotations
+
+import math
+
+from robotctl_ros.analysis.report import analyse
+from robotctl_ros.bag.reader import read_topics
+from robotctl_ros.loopstats import KEYS
+from robotctl_ros.nodes.inprocess import run_lockstep
+from robotctl_ros.scenario import load_scenario
+
+
+def test_every_loop_reports_its_statistics(scenario_file, tmp_path):
+    scen = load_scenario(scenario_file("flexible_absmc_blf_observer"))
+    run_lockstep(scen, tmp_path / "bag", 0.2, timeout_s=60.0)
+    diagnostics = read_topics(tmp_path / "bag")["/diagnostics"]
+    last = {}
+    for msg in diagnostics:
+        for status in msg.status:
+            last[status.name] = status
+    assert set(last) == {"plant_sim: sample", "observer: estimate", "controller: control"}
+    for name, status in last.items():
+        values = {kv.key: float(kv.value) for kv in status.values}
+        assert list(values) == list(KEYS), name
+        assert values["samples"] >= 1999, name              # 2000 samples at 10 kHz
+        assert 0 < values["compute_p50_us"] <= values["compute_p99_us"] \
+            <= values["compute_max_us"] < 1e6, name
+        assert values["period_p50_us"] > 0, name
+        assert values["overruns"] <= values["samples"], name
+        assert status.level in (0, 1) and status.hardware_id == name.split(":")[0]
+    plant = {kv.key: float(kv.value) for kv in last["plant_sim: sample"].values}
+    assert 0 < plant["latency_p50_us"] < 1e6               # sample out -> command back
+    ctrl = {kv.key: float(kv.value) for kv in last["controller: control"].values}
+    assert math.isnan(ctrl["latency_p50_us"])
+    # the lockstep sample rate is far below 10 kHz: the loop cannot keep the nominal period
+    assert plant["period_p50_us"] > 100.0
+    _, metrics, _ = analyse(tmp_path / "bag")
+    assert set(metrics["loops"]) == set(last)
+    assert metrics["loops"]["controller: control"]["samples"] == ctrl["samples"]
