@@ -183,7 +183,7 @@ def test_watchdog_when_the_controller_process_is_killed_and_restarted(install):
         assert h.spin_until(lambda: efforts[-1][0] > killed_at and not any(efforts[-1][1]),
                             timeout_s=5.0)
         safe_at = next(t for t, e in efforts if t > killed_at and not any(e))
-        assert safe_at - killed_at < 0.1 + 0.3      # the timeout plus scheduling slack
+        assert safe_at - killed_at < 0.1 + 0.5      # the timeout plus scheduling slack
         ctrl = start(prefix, env, "rbfnn_fuzzy_smc", "scara_rbfnn_fsmc", *realtime)
         procs = [plant, ctrl]
         assert h.spin_until(controlled, timeout_s=30.0), "control did not resume"

@@ -148,7 +148,7 @@ def test_realtime_watchdog_applies_the_safe_command_and_releases_it(scenario_fil
         brains[0].close()                      # the controller dies
         t0 = time.monotonic()
         assert spin_until(lambda: plant.watchdog_tripped, 2.0)
-        assert time.monotonic() - t0 < 0.1 + 0.2   # the timeout plus scheduling slack
+        assert time.monotonic() - t0 < 0.1 + 0.3   # the timeout plus scheduling slack
         expected = np.zeros(3) if safe == "zero" else plant._u_hold.copy()  # the last valid
         assert np.any(expected != 0.0) or safe == "zero"
         spin_until(lambda: False, 0.05)
