@@ -26,6 +26,7 @@ def simulate(scenario: Scenario, duration_s: float | None = None,
     sim_params, plant = scenario.plant()
     loop = scenario.controller()
     observer = scenario.observer()
+    law = loop.law
     source = scenario.run.controller_input
     sim = Simulator(plant, sim_params)
     n = n_samples(duration_s or scenario.run.duration_s, sim_params.period_s)
@@ -48,7 +49,8 @@ def simulate(scenario: Scenario, duration_s: float | None = None,
             sink.plant_sample(sim.t_ns, plant, sim.x, sim.u_applied)
         _, q_true, dq_true = plant.ground_truth(sim.x)
         q, dq = plant.measure(sim.x)
-        effort = plant.measured_effort(sim.x, sim.u_applied)
+        effort = (plant.measured_effort(sim.x, sim.u_applied)
+                  if observer is not None or law.needs_effort else None)
         if observer is not None:
             x_hat = observer.step(sim.t_ns, q[obs_idx], effort[obs_idx[0]])
             dq_obs = x_hat[observer.n:]
@@ -60,7 +62,7 @@ def simulate(scenario: Scenario, duration_s: float | None = None,
             q, dq = q_true[:plant.n], dq_true[:plant.n]
         elif source == "observer/joint_states":
             dq = dq_est
-        out = loop.step(t, q, dq, effort, plant.wrench(t, sim.x))
+        out = loop.step(t, q, dq, effort, plant.wrench(t, sim.x) if law.needs_wrench else None)
         u = check_command(out.u, plant.joint_names, topic, plant.actuated)
         if sink is not None:
             sink.controller_sample(sim.t_ns, loop.reference_names, loop.signal_labels, out)

@@ -18,7 +18,13 @@ import numpy as np
 
 from plant_sim.plants.base import PLANTS, Plant
 from robotctl_ros.models.pmdc import PmdcDrives, PmdcParams
-from robotctl_ros.models.puma560 import JOINTS, TASK_COORDINATES, Puma560Model, Puma560Params
+from robotctl_ros.models.puma560 import (
+    JOINTS,
+    TASK_COORDINATES,
+    Puma560Model,
+    Puma560Params,
+    rpy_zyx,
+)
 from robotctl_ros.params import REQUIRED, ParameterError, spec
 
 
@@ -57,13 +63,16 @@ class PumaPmdcPlant(Plant):
             raise ParameterError("plant.q0", f"puts the end effector at x = {p0[0]:.4f} m, "
                                  f"inside the wall (x_e = {wall.x_e} m): start in free space")
 
+    def wall_force(self, p_x: float) -> float:
+        """f_e = k_e (p_x - x_e) while touching, else 0 [N]."""
+        return self.params.wall.k_e * max(p_x - self.params.wall.x_e, 0.0)
+
     def contact(self, q: np.ndarray) -> tuple[float, np.ndarray]:
-        """(f_e [N], the joint torques J_vᵀ [f_e, 0, 0] it causes [N·m])."""
-        p = self.model.fk(q)[0]
-        depth = p[0] - self.params.wall.x_e
-        if depth <= 0.0:
+        """(f_e [N], the joint torques J_vᵀ [f_e, 0, 0] it causes [N·m]); the Jacobian only
+        while touching."""
+        f = self.wall_force(self.model.fk(q)[0][0])
+        if f == 0.0:
             return 0.0, np.zeros(JOINTS)
-        f = self.params.wall.k_e * depth
         return f, f * self.model.jacobian(q)[0]
 
     def initial_state(self) -> np.ndarray:
@@ -95,9 +104,9 @@ class PumaPmdcPlant(Plant):
                 np.concatenate([dq, J_a @ dq]))
 
     def wrench(self, t: float, x: np.ndarray) -> np.ndarray:
-        f, _ = self.contact(x[:JOINTS])
-        return np.array([f, 0.0, 0.0, 0.0, 0.0, 0.0])
+        return np.array([self.wall_force(self.model.fk(x[:JOINTS])[0][0]), 0, 0, 0, 0, 0],
+                        dtype=float)
 
     def outputs(self, t: float, x: np.ndarray) -> np.ndarray:
-        q = x[:JOINTS]
-        return np.concatenate([[self.contact(q)[0]], self.model.pose(q)])
+        p, R = self.model.fk(x[:JOINTS])   # one kinematics pass for force and pose
+        return np.concatenate([[self.wall_force(p[0])], p, rpy_zyx(R)])
