@@ -82,8 +82,7 @@ class PlantNode(Node):
         self._last_command_at: float | None = None  # monotonic time of the last valid command
         self.watchdog_tripped = False
         self._outbox = Outbox()
-        self._sent_at = 0.0
-        self._sent_at_ns = 0
+        self._sent_at_ns = 0  # monotonic time the current sample was published
         self._latency_ns: int | None = None  # realtime: last sample -> command round trip
         self.diagnostics = LoopDiagnostics(self, "sample", self.params.period_s)
         steady = Clock(clock_type=ClockType.STEADY_TIME)  # the plant is the sim-time source
@@ -113,7 +112,6 @@ class PlantNode(Node):
         self.pub_state.publish(fill_joint_state(box.joint_state("state", plant.joint_names),
                                                 t_ns, q, dq,
                                                 plant.measured_effort(sim.x, sim.u_applied)))
-        self._sent_at = time.monotonic()
         self._sent_at_ns = now_ns()
 
     def _finished(self) -> bool:
@@ -143,7 +141,7 @@ class PlantNode(Node):
         if not self.started:
             if self.params.autostart and self.controller_connected():
                 self.start()
-        elif self.outstanding and time.monotonic() - self._sent_at > RESEND_S:
+        elif self.outstanding and now_ns() - self._sent_at_ns > RESEND_S * 1e9:
             self._publish_sample()
 
     def _on_command(self, msg: Float64MultiArray) -> None:

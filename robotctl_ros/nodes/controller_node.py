@@ -122,7 +122,8 @@ class ControllerNode(IntakeNode):
             return  # out of order, or answered already
         if not self.intake.fresh(t_ns, "no command sent"):
             return
-        if self.pub_command.get_subscription_count() == 0:
+        matched = self.pub_command.get_subscription_count()
+        if matched == 0:
             # nobody would receive the command: leave the sample unanswered (and the law
             # unstepped) until a re-send of it finds the plant listening
             self.get_logger().warning(f"{self.pub_command.topic_name}: no subscriber matched "
@@ -142,7 +143,7 @@ class ControllerNode(IntakeNode):
                                f"{out.u.tolist()} at t = {seconds(t_ns):.6f} s; not sent")
             return
         self._last_ns = t_ns
-        self._matched_at_answer = self.pub_command.get_subscription_count()
+        self._matched_at_answer = matched
         box = self._outbox
         self.pub_command.publish(box.command(out.u))
         self.pub_reference.publish(fill_joint_state(
