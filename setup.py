@@ -34,6 +34,8 @@ setup(
             "pd = robotctl_ros.nodes.executables:pd",
             "fs_impedance = robotctl_ros.nodes.executables:fs_impedance",
             "voltage_impedance = robotctl_ros.nodes.executables:voltage_impedance",
+            "flexible_impedance = robotctl_ros.nodes.executables:flexible_impedance",
+            "rigid_impedance = robotctl_ros.nodes.executables:rigid_impedance",
             "flexible_observer = robotctl_ros.nodes.observer_node:main",
             "recorder = robotctl_ros.nodes.executables:recorder",
             "robotctl = robotctl_ros.cli:main",

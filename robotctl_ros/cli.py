@@ -174,7 +174,7 @@ def main(argv=None) -> int:
     p.add_argument("runs", nargs="+", help="run or bag directories")
     p.add_argument("--out", default=None, help="output directory (default: runs/compare)")
     p = sub.add_parser("figures", help="run a paper's scenarios and write its comparison")
-    p.add_argument("paper", help="scara | planar | flexible")
+    p.add_argument("paper", help="scara | planar | flexible | puma | two_link")
     p.add_argument("--out", default=None, help="output directory (default: "
                    "runs/figures-<paper>); one run directory per scenario inside")
     p.add_argument("--duration", type=float, default=None, help="simulated seconds per run")

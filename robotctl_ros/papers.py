@@ -17,6 +17,9 @@ PAPERS: dict[str, tuple[str, tuple[str, ...]]] = {
     "puma": ("seed 003: FS robust impedance vs the voltage-based impedance control of [1], "
              "PUMA 560 with PMDC motors against a wall",
              ("puma_fs_impedance", "puma_voltage_impedance")),
+    "two_link": ("seed 000 b: impedance control by tracking an impedance trajectory on the "
+                 "two-link flexible arm vs the rigid-model baseline",
+                 ("two_link_flexible_impedance", "two_link_rigid_impedance")),
 }
 
 

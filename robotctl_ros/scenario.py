@@ -13,6 +13,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import yaml
+
 from plant_sim.plants import Plant
 from plant_sim.simulator import SimulatorParams, parse_plant_node
 from robotctl_ros.bag.contract import CONTRACT_TOPICS, CONTROLLER_INPUTS
@@ -80,6 +82,24 @@ class Scenario:
         if OBSERVER_NODE not in self.nodes:
             skip.add("observer/joint_states")
         return [t for t in CONTRACT_TOPICS if t not in skip]
+
+
+    def write_params_file(self, path: str | Path) -> Path:
+        """The scenario's node parameters (overrides included) as a ROS 2 params file, the
+        form ``--params-file`` takes; returns the path."""
+        doc: dict[str, Any] = {}
+        for node, flat in self.nodes.items():
+            tree: dict[str, Any] = {}
+            for key, value in flat.items():
+                *parents, leaf = key.split(".")
+                branch = tree
+                for part in parents:
+                    branch = branch.setdefault(part, {})
+                branch[leaf] = list(value) if isinstance(value, tuple) else value
+            doc[node] = {"ros__parameters": tree}
+        path = Path(path)
+        path.write_text(yaml.safe_dump(doc, sort_keys=False))
+        return path
 
 
 def load_scenario(path: str | Path) -> Scenario:

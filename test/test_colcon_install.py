@@ -18,6 +18,7 @@ from std_msgs.msg import Float64MultiArray
 
 from conftest import REPO
 from robotctl_ros.bag.reader import read_topics
+from robotctl_ros.control import LAWS
 from ros_helpers import RosHarness
 
 NODE_EXECUTABLES = ("plant_sim", "rbfnn_fuzzy_smc", "smc", "ismc", "afismc", "absmc_qf",
@@ -25,7 +26,9 @@ NODE_EXECUTABLES = ("plant_sim", "rbfnn_fuzzy_smc", "smc", "ismc", "afismc", "ab
                     "recorder")
 SCENARIO_OF = {"rbfnn_fuzzy_smc": "scara_rbfnn_fsmc", "smc": "scara_smc",
                "ismc": "planar_ismc", "afismc": "planar_afismc",
-               "fs_impedance": "puma_fs_impedance", "voltage_impedance": "puma_voltage_impedance"}
+               "fs_impedance": "puma_fs_impedance", "voltage_impedance": "puma_voltage_impedance",
+               "flexible_impedance": "two_link_flexible_impedance",
+               "rigid_impedance": "two_link_rigid_impedance"}
 
 
 @pytest.fixture(scope="module")
@@ -112,7 +115,7 @@ def test_executables_publish_and_exit_on_sigint(install, law, tmp_path):
     bag = tmp_path / "bag"
     procs = [start(prefix, env, "recorder", scenario, "-p", f"recorder:output:={bag}"),
              start(prefix, env, "plant_sim", scenario), start(prefix, env, law, scenario)]
-    command = "commands/voltage" if law.endswith("impedance") else "commands/effort"
+    command = f"commands/{LAWS.get(law).output}"
     # linger: the recorder process may match the publishers later than the listener did
     run_processes(procs, {"joint_states": JointState, command: Float64MultiArray},
                   100, linger_s=1.0)

@@ -49,7 +49,7 @@ def test_frequencies_match_the_paper_within_half_a_percent():
 
 def test_modes_are_mass_orthonormal_stiffness_diagonal_and_meet_the_boundary_conditions():
     m, p = MODEL, MODEL.p
-    x, w = m._x, m._w
+    x, w = m.modes.x_quad, m.modes.w_quad
     phi = m.mode_shapes(x)
     mass = p.rho * (phi * w) @ phi.T + p.m_tip * np.outer(m.phi_tip, m.phi_tip)
     np.testing.assert_allclose(mass, np.eye(2), atol=1e-12)

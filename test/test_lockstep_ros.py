@@ -6,7 +6,7 @@ import pytest
 
 from robotctl_ros.nodes.inprocess import run_lockstep
 from robotctl_ros.runner import simulate
-from robotctl_ros.scenario import load_scenario
+from robotctl_ros.scenario import load_scenario, with_overrides
 
 FIELDS = ("q", "dq", "u", "signals", "outputs")
 
@@ -22,7 +22,20 @@ FIELDS = ("q", "dq", "u", "signals", "outputs")
 ])
 def test_lockstep_equals_offline(scenario_file, tmp_path, name, duration, samples):
     """max |Δ| ≤ 1e-9 over every recorded array (in practice the runs are bit-identical)."""
-    scen = load_scenario(scenario_file(name))
+    assert_lockstep_equals_offline(load_scenario(scenario_file(name)), tmp_path, duration,
+                                   samples)
+
+
+@pytest.mark.parametrize("name", ["two_link_flexible_impedance", "two_link_rigid_impedance"])
+def test_lockstep_equals_offline_with_the_wrench_in_the_loop(scenario_file, tmp_path, name):
+    """The two-link arm's laws read the wrench: the force is switched on from the start so the
+    wrench topic carries it during the whole comparison."""
+    scen = with_overrides(load_scenario(scenario_file(name)), "plant_sim",
+                          {"plant.external.on_s": 0.0})
+    assert_lockstep_equals_offline(scen, tmp_path, 0.3, 300)
+
+
+def assert_lockstep_equals_offline(scen, tmp_path, duration, samples):
     offline = simulate(scen, duration)
     ros = run_lockstep(scen, tmp_path / "bag", duration, timeout_s=60.0)
     assert ros.t.size == offline.t.size == samples

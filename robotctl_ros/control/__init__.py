@@ -4,6 +4,7 @@ from __future__ import annotations
 # importing the modules registers the laws
 from robotctl_ros.control import (  # noqa: F401
     absmc,
+    flexible_impedance,
     fs_impedance,
     ismc,
     pd,

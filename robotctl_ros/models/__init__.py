@@ -8,9 +8,11 @@ from __future__ import annotations
 from robotctl_ros.models.planar3 import Planar3Model
 from robotctl_ros.models.puma560 import Puma560Model
 from robotctl_ros.models.scara import ScaraModel
+from robotctl_ros.models.two_link_flexible import TwoLinkFlexibleModel
 from robotctl_ros.registry import Registry
 
 MODELS: Registry = Registry("model")
 MODELS.register("scara")(ScaraModel)
 MODELS.register("planar3")(Planar3Model)
 MODELS.register("puma560")(Puma560Model)
+MODELS.register("two_link_flexible")(TwoLinkFlexibleModel)

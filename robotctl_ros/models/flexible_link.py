@@ -1,12 +1,8 @@
 """Single flexible link clamped to a rotating hub, with a tip point mass: Euler-Bernoulli beam,
 assumed modes (seed 002; models file flexible_arms.md, A.1.3-A.1.6).
 
-Modes: the clamped-free + tip-mass eigenfunctions
-    φ_i(x) = C_i [cosh β_i x - cos β_i x - σ_i (sinh β_i x - sin β_i x)],
-    σ_i = (cosh λ_i + cos λ_i) / (sinh λ_i + sin λ_i),  λ_i = β_i L roots of
-    1 + cos λ cosh λ + μ λ (cos λ sinh λ - sin λ cosh λ) = 0,  μ = m / (ρ L),
-    ω_i = β_i² √(EI/ρ), mass-orthonormal with the tip mass: ∫ρ φ_i φ_j dx + m φ_i(L) φ_j(L) = δ_ij
-    (then ∫EI φ_i'' φ_j'' dx = ω_i² δ_ij).
+Modes (:mod:`robotctl_ros.models.beam_modes`): clamped + tip mass m, no tip inertia,
+mass-orthonormal: ∫ρ φ_i φ_j dx + m φ_i(L) φ_j(L) = δ_ij (then ∫EI φ_i'' φ_j'' dx = ω_i² δ_ij).
 Reduced model, x1 = [θ, q_1..q_N] (eq. 11-12): M(x1) ẍ1 + V(x1, x2) x2 + F(x2) + K(x1) = [τ, 0..]
     M = [[J_t + Σq², hᵀ], [h, I]],  J_t = I_h + ρL³/3 + mL²,  h_i = ∫ρ x φ_i dx + m L φ_i(L)
     V = [[Σ q_i q̇_i, θ̇ qᵀ], [-θ̇ q, 0]] (Christoffel form),  F = [b θ̇; D_q q̇],
@@ -20,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robotctl_ros.models.beam_modes import ClampedBeamModes
 from robotctl_ros.params import REQUIRED, ParameterError, spec
 
 
@@ -38,33 +35,6 @@ class FlexibleLinkParams:
     modes: int = spec(REQUIRED, "number of assumed modes N", low=1, high=6)
 
 
-def characteristic(lam: float, mu: float) -> float:
-    """The clamped-free + tip-mass frequency equation divided by cosh λ (same roots, bounded)."""
-    return (1.0 / math.cosh(lam) + math.cos(lam)
-            + mu * lam * (math.cos(lam) * math.tanh(lam) - math.sin(lam)))
-
-
-def eigenvalues(mu: float, count: int) -> np.ndarray:
-    """The first ``count`` positive roots λ_i of :func:`characteristic` (scan + bisection)."""
-    roots, step, a = [], 0.01, 1e-6
-    fa = characteristic(a, mu)
-    while len(roots) < count:
-        b = a + step
-        fb = characteristic(b, mu)
-        if fa * fb < 0:
-            lo, hi, flo = a, b, fa
-            for _ in range(200):
-                mid = 0.5 * (lo + hi)
-                fm = characteristic(mid, mu)
-                if flo * fm <= 0:
-                    hi = mid
-                else:
-                    lo, flo = mid, fm
-            roots.append(0.5 * (lo + hi))
-        a, fa = b, fb
-    return np.array(roots)
-
-
 class FlexibleLinkModel:
     """Assumed-modes model of the flexible link (pure numpy); state x = [θ, q, θ̇, q̇]."""
 
@@ -72,22 +42,11 @@ class FlexibleLinkModel:
         self.p = p
         self.n_modes = p.modes
         self.n = 1 + p.modes
-        mu = p.m_tip / (p.rho * p.L)
-        self.lam = eigenvalues(mu, p.modes)
-        self.beta = self.lam / p.L
-        self.omega = self.beta**2 * math.sqrt(p.EI / p.rho)
-        self.sigma = (np.cosh(self.lam) + np.cos(self.lam)) / (np.sinh(self.lam) +
-                                                                np.sin(self.lam))
-        nodes, weights = np.polynomial.legendre.leggauss(96)
-        self._x = 0.5 * p.L * (nodes + 1.0)
-        self._w = 0.5 * p.L * weights
-        raw = self._shape(self._x, np.ones(p.modes))
-        raw_tip = self._shape(np.array([p.L]), np.ones(p.modes))[:, 0]
-        self.C = 1.0 / np.sqrt((p.rho * raw**2) @ self._w + p.m_tip * raw_tip**2)
-        phi = raw * self.C[:, None]
-        self.phi_tip = raw_tip * self.C
-        self.beam_mass = p.rho * (phi * self._w) @ phi.T           # ∫ρ φ_i φ_j dx
-        self.h = p.rho * (phi * self._x * self._w).sum(axis=1) + p.m_tip * p.L * self.phi_tip
+        self.modes = ClampedBeamModes(p.EI, p.rho, p.L, p.m_tip, 0.0, p.modes)
+        self.lam, self.beta, self.omega = self.modes.lam, self.modes.beta, self.modes.omega
+        self.sigma, self.C, self.phi_tip = self.modes.sigma, self.modes.C, self.modes.phi_tip
+        self.beam_mass = self.modes.beam_mass                     # ∫ρ φ_i φ_j dx
+        self.h = self.modes.w + p.m_tip * p.L * self.phi_tip      # ∫ρ x φ_i dx + m L φ_i(L)
         self.J_t = p.I_h + p.rho * p.L**3 / 3.0 + p.m_tip * p.L**2
         self.D_q = p.gamma0 * self.beam_mass + p.gamma1 * np.diag(self.omega**2)
         self._k = self.omega**2
@@ -95,19 +54,9 @@ class FlexibleLinkModel:
         self._h_list, self._D_list, self._k_list = (self.h.tolist(), self.D_q.tolist(),
                                                     self._k.tolist())
 
-    def _shape(self, x: np.ndarray, C: np.ndarray, derivative: int = 0) -> np.ndarray:
-        """C_i times the (derivative of the) raw mode shape at x, shape (modes, len(x))."""
-        bx = self.beta[:, None] * x[None, :]
-        s = self.sigma[:, None]
-        b = self.beta[:, None] ** derivative
-        ch, c, sh, sn = np.cosh(bx), np.cos(bx), np.sinh(bx), np.sin(bx)
-        forms = {0: (ch - c - s * (sh - sn)), 1: (sh + sn - s * (ch - c)),
-                 2: (ch + c - s * (sh + sn)), 3: (sh - sn - s * (ch + c))}
-        return C[:, None] * b * forms[derivative]
-
     def mode_shapes(self, x: np.ndarray, derivative: int = 0) -> np.ndarray:
         """φ_i^(derivative)(x), the normalised shapes, (modes, len(x)) [kg^-½ · m^-derivative]."""
-        return self._shape(np.asarray(x, dtype=float), self.C, derivative)
+        return self.modes.shapes(x, derivative)
 
     def tip_deflection(self, q: np.ndarray) -> float:
         """w(L, t) = Σ φ_i(L) q_i [m]."""

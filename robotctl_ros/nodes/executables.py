@@ -27,6 +27,8 @@ absmc_blf = law_main("absmc_blf")
 pd = law_main("pd")
 fs_impedance = law_main("fs_impedance")
 voltage_impedance = law_main("voltage_impedance")
+flexible_impedance = law_main("flexible_impedance")
+rigid_impedance = law_main("rigid_impedance")
 
 
 def recorder(args=None) -> None:

@@ -1,8 +1,9 @@
 """``robotctl run``: plant, (observer,) controller and recorder nodes spun in one process,
 lockstep.
 
-The nodes get exactly what ``ros2 run`` gives them (``--ros-args --params-file SCENARIO``, and
-the controller its ``-r joint_states:=...`` remap); the recorder writes the run's bag, which is
+The nodes get exactly what ``ros2 run`` gives them (``--ros-args --params-file``: the scenario's
+parameters, overrides included, written to ``params.yaml`` next to the bag; the controller its
+``-r joint_states:=...`` remap); the recorder writes the run's bag, which is
 read back into the same :class:`RunRecord` the offline runner produces, so the two can be
 compared sample for sample.
 """
@@ -53,7 +54,8 @@ def run_lockstep(scenario: Scenario, bag: str | Path, duration_s: float | None =
     sim_params, _ = scenario.plant()
     n = n_samples(duration, sim_params.period_s)
     timeout = timeout_s if timeout_s is not None else 30.0 + 2e-3 * n
-    args = ["--ros-args", "--params-file", str(Path(scenario.path).resolve()),
+    params_file = scenario.write_params_file(Path(bag).resolve().parent / "params.yaml")
+    args = ["--ros-args", "--params-file", str(params_file),
             "-p", f"plant_sim:duration_s:={n * sim_params.period_s!r}",
             "-p", "plant_sim:autostart:=false", "-p", "plant_sim:mode:=lockstep",
             "-p", f"recorder:output:={Path(bag).resolve()}",

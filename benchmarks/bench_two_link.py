@@ -1,0 +1,53 @@
+"""Two-link flexible arm benchmark (seed 000 b): µs per dynamics evaluation, per plant step (RK4),
+per law step (flexible and rigid), and the offline real-time factor of each scenario at 1 kHz.
+
+    python benchmarks/bench_two_link.py [--seconds 2]
+
+One run, one machine: compare the figures as ratios.
+"""
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+from common import REPO, per_call_us  # (puts the repo on sys.path, isolates DDS)
+
+from plant_sim.simulator import Simulator
+from robotctl_ros.runner import simulate
+from robotctl_ros.scenario import load_scenario
+
+
+def bench(seconds: float) -> dict[str, float]:
+    out = {}
+    for kind in ("flexible", "rigid"):
+        scen = load_scenario(REPO / "config" / f"two_link_{kind}_impedance.yaml")
+        sim_params, plant = scen.plant()
+        loop = scen.controller()
+        sim = Simulator(plant, sim_params)
+        inputs = []
+        for _ in range(round(seconds / sim_params.period_s)):
+            t = sim.t_ns * 1e-9
+            q, dq = plant.measure(sim.x)
+            inputs.append((t, q, dq, None, plant.wrench(t, sim.x)))
+            sim.advance(loop.step(*inputs[-1]).u)
+        if kind == "flexible":
+            model, n = plant.model, plant.n
+            states = [(q, dq, np.zeros(2), np.zeros(2)) for _, q, dq, _, _ in inputs]
+            out["forward dynamics [us/call]"] = per_call_us(model.forward_dynamics, states)
+            out["plant step, RK4 [us/step]"] = per_call_us(
+                Simulator(plant, sim_params).advance, [(np.zeros(n),)] * len(inputs))
+        out[f"{kind} law step [us/step]"] = per_call_us(scen.controller().step, inputs,
+                                                        repeat=1)
+        t0 = time.perf_counter()
+        simulate(scen, seconds)
+        out[f"{kind} offline real-time factor"] = seconds / (time.perf_counter() - t0)
+    return out
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--seconds", type=float, default=2.0, help="simulated seconds")
+    args = parser.parse_args()
+    for key, value in bench(args.seconds).items():
+        print(f"{key:<40} {value:10.2f}")

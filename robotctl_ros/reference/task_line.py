@@ -1,0 +1,52 @@
+"""A straight task-space segment with a quintic time law (models file flexible_arms.md B.2.3,
+the commanded x_c of the impedance trajectory):
+
+    x_c(t) = start + (end - start) s(τ),  s = 10τ³ - 15τ⁴ + 6τ⁵,  τ = clip((t - t0)/T, 0, 1)
+
+(rest to rest: ẋ_c = ẍ_c = 0 at both ends; start = end gives a constant command). The
+coordinates are task coordinates the plant's ground truth names (``coordinates``) [m].
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from robotctl_ros.params import REQUIRED, ParameterError, spec
+from robotctl_ros.reference.base import REFERENCES, Desired, Reference
+
+
+@dataclass(frozen=True)
+class TaskLineParams:
+    coordinates: tuple[str, ...] = spec(REQUIRED, "task coordinate names (in the plant's "
+                                        "ground truth)", min_size=1)
+    start: tuple[float, ...] = spec(REQUIRED, "x_c before t0", unit="m")
+    end: tuple[float, ...] = spec(REQUIRED, "x_c after t0 + T", unit="m")
+    t0: float = spec(0.0, "motion start", unit="s", low=0.0)
+    T: float = spec(1.0, "motion duration", unit="s", low=0.0, strict_low=True)
+
+
+@REFERENCES.register("task_line")
+class TaskLine(Reference):
+    Params = TaskLineParams
+
+    def __init__(self, params: TaskLineParams, n: int, section: str = "reference",
+                 model=None):
+        super().__init__(params, n, section, model)
+        for name in ("start", "end"):
+            if len(getattr(params, name)) != len(params.coordinates):
+                raise ParameterError(f"{section}.{name}", f"expected "
+                                     f"{len(params.coordinates)} values (one per coordinate)")
+        self._a = np.array(params.start, dtype=float)
+        self._d = np.array(params.end, dtype=float) - self._a
+
+    def names(self, joint_names: tuple[str, ...]) -> tuple[str, ...]:
+        return tuple(self.params.coordinates)
+
+    def sample(self, t: float) -> Desired:
+        T = self.params.T
+        tau = min(max((t - self.params.t0) / T, 0.0), 1.0)
+        s = tau**3 * (10 - 15 * tau + 6 * tau**2)
+        ds = 30 * tau**2 * (1 - tau) ** 2 / T
+        dds = 60 * tau * (1 - tau) * (1 - 2 * tau) / T**2
+        return Desired(self._a + self._d * s, self._d * ds, self._d * dds)

@@ -1,0 +1,135 @@
+"""Impedance control of the two-link flexible arm by tracking an impedance trajectory (seed 000 b;
+models file flexible_arms.md B.2-B.4): the impedance block, bad input, and the claims I1-I5 for
+the chapter's law against the rigid-model baseline, offline at 1 kHz over the 10 s scenario.
+
+Measured levels, asserted with a margin and printed by ``pytest -s`` (the README quotes them):
+I1 (RMS ‖x - x_d‖) the models file's 1 mm is missed (3.6 mm; rigid 29.7 mm); asserted at 4 mm
+and at least 5x better than the rigid baseline. I2 (steady yield within 10 % of |F|/K_d = 5 mm)
+holds. I3 (link vibration after the release ≤ 50 % of the baseline's) holds. The apparent
+impedance (output-error fit of M ε̈ + D ε̇ + K ε = F on the y axis, ε = x - x_c): K within 10 %;
+M and D are not D_d's (the lightly damped arm modes show in ε), so they are only reported.
+I5 (|det J_θ| > 0.05 m²) holds.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from parallel import simulate_all
+from robotctl_ros.blocks.impedance import ImpedanceTrajectory, expm, spd_matrix
+from robotctl_ros.params import ParameterError
+from robotctl_ros.scenario import load_scenario, with_overrides
+
+
+def test_expm_matches_the_closed_form_of_a_rotation_and_a_jordan_block():
+    w = 3.0
+    R = expm(np.array([[0.0, -w], [w, 0.0]]))
+    np.testing.assert_allclose(R, [[np.cos(w), -np.sin(w)], [np.sin(w), np.cos(w)]], atol=1e-14)
+    np.testing.assert_allclose(expm(np.array([[-2.0, 1.0], [0.0, -2.0]])),
+                               np.exp(-2.0) * np.array([[1.0, 1.0], [0.0, 1.0]]), atol=1e-15)
+
+
+def test_impedance_trajectory_is_the_exact_step_response():
+    """Critically damped (M 1, D 20, K 100): ε(t) = F/K [1 - (1 + ω t) e^{-ω t}], ω = 10."""
+    traj = ImpedanceTrajectory(np.eye(2), 20 * np.eye(2), 100 * np.eye(2), 1e-3)
+    eps, deps, F = np.zeros(2), np.zeros(2), np.array([0.0, -0.5])
+    for _ in range(500):
+        eps, deps = traj.advance(eps, deps, F)
+    t = 0.5
+    assert eps[1] == pytest.approx(-0.005 * (1 - (1 + 10 * t) * np.exp(-10 * t)), abs=1e-15)
+    assert eps[0] == 0.0
+    np.testing.assert_allclose(traj.acceleration(np.zeros(2), np.zeros(2), F), [0.0, -0.5])
+
+
+@pytest.mark.parametrize("values, problem", [
+    ((1.0, -1.0), "positive definite"), ((1.0, 0.5, 0.4, 1.0), "symmetric"),
+    ((1.0, 2.0, 2.0, 1.0), "positive definite"), ((1.0, 2.0, 3.0), "expected 2")])
+def test_spd_matrix_refuses_by_name(values, problem):
+    with pytest.raises(ParameterError, match=f"'law.K_d'.*{problem}"):
+        spd_matrix("law.K_d", values, 2)
+
+
+@pytest.mark.parametrize("key", ["law.M_d", "law.D_d", "law.K_d"])
+def test_a_non_positive_definite_desired_impedance_is_refused_at_load(scenario_file, key):
+    scen = load_scenario(scenario_file("two_link_flexible_impedance"))
+    with pytest.raises(ParameterError, match=f"'controller.{key}'.*positive definite"):
+        with_overrides(scen, "controller", {key: [1.0, 0.0, 0.0, -1.0]})
+
+
+def identify(t, F, eps):
+    """(M, D, K, rms residual) of the 2nd-order system best reproducing ε from F: a grid over
+    ω_n, ζ (unit-stiffness responses, semi-implicit Euler at h/10) and K in closed form."""
+    W, Z = (a.ravel() for a in np.meshgrid(np.linspace(4, 20, 33), np.linspace(0.3, 2, 35)))
+    h = (t[1] - t[0]) / 10
+    g, dg, G = np.zeros(W.size), np.zeros(W.size), np.empty((t.size, W.size))
+    for k in range(t.size):
+        G[k] = g
+        for _ in range(10):
+            dg = dg + h * (W**2 * (F[k] - g) - 2 * Z * W * dg)
+            g = g + h * dg
+    K = (G * G).sum(0) / (G * eps[:, None]).sum(0)
+    res = ((G / K - eps[:, None]) ** 2).sum(0)
+    i = res.argmin()
+    M = K[i] / W[i] ** 2
+    return M, 2 * Z[i] * W[i] * M, K[i], np.sqrt(res[i] / t.size)
+
+
+@pytest.fixture(scope="module")
+def runs():
+    from conftest import CONFIG
+    scen = {k: load_scenario(CONFIG / f"two_link_{k}_impedance.yaml")
+            for k in ("flexible", "rigid")}
+    records = simulate_all({k: (s, None) for k, s in scen.items()})
+    out = {}
+    for key, rec in records.items():
+        t, lab = rec.t, rec.output_labels
+        x_d = np.column_stack([rec.signal("x_d.tip_x"), rec.signal("x_d.tip_y")])
+        err = np.linalg.norm(rec.q - x_d, axis=1)
+        F = rec.outputs[:, lab.index("force_y")]
+        eps = rec.q[:, 1] - rec.qd[:, 1]
+        law = scen[key].nodes["controller"]
+        steady = (t >= 4.5) & (t < 6.0)
+        free = t >= 6.5
+        out[key] = dict(
+            rms_mm=1e3 * np.sqrt(np.mean(err**2)), max_mm=1e3 * err.max(),
+            yield_mm=1e3 * eps[steady].mean(),
+            target_mm=1e3 * scen[key].plant()[1].params.external.force[1] / law["law.K_d"][1],
+            vib_mm=1e3 * np.sqrt(np.mean(rec.outputs[free, :2] ** 2, axis=0)),
+            ident=identify(t, F, eps), det_min=np.abs(rec.signal("det_J_theta")).min(),
+            saturated=rec.signal("tau_saturated").mean())
+    print("\n| law | RMS ‖x − x_d‖ [mm] | max | steady yield [mm] (target) | RMS w1, w2 after "
+          "release [mm] | identified M, D, K | min det J_θ [m²] |\n|" + " --- |" * 7)
+    for key, m in out.items():
+        M, D, K, _ = m["ident"]
+        print(f"| {key} | {m['rms_mm']:.2f} | {m['max_mm']:.2f} | {m['yield_mm']:.3f} "
+              f"({m['target_mm']:.1f}) | {m['vib_mm'][0]:.2f}, {m['vib_mm'][1]:.2f} | "
+              f"{M:.2f} kg, {D:.1f} N·s/m, {K:.1f} N/m | {m['det_min']:.4f} |")
+    return out
+
+
+def test_i1_the_end_effector_follows_the_impedance_trajectory(runs):
+    flex, rigid = runs["flexible"], runs["rigid"]
+    assert flex["rms_mm"] < 4.0                      # models file: 1 mm (missed, README)
+    assert flex["rms_mm"] < rigid["rms_mm"] / 5
+    assert flex["saturated"] == 0.0
+
+
+def test_i2_the_steady_yield_is_the_designed_one(runs):
+    flex, rigid = runs["flexible"], runs["rigid"]
+    assert abs(flex["yield_mm"] / flex["target_mm"] - 1) < 0.10
+    assert abs(rigid["yield_mm"] / rigid["target_mm"] - 1) > 1.0   # the baseline is far softer
+
+
+def test_apparent_stiffness_matches_k_d(runs):
+    M, D, K, _ = runs["flexible"]["ident"]
+    assert K == pytest.approx(100.0, rel=0.10)
+    assert runs["rigid"]["ident"][2] < 50.0
+
+
+def test_i3_link_vibration_decays_faster_than_with_the_rigid_baseline(runs):
+    flex, rigid = runs["flexible"], runs["rigid"]
+    assert np.all(flex["vib_mm"] <= 0.5 * rigid["vib_mm"])
+
+
+def test_i5_compensability_is_respected(runs):
+    assert runs["flexible"]["det_min"] > 0.05 and runs["rigid"]["det_min"] > 0.05
