@@ -17,13 +17,26 @@ Loop statistics (``/diagnostics``, :mod:`robotctl_ros.nodes.diagnostics`): per s
 work of the command callback (lockstep) or the tick (realtime), and the latency from publishing
 a sample to receiving its command.
 
+Realtime: ticks on absolute deadlines (:class:`robotctl_ros.realtime.DeadlineLoop`). Started by
+``main`` (``ros2 run``), the node's own loop sleeps/services I/O until just before each
+deadline and busy-waits the rest (``realtime.spin_us``); hosted in another executor (tests, the
+in-process runner) an rclpy timer wakes it and the same deadline accounting applies. Lateness,
+deadline misses and skipped deadlines go to ``/diagnostics``; ``realtime.priority`` /
+``realtime.lock_memory`` request SCHED_FIFO and mlockall, and the log says what was granted.
+
 Realtime watchdog: when no valid command has arrived for ``command_timeout_s`` (wall time), the
 plant applies ``safe_command`` (``zero``: zero effort or voltage; ``hold``: the last valid
 command), logs it once, and releases it at the next valid command.
+
+Faults (``faults.*``, :mod:`plant_sim.faults`): measurement noise and quantisation and actuator
+saturation in the simulator; dropped and delayed ``joint_states`` and lost commands here
+(realtime only), each counted (``dropped``, ``delayed``, ``lost``) and said once in the log.
 """
 from __future__ import annotations
 
 import time
+from collections import deque
+from functools import partial
 
 import numpy as np
 from geometry_msgs.msg import WrenchStamped
@@ -45,13 +58,17 @@ from robotctl_ros.nodes.conversions import QOS_DEPTH, Outbox, fill_joint_state
 from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns
 from robotctl_ros.nodes.ros_params import declare_section, declare_validated, override_values
 from robotctl_ros.nodes.spin import run_node
+from robotctl_ros.realtime import DeadlineLoop, setup_realtime
 from robotctl_ros.scenario import PLANT_NODE, ROS_BUILTIN
 
 RESEND_S = 0.25
+SETTLE_S = 0.5
 
 
 class PlantNode(Node):
-    def __init__(self, **node_kwargs):
+    def __init__(self, deadline_driven: bool = False, **node_kwargs):
+        """``deadline_driven``: realtime ticks come from the caller's :meth:`realtime_tick`
+        after ``self.deadline.wait`` (``main``), not from an rclpy timer."""
         node_kwargs.setdefault("node_name", PLANT_NODE)
         super().__init__(**node_kwargs)
         self.params, plant = parse_plant_node(override_values(self), self.get_name(),
@@ -81,15 +98,26 @@ class PlantNode(Node):
         self._u_hold = np.zeros(plant.n)
         self._last_command_at: float | None = None  # monotonic time of the last valid command
         self.watchdog_tripped = False
+        self.watchdog_trips = 0
+        self._matched_at: float | None = None
         self._outbox = Outbox()
         self._sent_at_ns = 0  # monotonic time the current sample was published
         self._latency_ns: int | None = None  # realtime: last sample -> command round trip
         self.diagnostics = LoopDiagnostics(self, "sample", self.params.period_s)
+        self.faults = self.sim.faults
+        self.dropped = self.delayed = self.lost = 0
+        self._late_states: deque = deque()   # (due sample index, JointState) of delayed states
+        rt = self.params.realtime
+        self.deadline = DeadlineLoop(self.sim.period_ns, round(rt.spin_us * 1000))
+        self.deadline_driven = deadline_driven and self.params.mode == "realtime"
+        for line in setup_realtime(rt):
+            self.get_logger().warning(line) if "refused" in line else self.get_logger().info(line)
         steady = Clock(clock_type=ClockType.STEADY_TIME)  # the plant is the sim-time source
         if self.params.mode == "lockstep":
             self.create_timer(RESEND_S / 5, self._lockstep_watch, clock=steady)
-        else:
-            self.create_timer(self.params.period_s, self._realtime_tick, clock=steady)
+        elif not self.deadline_driven:
+            self.create_timer(self.params.period_s,
+                              lambda: self.realtime_tick(self.deadline.tick()), clock=steady)
         self.get_logger().info(
             f"plant '{plant.kind}' ({self.params.mode}, {1 / self.params.period_s:.0f} Hz, "
             f"{self.params.substeps} RK4 substeps), input {self.command_topic}")
@@ -98,7 +126,7 @@ class PlantNode(Node):
     def _publish_sample(self) -> None:
         sim, plant, box = self.sim, self.plant, self._outbox
         t_ns = sim.t_ns
-        q, dq = plant.measure(sim.x)
+        q, dq = sim.measure()
         self.pub_clock.publish(box.clock(t_ns))
         names, q_true, dq_true = plant.ground_truth(sim.x)
         self.pub_truth.publish(fill_joint_state(box.joint_state("truth", names), t_ns, q_true,
@@ -109,10 +137,29 @@ class PlantNode(Node):
             self.pub_outputs.publish(fill_joint_state(
                 box.joint_state("outputs", plant.output_labels), t_ns,
                 plant.outputs(seconds(t_ns), sim.x)))
-        self.pub_state.publish(fill_joint_state(box.joint_state("state", plant.joint_names),
-                                                t_ns, q, dq,
-                                                plant.measured_effort(sim.x, sim.u_applied)))
+        effort = plant.measured_effort(sim.x, sim.u_applied)
+        faults = self.faults
+        if faults.drop_state():
+            self.dropped += 1
+            self._say_fault("dropped", "a joint_states sample dropped")
+        elif faults.p.delay_samples:
+            msg = JointState()
+            msg.name = list(plant.joint_names)
+            self._late_states.append((sim.k + faults.p.delay_samples,
+                                      fill_joint_state(msg, t_ns, q, dq, effort)))
+            self.delayed += 1
+            self._say_fault("delayed", f"joint_states published {faults.p.delay_samples} "
+                            f"samples late")
+        else:
+            self.pub_state.publish(fill_joint_state(box.joint_state("state", plant.joint_names),
+                                                    t_ns, q, dq, effort))
+        while self._late_states and self._late_states[0][0] <= sim.k:
+            self.pub_state.publish(self._late_states.popleft()[1])
         self._sent_at_ns = now_ns()
+
+    def _say_fault(self, counter: str, what: str) -> None:
+        if getattr(self, counter) == 1:
+            self.get_logger().warning(f"fault injection: {what} (counted in '{counter}')")
 
     def _finished(self) -> bool:
         return self.n_total > 0 and self.sim.k >= self.n_total
@@ -155,6 +202,10 @@ class PlantNode(Node):
             self.get_logger().error(str(err), throttle_duration_sec=1.0)
             return
         if self.params.mode == "realtime":
+            if self.faults.lose_command():
+                self.lost += 1
+                self._say_fault("lost", "a command lost on its way to the actuator")
+                return
             self._u_hold = u
             self._latency_ns = start - self._sent_at_ns
             self._last_command_at = time.monotonic()
@@ -187,6 +238,7 @@ class PlantNode(Node):
         silent = time.monotonic() - self._last_command_at
         if silent > self.params.command_timeout_s:
             self.watchdog_tripped = True
+            self.watchdog_trips += 1
             if self.params.safe_command == "zero":
                 self._u_hold = np.zeros(self.plant.n)
             self.get_logger().error(
@@ -194,11 +246,30 @@ class PlantNode(Node):
                 f"command_timeout_s = {self.params.command_timeout_s} s; applying the safe "
                 f"command '{self.params.safe_command}' {self._u_hold.tolist()}")
 
-    def _realtime_tick(self) -> None:
+    def _readers_settled(self) -> bool:
+        """``wait_for_subscribers``: the command publisher and the readers are matched, and
+        have been for SETTLE_S (the readers' side of discovery completes later than ours; a
+        sample sent before that is lost to them)."""
+        wanted = self.params.wait_for_subscribers
+        if not wanted:
+            return True
+        if not (self.count_publishers(self._sub_command.topic_name) > 0
+                and self.pub_state.get_subscription_count() >= wanted):
+            self._matched_at = None
+            return False
+        if self._matched_at is None:
+            self._matched_at = time.monotonic()
+        return time.monotonic() - self._matched_at >= SETTLE_S
+
+    def realtime_tick(self, lateness_ns: int | None = None) -> None:
+        """One realtime sample: advance with the held command, publish; ``lateness_ns``: how
+        late this tick is behind its absolute deadline."""
         start = now_ns()
+        if self.done:
+            return
         self._watchdog()
         if not self.started:
-            if not self.params.autostart:
+            if not self.params.autostart or not self._readers_settled():
                 return
             self.started = True
         elif not self.done:
@@ -207,9 +278,11 @@ class PlantNode(Node):
             self.done = True
             return
         self._publish_sample()
-        self.diagnostics.stats.sample(start, now_ns(), self._latency_ns)
+        stats = self.diagnostics.stats
+        stats.sample(start, now_ns(), self._latency_ns, lateness_ns)
+        stats.deadlines_skipped = self.deadline.skipped
         self._latency_ns = None
 
 
 def main(args=None) -> None:
-    run_node(PlantNode, args)
+    run_node(partial(PlantNode, deadline_driven=True), args)

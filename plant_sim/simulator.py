@@ -12,9 +12,11 @@ from typing import Any
 
 import numpy as np
 
+from plant_sim.faults import FaultInjector, FaultParams
 from plant_sim.integrators import rk4_zoh
 from plant_sim.plants import PLANTS, Plant
 from robotctl_ros.params import ParameterError, build, reject_unknown, spec
+from robotctl_ros.realtime import RealtimeParams
 
 NS_PER_S = 1_000_000_000
 
@@ -56,6 +58,13 @@ class SimulatorParams:
                                     unit="s", low=0.0, strict_low=True)
     safe_command: str = spec("zero", "what the watchdog applies: zero effort / zero voltage, or "
                              "hold the last valid command", choices=("zero", "hold"))
+    wait_for_subscribers: int = spec(0, "realtime: start ticking only once the command topic has "
+                                     "a publisher and joint_states this many subscribers "
+                                     "(process runs: controller/observer and recorder; 0: at "
+                                     "once)", low=0)
+    realtime: RealtimeParams = spec(RealtimeParams, "deadline loop and OS real-time setup")
+    faults: FaultParams = spec(FaultParams, "seeded fault injection (sensors, network, "
+                               "actuators); none by default")
 
 
 def parse_plant_node(flat: Mapping[str, Any], node: str = "plant_sim",
@@ -69,16 +78,19 @@ def parse_plant_node(flat: Mapping[str, Any], node: str = "plant_sim",
         period_ns(sim.period_s)
         plant = cls(params)
         plant.check_step(sim.period_s / sim.substeps, "substeps")
+        FaultInjector(sim.faults, plant.n, sim.mode == "realtime")   # refuse bad faults now
     except ParameterError as err:
         raise err.under(node + ".") from None
     return sim, plant
 
 
 class Simulator:
-    """Holds the plant state x_k and advances it one sample period at a time."""
+    """Holds the plant state x_k and advances it one sample period at a time; measurements and
+    the applied input pass through the fault injector (a no-op unless faults are set)."""
 
     def __init__(self, plant: Plant, params: SimulatorParams):
         self.plant = plant
+        self.faults = FaultInjector(params.faults, plant.n, params.mode == "realtime")
         self.period_ns = period_ns(params.period_s)
         self.substeps = params.substeps
         self.k = 0
@@ -89,8 +101,14 @@ class Simulator:
     def t_ns(self) -> int:
         return self.k * self.period_ns
 
+    def measure(self):
+        """What the sensors publish at x_k: (q, q̇ or None), faults applied."""
+        return self.faults.measure(*self.plant.measure(self.x))
+
     def advance(self, u: np.ndarray) -> None:
-        """x_{k+1} from x_k with ``u`` held over [t_k, t_k+1]; ``u`` must already be checked."""
+        """x_{k+1} from x_k with ``u`` held over [t_k, t_k+1] (after actuator saturation);
+        ``u`` must already be checked."""
+        u = self.faults.saturate(u)
         self.x = rk4_zoh(self.plant.derivative, seconds(self.t_ns), self.x, u,
                          seconds(self.period_ns), self.substeps)
         self.u_applied = np.array(u, dtype=float)

@@ -1,7 +1,9 @@
 """``robotctl``: run scenarios offline or over ROS, record them, report and compare them.
 
     robotctl simulate SCENARIO [--duration S] [--out DIR]   offline, no ROS
-    robotctl run SCENARIO [--duration S] [--out DIR]        plant + controller + recorder nodes
+    robotctl run SCENARIO [--mode lockstep|realtime]        plant + controller + recorder nodes
+                 [--duration S] [--out DIR]              (lockstep: in one process;
+                                                          realtime: one process each)
     robotctl report RUN_OR_BAG                              metrics.json, report.md, figures
     robotctl compare RUN_A RUN_B ... [--out DIR]            overlays and metric tables
     robotctl figures PAPER [--out DIR] [--ros]              run a paper's scenarios, compare
@@ -21,6 +23,7 @@ from pathlib import Path
 from robotctl_ros.analysis.report import BAG, RUN_INFO, SCENARIO, write_comparison, write_report
 from robotctl_ros.bag.recover import recover
 from robotctl_ros.bag.writer import BagError, BagWriter
+from robotctl_ros.launch import ProcessRunError
 from robotctl_ros.params import ParameterError, describe
 from robotctl_ros.scenario import load_scenario
 
@@ -61,11 +64,12 @@ def _default_out(scenario: str) -> Path:
 
 def _run(args, ros: bool) -> int:
     out = Path(args.out) if args.out else _default_out(args.scenario)
-    _run_one(Path(args.scenario), out, args.duration, ros)
+    _run_one(Path(args.scenario), out, args.duration, ros, getattr(args, "mode", "lockstep"))
     return 0
 
 
-def _run_one(path: Path, out: Path, duration: float | None, ros: bool) -> None:
+def _run_one(path: Path, out: Path, duration: float | None, ros: bool,
+             mode: str = "lockstep") -> None:
     """One recorded run into the run directory ``out``, with its report."""
     scenario = load_scenario(path)
     bag = out / BAG
@@ -75,7 +79,12 @@ def _run_one(path: Path, out: Path, duration: float | None, ros: bool) -> None:
     out.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(path, out / SCENARIO)
     t0 = time.perf_counter()
-    if ros:
+    if ros and mode == "realtime":
+        from robotctl_ros.launch import run_processes
+        print(f"realtime: one process per node, {duration or scenario.run.duration_s} s of wall "
+              f"time (logs in {out / 'logs'})", file=sys.stderr)
+        run_processes(scenario, out, duration)
+    elif ros:
         from robotctl_ros.nodes.inprocess import run_lockstep
         run_lockstep(scenario, bag, duration, progress=_progress)
     else:
@@ -86,7 +95,8 @@ def _run_one(path: Path, out: Path, duration: float | None, ros: bool) -> None:
         finally:
             writer.close()
     wall = time.perf_counter() - t0
-    mode = "ros_lockstep" if ros else "offline"
+    mode = {"lockstep": "ros_lockstep", "realtime": "ros_realtime_processes"}[mode] if ros \
+        else "offline"
     info = {"scenario": str(path), "mode": mode,
             "law": scenario.controller().law.kind, "wall_time_s": round(wall, 3)}
     (out / RUN_INFO).write_text(json.dumps(info, indent=2) + "\n")
@@ -168,6 +178,10 @@ def main(argv=None) -> int:
                        help="simulated seconds (default: robotctl.duration_s of the scenario)")
         p.add_argument("--out", default=None,
                        help="run directory (default: runs/<scenario>-<UTC time>)")
+        if name == "run":
+            p.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep",
+                           help="lockstep: deterministic, nodes in one process (default); "
+                           "realtime: wall clock, each node in its own process")
     p = sub.add_parser("report", help="metrics.json, report.md and figures of a run or bag")
     p.add_argument("path", help="run directory or bag directory")
     p = sub.add_parser("compare", help="overlay runs and tabulate their metrics")
@@ -204,7 +218,7 @@ def main(argv=None) -> int:
         if args.command == "figures":
             return _figures(args)
         return _run(args, ros=args.command == "run")
-    except (ParameterError, BagError) as err:
+    except (ParameterError, BagError, ProcessRunError) as err:
         print(f"robotctl: error: {err}", file=sys.stderr)
         return 2
 

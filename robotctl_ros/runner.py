@@ -4,9 +4,11 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+from plant_sim.faults import REALTIME_ONLY
 from plant_sim.simulator import Simulator, check_command, n_samples, seconds
 from robotctl_ros.bag.offline import OfflineBag
 from robotctl_ros.bag.writer import BagWriter
+from robotctl_ros.params import ParameterError
 from robotctl_ros.record import RecordBuilder, RunRecord
 from robotctl_ros.scenario import Scenario
 
@@ -28,6 +30,10 @@ def simulate(scenario: Scenario, duration_s: float | None = None,
     observer = scenario.observer()
     law = loop.law
     source = scenario.run.controller_input
+    for key in REALTIME_ONLY:
+        if getattr(sim_params.faults, key):
+            raise ParameterError(f"plant_sim.faults.{key}", "an offline run has no messages to "
+                                 "drop, delay or lose: run it with robotctl run --mode realtime")
     sim = Simulator(plant, sim_params)
     n = n_samples(duration_s or scenario.run.duration_s, sim_params.period_s)
     topic = f"commands/{plant.input_kind}"
@@ -45,10 +51,10 @@ def simulate(scenario: Scenario, duration_s: float | None = None,
     dq_est = None
     for k in range(n):
         t = seconds(sim.t_ns)
+        q, dq = sim.measure()
         if sink is not None:
-            sink.plant_sample(sim.t_ns, plant, sim.x, sim.u_applied)
+            sink.plant_sample(sim.t_ns, plant, sim.x, sim.u_applied, q, dq)
         _, q_true, dq_true = plant.ground_truth(sim.x)
-        q, dq = plant.measure(sim.x)
         effort = (plant.measured_effort(sim.x, sim.u_applied)
                   if observer is not None or law.needs_effort else None)
         if observer is not None:

@@ -89,3 +89,33 @@ def test_figures_runs_a_papers_scenarios_and_compares_them(tmp_path, capfd):
     assert {m["observer"]["error_norm_initial"] for m in metrics.values()} == {0.1}
     assert main(["figures", "nosuch"]) == 2
     assert "parameter 'paper': unknown paper 'nosuch'" in capfd.readouterr().err
+
+
+@pytest.mark.parametrize("name, seconds, nodes, recorded", [
+    ("scara_smc", 2.0, {"plant_sim", "smc", "recorder"}, 1.0),
+    ("flexible_absmc_qf_observer", 0.5, {"plant_sim", "absmc_qf", "flexible_observer",
+                                          "recorder"}, 0.98)])
+def test_run_realtime_starts_one_process_per_node_records_and_reports(
+        tmp_path, scenario_file, capfd, name, seconds, nodes, recorded):
+    """`robotctl run --mode realtime`: each node its own process (the console scripts, as
+    `ros2 run` starts them), wall clock, recorded and reported like any run, with every
+    loop's statistics in metrics.json. At 1 kHz the bag holds every sample; at the flexible
+    link's 10 kHz the Python recorder, sharing 2 cores with three busy nodes, may miss a few
+    (measured 19 of 5 000)."""
+    from robotctl_ros.bag.reader import read_topics
+    from robotctl_ros.scenario import load_scenario
+    out = tmp_path / "rt"
+    assert main(["run", str(scenario_file(name)), "--mode", "realtime", "--duration",
+                 str(seconds), "--out", str(out)]) == 0
+    assert {p.stem for p in (out / "logs").iterdir()} == nodes
+    info = json.loads((out / "run.json").read_text())
+    assert info["mode"] == "ros_realtime_processes"
+    metrics = json.loads((out / "metrics.json").read_text())
+    loops = metrics["loops"]
+    assert {"plant_sim: sample", "controller: control"} <= set(loops)
+    plant = loops["plant_sim: sample"]
+    period = load_scenario(out / "scenario.yaml").plant()[0].period_s
+    assert plant["samples"] == round(seconds / period)
+    assert plant["lateness_p50_us"] >= 0 and plant["period_p50_us"] > 0
+    topics = read_topics(out / "bag")       # closed cleanly
+    assert len(topics["/ground_truth/joint_states"]) >= recorded * plant["samples"]

@@ -35,6 +35,15 @@ def test_lockstep_equals_offline_with_the_wrench_in_the_loop(scenario_file, tmp_
     assert_lockstep_equals_offline(scen, tmp_path, 0.3, 300)
 
 
+def test_lockstep_equals_offline_with_seeded_sensor_and_actuator_faults(scenario_file, tmp_path):
+    """Noise, quantised encoders and saturation come from one seeded generator drawn in the
+    same order by the plant node and the offline runner: still bit-identical."""
+    scen = with_overrides(load_scenario(scenario_file("scara_smc")), "plant_sim", {
+        "faults.seed": 7, "faults.sensor_noise_std": [0.001], "faults.velocity_noise_std": [0.01],
+        "faults.encoder_resolution": [0.0005], "faults.saturation": [30.0, 30.0, 60.0]})
+    assert_lockstep_equals_offline(scen, tmp_path, 0.5, 500)
+
+
 def assert_lockstep_equals_offline(scen, tmp_path, duration, samples):
     offline = simulate(scen, duration)
     ros = run_lockstep(scen, tmp_path / "bag", duration, timeout_s=60.0)

@@ -26,10 +26,20 @@ def test_period_jitter_compute_latency_and_overruns():
     assert s["latency_p99_us"] == 250.0
 
 
-def test_window_bounds_the_percentiles_not_the_maxima():
-    stats = LoopStats(MS, window=10)
-    for k in range(100):
+def test_percentiles_cover_the_whole_run_and_one_outlier_sets_only_the_maximum():
+    stats = LoopStats(MS)
+    for k in range(100_000):
         stats.sample(k * MS, k * MS + (5 * MS if k == 3 else 1000))
     s = stats.summary()
     assert s["compute_max_us"] == 5000.0 and s["compute_p99_us"] == 1.0
+    assert s["samples"] == 100_000 and s["overruns"] == 1
     assert math.isnan(LoopStats(MS).summary()["latency_p50_us"])
+
+
+def test_lateness_counts_deadline_misses_beyond_half_a_period():
+    stats = LoopStats(MS)
+    for k, late in enumerate([0, 10_000, 400_000, 600_000, 2_500_000] + [20_000] * 95):
+        stats.sample(k * MS + late, k * MS + late + 1000, lateness_ns=late)
+    s = stats.summary()
+    assert s["deadline_misses"] == 2 and s["lateness_max_us"] == 2500.0
+    assert s["lateness_p50_us"] == 20.0

@@ -19,8 +19,10 @@ class OfflineBag:
         for topic in topics:
             bag.add_topic(bag_topic(topic), CONTRACT_TOPICS[topic], [CONTRACT_QOS])
 
-    def plant_sample(self, t_ns: int, plant, x: np.ndarray, u_applied: np.ndarray) -> None:
-        """/clock, ground truth, wrench and joint_states of sample k (as the plant node)."""
+    def plant_sample(self, t_ns: int, plant, x: np.ndarray, u_applied: np.ndarray,
+                     q: np.ndarray, dq: np.ndarray | None) -> None:
+        """/clock, ground truth, wrench and joint_states (the measured q, q̇) of sample k (as
+        the plant node)."""
         write = self.bag.write
         write("/clock", t_ns, cdr.clock(t_ns))
         names, q_true, dq_true = plant.ground_truth(x)
@@ -31,7 +33,6 @@ class OfflineBag:
         if plant.output_labels:
             write("/plant/outputs", t_ns, cdr.joint_state(t_ns, plant.output_labels,
                                                           plant.outputs(t_ns * 1e-9, x)))
-        q, dq = plant.measure(x)
         write("/joint_states", t_ns, cdr.joint_state(t_ns, plant.joint_names, q,
                                                      () if dq is None else dq,
                                                      plant.measured_effort(x, u_applied)))

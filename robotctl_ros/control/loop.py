@@ -14,6 +14,7 @@ import numpy as np
 from robotctl_ros.control import LAWS, ControlLaw, Measured
 from robotctl_ros.models import MODELS
 from robotctl_ros.params import REQUIRED, ParameterError, build, reject_unknown, spec
+from robotctl_ros.realtime import RealtimeParams
 from robotctl_ros.reference import REFERENCES, Desired, Reference
 
 
@@ -29,6 +30,8 @@ class ControllerParams:
     state_timeout_s: float = spec(0.5, "joint states older than this (sim or wall time, by "
                                   "use_sim_time) are refused as stale", unit="s", low=0.0,
                                   strict_low=True)
+    realtime: RealtimeParams = spec(RealtimeParams, "OS real-time setup of the controller's "
+                                    "process (priority, lock_memory; spin_us is the plant's)")
 
 
 class ControlOutput(NamedTuple):

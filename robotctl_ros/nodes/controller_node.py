@@ -38,6 +38,7 @@ from robotctl_ros.nodes.conversions import (
 from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns
 from robotctl_ros.nodes.intake import Intake, IntakeNode
 from robotctl_ros.nodes.ros_params import declare_section, declare_validated, override_values
+from robotctl_ros.realtime import setup_realtime
 from robotctl_ros.scenario import CONTROLLER_NODE, ROS_BUILTIN
 
 
@@ -68,6 +69,8 @@ class ControllerNode(IntakeNode):
             self.create_subscription(WrenchStamped, "wrench", self._on_wrench, QOS_DEPTH)
         self.create_subscription(JointState, "joint_states", self._on_state, QOS_DEPTH)
         self.diagnostics = LoopDiagnostics(self, "control", self.loop.params.period_s)
+        for line in setup_realtime(self.loop.params.realtime):
+            self.get_logger().warning(line) if "refused" in line else self.get_logger().info(line)
         self.get_logger().info(f"law '{law.kind}' on {list(self.joint_names)}, "
                                f"reference '{ref.kind}', output commands/{law.output}")
 

@@ -1,8 +1,10 @@
 """The executor choice and the ``main()`` shape shared by every executable."""
 from __future__ import annotations
 
+import json
 import signal
 import threading
+import time
 from collections.abc import Callable
 
 import rclpy
@@ -31,20 +33,43 @@ def run_node(factory: Callable[[], Node], args=None, graceful: bool = False) -> 
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())
-    node = None
+    node = executor = None
     try:
         node = factory()
         executor = make_executor()
         executor.add_node(node)
-        # EventsExecutor.spin() of rclpy 7.1.6 never dispatched timers here (the plant's
-        # lockstep watch and realtime tick); spin_once in a loop does.
-        while rclpy.ok() and not stop.is_set():
-            executor.spin_once(timeout_sec=0.1)
+
+        def running() -> bool:
+            return rclpy.ok() and not stop.is_set() and not getattr(node, "done", False)
+        if getattr(node, "deadline_driven", False):
+            # realtime plant: absolute deadlines; I/O serviced while waiting for the next one
+            wait = node.deadline.wait
+            while running():
+                node.realtime_tick(wait(lambda s: executor.spin_once(timeout_sec=s)))
+        else:
+            # EventsExecutor.spin() of rclpy 7.1.6 never dispatched timers here (the plant's
+            # lockstep watch and realtime tick); spin_once in a loop does.
+            while running():
+                executor.spin_once(timeout_sec=0.1)
         if stop.is_set() and graceful:
             node.finish(executor)
     except ExternalShutdownException:
         pass
     finally:
         if node is not None:
+            _final_statistics(node, executor)
             node.destroy_node()
         rclpy.try_shutdown()
+
+
+def _final_statistics(node: Node, executor) -> None:
+    """Publish (and log, as one JSON line) the node's loop statistics once more before it goes,
+    so a recorder still running gets the whole run's figures."""
+    diagnostics = getattr(node, "diagnostics", None)
+    if diagnostics is None or not rclpy.ok():
+        return
+    diagnostics.publish()
+    node.get_logger().info("final loop statistics " + json.dumps(diagnostics.stats.summary()))
+    deadline = time.monotonic() + 0.2
+    while executor is not None and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.02)

@@ -1,0 +1,114 @@
+"""Run a scenario with every node in its own process, as ``ros2 run`` starts them (no ``ros2``
+CLI or launch system needed): ``robotctl run SCENARIO --mode realtime``.
+
+Each node is its console-script entry point run by this Python with ``--ros-args --params-file``
+(the scenario's parameters, overrides included, written to ``params.yaml`` in the run
+directory) and the controller's remap. Order: recorder, observer, controller, then the plant,
+which waits until the command topic has a publisher and ``joint_states`` its readers
+(``wait_for_subscribers``) and exits after ``duration_s``; then the controller and observer get
+SIGINT, and the recorder last, so it closes a complete bag. Each process's output is kept in
+``logs/<node>.log``; a node that exits non-zero or must be killed is an error naming it.
+"""
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from importlib.metadata import entry_points
+from pathlib import Path
+
+from plant_sim.simulator import n_samples
+from robotctl_ros.scenario import Scenario
+
+
+class ProcessRunError(RuntimeError):
+    """A node process crashed, hung or did not finish in time."""
+
+
+def command(executable: str) -> list[str]:
+    """The argv that runs console script ``executable`` of this package with this Python."""
+    found = [ep for ep in entry_points(group="console_scripts") if ep.name == executable
+             and ep.module.split(".")[0] in ("robotctl_ros", "plant_sim")]
+    if not found:
+        raise ProcessRunError(f"no console script '{executable}' installed (pip install -e . "
+                              f"or a colcon build)")
+    ep = found[0]
+    return [sys.executable, "-c",
+            f"import sys; from {ep.module} import {ep.attr}; sys.exit({ep.attr}())"]
+
+
+@dataclass
+class NodeProcess:
+    name: str
+    proc: subprocess.Popen
+    log: Path
+
+    def stop(self, timeout_s: float = 15.0) -> int:
+        """SIGINT, wait; SIGKILL (an error) if it does not exit."""
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGINT)
+            try:
+                self.proc.wait(timeout_s)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+                raise ProcessRunError(f"{self.name} did not exit within {timeout_s} s of "
+                                      f"SIGINT; killed (see {self.log})") from None
+        return self.proc.returncode
+
+
+def run_processes(scenario: Scenario, out: Path, duration_s: float | None = None,
+                  mode: str = "realtime", record: bool = True,
+                  timeout_s: float | None = None) -> dict[str, int]:
+    """Run ``scenario`` for ``duration_s`` with one process per node; the bag (if ``record``)
+    goes to ``out/bag``. Returns each node's exit code (all 0, else ProcessRunError)."""
+    duration = duration_s or scenario.run.duration_s
+    sim, _ = scenario.plant()
+    duration = n_samples(duration, sim.period_s) * sim.period_s
+    params = scenario.write_params_file(out / "params.yaml")
+    logs = out / "logs"
+    logs.mkdir(parents=True, exist_ok=True)
+    base = ["--ros-args", "--params-file", str(params.resolve())]
+    law = scenario.controller().law.kind
+    observer = scenario.observer() is not None
+    readers = int(record) + int(observer or scenario.run.controller_input == "joint_states")
+    plan = []
+    if record:
+        plan.append(("recorder", ["-p", f"recorder:output:={(out / 'bag').resolve()}",
+                                  "-p", f"recorder:topics:={scenario.topics()!r}"]))
+    if observer:
+        plan.append(("flexible_observer", []))
+    plan.append((law, [a for rule in scenario.remaps() for a in ("-r", rule)]))
+    plan.append(("plant_sim", ["-p", f"plant_sim:mode:={mode}",
+                               "-p", f"plant_sim:duration_s:={duration!r}",
+                               "-p", "plant_sim:autostart:=true",
+                               "-p", f"plant_sim:wait_for_subscribers:={readers}"]))
+    nodes: list[NodeProcess] = []
+    try:
+        for name, extra in plan:
+            log = logs / f"{name}.log"
+            proc = subprocess.Popen(command(name) + base + extra, stdout=log.open("w"),
+                                    stderr=subprocess.STDOUT)
+            nodes.append(NodeProcess(name, proc, log))
+        plant = nodes[-1]
+        limit = timeout_s if timeout_s is not None else 60.0 + 3.0 * duration
+        try:
+            plant.proc.wait(limit)
+        except subprocess.TimeoutExpired:
+            raise ProcessRunError(f"plant_sim did not finish {duration} s within {limit} s "
+                                  f"(see {plant.log})") from None
+        time.sleep(0.5)                      # the last samples reach the recorder
+        codes = {plant.name: plant.proc.returncode}
+        for node in reversed(nodes[:-1]):    # controller, observer, then the recorder
+            codes[node.name] = node.stop()
+    finally:
+        for node in nodes:
+            if node.proc.poll() is None:
+                node.proc.kill()
+                node.proc.wait()
+    bad = {name: code for name, code in codes.items() if code != 0}
+    if bad:
+        raise ProcessRunError(f"node processes failed: {bad} (logs in {logs})")
+    return codes
