@@ -5,6 +5,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from robotctl_ros.params import ParameterError
 from robotctl_ros.registry import Registry
 
 
@@ -64,6 +65,14 @@ class Plant:
     def wrench(self, t: float, x: np.ndarray) -> np.ndarray:
         """External force and torque at the end effector, (fx, fy, fz, tx, ty, tz) [N, N·m]."""
         return np.zeros(6)
+
+
+def check_sizes(params, names: tuple[str, ...], n: int, what: str) -> None:
+    """Each named per-coordinate parameter has n values, else a ParameterError naming it."""
+    for name in names:
+        got = len(getattr(params, name))
+        if got != n:
+            raise ParameterError(f"plant.{name}", f"expected {n} values ({what}), got {got}")
 
 
 PLANTS: Registry[Plant] = Registry("plant")

@@ -21,13 +21,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from plant_sim.plants.base import PLANTS, Plant
+from plant_sim.plants.base import PLANTS, Plant, check_sizes
 from robotctl_ros.models.flexible_link import (
     FlexibleLinkModel,
     FlexibleLinkParams,
     check_modes_resolved,
 )
-from robotctl_ros.params import REQUIRED, ParameterError, spec
+from robotctl_ros.params import REQUIRED, spec
 
 
 @dataclass(frozen=True)
@@ -49,11 +49,8 @@ class FlexibleLinkPlant(Plant):
     def __init__(self, params: FlexibleLinkPlantParams):
         super().__init__(params)
         self.model = FlexibleLinkModel(params.model)
-        for name in ("joint_names", "q0", "dq0"):
-            if len(getattr(params, name)) != self.model.n:
-                raise ParameterError(f"plant.{name}", f"expected {self.model.n} values (hub + "
-                                     f"{params.model.modes} modes), got "
-                                     f"{len(getattr(params, name))}")
+        check_sizes(params, ("joint_names", "q0", "dq0"), self.model.n,
+                    f"hub + {params.model.modes} modes")
         self.actuated = (True,) + (False,) * params.model.modes
 
     def check_step(self, step_s: float, key: str) -> None:

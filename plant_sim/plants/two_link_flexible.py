@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from plant_sim.plants.base import PLANTS, Plant
+from plant_sim.plants.base import PLANTS, Plant, check_sizes
 from robotctl_ros.models.two_link_flexible import TwoLinkFlexibleModel, TwoLinkFlexibleParams
 from robotctl_ros.params import REQUIRED, ParameterError, spec
 
@@ -55,11 +55,8 @@ class TwoLinkFlexiblePlant(Plant):
     def __init__(self, params: TwoLinkFlexiblePlantParams):
         super().__init__(params)
         self.model = TwoLinkFlexibleModel(params.model)
-        for name in ("joint_names", "q0", "dq0"):
-            if len(getattr(params, name)) != self.model.n:
-                raise ParameterError(f"plant.{name}", f"expected {self.model.n} values (2 joints "
-                                     f"+ {params.model.modes} modes per link), got "
-                                     f"{len(getattr(params, name))}")
+        check_sizes(params, ("joint_names", "q0", "dq0"), self.model.n,
+                    f"2 joints + {params.model.modes} modes per link")
         ext = params.external
         if ext.off_s < ext.on_s + 2 * ext.ramp_s:
             raise ParameterError("plant.external.off_s", f"{ext.off_s} s is before on_s + 2 "
