@@ -100,6 +100,7 @@ class PlantNode(Node):
         self.watchdog_tripped = False
         self.watchdog_trips = 0
         self._matched_at: float | None = None
+        self._states_out = self._commands_in = 0   # realtime: published states, commands in
         self._outbox = Outbox()
         self._sent_at_ns = 0  # monotonic time the current sample was published
         self._latency_ns: int | None = None  # realtime: last sample -> command round trip
@@ -153,8 +154,10 @@ class PlantNode(Node):
         else:
             self.pub_state.publish(fill_joint_state(box.joint_state("state", plant.joint_names),
                                                     t_ns, q, dq, effort))
+            self._states_out += 1
         while self._late_states and self._late_states[0][0] <= sim.k:
             self.pub_state.publish(self._late_states.popleft()[1])
+            self._states_out += 1
         self._sent_at_ns = now_ns()
 
     def _say_fault(self, counter: str, what: str) -> None:
@@ -207,6 +210,7 @@ class PlantNode(Node):
                 self._say_fault("lost", "a command lost on its way to the actuator")
                 return
             self._u_hold = u
+            self._commands_in += 1
             self._latency_ns = start - self._sent_at_ns
             self._last_command_at = time.monotonic()
             if self.watchdog_tripped:
@@ -245,6 +249,12 @@ class PlantNode(Node):
                 f"{self.command_topic}: no valid command for {silent:.3f} s > "
                 f"command_timeout_s = {self.params.command_timeout_s} s; applying the safe "
                 f"command '{self.params.safe_command}' {self._u_hold.tolist()}")
+
+    def answered(self) -> bool:
+        """Realtime: as many valid commands have arrived as states were published (commands
+        carry no stamp, so this count is how a command is matched to its sample; a missing
+        answer keeps it False, and the deadline loop then services I/O up to its busy-wait)."""
+        return self.started and self._commands_in >= self._states_out
 
     def _readers_settled(self) -> bool:
         """``wait_for_subscribers``: the command publisher and the readers are matched, and

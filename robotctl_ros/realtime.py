@@ -2,11 +2,12 @@
 
 A :class:`DeadlineLoop` keeps absolute deadlines t_k = t_0 + k·T on CLOCK_MONOTONIC, so there is
 no drift from relative sleeps: a late tick does not delay the next deadline. Waiting sleeps (or
-services I/O) until ``spin_ns`` before the deadline, then busy-waits to it, because a sleeping
-thread wakes up tens to hundreds of µs late. A tick whose deadline is more than half a period
-past is a **deadline miss** (its command cannot arrive before the next one; counted by
-:class:`robotctl_ros.loopstats.LoopStats` from the lateness); deadlines already wholly past are
-**skipped** and counted, never caught up in a burst.
+services I/O) until ``spin_ns`` before the deadline, then busy-waits on the clock, because a
+sleeping thread wakes up late: on this 2-core VM ``time.sleep`` overshoots by
+more than 200 µs in ~1.5 % of the calls (``bench_executors.py``). A tick whose deadline is
+more than half a period past is a **deadline miss** (its command cannot arrive before the next
+one; counted by :class:`robotctl_ros.loopstats.LoopStats` from the lateness); deadlines already
+wholly past are **skipped** and counted, never caught up in a burst.
 
 :func:`setup_realtime` asks the OS for SCHED_FIFO and locked memory and reports what it got.
 """
@@ -30,8 +31,9 @@ class RealtimeParams:
                          "scheduling); refused requests are reported, not fatal", low=0, high=99)
     lock_memory: bool = spec(False, "mlockall(MCL_CURRENT | MCL_FUTURE) at start (no page faults "
                              "in the loop); a refusal is reported")
-    spin_us: float = spec(200.0, "plant: busy-wait this long before each deadline instead of "
-                          "sleeping (0: sleep only)", unit="µs", low=0.0, high=100000.0)
+    spin_us: float = spec(500.0, "plant: busy-wait this long before each deadline instead of "
+                          "sleeping or servicing I/O (0: sleep until it)", unit="µs", low=0.0,
+                          high=100000.0)
 
 
 def setup_realtime(p: RealtimeParams) -> list[str]:
@@ -64,17 +66,24 @@ class DeadlineLoop:
         self.next_ns: int | None = None
         self.skipped = 0
 
-    def wait(self, service: Callable[[float], None] = time.sleep) -> int:
+    def wait(self, service: Callable[[float], None] = time.sleep,
+             settled: Callable[[], bool] = lambda: False) -> int:
         """Block until the next deadline, calling ``service(timeout_s)`` (sleep, or an
-        executor's spin_once) while more than ``spin_ns`` remains; returns the lateness [ns]."""
+        executor's spin_once) while more than ``spin_ns`` remains and not ``settled()`` (the
+        plant: this period's command has arrived), then busy-waiting; returns the lateness
+        [ns]. Stopping the service once settled keeps the executor's wake-up latency (an
+        rclpy spin_once overshoots its timeout by hundreds of µs now and then) out of the
+        deadline."""
         clock = self.clock
         if self.next_ns is None:
             self.next_ns = clock()
         while True:
             remaining = self.next_ns - clock()
-            if remaining <= self.spin_ns:
+            if remaining <= self.spin_ns or settled():
                 break
             service((remaining - self.spin_ns) * 1e-9)
+        # the last spin_ns: busy-wait on the clock alone (an rclpy spin_once(0) poll costs
+        # ~90 µs here, too coarse; I/O arriving now is serviced right after the tick)
         while clock() < self.next_ns:
             pass
         return self.tick()

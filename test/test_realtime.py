@@ -45,7 +45,8 @@ def test_deadlines_are_absolute_a_late_tick_does_not_shift_the_next():
     # deadlines at t0 + k ms regardless of the overrun: tick 3 is late, tick 4 on time again
     assert abs(starts[4] - starts[0] - 4 * MS) <= 3_000
     assert starts[3] - starts[0] > 3 * MS + 250_000 and loop.skipped == 0
-    assert all(s > 0 for s in slept)   # it slept, then spun only the last 0.2 ms
+    assert all(s > 0 for s in slept)       # it slept, then busy-waited only the last 0.2 ms
+    assert max(slept) <= 1e-3 - 200e-6 + 1e-9
 
 
 def test_deadlines_wholly_past_are_skipped_and_counted_not_burst():

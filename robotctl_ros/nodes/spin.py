@@ -45,7 +45,8 @@ def run_node(factory: Callable[[], Node], args=None, graceful: bool = False) -> 
             # realtime plant: absolute deadlines; I/O serviced while waiting for the next one
             wait = node.deadline.wait
             while running():
-                node.realtime_tick(wait(lambda s: executor.spin_once(timeout_sec=s)))
+                node.realtime_tick(wait(lambda s: executor.spin_once(timeout_sec=s),
+                                        node.answered))
         else:
             # EventsExecutor.spin() of rclpy 7.1.6 never dispatched timers here (the plant's
             # lockstep watch and realtime tick); spin_once in a loop does.
