@@ -95,7 +95,9 @@ def runs():
             yield_mm=1e3 * eps[steady].mean(),
             target_mm=1e3 * scen[key].plant()[1].params.external.force[1] / law["law.K_d"][1],
             vib_mm=1e3 * np.sqrt(np.mean(rec.outputs[free, :2] ** 2, axis=0)),
-            ident=identify(t, F, eps), det_min=np.abs(rec.signal("det_J_theta")).min(),
+            ident=identify(t, F, eps),
+            ident_x_d=identify(t, F, rec.signal("x_d.tip_y") - rec.qd[:, 1]),
+            det_min=np.abs(rec.signal("det_J_theta")).min(),
             saturated=rec.signal("tau_saturated").mean())
     print("\n| law | RMS ‖x − x_d‖ [mm] | max | steady yield [mm] (target) | RMS w1, w2 after "
           "release [mm] | identified M, D, K | min det J_θ [m²] |\n|" + " --- |" * 7)
@@ -118,6 +120,14 @@ def test_i2_the_steady_yield_is_the_designed_one(runs):
     flex, rigid = runs["flexible"], runs["rigid"]
     assert abs(flex["yield_mm"] / flex["target_mm"] - 1) < 0.10
     assert abs(rigid["yield_mm"] / rigid["target_mm"] - 1) > 1.0   # the baseline is far softer
+
+
+def test_the_identification_recovers_the_designed_impedance_from_x_d(runs):
+    """The fit is sound: on the impedance trajectory itself it returns M_d, D_d, K_d, so what
+    it reports for the arm is the arm (its tracking error), not the method."""
+    M, D, K, _ = runs["flexible"]["ident_x_d"]
+    assert (M, D, K) == (pytest.approx(1.0, rel=1e-3), pytest.approx(20.0, rel=1e-3),
+                         pytest.approx(100.0, rel=1e-3))
 
 
 def test_apparent_stiffness_matches_k_d(runs):
