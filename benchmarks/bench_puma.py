@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 import pinocchio as pin
-from common import REPO, per_call_us  # (puts the repo on sys.path, isolates DDS)
+from common import REPO, closed_loop_inputs, per_call_us  # (repo on sys.path, DDS isolated)
 
 from plant_sim.simulator import Simulator
 from robotctl_ros.runner import simulate
@@ -30,21 +30,6 @@ def scenario(name: str, period_s: float | None = None):
                                          "substeps": substeps},
              "controller": {**scen.nodes["controller"], "period_s": period_s}}
     return validate(scen.path, nodes)
-
-
-def closed_loop_inputs(scen, seconds: float) -> list[tuple]:
-    """(t, q, q̇, I_a, wrench) of every sample of a closed-loop run, as the law saw them."""
-    sim_params, plant = scen.plant()
-    loop = scen.controller()
-    sim = Simulator(plant, sim_params)
-    inputs = []
-    for _ in range(round(seconds / sim_params.period_s)):
-        t = sim.t_ns * 1e-9
-        q, dq = plant.measure(sim.x)
-        args = (t, q, dq, plant.measured_effort(sim.x, sim.u_applied), plant.wrench(t, sim.x))
-        inputs.append(args)
-        sim.advance(loop.step(*args).u)
-    return inputs
 
 
 def bench(seconds: float) -> dict[str, float]:

@@ -11,7 +11,7 @@ import argparse
 import time
 
 import numpy as np
-from common import REPO, per_call_us  # (puts the repo on sys.path, isolates DDS)
+from common import REPO, closed_loop_inputs, per_call_us  # (repo on sys.path, DDS isolated)
 
 from plant_sim.simulator import Simulator
 from robotctl_ros.runner import simulate
@@ -23,14 +23,7 @@ def bench(seconds: float) -> dict[str, float]:
     for kind in ("flexible", "rigid"):
         scen = load_scenario(REPO / "config" / f"two_link_{kind}_impedance.yaml")
         sim_params, plant = scen.plant()
-        loop = scen.controller()
-        sim = Simulator(plant, sim_params)
-        inputs = []
-        for _ in range(round(seconds / sim_params.period_s)):
-            t = sim.t_ns * 1e-9
-            q, dq = plant.measure(sim.x)
-            inputs.append((t, q, dq, None, plant.wrench(t, sim.x)))
-            sim.advance(loop.step(*inputs[-1]).u)
+        inputs = closed_loop_inputs(scen, seconds)
         if kind == "flexible":
             model, n = plant.model, plant.n
             states = [(q, dq, np.zeros(2), np.zeros(2)) for _, q, dq, _, _ in inputs]

@@ -21,3 +21,20 @@ def per_call_us(fn, args_list, repeat=3) -> float:
             fn(*a)
         best = min(best, (time.perf_counter() - t0) / len(args_list))
     return best * 1e6
+
+
+def closed_loop_inputs(scen, seconds: float) -> list[tuple]:
+    """(t, q, q̇, effort, wrench) of every sample of a closed-loop run, as the law saw them (the
+    arguments of ``ControlLoop.step``)."""
+    from plant_sim.simulator import Simulator
+    sim_params, plant = scen.plant()
+    loop = scen.controller()
+    sim = Simulator(plant, sim_params)
+    inputs = []
+    for _ in range(round(seconds / sim_params.period_s)):
+        t = sim.t_ns * 1e-9
+        q, dq = sim.measure()
+        args = (t, q, dq, plant.measured_effort(sim.x, sim.u_applied), plant.wrench(t, sim.x))
+        inputs.append(args)
+        sim.advance(loop.step(*args).u)
+    return inputs

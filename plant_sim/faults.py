@@ -65,18 +65,20 @@ class FaultInjector:
         self.resolution = _per_joint(f"{section}.encoder_resolution", p.encoder_resolution, n)
         limit = _per_joint(f"{section}.saturation", p.saturation, n)
         self.limit = np.where(limit > 0, limit, np.inf)
-        self.active = any(getattr(p, k) for k in REALTIME_ONLY) or bool(
-            self.noise_q.any() or self.noise_dq.any() or self.resolution.any()
-            or np.isfinite(self.limit).any())
+        # decided once: with no fault set, measure() and saturate() cost nothing per sample
+        self._noisy_q, self._noisy_dq = bool(self.noise_q.any()), bool(self.noise_dq.any())
+        self._quantised = self.resolution > 0
+        self._step = np.where(self._quantised, self.resolution, 1.0)
+        self._any_quantised = bool(self._quantised.any())
+        self._saturates = bool(np.isfinite(self.limit).any())
 
     def measure(self, q: np.ndarray, dq: np.ndarray | None):
         """The published (q, q̇): noise, then quantisation of q."""
-        if self.noise_q.any():
+        if self._noisy_q:
             q = q + self.noise_q * self.rng.standard_normal(q.size)
-        if self.resolution.any():
-            step = np.where(self.resolution > 0, self.resolution, 1.0)
-            q = np.where(self.resolution > 0, np.round(q / step) * step, q)
-        if dq is not None and self.noise_dq.any():
+        if self._any_quantised:
+            q = np.where(self._quantised, np.round(q / self._step) * self._step, q)
+        if dq is not None and self._noisy_dq:
             dq = dq + self.noise_dq * self.rng.standard_normal(dq.size)
         return q, dq
 
@@ -88,4 +90,4 @@ class FaultInjector:
                 and self.rng.random() < self.p.command_loss_probability)
 
     def saturate(self, u: np.ndarray) -> np.ndarray:
-        return np.clip(u, -self.limit, self.limit)
+        return np.clip(u, -self.limit, self.limit) if self._saturates else u

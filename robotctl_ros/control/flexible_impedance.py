@@ -106,32 +106,26 @@ class RigidImpedance(ControlLaw):
             raise ControlLawError(f"|det J_θ| = {abs(det):.4g} m² < det_min = {p.det_min}: the "
                                   f"arm is near the straight (non-compensable) configuration, "
                                   f"eq. (22)")
+        J_inv = np.linalg.inv(J_th)                     # T⁻¹ = [[J_θ⁻¹, -J_θ⁻¹ J_e], [0, I]]
         xt = k.p[-1] - x_d
         dxt = J @ dphi - dx_d
         r1, dr1 = dx_d - self._L1 @ xt, ddx_d - self._L1 @ dxt
         w1 = dxt + self._L1 @ xt
-        D, K = self.model.D, self.model.K
         if self.flexible:
-            e_t, de = phi[TASK:] - self._K_ee_inv @ (J_e.T @ F), dphi[TASK:]   # e - e_d
-            r2, dr2 = -self._L2 @ e_t, -self._L2 @ de
-            w2 = de + self._L2 @ e_t
-            dphi_r = np.concatenate([np.linalg.solve(J_th, r1 - J_e @ r2), r2])     # T⁻¹ r
-            a = dr1 - Jdot @ dphi_r                                          # ṙ - Ṫ φ̇_r
-            ddphi_r = np.concatenate([np.linalg.solve(J_th, a - J_e @ dr2), dr2])
-            H = M @ ddphi_r + (C + D) @ dphi_r + K @ phi
-            y = np.linalg.solve(J_th, w1 - J_e @ w2)
+            e_t = phi[TASK:] - self._K_ee_inv @ (J_e.T @ F)                    # e - e_d
+            r2, dr2 = -self._L2 @ e_t, -self._L2 @ dphi[TASK:]
+            w2 = dphi[TASK:] + self._L2 @ e_t
+        else:                      # the rigid model: no flexure, so no link rows in r and w
+            r2 = dr2 = w2 = np.zeros(self.m)
+        dphi_r = np.concatenate([J_inv @ (r1 - J_e @ r2), r2])                 # T⁻¹ r
+        ddphi_r = np.concatenate([J_inv @ (dr1 - Jdot @ dphi_r - J_e @ dr2), dr2])
+        H = M @ ddphi_r + (C + self.model.D) @ dphi_r + self.model.K @ phi
+        y = J_inv @ (w1 - J_e @ w2)
+        tau = H[:TASK] - J_th.T @ F - self._Kp @ y                               # τ1
+        if self.flexible:
             beta = w2 @ (H[TASK:] - J_e.T @ F - self._Kv @ w2)
-            tau = H[:TASK] - J_th.T @ F - self._Kp @ y + beta * y / (y @ y + p.epsilon)
-            z = np.concatenate([y, w2])
-        else:
-            th = slice(0, TASK)
-            dth_r = np.linalg.solve(J_th, r1)
-            ddth_r = np.linalg.solve(J_th, dr1 - Jdot[:, th] @ dth_r)
-            H = M[th, th] @ ddth_r + (C[th, th] + D[th, th]) @ dth_r
-            y = np.linalg.solve(J_th, w1)
-            w2 = np.zeros(0)
-            tau = H - J_th.T @ F - self._Kp @ y
-            z = np.concatenate([y, np.zeros(self.m)])
+            tau = tau + beta * y / (y @ y + p.epsilon)                          # τ2
+        z = np.concatenate([y, w2])
         if not np.all(np.isfinite(tau)):
             raise ControlLawError(f"non-finite torque {tau.tolist()}")
         saturated = float(np.any(np.abs(tau) > p.tau_max))

@@ -154,14 +154,11 @@ class TwoLinkFlexibleModel:
         return k.p[-1], k.J[-1], k.Jdot[-1]
 
     # -- dynamics --------------------------------------------------------------------------
-    def mass_matrix(self, phi: np.ndarray, k: Kinematics | None = None) -> np.ndarray:
-        k = k or self.kinematics(phi, np.zeros(self.n))
-        return np.einsum("k,kai,kaj->ij", self._mass, k.J, k.J) + self._M_rot
+    def mass_matrix(self, phi: np.ndarray) -> np.ndarray:
+        return self.dynamics(phi, np.zeros(self.n))[0]
 
-    def coriolis_matrix(self, phi: np.ndarray, dphi: np.ndarray,
-                        k: Kinematics | None = None) -> np.ndarray:
-        k = k or self.kinematics(phi, dphi)
-        return np.einsum("k,kai,kaj->ij", self._mass, k.J, k.Jdot)
+    def coriolis_matrix(self, phi: np.ndarray, dphi: np.ndarray) -> np.ndarray:
+        return self.dynamics(phi, dphi)[1]
 
     def dynamics(self, phi: np.ndarray, dphi: np.ndarray) -> tuple[np.ndarray, ...]:
         """(M, C, kinematics) at (φ, φ̇), from one kinematics pass."""
