@@ -1,5 +1,6 @@
 """Two-link flexible arm benchmark (seed 000 b): µs per dynamics evaluation, per plant step (RK4),
-per law step (flexible and rigid), and the offline real-time factor of each scenario at 1 kHz.
+per law step (flexible and rigid), the one-off design of τ2 = lqr (at the first sample), and the
+offline real-time factor of each scenario at 1 kHz.
 
     python benchmarks/bench_two_link.py [--seconds 2]
 
@@ -30,6 +31,9 @@ def bench(seconds: float) -> dict[str, float]:
             out["forward dynamics [us/call]"] = per_call_us(model.forward_dynamics, states)
             out["plant step, RK4 [us/step]"] = per_call_us(
                 Simulator(plant, sim_params).advance, [(np.zeros(n),)] * len(inputs))
+            law = scen.controller().law
+            out["tau2 = lqr design, once [ms]"] = 1e-3 * per_call_us(
+                law.design, [(np.array(plant.params.q0),)] * 5)
         out[f"{kind} law step [us/step]"] = per_call_us(scen.controller().step, inputs,
                                                         repeat=1)
         t0 = time.perf_counter()

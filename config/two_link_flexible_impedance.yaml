@@ -1,8 +1,9 @@
 # Two-link flexible arm (seed 000 b) under impedance control by tracking an impedance
 # trajectory on the manifold Ω1 ∩ Ω2 (end-effector tracking + link vibration).
 # Values: ../shared/models/flexible_arms.md part B: plant B.1.2 (PUBLIC, De Luca-Siciliano),
-# scenario B.2.3 and gains B.3.5 (PROPOSED there; tuned here, see README). The same file serves
-# ros2 run, robotctl and tests. The rigid-model baseline: two_link_rigid_impedance.yaml.
+# scenario B.2.3 and gains B.3.5 (PROPOSED there; tuned here, see README). τ2 = lqr is this
+# project's reading of the indirect compensation (33); tau2: scalar is the literal identity.
+# The same file serves ros2 run, robotctl and tests. The rigid-model baseline: two_link_rigid_impedance.yaml.
 /**:
   ros__parameters:
     use_sim_time: true
@@ -67,9 +68,10 @@ controller:
       K_d: [100.0, 100.0]              # N/m     (steady yield |F|/K_d = 5 mm)
       Lambda1: [10.0, 10.0]            # 1/s
       Lambda2: [10.0, 10.0, 10.0, 10.0]  # 1/s
-      K_p: [5.0, 5.0]                  # N·m·s/rad
-      K_v: [0.5, 0.5, 0.5, 0.5]
-      epsilon: 0.1
+      K_p: [0.5, 0.5]                  # N·m·s/rad
+      tau2: lqr                        # PROPOSED reading of eq. (33) (README); 'scalar' is
+      Q_x: 1.0e+6                      #   the literal identity (K_v, epsilon)
+      Q_e: 1.0
       tau_max: 10.0                    # N·m
 
 robotctl:

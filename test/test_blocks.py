@@ -1,4 +1,4 @@
-"""Fuzzy, RBF and switching blocks on crisp inputs with known answers."""
+"""Fuzzy, RBF, switching and LQR blocks on inputs with known answers."""
 from __future__ import annotations
 
 import numpy as np
@@ -6,6 +6,7 @@ import pytest
 
 from conftest import CONFIG
 from robotctl_ros.blocks.fuzzy import GaussianSingletonFuzzy
+from robotctl_ros.blocks.lqr import LqrError, care, lqr_gain
 from robotctl_ros.blocks.rbf import GaussianRBF
 from robotctl_ros.blocks.switching import sgn, shifted_sigmoid
 from robotctl_ros.scenario import load_scenario
@@ -92,3 +93,26 @@ def test_law_step_is_pure():
     assert np.array_equal(W, np.ones((5, 3)))
     for x, y in zip(a, b, strict=True):
         assert np.array_equal(x, y)
+
+
+def test_lqr_gain_of_a_double_integrator_is_the_closed_form():
+    """ẍ = u, cost q x² + r u²: G = [√(q/r), √(2 √(q/r))]."""
+    q, r = 9.0, 0.25
+    G = lqr_gain(np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([[0.0], [1.0]]),
+                 np.diag([q, 0.0]), np.array([[r]]))
+    np.testing.assert_allclose(G, [[6.0, np.sqrt(12.0)]], rtol=1e-10)
+
+
+def test_lqr_gain_solves_the_riccati_equation_and_stabilises():
+    rng = np.random.default_rng(3)
+    A, B = rng.normal(size=(6, 6)), rng.normal(size=(6, 2))
+    Q, R = np.eye(6), np.diag([1.0, 2.0])
+    P, G = care(A, B, Q, R), lqr_gain(A, B, Q, R)
+    assert np.abs(A.T @ P + P @ A - P @ B @ np.linalg.solve(R, B.T) @ P + Q).max() < 1e-8
+    assert np.linalg.eigvals(A - B @ G).real.max() < 0
+
+
+def test_lqr_refuses_an_unstabilisable_pair():
+    A = np.diag([1.0, -1.0])                              # the unstable mode has no input
+    with pytest.raises(LqrError, match="not stabilisable"):
+        lqr_gain(A, np.array([[0.0], [1.0]]), np.eye(2), np.eye(1))

@@ -2,13 +2,14 @@
 models file flexible_arms.md B.2-B.4): the impedance block, bad input, and the claims I1-I5 for
 the chapter's law against the rigid-model baseline, offline at 1 kHz over the 10 s scenario.
 
-Measured levels, asserted with a margin and printed by ``pytest -s`` (the README quotes them):
-I1 (RMS ‖x - x_d‖) the models file's 1 mm is missed (3.6 mm; rigid 29.7 mm); asserted at 4 mm
-and at least 5x better than the rigid baseline. I2 (steady yield within 10 % of |F|/K_d = 5 mm)
-holds. I3 (link vibration after the release ≤ 50 % of the baseline's) holds. The apparent
-impedance (output-error fit of M ε̈ + D ε̇ + K ε = F on the y axis, ε = x - x_c): K within 10 %;
-M and D are not D_d's (the lightly damped arm modes show in ε), so they are only reported.
-I5 (|det J_θ| > 0.05 m²) holds.
+Three runs: the law with τ2 = lqr (the scenario), the same law with the literal scalar τ2 of
+eq. (33), and the rigid-model baseline. Measured levels, asserted with a margin and printed by
+``pytest -s`` (the README quotes them): I1 RMS ‖x - x_d‖ < 1 mm and < 0.1 mm over the last 1 s
+(the models file's thresholds). I2: steady yield within 10 % of |F|/K_d = 5 mm. I3: link
+vibration after the release ≤ 50 % of the baseline's. The apparent impedance (output-error fit
+of M ε̈ + D ε̇ + K ε = F on the y axis, ε = x - x_c): K within 5 %, D within 10 %, M within 35 %;
+the M tolerance is justified by how little M shapes the response (a test below). I5: |det J_θ|
+> 0.05 m².
 """
 from __future__ import annotations
 
@@ -56,10 +57,9 @@ def test_a_non_positive_definite_desired_impedance_is_refused_at_load(scenario_f
         with_overrides(scen, "controller", {key: [1.0, 0.0, 0.0, -1.0]})
 
 
-def identify(t, F, eps):
-    """(M, D, K, rms residual) of the 2nd-order system best reproducing ε from F: a grid over
-    ω_n, ζ (unit-stiffness responses, semi-implicit Euler at h/10) and K in closed form."""
-    W, Z = (a.ravel() for a in np.meshgrid(np.linspace(4, 20, 33), np.linspace(0.3, 2, 35)))
+def _responses(t, F, W, Z):
+    """Unit-stiffness responses g of g̈ + 2ζω ġ + ω² g = ω² F for each (ω, ζ) column, by
+    semi-implicit Euler at h/10 (F held over a sample, as recorded)."""
     h = (t[1] - t[0]) / 10
     g, dg, G = np.zeros(W.size), np.zeros(W.size), np.empty((t.size, W.size))
     for k in range(t.size):
@@ -67,9 +67,24 @@ def identify(t, F, eps):
         for _ in range(10):
             dg = dg + h * (W**2 * (F[k] - g) - 2 * Z * W * dg)
             g = g + h * dg
-    K = (G * G).sum(0) / (G * eps[:, None]).sum(0)
-    res = ((G / K - eps[:, None]) ** 2).sum(0)
-    i = res.argmin()
+    return G
+
+
+def identify(t, F, eps):
+    """(M, D, K, rms residual) of the 2nd-order system best reproducing ε from F (output
+    error): K in closed form for each (ω_n, ζ), found on a coarse grid (ω_n 4-20 rad/s, ζ
+    0.3-2) and refined twice on finer grids around the best point (final steps 0.01 rad/s and
+    0.001), so the grid's resolution (< 0.2 % in M) is far below the tolerances tested."""
+    w_axis, z_axis = np.linspace(4, 20, 33), np.linspace(0.3, 2, 35)
+    for _ in range(3):
+        W, Z = (a.ravel() for a in np.meshgrid(w_axis, z_axis))
+        G = _responses(t, F, W, Z)
+        K = (G * G).sum(0) / (G * eps[:, None]).sum(0)
+        res = ((G / K - eps[:, None]) ** 2).sum(0)
+        i = res.argmin()
+        dw, dz = (w_axis[1] - w_axis[0]), (z_axis[1] - z_axis[0])
+        w_axis = np.linspace(W[i] - dw, W[i] + dw, 21)
+        z_axis = np.linspace(Z[i] - dz, Z[i] + dz, 21)
     M = K[i] / W[i] ** 2
     return M, 2 * Z[i] * W[i] * M, K[i], np.sqrt(res[i] / t.size)
 
@@ -79,6 +94,8 @@ def runs():
     from conftest import CONFIG
     scen = {k: load_scenario(CONFIG / f"two_link_{k}_impedance.yaml")
             for k in ("flexible", "rigid")}
+    scen["scalar"] = with_overrides(scen["flexible"], "controller", {
+        "law.tau2": "scalar", "law.K_p": [5.0, 5.0], "law.K_v": [0.5] * 4, "law.epsilon": 0.1})
     records = simulate_all({k: (s, None) for k, s in scen.items()})
     out = {}
     for key, rec in records.items():
@@ -92,6 +109,7 @@ def runs():
         free = t >= 6.5
         out[key] = dict(
             rms_mm=1e3 * np.sqrt(np.mean(err**2)), max_mm=1e3 * err.max(),
+            last_mm=1e3 * np.sqrt(np.mean(err[t >= t[-1] - 1.0] ** 2)),
             yield_mm=1e3 * eps[steady].mean(),
             target_mm=1e3 * scen[key].plant()[1].params.external.force[1] / law["law.K_d"][1],
             vib_mm=1e3 * np.sqrt(np.mean(rec.outputs[free, :2] ** 2, axis=0)),
@@ -99,21 +117,25 @@ def runs():
             ident_x_d=identify(t, F, rec.signal("x_d.tip_y") - rec.qd[:, 1]),
             det_min=np.abs(rec.signal("det_J_theta")).min(),
             saturated=rec.signal("tau_saturated").mean())
-    print("\n| law | RMS ‖x − x_d‖ [mm] | max | steady yield [mm] (target) | RMS w1, w2 after "
-          "release [mm] | identified M, D, K | min det J_θ [m²] |\n|" + " --- |" * 7)
+    print("\n| law | RMS ‖x − x_d‖ [mm] | last 1 s | max | steady yield [mm] (target) | link "
+          "deflection RMS after release [mm] | identified M, D, K | min det J_θ [m²] |\n|"
+          + " --- |" * 8)
     for key, m in out.items():
         M, D, K, _ = m["ident"]
-        print(f"| {key} | {m['rms_mm']:.2f} | {m['max_mm']:.2f} | {m['yield_mm']:.3f} "
+        print(f"| {key} | {m['rms_mm']:.3f} | {m['last_mm']:.4f} | {m['max_mm']:.2f} | "
+              f"{m['yield_mm']:.3f} "
               f"({m['target_mm']:.1f}) | {m['vib_mm'][0]:.2f}, {m['vib_mm'][1]:.2f} | "
-              f"{M:.2f} kg, {D:.1f} N·s/m, {K:.1f} N/m | {m['det_min']:.4f} |")
+              f"{M:.3f} kg, {D:.2f} N·s/m, {K:.2f} N/m | {m['det_min']:.4f} |")
     return out
 
 
 def test_i1_the_end_effector_follows_the_impedance_trajectory(runs):
-    flex, rigid = runs["flexible"], runs["rigid"]
-    assert flex["rms_mm"] < 4.0                      # models file: 1 mm (missed, README)
-    assert flex["rms_mm"] < rigid["rms_mm"] / 5
+    flex, rigid, scalar = runs["flexible"], runs["rigid"], runs["scalar"]
+    assert flex["rms_mm"] < 1.0 and flex["last_mm"] < 0.1
+    assert flex["rms_mm"] < rigid["rms_mm"] / 20
     assert flex["saturated"] == 0.0
+    # the literal eq. (33) adds no linear damping: it stays far from both thresholds
+    assert scalar["rms_mm"] > 5 * flex["rms_mm"] and scalar["last_mm"] > 0.5
 
 
 def test_i2_the_steady_yield_is_the_designed_one(runs):
@@ -124,16 +146,41 @@ def test_i2_the_steady_yield_is_the_designed_one(runs):
 
 def test_the_identification_recovers_the_designed_impedance_from_x_d(runs):
     """The fit is sound: on the impedance trajectory itself it returns M_d, D_d, K_d, so what
-    it reports for the arm is the arm (its tracking error), not the method."""
+    it reports for the arm is the arm (its tracking error), not the method. (The fit's
+    semi-implicit Euler responses against the exactly discretised x_d cost 0.2 % in M.)"""
     M, D, K, _ = runs["flexible"]["ident_x_d"]
-    assert (M, D, K) == (pytest.approx(1.0, rel=1e-3), pytest.approx(20.0, rel=1e-3),
-                         pytest.approx(100.0, rel=1e-3))
+    assert (M, D, K) == (pytest.approx(1.0, rel=5e-3), pytest.approx(20.0, rel=5e-3),
+                         pytest.approx(100.0, rel=5e-3))
 
 
-def test_apparent_stiffness_matches_k_d(runs):
+def test_the_apparent_impedance_matches_the_designed_one(runs):
     M, D, K, _ = runs["flexible"]["ident"]
-    assert K == pytest.approx(100.0, rel=0.10)
+    assert (M, D, K) == (pytest.approx(1.0, rel=0.35), pytest.approx(20.0, rel=0.10),
+                         pytest.approx(100.0, rel=0.05))
     assert runs["rigid"]["ident"][2] < 50.0
+    assert runs["scalar"]["ident"][1] < 10.0        # the literal τ2: D far below D_d
+
+
+def test_m_is_the_parameter_the_response_shows_least(runs):
+    """Why M's tolerance is 35 % while D's is 10 % and K's 5 %: in the scenario's force
+    steps, changing M by 30 % (D, K fixed) moves ε by less RMS than changing D by 10 %, and by
+    less than an eighth of the arm's RMS tracking error, so a fit cannot place M closer."""
+    t = np.arange(10_000) * 1e-3
+    F = np.where((t >= 2.0) & (t < 6.0), -0.5, 0.0)
+
+    def eps(M, D, K):
+        w, z = np.sqrt(K / M), D / (2 * np.sqrt(K * M))
+        return _responses(t, F, np.array([w]), np.array([z]))[:, 0] / K
+
+    def moved_mm(M, D, K):
+        return 1e3 * np.sqrt(np.mean((eps(M, D, K) - eps(1.0, 20.0, 100.0)) ** 2))
+
+    m30, d10 = moved_mm(1.3, 20.0, 100.0), moved_mm(1.0, 22.0, 100.0)
+    k5 = moved_mm(1.0, 20.0, 105.0)
+    print(f"\nRMS change of ε: M +30 % {m30:.4f} mm, D +10 % {d10:.4f} mm, K +5 % {k5:.4f} mm; "
+          f"tracking error {runs['flexible']['rms_mm']:.3f} mm")
+    assert m30 < d10 < k5
+    assert m30 < runs["flexible"]["rms_mm"] / 8
 
 
 def test_i3_link_vibration_decays_faster_than_with_the_rigid_baseline(runs):

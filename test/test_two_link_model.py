@@ -128,6 +128,26 @@ def test_motor_inertia_adds_to_the_joints_only():
     np.testing.assert_array_equal(geared.omega, MODEL.omega)
 
 
+def test_the_end_effector_output_is_non_minimum_phase_but_its_zeros_are_fast(scenario_file):
+    """Zero dynamics of x = f(θ, e) under joint torques, linearised at the start pose: with the
+    end effector held, the link rows (no torque) give (M_ee - M_eθ J_θ⁻¹ J_e) ë + D_ee ė +
+    K_ee e = 0. Some zeros lie in the right half plane (exact inversion, w → 0 with e free,
+    is unstable), but all are above 50 rad/s, 5x the impedance's ω_n = 10 rad/s: a regulator
+    can track x_d far below them (the law's τ2 = lqr)."""
+    model = load_scenario(scenario_file("two_link_flexible_impedance")).plant()[1].model
+    phi = np.array([0.0, np.pi / 2, 0, 0, 0, 0])
+    M, _, k = model.dynamics(phi, np.zeros(6))
+    J_th, J_e = k.J[-1][:, :2], k.J[-1][:, 2:]
+    M_s = M[2:, 2:] - M[2:, :2] @ np.linalg.solve(J_th, J_e)
+    K_ee, D_ee = model.K[2:, 2:], model.D[2:, 2:]
+    Z = np.block([[np.zeros((4, 4)), np.eye(4)],
+                  [-np.linalg.solve(M_s, K_ee), -np.linalg.solve(M_s, D_ee)]])
+    zeros = np.linalg.eigvals(Z)
+    print("\nzeros of the end-effector output [rad/s]:", np.round(np.sort_complex(zeros), 1))
+    assert zeros.real.max() > 50.0
+    assert np.abs(zeros).min() > 50.0
+
+
 def test_plant_force_wrench_sign_outputs_and_ground_truth(scenario_file):
     plant = load_scenario(scenario_file("two_link_flexible_impedance")).plant()[1]
     ext = plant.params.external

@@ -1,1 +1,2 @@
-"""Building blocks of the control laws: switching functions, fuzzy systems, RBF networks."""
+"""Building blocks of the control laws: switching functions, fuzzy systems, RBF networks,
+impedance trajectories and linear-quadratic regulators."""

@@ -5,26 +5,36 @@ flexure.
 Impedance trajectory x_d from eq. (7) (:mod:`robotctl_ros.blocks.impedance`), driven by the
 measured force F = -wrench (the contract's wrench is what the arm exerts on the environment).
 Errors and manifold, with φ = [θ; e] and x = f(φ) the end-effector position:
-    x̃ = x - x_d,   w = [w1; w2] = [ẋ̃ + Λ1 x̃;  ė + Λ2 e] = T φ̇ - r                (8)-(18)
-    T = [[J_θ, J_e], [0, I]],   r = [ẋ_d - Λ1 x̃;  -Λ2 e]
+    x̃ = x - x_d,   w = [w1; w2] = [ẋ̃ + Λ1 x̃;  ė + Λ2 (e - e_d)] = T φ̇ - r           (8)-(18)
+    T = [[J_θ, J_e], [0, I]],   r = [ẋ_d - Λ1 x̃;  -Λ2 (e - e_d)],   e_d = K_ee⁻¹ J_eᵀ F
     φ̇_r = T⁻¹ r,   φ̈_r = d/dt(T⁻¹ r) = T⁻¹ (ṙ - Ṫ φ̇_r)                              (25)-(26)
     H = M φ̈_r + C φ̇_r + D φ̇_r + K φ = [H_θ; H_e]                                     (29)
     y = J_θ⁻¹ (w1 - J_e w2)   (the joint block of T⁻¹ w)
     τ1 = H_θ - J_θᵀ F - K_p y                                                          (32)
-    τ2 = β y / (yᵀy + ε),  β = w2ᵀ (H_e - J_eᵀ F - K_v w2)   (so yᵀ τ2 ≈ β, eq. 33)     (33)
     τ = sat(τ1 + τ2, τ_max)                                                            (31)
-V = ½ wᵀ M* w = ½ [y; w2]ᵀ M [y; w2] (36) then obeys V̇ = -yᵀK_p y - w2ᵀK_v w2 (up to ε and
-τ_max). T⁻¹ needs rank J_θ = 2 (compensability, eq. 22): |det J_θ| below ``det_min`` is refused.
+e_d is the static deflection F puts on the links (with e_d = 0 the manifold is unreachable
+under a constant force; README). The vibration-suppression term τ2 (33) has two readings:
+``scalar``: τ2 = β y / (yᵀy + ε), β = w2ᵀ (H_e - J_eᵀ F - K_v w2), so yᵀτ2 ≈ β (eq. 33, its lost
+    element forms (34)-(35) replaced by the direction y, regularised by ε). It is cubic in small
+    errors and adds no linear damping.
+``lqr`` (PROPOSED): τ2 = -G [δφ; δφ̇], the indirect compensation designed as the linear-quadratic
+    regulator of the arm closed by τ1, linearised at the first sample's posture, for the cost
+    ∫ Q_x ‖x̃‖² + Q_e ‖e - e_d‖² + ‖τ2‖² dt; δφ = [J_θ⁻¹ (x̃ - J_e (e - e_d)); e - e_d] and
+    δφ̇ = [J_θ⁻¹ (ẋ̃ - J_e ė); ė] are the first-order deviations from the posture on x_d.
+V = ½ wᵀ M* w = ½ [y; w2]ᵀ M [y; w2] (36) obeys V̇ = -yᵀK_p y - w2ᵀK_v w2 under the exact (33)
+only. T⁻¹ needs rank J_θ = 2 (compensability, eq. 22): |det J_θ| below ``det_min`` is refused.
 The rigid baseline is the same law with e ≡ 0 and ė ≡ 0 in the model (the joint block of M, C,
 D and the rigid kinematics f(θ, 0)): w = w1 only, τ = τ1.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from robotctl_ros.blocks.impedance import ImpedanceTrajectory, spd_matrix
+from robotctl_ros.blocks.lqr import LqrError, lqr_gain
 from robotctl_ros.control.base import LAWS, ControlLaw, ControlLawError
 from robotctl_ros.params import REQUIRED, ParameterError, require_size, spec
 
@@ -52,10 +62,32 @@ class FlexibleImpedanceParams(RigidImpedanceParams):
     Lambda2: tuple[float, ...] = spec(REQUIRED, "link-vibration sub-manifold slope Λ2, "
                                       "diagonal, one per mode", unit="1/s", low=0.0,
                                       strict_low=True)
-    K_v: tuple[float, ...] = spec(REQUIRED, "feedback gain K_v on w2, diagonal, one per mode",
-                                  low=0.0, strict_low=True)
-    epsilon: float = spec(REQUIRED, "regularisation ε of τ2 = β y / (yᵀy + ε)",
+    tau2: str = spec(REQUIRED, "vibration-suppression term τ2 (eq. 33): the scalar identity "
+                     "or the linear-quadratic indirect compensation", choices=("scalar", "lqr"))
+    K_v: tuple[float, ...] = spec((0.5,), "tau2 scalar: feedback gain K_v on w2, diagonal, one "
+                                  "per mode", low=0.0, strict_low=True)
+    epsilon: float = spec(0.1, "tau2 scalar: regularisation ε of τ2 = β y / (yᵀy + ε)",
                           unit="(rad/s)^2", low=0.0, strict_low=True)
+    Q_x: float = spec(1e6, "tau2 lqr: weight of ‖x̃‖² against ‖τ2‖²", unit="(N·m/m)^2",
+                      low=0.0, strict_low=True)
+    Q_e: float = spec(1.0, "tau2 lqr: weight of ‖e - e_d‖² against ‖τ2‖²", unit="(N·m/m)^2",
+                      low=0.0)
+
+
+class Tracking(NamedTuple):
+    """τ1 (32) and the quantities τ2 and the signals are built from."""
+    tau1: np.ndarray
+    y: np.ndarray
+    w1: np.ndarray
+    w2: np.ndarray
+    H: np.ndarray
+    M: np.ndarray
+    J_e: np.ndarray
+    J_inv: np.ndarray
+    x_tilde: np.ndarray
+    dx_tilde: np.ndarray
+    e_t: np.ndarray         # e - e_d
+    det: float
 
 
 @LAWS.register("rigid_impedance")
@@ -79,62 +111,71 @@ class RigidImpedance(ControlLaw):
                          for k in ("M_d", "D_d", "K_d"))
         self.impedance = ImpedanceTrajectory(M_d, D_d, K_d, period_s)
         self._L1, self._Kp = np.diag(params.Lambda1), np.diag(params.K_p)
-        if self.flexible:
-            for name in ("Lambda2", "K_v"):
-                require_size(f"{section}.{name}", getattr(params, name), self.m, "mode")
-            self._L2, self._Kv = np.diag(params.Lambda2), np.diag(params.K_v)
-            self._K_ee_inv = np.linalg.inv(self.model.K[TASK:, TASK:])
+        self._section = section
 
-    def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
-        return np.zeros(TASK), np.zeros(TASK)        # ε = x_d - x_c, ε̇
+    def initial_state(self):
+        return np.zeros(TASK), np.zeros(TASK), None   # ε = x_d - x_c, ε̇, τ2's gain (designed
+        #                                                 at the first sample)
 
-    def step(self, t, state, measured, desired):
-        p = self.params
-        eps, deps = state
-        F = -np.asarray(measured.wrench[:TASK], dtype=float)   # on the arm, eq. (4)-(6)
-        x_d, dx_d = desired.q + eps, desired.dq + deps
-        ddx_d = desired.ddq + self.impedance.acceleration(eps, deps, F)
-        phi, dphi = measured.q.copy(), measured.dq.copy()
+    def tracking(self, phi, dphi, x_d, dx_d, ddx_d, F) -> Tracking:
+        """τ1 of eq. (32) for the impedance trajectory (x_d, ẋ_d, ẍ_d) and the force F."""
         if not self.flexible:
+            phi, dphi = phi.copy(), dphi.copy()
             phi[TASK:] = 0.0
             dphi[TASK:] = 0.0
         M, C, k = self.model.dynamics(phi, dphi)
         J, Jdot = k.J[-1], k.Jdot[-1]
         J_th, J_e = J[:, :TASK], J[:, TASK:]
         det = float(np.linalg.det(J_th))
-        if abs(det) < p.det_min:
-            raise ControlLawError(f"|det J_θ| = {abs(det):.4g} m² < det_min = {p.det_min}: the "
-                                  f"arm is near the straight (non-compensable) configuration, "
-                                  f"eq. (22)")
+        if abs(det) < self.params.det_min:
+            raise ControlLawError(f"|det J_θ| = {abs(det):.4g} m² < det_min = "
+                                  f"{self.params.det_min}: the arm is near the straight "
+                                  f"(non-compensable) configuration, eq. (22)")
         J_inv = np.linalg.inv(J_th)                     # T⁻¹ = [[J_θ⁻¹, -J_θ⁻¹ J_e], [0, I]]
         xt = k.p[-1] - x_d
         dxt = J @ dphi - dx_d
         r1, dr1 = dx_d - self._L1 @ xt, ddx_d - self._L1 @ dxt
         w1 = dxt + self._L1 @ xt
         if self.flexible:
-            e_t = phi[TASK:] - self._K_ee_inv @ (J_e.T @ F)                    # e - e_d
+            e_t = phi[TASK:] - self._K_ee_inv @ (J_e.T @ F)
             r2, dr2 = -self._L2 @ e_t, -self._L2 @ dphi[TASK:]
             w2 = dphi[TASK:] + self._L2 @ e_t
         else:                      # the rigid model: no flexure, so no link rows in r and w
-            r2 = dr2 = w2 = np.zeros(self.m)
+            e_t = r2 = dr2 = w2 = np.zeros(self.m)
         dphi_r = np.concatenate([J_inv @ (r1 - J_e @ r2), r2])                 # T⁻¹ r
         ddphi_r = np.concatenate([J_inv @ (dr1 - Jdot @ dphi_r - J_e @ dr2), dr2])
         H = M @ ddphi_r + (C + self.model.D) @ dphi_r + self.model.K @ phi
         y = J_inv @ (w1 - J_e @ w2)
-        tau = H[:TASK] - J_th.T @ F - self._Kp @ y                               # τ1
-        if self.flexible:
-            beta = w2 @ (H[TASK:] - J_e.T @ F - self._Kv @ w2)
-            tau = tau + beta * y / (y @ y + p.epsilon)                          # τ2
-        z = np.concatenate([y, w2])
+        tau1 = H[:TASK] - J_th.T @ F - self._Kp @ y
+        return Tracking(tau1, y, w1, w2, H, M, J_e, J_inv, xt, dxt, e_t, det)
+
+    def tau2(self, tr: Tracking, dphi, F, eps, deps, G) -> np.ndarray:
+        return np.zeros(TASK)
+
+    def design(self, phi) -> np.ndarray | None:
+        return None
+
+    def step(self, t, state, measured, desired):
+        p = self.params
+        eps, deps, G = state
+        F = -np.asarray(measured.wrench[:TASK], dtype=float)   # on the arm, eq. (4)-(6)
+        x_d, dx_d = desired.q + eps, desired.dq + deps
+        ddx_d = desired.ddq + self.impedance.acceleration(eps, deps, F)
+        phi, dphi = measured.q, measured.dq
+        if G is None:
+            G = self.design(phi)
+        tr = self.tracking(phi, dphi, x_d, dx_d, ddx_d, F)
+        tau = tr.tau1 + self.tau2(tr, dphi, F, eps, deps, G)
         if not np.all(np.isfinite(tau)):
             raise ControlLawError(f"non-finite torque {tau.tolist()}")
         saturated = float(np.any(np.abs(tau) > p.tau_max))
         u = np.zeros(self.n)
         u[:TASK] = np.clip(tau, -p.tau_max, p.tau_max)
-        V = 0.5 * z @ M @ z
-        signals = np.array([x_d[0], x_d[1], np.linalg.norm(w1), np.linalg.norm(w2), V, det,
-                            saturated])
-        return self.impedance.advance(eps, deps, F), u, signals
+        z = np.concatenate([tr.y, tr.w2])
+        signals = np.array([x_d[0], x_d[1], np.linalg.norm(tr.w1), np.linalg.norm(tr.w2),
+                            0.5 * z @ tr.M @ z, tr.det, saturated])
+        eps, deps = self.impedance.advance(eps, deps, F)
+        return (eps, deps, G), u, signals
 
 
 @LAWS.register("flexible_impedance")
@@ -144,3 +185,61 @@ class FlexibleImpedance(RigidImpedance):
 
     Params = FlexibleImpedanceParams
     flexible = True
+
+    def __init__(self, params, joint_names, period_s, section="law", model=None):
+        super().__init__(params, joint_names, period_s, section, model)
+        names = ("Lambda2", "K_v") if params.tau2 == "scalar" else ("Lambda2",)
+        for name in names:
+            require_size(f"{section}.{name}", getattr(params, name), self.m, "mode")
+        self._L2 = np.diag(params.Lambda2)
+        if params.tau2 == "scalar":
+            self._Kv = np.diag(params.K_v)
+        self._K_ee_inv = np.linalg.inv(self.model.K[TASK:, TASK:])
+        self._K_d_inv = np.linalg.inv(self.impedance.K_d)
+
+    def tau2(self, tr, dphi, F, eps, deps, G):
+        if self.params.tau2 == "scalar":
+            beta = tr.w2 @ (tr.H[TASK:] - tr.J_e.T @ F - self._Kv @ tr.w2)
+            return beta * tr.y / (tr.y @ tr.y + self.params.epsilon)
+        de = dphi[TASK:]
+        xi = np.concatenate([eps - self._K_d_inv @ F, deps])
+        delta = np.concatenate([tr.J_inv @ (tr.x_tilde - tr.J_e @ tr.e_t), tr.e_t,
+                                tr.J_inv @ (tr.dx_tilde - tr.J_e @ de), de, xi])
+        return -G @ delta
+
+    def design(self, phi):
+        """G of τ2 = lqr: the arm closed by τ1, linearised by central differences at rest at
+        φ (x_c = f(φ)), input τ2, state [δφ; δφ̇; ξ] with ξ = [ε - K_d⁻¹F; ε̇] the impedance
+        trajectory's distance to its rest (autonomous, eq. 7), cost Q_x ‖x̃‖² + Q_e ‖e - e_d‖²
+        + ‖τ2‖². F drops out of these coordinates (it only moves the rest point)."""
+        if self.params.tau2 != "lqr":
+            return None
+        n, m, phi0 = self.n, self.m, np.array(phi, dtype=float)
+        x0, J, _ = self.model.end_effector(phi0, np.zeros(n))
+        J_inv = np.linalg.inv(J[:, :TASK])
+        zero = np.zeros(TASK)
+
+        def g(X, tau2):
+            d, dd, eps, deps = X[:n], X[n:2 * n], X[2 * n:2 * n + TASK], X[2 * n + TASK:]
+            ddeps = self.impedance.acceleration(eps, deps, zero)
+            ref = np.concatenate([J_inv @ eps, np.zeros(m)])          # posture on x_d, e_d = 0
+            dref = np.concatenate([J_inv @ deps, np.zeros(m)])
+            ddref = np.concatenate([J_inv @ ddeps, np.zeros(m)])
+            q, dq = phi0 + ref + d, dref + dd
+            tau = self.tracking(q, dq, x0 + eps, deps, ddeps, zero).tau1 + tau2
+            ddq = self.model.forward_dynamics(q, dq, tau, zero)
+            return np.concatenate([dd, ddq - ddref, deps, ddeps])
+
+        N, h = 2 * n + 2 * TASK, 1e-6
+        A = np.column_stack([(g(h * d, zero) - g(-h * d, zero)) / (2 * h) for d in np.eye(N)])
+        B = np.column_stack([(g(np.zeros(N), h * d) - g(np.zeros(N), -h * d)) / (2 * h)
+                             for d in np.eye(TASK)])
+        C_x = np.zeros((TASK, N))
+        C_x[:, :n] = J
+        C_e = np.zeros((m, N))
+        C_e[:, TASK:n] = np.eye(m)
+        Q = self.params.Q_x * C_x.T @ C_x + self.params.Q_e * C_e.T @ C_e
+        try:
+            return lqr_gain(A, B, Q + 1e-9 * np.eye(N), np.eye(TASK))
+        except LqrError as err:
+            raise ControlLawError(f"{self._section}.tau2 = lqr: {err}") from err
