@@ -17,10 +17,12 @@ under a constant force; README). The vibration-suppression term τ2 (33) has two
 ``scalar``: τ2 = β y / (yᵀy + ε), β = w2ᵀ (H_e - J_eᵀ F - K_v w2), so yᵀτ2 ≈ β (eq. 33, its lost
     element forms (34)-(35) replaced by the direction y, regularised by ε). It is cubic in small
     errors and adds no linear damping.
-``lqr`` (PROPOSED): τ2 = -G [δφ; δφ̇], the indirect compensation designed as the linear-quadratic
-    regulator of the arm closed by τ1, linearised at the first sample's posture, for the cost
-    ∫ Q_x ‖x̃‖² + Q_e ‖e - e_d‖² + ‖τ2‖² dt; δφ = [J_θ⁻¹ (x̃ - J_e (e - e_d)); e - e_d] and
-    δφ̇ = [J_θ⁻¹ (ẋ̃ - J_e ė); ė] are the first-order deviations from the posture on x_d.
+``lqr`` (PROPOSED): τ2 = -G [δφ; δφ̇; ξ], the indirect compensation designed as the linear-
+    quadratic regulator of the arm closed by τ1, linearised at the first sample's posture, for
+    the cost ∫ Q_x ‖x̃‖² + Q_e ‖e - e_d‖² + ‖τ2‖² dt; δφ = [J_θ⁻¹ (x̃ - J_e (e - e_d)); e - e_d]
+    and δφ̇ = [J_θ⁻¹ (ẋ̃ - J_e ė); ė] are the first-order deviations from the posture on x_d,
+    ξ = [ε - K_d⁻¹ F; ε̇] the impedance trajectory's distance to its rest. The end-effector
+    output is non-minimum phase (zeros > 50 rad/s), so w → 0 with e free is not an option.
 V = ½ wᵀ M* w = ½ [y; w2]ᵀ M [y; w2] (36) obeys V̇ = -yᵀK_p y - w2ᵀK_v w2 under the exact (33)
 only. T⁻¹ needs rank J_θ = 2 (compensability, eq. 22): |det J_θ| below ``det_min`` is refused.
 The rigid baseline is the same law with e ≡ 0 and ė ≡ 0 in the model (the joint block of M, C,
