@@ -6,7 +6,7 @@ import pytest
 
 from conftest import CONFIG
 from robotctl_ros.blocks.fuzzy import GaussianSingletonFuzzy
-from robotctl_ros.blocks.lqr import LqrError, care, lqr_gain
+from robotctl_ros.blocks.lqr import LqrError, dare, dlqr_gain, sampled_lqr_gain, zoh
 from robotctl_ros.blocks.rbf import GaussianRBF
 from robotctl_ros.blocks.switching import sgn, shifted_sigmoid
 from robotctl_ros.scenario import load_scenario
@@ -95,24 +95,38 @@ def test_law_step_is_pure():
         assert np.array_equal(x, y)
 
 
-def test_lqr_gain_of_a_double_integrator_is_the_closed_form():
-    """ẍ = u, cost q x² + r u²: G = [√(q/r), √(2 √(q/r))]."""
-    q, r = 9.0, 0.25
-    G = lqr_gain(np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([[0.0], [1.0]]),
-                 np.diag([q, 0.0]), np.array([[r]]))
-    np.testing.assert_allclose(G, [[6.0, np.sqrt(12.0)]], rtol=1e-10)
+def test_zoh_of_a_double_integrator():
+    Phi, Gamma = zoh(np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([[0.0], [1.0]]), 0.1)
+    np.testing.assert_allclose(Phi, [[1.0, 0.1], [0.0, 1.0]], atol=1e-15)
+    np.testing.assert_allclose(Gamma, [[0.005], [0.1]], atol=1e-15)
 
 
-def test_lqr_gain_solves_the_riccati_equation_and_stabilises():
+def test_scalar_riccati_is_the_root_of_its_quadratic():
+    """x+ = a x + b u: b² P² + (r - a² r - q b²) P - q r = 0, G = a b P / (r + b² P)."""
+    a, b, q, r = 1.2, 0.5, 2.0, 0.3
+    c = r - a * a * r - q * b * b
+    P = (-c + np.sqrt(c * c + 4 * b * b * q * r)) / (2 * b * b)
+    A, B = np.array([[a]]), np.array([[b]])
+    np.testing.assert_allclose(dare(A, B, np.array([[q]]), np.array([[r]])), [[P]], rtol=1e-12)
+    np.testing.assert_allclose(dlqr_gain(A, B, np.array([[q]]), np.array([[r]])),
+                               [[a * b * P / (r + b * b * P)]], rtol=1e-12)
+
+
+def test_sampled_lqr_solves_the_riccati_equation_and_stabilises():
     rng = np.random.default_rng(3)
-    A, B = rng.normal(size=(6, 6)), rng.normal(size=(6, 2))
+    A, B, Ts = rng.normal(size=(6, 6)), rng.normal(size=(6, 2)), 0.01
     Q, R = np.eye(6), np.diag([1.0, 2.0])
-    P, G = care(A, B, Q, R), lqr_gain(A, B, Q, R)
-    assert np.abs(A.T @ P + P @ A - P @ B @ np.linalg.solve(R, B.T) @ P + Q).max() < 1e-8
-    assert np.linalg.eigvals(A - B @ G).real.max() < 0
+    Phi, Gamma = zoh(A, B, Ts)
+    P, G = dare(Phi, Gamma, Q * Ts, R * Ts), sampled_lqr_gain(A, B, Q, R, Ts)
+    K = np.linalg.solve(R * Ts + Gamma.T @ P @ Gamma, Gamma.T @ P @ Phi)
+    residual = Q * Ts + Phi.T @ P @ Phi - Phi.T @ P @ Gamma @ K - P
+    assert np.abs(residual).max() < 1e-9 * np.abs(P).max()
+    np.testing.assert_allclose(G, K, rtol=1e-12)
+    assert np.abs(np.linalg.eigvals(Phi - Gamma @ G)).max() < 1.0
+    assert np.abs(np.linalg.eigvals(Phi)).max() > 1.0          # it had something to do
 
 
 def test_lqr_refuses_an_unstabilisable_pair():
     A = np.diag([1.0, -1.0])                              # the unstable mode has no input
     with pytest.raises(LqrError, match="not stabilisable"):
-        lqr_gain(A, np.array([[0.0], [1.0]]), np.eye(2), np.eye(1))
+        sampled_lqr_gain(A, np.array([[0.0], [1.0]]), np.eye(2), np.eye(1), 0.01)

@@ -36,7 +36,7 @@ from typing import NamedTuple
 import numpy as np
 
 from robotctl_ros.blocks.impedance import ImpedanceTrajectory, spd_matrix
-from robotctl_ros.blocks.lqr import LqrError, lqr_gain
+from robotctl_ros.blocks.lqr import LqrError, sampled_lqr_gain
 from robotctl_ros.control.base import LAWS, ControlLaw, ControlLawError
 from robotctl_ros.params import REQUIRED, ParameterError, require_size, spec
 
@@ -242,6 +242,6 @@ class FlexibleImpedance(RigidImpedance):
         C_e[:, TASK:n] = np.eye(m)
         Q = self.params.Q_x * C_x.T @ C_x + self.params.Q_e * C_e.T @ C_e
         try:
-            return lqr_gain(A, B, Q + 1e-9 * np.eye(N), np.eye(TASK))
+            return sampled_lqr_gain(A, B, Q + 1e-9 * np.eye(N), np.eye(TASK), self.Ts)
         except LqrError as err:
             raise ControlLawError(f"{self._section}.tau2 = lqr: {err}") from err
