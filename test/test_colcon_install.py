@@ -23,7 +23,7 @@ from ros_helpers import RosHarness
 
 NODE_EXECUTABLES = ("plant_sim", "rbfnn_fuzzy_smc", "smc", "ismc", "afismc", "absmc_qf",
                     "absmc_blf", "pd", "flexible_observer", "fs_impedance", "voltage_impedance",
-                    "recorder")
+                    "flexible_impedance", "rigid_impedance", "recorder")
 SCENARIO_OF = {"rbfnn_fuzzy_smc": "scara_rbfnn_fsmc", "smc": "scara_smc",
                "ismc": "planar_ismc", "afismc": "planar_afismc",
                "fs_impedance": "puma_fs_impedance", "voltage_impedance": "puma_voltage_impedance",
@@ -72,15 +72,22 @@ def start(prefix, env, exe, scenario, *extra):
         env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd="/")
 
 
-def stop(proc) -> tuple[int, str]:
-    proc.send_signal(signal.SIGINT)
-    try:
-        out, _ = proc.communicate(timeout=15)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        out, _ = proc.communicate()
-        return -999, out
-    return proc.returncode, out
+def stop(procs) -> list[tuple[int, str]]:
+    """SIGINT to every process at once (each takes seconds to shut down), then (exit code,
+    output) of each, in order; a process still running after 15 s is killed (code -999)."""
+    for proc in procs:
+        proc.send_signal(signal.SIGINT)
+    results = []
+    for proc in procs:
+        try:
+            out, _ = proc.communicate(timeout=15)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            out, _ = proc.communicate()
+            results.append((-999, out))
+            continue
+        results.append((proc.returncode, out))
+    return results
 
 
 def run_processes(procs, topics: dict, count: int, linger_s: float = 0.0) -> dict:
@@ -98,7 +105,7 @@ def run_processes(procs, topics: dict, count: int, linger_s: float = 0.0) -> dic
         ok = h.spin_until(lambda: min(got.values()) >= count, timeout_s=30.0)
         h.spin_for(linger_s)
     finally:
-        results = [stop(p) for p in procs]
+        results = stop(procs)
         h.close()
     assert ok, f"published {got}; output: {[r[1] for r in results]}"
     for code, out in results:
@@ -191,7 +198,7 @@ def test_watchdog_when_the_controller_process_is_killed_and_restarted(install):
         procs = [plant, ctrl]
         assert h.spin_until(controlled, timeout_s=30.0), "control did not resume"
     finally:
-        results = [stop(p) for p in procs]
+        results = stop(procs)
         h.close()
     assert results[0][0] == 0, results[0][1]
     assert "applying the safe command 'zero'" in results[0][1]

@@ -58,33 +58,36 @@ def test_a_non_positive_definite_desired_impedance_is_refused_at_load(scenario_f
 
 
 def _responses(t, F, W, Z):
-    """Unit-stiffness responses g of g̈ + 2ζω ġ + ω² g = ω² F for each (ω, ζ) column, by
-    semi-implicit Euler at h/10 (F held over a sample, as recorded)."""
-    h = (t[1] - t[0]) / 10
+    """Unit-stiffness responses g of g̈ + 2ζω ġ + ω² g = ω² F for each (ω, ζ) column, each
+    discretised exactly for F held over a sample (as recorded, and as x_d is generated)."""
+    h = t[1] - t[0]
+    P = np.empty((W.size, 2, 3))
+    for i, (w, z) in enumerate(zip(W, Z, strict=True)):
+        P[i] = expm(h * np.array([[0.0, 1.0, 0.0], [-w * w, -2 * z * w, w * w],
+                                  [0.0, 0.0, 0.0]]))[:2]
     g, dg, G = np.zeros(W.size), np.zeros(W.size), np.empty((t.size, W.size))
     for k in range(t.size):
         G[k] = g
-        for _ in range(10):
-            dg = dg + h * (W**2 * (F[k] - g) - 2 * Z * W * dg)
-            g = g + h * dg
+        g, dg = (P[:, 0, 0] * g + P[:, 0, 1] * dg + P[:, 0, 2] * F[k],
+                 P[:, 1, 0] * g + P[:, 1, 1] * dg + P[:, 1, 2] * F[k])
     return G
 
 
 def identify(t, F, eps):
     """(M, D, K, rms residual) of the 2nd-order system best reproducing ε from F (output
     error): K in closed form for each (ω_n, ζ), found on a coarse grid (ω_n 4-20 rad/s, ζ
-    0.3-2) and refined twice on finer grids around the best point (final steps 0.01 rad/s and
-    0.001), so the grid's resolution (< 0.2 % in M) is far below the tolerances tested."""
+    0.3-2) and refined three times on 11 x 11 grids around the best point (final steps 0.004
+    rad/s and 0.0004), so the grid's resolution (< 0.1 % in M) is far below the tolerances."""
     w_axis, z_axis = np.linspace(4, 20, 33), np.linspace(0.3, 2, 35)
-    for _ in range(3):
+    for _ in range(4):
         W, Z = (a.ravel() for a in np.meshgrid(w_axis, z_axis))
         G = _responses(t, F, W, Z)
         K = (G * G).sum(0) / (G * eps[:, None]).sum(0)
         res = ((G / K - eps[:, None]) ** 2).sum(0)
         i = res.argmin()
         dw, dz = (w_axis[1] - w_axis[0]), (z_axis[1] - z_axis[0])
-        w_axis = np.linspace(W[i] - dw, W[i] + dw, 21)
-        z_axis = np.linspace(Z[i] - dz, Z[i] + dz, 21)
+        w_axis = np.linspace(W[i] - dw, W[i] + dw, 11)
+        z_axis = np.linspace(Z[i] - dz, Z[i] + dz, 11)
     M = K[i] / W[i] ** 2
     return M, 2 * Z[i] * W[i] * M, K[i], np.sqrt(res[i] / t.size)
 
@@ -146,11 +149,10 @@ def test_i2_the_steady_yield_is_the_designed_one(runs):
 
 def test_the_identification_recovers_the_designed_impedance_from_x_d(runs):
     """The fit is sound: on the impedance trajectory itself it returns M_d, D_d, K_d, so what
-    it reports for the arm is the arm (its tracking error), not the method. (The fit's
-    semi-implicit Euler responses against the exactly discretised x_d cost 0.2 % in M.)"""
+    it reports for the arm is the arm (its tracking error), not the method."""
     M, D, K, _ = runs["flexible"]["ident_x_d"]
-    assert (M, D, K) == (pytest.approx(1.0, rel=5e-3), pytest.approx(20.0, rel=5e-3),
-                         pytest.approx(100.0, rel=5e-3))
+    assert (M, D, K) == (pytest.approx(1.0, rel=1e-6), pytest.approx(20.0, rel=1e-6),
+                         pytest.approx(100.0, rel=1e-6))
 
 
 def test_the_apparent_impedance_matches_the_designed_one(runs):
