@@ -90,9 +90,11 @@ def stop(procs) -> list[tuple[int, str]]:
     return results
 
 
-def run_processes(procs, topics: dict, count: int, linger_s: float = 0.0) -> dict:
-    """Spin a listener until every topic of ``topics`` ({name: type}) has ``count`` messages
-    (30 s at most), stop ``procs`` with SIGINT; each must exit 0. Returns the counts."""
+def run_processes(procs, topics: dict, count: int, linger_s: float = 0.0,
+                  readers: int = 0) -> dict:
+    """Spin a listener until every topic of ``topics`` ({name: type}) has ``readers``
+    subscriptions (the listener's included) and then ``count`` more messages (30 s at most
+    each), stop ``procs`` with SIGINT; each must exit 0. Returns the counts."""
     h = RosHarness()
     listener = h.add(Node("listener", context=h.context))
     got = dict.fromkeys(topics, 0)
@@ -102,12 +104,17 @@ def run_processes(procs, topics: dict, count: int, linger_s: float = 0.0) -> dic
     for topic, msgtype in topics.items():
         listener.create_subscription(msgtype, topic, counter(topic), 100)
     try:
-        ok = h.spin_until(lambda: min(got.values()) >= count, timeout_s=30.0)
+        ok = h.spin_until(lambda: all(listener.count_subscribers(t) >= readers for t in topics),
+                          timeout_s=30.0)
+        got.update(dict.fromkeys(topics, 0))
+        ok = ok and h.spin_until(lambda: min(got.values()) >= count, timeout_s=30.0)
         h.spin_for(linger_s)
     finally:
+        subscriptions = {t: listener.count_subscribers(t) for t in topics}
         results = stop(procs)
         h.close()
-    assert ok, f"published {got}; output: {[r[1] for r in results]}"
+    assert ok, (f"subscriptions {subscriptions} (wanted {readers}), published {got}; "
+                f"output: {[r[1] for r in results]}")
     for code, out in results:
         assert code == 0, out
     return got
@@ -123,9 +130,10 @@ def test_executables_publish_and_exit_on_sigint(install, law, tmp_path):
     procs = [start(prefix, env, "recorder", scenario, "-p", f"recorder:output:={bag}"),
              start(prefix, env, "plant_sim", scenario), start(prefix, env, law, scenario)]
     command = f"commands/{LAWS.get(law).output}"
-    # linger: the recorder process may match the publishers later than the listener did
+    # readers: the listener, the recorder and the plant or the law; then 100 samples and a
+    # linger, since the recorder's side of the match may complete after the graph shows it
     run_processes(procs, {"joint_states": JointState, command: Float64MultiArray},
-                  100, linger_s=1.0)
+                  100, linger_s=1.0, readers=3)
     topics = read_topics(bag)  # closed cleanly: metadata.yaml matches the file
     assert len(topics["/joint_states"]) >= 100 and len(topics[f"/{command}"]) >= 100
 
