@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from conftest import CONFIG
+from parallel import simulate_all
 from robotctl_ros.analysis.metrics import total_variation
-from robotctl_ros.runner import simulate
 from robotctl_ros.scenario import load_scenario, with_overrides
 
 OFFSET = np.array([0.05, -0.05, 0.05])
@@ -33,8 +33,9 @@ def scenario(law, plant, offset):
 @pytest.fixture(scope="module")
 def runs():
     out = {}
+    records = simulate_all({case: (scenario(*case), 10.0) for case in CASES})
     for case in CASES:
-        rec = simulate(scenario(*case), 10.0)
+        rec = records[case]
         win = rec.t >= 1.0
         sig = {g: np.array([rec.signal(f"{g}.{j}") for j in rec.joint_names]).T
                for g in ("s", "Kp", "Ki", "tau_1")}

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from conftest import CONFIG
+from parallel import simulate_all
 from plant_sim.integrators import rk4_zoh
-from robotctl_ros.runner import simulate
 from robotctl_ros.scenario import load_scenario, with_overrides
 
 SCENARIO = load_scenario(CONFIG / "scara_rbfnn_fsmc.yaml")
@@ -82,10 +82,9 @@ def test_substep_convergence(scenario_file):
     error is 0.05 % of the 0.02 reach band. (Coulomb sgn(q̇) limits RK4's order here.)"""
     scen = load_scenario(scenario_file("scara_rbfnn_fsmc"))
 
-    def run(substeps):
-        return simulate(with_overrides(scen, "plant_sim", {"substeps": substeps}), 10.0).q
-
-    q1, q8, q16 = run(1), run(8), run(16)
+    runs = simulate_all({n: (with_overrides(scen, "plant_sim", {"substeps": n}), 10.0)
+                         for n in (16, 8, 1)})
+    q1, q8, q16 = runs[1].q, runs[8].q, runs[16].q
     assert np.abs(q1 - q16).max() < 1e-5
     assert np.abs(q8 - q16).max() < 1e-6
 
