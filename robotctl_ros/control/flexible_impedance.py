@@ -152,10 +152,12 @@ class RigidImpedance(ControlLaw):
         return Tracking(tau1, y, w1, w2, H, M, J_e, J_inv, xt, dxt, e_t, det)
 
     def tau2(self, tr: Tracking, dphi, F, eps, deps, G) -> np.ndarray:
+        """τ2 [N·m]: none on the rigid model."""
         return np.zeros(TASK)
 
-    def design(self, phi) -> np.ndarray | None:
-        return None
+    def design(self, phi) -> np.ndarray:
+        """τ2's gain, designed once at the first sample: none here (an empty matrix)."""
+        return np.zeros((TASK, 0))
 
     def step(self, t, state, measured, desired):
         p = self.params
@@ -215,7 +217,7 @@ class FlexibleImpedance(RigidImpedance):
         trajectory's distance to its rest (autonomous, eq. 7), cost Q_x ‖x̃‖² + Q_e ‖e - e_d‖²
         + ‖τ2‖². F drops out of these coordinates (it only moves the rest point)."""
         if self.params.tau2 != "lqr":
-            return None
+            return super().design(phi)
         n, m, phi0 = self.n, self.m, np.array(phi, dtype=float)
         x0, J, _ = self.model.end_effector(phi0, np.zeros(n))
         J_inv = np.linalg.inv(J[:, :TASK])
