@@ -3,7 +3,8 @@
 # Values: ../shared/models/flexible_arms.md part B: plant B.1.2 (PUBLIC, De Luca-Siciliano),
 # scenario B.2.3 and gains B.3.5 (PROPOSED there; tuned here, see README). τ2 = lqr is this
 # project's reading of the indirect compensation (33); tau2: scalar is the literal identity.
-# The same file serves ros2 run, robotctl and tests. The rigid-model baseline: two_link_rigid_impedance.yaml.
+# The same file serves ros2 run, robotctl and tests. The rigid-model baseline:
+# two_link_rigid_impedance.yaml.
 /**:
   ros__parameters:
     use_sim_time: true

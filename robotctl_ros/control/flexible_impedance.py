@@ -151,9 +151,9 @@ class RigidImpedance(ControlLaw):
         tau1 = H[:TASK] - J_th.T @ F - self._Kp @ y
         return Tracking(tau1, y, w1, w2, H, M, J_e, J_inv, xt, dxt, e_t, det)
 
-    def tau2(self, tr: Tracking, dphi, F, eps, deps, G) -> np.ndarray:
+    def tau2(self, tr: Tracking, dphi, F, eps, deps, G) -> np.ndarray | float:
         """τ2 [N·m]: none on the rigid model."""
-        return np.zeros(TASK)
+        return 0.0
 
     def design(self, phi) -> np.ndarray:
         """τ2's gain, designed once at the first sample: none here (an empty matrix)."""
@@ -200,11 +200,15 @@ class FlexibleImpedance(RigidImpedance):
             self._Kv = np.diag(params.K_v)
         self._K_ee_inv = np.linalg.inv(self.model.K[TASK:, TASK:])
         self._K_d_inv = np.linalg.inv(self.impedance.K_d)
+        self.tau2 = self._tau2_scalar if params.tau2 == "scalar" else self._tau2_lqr
 
-    def tau2(self, tr, dphi, F, eps, deps, G):
-        if self.params.tau2 == "scalar":
-            beta = tr.w2 @ (tr.H[TASK:] - tr.J_e.T @ F - self._Kv @ tr.w2)
-            return beta * tr.y / (tr.y @ tr.y + self.params.epsilon)
+    def _tau2_scalar(self, tr, dphi, F, eps, deps, G):
+        """τ2 = β y / (yᵀy + ε), β = w2ᵀ (H_e - J_eᵀ F - K_v w2) (eq. 33, scalar reading)."""
+        beta = tr.w2 @ (tr.H[TASK:] - tr.J_e.T @ F - self._Kv @ tr.w2)
+        return beta * tr.y / (tr.y @ tr.y + self.params.epsilon)
+
+    def _tau2_lqr(self, tr, dphi, F, eps, deps, G):
+        """τ2 = -G [δφ; δφ̇; ξ] (the lqr reading, gain from :meth:`design`)."""
         de = dphi[TASK:]
         xi = np.concatenate([eps - self._K_d_inv @ F, deps])
         delta = np.concatenate([tr.J_inv @ (tr.x_tilde - tr.J_e @ tr.e_t), tr.e_t,
