@@ -28,6 +28,7 @@ def rig(scenario_file):
     pub = fake.create_publisher(JointState, "joint_states", 100)
     clock = fake.create_publisher(Clock, "/clock", 10)
     assert h.spin_until(lambda: pub.get_subscription_count() > 0 and
+                        clock.get_subscription_count() > 0 and
                         ctrl.pub_command.get_subscription_count() > 0)
     yield h, ctrl, pub, clock, commands
     h.close()
@@ -105,7 +106,9 @@ def test_discovery_races_lose_no_command_and_duplicate_none(scenario_file):
         ctrl = h.add(ControllerNode("rbfnn_fuzzy_smc", context=h.context))
         fake = h.add(Node("fake_plant", context=h.context))
         pub = fake.create_publisher(JointState, "joint_states", 100)
-        assert h.spin_until(lambda: pub.get_subscription_count() > 0)
+        clock = fake.create_publisher(Clock, "/clock", 10)   # a simulator's clock, at 0
+        assert h.spin_until(lambda: pub.get_subscription_count() > 0 and
+                            clock.get_subscription_count() > 0)
         state0 = joint_state_msg(0, NAMES, [0.1, 0.2, 0.3], [0.0, 0.0, 0.0])
         pub.publish(state0)
         h.spin_for(0.2)

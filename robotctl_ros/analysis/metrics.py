@@ -56,13 +56,24 @@ def observer_metrics(rec: RunRecord, win: np.ndarray) -> dict[str, Any]:
             "settle_1pct_s": settle_time(rec.t, norm, 0.01)}
 
 
-def loop_summary(diagnostics: list[Any]) -> dict[str, dict[str, float]]:
+def _value(text: str) -> int | float | str:
+    """A diagnostics value: an integer (counts, stamps in ns stay exact), a number, or text
+    (lifecycle state, clock status)."""
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
+def loop_summary(diagnostics: list[Any]) -> dict[str, dict[str, Any]]:
     """``{status name: {key: value}}`` from the last DiagnosticArray status of each loop
     (``/diagnostics`` of a ROS run; the statistics are cumulative, so the last is the run's)."""
-    out: dict[str, dict[str, float]] = {}
+    out: dict[str, dict[str, Any]] = {}
     for msg in diagnostics:
         for status in msg.status:
-            out[status.name] = {kv.key: float(kv.value) for kv in status.values}
+            out[status.name] = {kv.key: _value(kv.value) for kv in status.values}
     return out
 
 

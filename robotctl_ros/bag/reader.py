@@ -67,11 +67,23 @@ def _by_stamp(messages: list[Any]) -> dict[int, Any]:
     return {stamp_ns(m): m for m in messages}
 
 
+def _time_origin_ns(diagnostics: list[Any], fallback: int) -> int:
+    """The stamp the controller took as t = 0 (``time_origin_ns`` on /diagnostics, the first
+    activation's); ``fallback`` in a bag without it. 0 in simulation."""
+    for msg in diagnostics:
+        for status in msg.status:
+            for kv in status.values:
+                if kv.key == "time_origin_ns" and kv.value.isdigit():
+                    return int(kv.value)
+    return fallback
+
+
 def record_from_topics(topics: dict[str, list[Any]], path: str | Path = "") -> RunRecord:
     """The RunRecord of a bag's contract topics: sample k = the k-th distinct joint_states
     stamp; its command is the k-th command (lockstep pairing), its true state, reference,
     signals, plant outputs and observer estimate those stamped k. Without
-    ground_truth/joint_states (a hardware run) the state is the measured one."""
+    ground_truth/joint_states (a hardware run) the state is the measured one. Time is counted
+    from the controller's time origin (a hardware run's wall-clock stamps start at 0 s)."""
     need = ["/joint_states", "/reference", "/controller/state"]
     cmd_topic = next((t for t in topics if t.startswith("/commands/")), None)
     missing = [t for t in need if not topics.get(t)] + ([] if cmd_topic else ["/commands/*"])
@@ -94,6 +106,8 @@ def record_from_topics(topics: dict[str, list[Any]], path: str | Path = "") -> R
     joints = tuple(topics["/reference"][0].name)
     labels = tuple(topics["/controller/state"][0].name)
     out_labels = tuple(topics["/plant/outputs"][0].name) if outputs else ()
+    origin = _time_origin_ns(topics.get("/diagnostics", []),
+                             pairs[0][0] if pairs else 0)
     stamps = np.array([t for t, _ in pairs])
     period_ns = int(np.median(np.diff(stamps))) if stamps.size > 1 else 0
     rec = RecordBuilder(joints, period_ns * 1e-9, labels, len(states), out_labels,
@@ -107,7 +121,7 @@ def record_from_topics(topics: dict[str, list[Any]], path: str | Path = "") -> R
 
     for stamp, command in pairs:
         g, r, c = truth[stamp], refs[stamp], sigs[stamp]
-        rec.add(stamp * 1e-9, pick(g, "position"), pick(g, "velocity"), command.data,
+        rec.add((stamp - origin) * 1e-9, pick(g, "position"), pick(g, "velocity"), command.data,
                 r.position, r.velocity, c.position,
                 outputs[stamp].position if outputs else (),
                 pick(estimates[stamp], "velocity") if estimates else None)

@@ -70,6 +70,11 @@ class ControlLaw:
     def initial_state(self) -> Any:
         raise NotImplementedError
 
+    def safe_command(self) -> np.ndarray:
+        """What a controller sends once when it stops commanding (deactivation): zero effort
+        or zero voltage, (n,)."""
+        return np.zeros(self.n)
+
     def step(self, t: float, state: Any, measured: Measured,
              desired: Desired) -> tuple[Any, np.ndarray, np.ndarray]:
         """(next state, u (n,), signals (len(signal_labels),)) for the sample at time t [s]."""

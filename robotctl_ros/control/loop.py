@@ -14,6 +14,7 @@ import numpy as np
 from robotctl_ros.control import LAWS, ControlLaw, Measured
 from robotctl_ros.models import MODELS
 from robotctl_ros.params import REQUIRED, ParameterError, build, reject_unknown, spec
+from robotctl_ros.qos import ControllerQos
 from robotctl_ros.realtime import RealtimeParams
 from robotctl_ros.reference import REFERENCES, Desired, Reference
 
@@ -32,6 +33,9 @@ class ControllerParams:
                                   strict_low=True)
     realtime: RealtimeParams = spec(RealtimeParams, "OS real-time setup of the controller's "
                                     "process (priority, lock_memory; spin_us is the plant's)")
+    autostart: bool = spec(True, "configure and activate at start (false: wait for the "
+                           "lifecycle transitions, as a hardware bring-up does)")
+    qos: ControllerQos = spec(ControllerQos, "QoS of the controller's topics")
 
 
 class ControlOutput(NamedTuple):
@@ -51,8 +55,11 @@ class ControlLoop:
         self.model = model  # the nominal model, if the scenario names one
         self.joint_names = tuple(params.joint_names)
         self.state: Any = law.initial_state()
-
         self.reference_names = reference.names(self.joint_names)
+
+    def reset(self) -> None:
+        """The law state of a new run (a controller activated again starts afresh)."""
+        self.state = self.law.initial_state()
 
     @property
     def signal_labels(self) -> tuple[str, ...]:

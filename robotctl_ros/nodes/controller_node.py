@@ -9,6 +9,12 @@ for a task-space reference) and ``controller/state`` (JointState whose ``name`` 
 labels such as ``s.joint1`` and ``position`` their values: a stamped, labelled, numeric
 standard message every ROS tool plots). Headers carry the sample's stamp.
 
+A managed (lifecycle) node (:mod:`robotctl_ros.nodes.managed`): it commands only while active.
+Time origin: the laws and the reference see t = stamp - t0, t0 the stamp of the first sample
+answered after activation (in simulation sample 0 at 0 s, so t is the simulated time; on
+hardware, wall-clock stamps from any epoch give the same trajectory); t0 is logged and on
+``/diagnostics`` (``time_origin_ns``). QoS of every topic from the ``qos.*`` parameters.
+
 Each sample stamp is answered once; a state that repeats or precedes the last stamp is not
 answered again, and one older than ``state_timeout_s`` on the node clock or with missing /
 non-finite values is refused with an error naming the topic, and no command is sent for it; so
@@ -27,14 +33,8 @@ from std_msgs.msg import Float64MultiArray
 
 from plant_sim.simulator import seconds
 from robotctl_ros.control.base import ControlLawError
-from robotctl_ros.control.loop import parse_controller_node
-from robotctl_ros.nodes.conversions import (
-    QOS_DEPTH,
-    Outbox,
-    StateError,
-    fill_joint_state,
-    stamp_ns,
-)
+from robotctl_ros.control.loop import ControlLoop, parse_controller_node
+from robotctl_ros.nodes.conversions import Outbox, StateError, fill_joint_state, stamp_ns
 from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns
 from robotctl_ros.nodes.intake import Intake, IntakeNode
 from robotctl_ros.nodes.ros_params import declare_section, declare_validated, override_values
@@ -46,8 +46,8 @@ class ControllerNode(IntakeNode):
     def __init__(self, law_kind: str | None = None, **node_kwargs):
         node_kwargs.setdefault("node_name", CONTROLLER_NODE)
         super().__init__(**node_kwargs)
-        self.loop = parse_controller_node(override_values(self), self.get_name(), law_kind,
-                                          ROS_BUILTIN)
+        self._law_kind = law_kind
+        self.loop: ControlLoop | None = self._parse()
         law, ref = self.loop.law, self.loop.reference
         declare_validated(self, self.loop.params)
         declare_section(self, "law", law.kind, law.params)
@@ -57,22 +57,68 @@ class ControllerNode(IntakeNode):
         self.joint_names = self.loop.joint_names
         self.signal_labels = list(self.loop.signal_labels)
         self.intake = Intake(self, self.joint_names, self.loop.params.state_timeout_s)
-        self._last_ns = -1
+        self.time_origin_ns: int | None = None   # stamp of the first sample answered since
+        self._last_ns = -1                        # activation: the laws' t = 0
         self._matched_at_answer = 0
         self._outbox = Outbox()
-        self.pub_command = self.create_publisher(Float64MultiArray, f"commands/{law.output}",
-                                                 QOS_DEPTH)
-        self.pub_reference = self.create_publisher(JointState, "reference", QOS_DEPTH)
-        self.pub_signals = self.create_publisher(JointState, "controller/state", QOS_DEPTH)
         self._wrench: tuple[int, np.ndarray] | None = None
-        if law.needs_wrench:
-            self.create_subscription(WrenchStamped, "wrench", self._on_wrench, QOS_DEPTH)
-        self.create_subscription(JointState, "joint_states", self._on_state, QOS_DEPTH)
-        self.diagnostics = LoopDiagnostics(self, "control", self.loop.params.period_s)
+        self._input_subs: list = []
+        self.pub_command = self.pub_reference = self.pub_signals = None
+        self.diagnostics = LoopDiagnostics(self, "control", self.loop.params.period_s,
+                                           status=self.status)
         for line in setup_realtime(self.loop.params.realtime):
             self.get_logger().warning(line) if "refused" in line else self.get_logger().info(line)
         self.get_logger().info(f"law '{law.kind}' on {list(self.joint_names)}, "
                                f"reference '{ref.kind}', output commands/{law.output}")
+        self.start(self.loop.params.autostart)
+
+    def _parse(self) -> ControlLoop:
+        """The validated parameters as a ready loop (one-off design work included)."""
+        return parse_controller_node(override_values(self), self.get_name(), self._law_kind,
+                                     ROS_BUILTIN)
+
+    # -- lifecycle --------------------------------------------------------------------------
+    def configure(self) -> None:
+        if self.loop is None:       # configured again after a cleanup: a fresh loop
+            self.loop = self._parse()
+        law, qos = self.loop.law, self.loop.params.qos
+        self.pub_command = self.advertise(Float64MultiArray, f"commands/{law.output}",
+                                          qos.command, "qos.command.reliability")
+        self.pub_reference = self.advertise(JointState, "reference", qos.telemetry,
+                                            "qos.telemetry.reliability")
+        self.pub_signals = self.advertise(JointState, "controller/state", qos.telemetry,
+                                          "qos.telemetry.reliability")
+        self._input_subs = [self.subscribe(JointState, "joint_states", self._on_state,
+                                              qos.state, "qos.state.reliability")]
+        if law.needs_wrench:
+            self._input_subs.append(self.subscribe(WrenchStamped, "wrench", self._on_wrench,
+                                                      qos.state, "qos.state.reliability"))
+
+    def activate(self) -> None:
+        self.loop.reset()
+        self.time_origin_ns = None
+        self._last_ns = -1
+        self._wrench = None
+
+    def deactivate(self) -> None:
+        u = self.loop.law.safe_command()
+        self.pub_command.publish(self._outbox.command(u))
+        self.get_logger().info(f"deactivated: safe command {u.tolist()} sent on "
+                               f"{self.pub_command.topic_name}; law state kept")
+
+    def cleanup(self) -> None:
+        for sub in self._input_subs:
+            self.destroy_subscription(sub)
+        for pub in (self.pub_command, self.pub_reference, self.pub_signals):
+            self.destroy_publisher(pub)
+        self._input_subs = []
+        self.pub_command = self.pub_reference = self.pub_signals = None
+        self.loop = None
+
+    def status(self) -> dict[str, str]:
+        out = super().status()
+        out["time_origin_ns"] = "none" if self.time_origin_ns is None else str(self.time_origin_ns)
+        return out
 
     def _answer_again(self) -> None:
         """A re-send of the sample answered last. Reliable delivery reached every subscriber
@@ -114,6 +160,8 @@ class ControllerNode(IntakeNode):
         return effort, wrench
 
     def _on_state(self, msg: JointState) -> None:
+        if not self.active:
+            return
         start = now_ns()
         state = self.intake.read(msg, "no command sent")
         if state is None:
@@ -135,16 +183,22 @@ class ControllerNode(IntakeNode):
         inputs = self._inputs(msg, t_ns)
         if inputs is None:
             return
+        origin = t_ns if self.time_origin_ns is None else self.time_origin_ns
+        t = seconds(t_ns - origin)
         try:
-            out = self.loop.step(seconds(t_ns), q, dq, *inputs)
+            out = self.loop.step(t, q, dq, *inputs)
         except ControlLawError as err:
-            self.intake.refuse(f"law '{self.loop.law.kind}' at t = {seconds(t_ns):.6f} s: "
-                               f"{err}; no command sent")
+            self.intake.refuse(f"law '{self.loop.law.kind}' at t = {t:.6f} s: {err}; no "
+                               f"command sent")
             return
         if not np.isfinite(out.u).all():
             self.intake.refuse(f"law '{self.loop.law.kind}' produced a non-finite command "
-                               f"{out.u.tolist()} at t = {seconds(t_ns):.6f} s; not sent")
+                               f"{out.u.tolist()} at t = {t:.6f} s; not sent")
             return
+        if self.time_origin_ns is None:
+            self.time_origin_ns = origin
+            self.get_logger().info(f"time origin: the laws' t = 0 is the stamp {origin} ns "
+                                   f"({seconds(origin):.6f} s) of the first sample answered")
         self._last_ns = t_ns
         self._matched_at_answer = matched
         box = self._outbox

@@ -1,23 +1,29 @@
 """Joint states into a node that acts on each sample (controller, observer): read by joint name,
-refused if unusable or stale, every refusal counted and logged naming the topic and problem."""
+refused if unusable, stale, from the future or timed by a clock that is not running; every
+refusal counted and logged naming the topic and problem."""
 from __future__ import annotations
 
 import numpy as np
-from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from robotctl_ros.nodes.conversions import JointStateReader, StateError
+from robotctl_ros.nodes.managed import ManagedNode
+
+CLOCK_TOPIC = "/clock"
 
 
 class Intake:
-    def __init__(self, node: Node, joint_names, timeout_s: float, need_velocity: bool = True,
-                 topic: str = "joint_states"):
+    def __init__(self, node: ManagedNode, joint_names, timeout_s: float,
+                 need_velocity: bool = True, topic: str = "joint_states"):
         self.node = node
         self.topic = topic
         self.reader = JointStateReader(joint_names, topic, need_velocity)
         self.timeout_ns = round(timeout_s * 1e9)
         self.rejected = 0
         self.last_rejection = ""
+        #: "wall" (use_sim_time false), "running" (a /clock has been seen), "waiting" (sim
+        #: time, clock at 0 with a /clock publisher: sample 0) or "missing" (no /clock at all)
+        self.clock_status = "wall"
 
     def refuse(self, problem: str) -> None:
         self.rejected += 1
@@ -32,20 +38,50 @@ class Intake:
             self.refuse(f"{err}; {consequence}")
             return None
 
+    def _clock_ns(self, consequence: str) -> int | None:
+        """The node clock, or None after a refusal: with use_sim_time a clock that reads 0
+        while nobody publishes /clock is not a clock (a hardware driver's stamps need
+        use_sim_time:=false)."""
+        clock = self.node.get_clock()
+        now = clock.now().nanoseconds
+        if not clock.ros_time_is_active:
+            self.clock_status = "wall"
+        elif now > 0:
+            self.clock_status = "running"
+        elif self.node.count_publishers(CLOCK_TOPIC) == 0:
+            self.clock_status = "missing"
+            self.refuse(f"{self.topic}: use_sim_time is true but nothing publishes "
+                        f"{CLOCK_TOPIC}, so the node clock stands at 0 and no stamp can be "
+                        f"checked; run with use_sim_time:=false against a hardware driver "
+                        f"(wall-clock stamps); {consequence}")
+            return None
+        else:
+            self.clock_status = "waiting"
+        return now
+
     def fresh(self, t_ns: int, consequence: str) -> bool:
         """Whether the stamp is within ``state_timeout_s`` of the node clock (sim or wall
-        time); a stale one is refused."""
-        age_ns = self.node.get_clock().now().nanoseconds - t_ns
+        time), in the past or the future; any other is refused."""
+        now = self._clock_ns(consequence)
+        if now is None:
+            return False
+        age_ns = now - t_ns
         if age_ns > self.timeout_ns:
             self.refuse(f"{self.topic}: stale sample (stamp {t_ns * 1e-9:.6f} s is "
                         f"{age_ns * 1e-9:.3f} s old > state_timeout_s); {consequence}")
             return False
+        if -age_ns > self.timeout_ns:
+            self.refuse(f"{self.topic}: sample from the future (stamp {t_ns * 1e-9:.6f} s is "
+                        f"{-age_ns * 1e-9:.3f} s ahead of the node clock > state_timeout_s: "
+                        f"is the publisher on another clock, or use_sim_time wrong?); "
+                        f"{consequence}")
+            return False
         return True
 
 
-class IntakeNode(Node):
-    """Base of the nodes that own an :class:`Intake` (``self.intake``): their refusal count
-    and last reason, for tests and diagnostics."""
+class IntakeNode(ManagedNode):
+    """Base of the managed nodes that own an :class:`Intake` (``self.intake``): their refusal
+    count and last reason, for tests and diagnostics."""
 
     intake: Intake
 
@@ -56,3 +92,9 @@ class IntakeNode(Node):
     @property
     def last_rejection(self) -> str:
         return self.intake.last_rejection
+
+    def status(self) -> dict[str, str]:
+        """Node state beyond the loop statistics, for /diagnostics."""
+        return {"lifecycle": self.lifecycle_state, "clock": self.intake.clock_status,
+                "rejected": str(self.intake.rejected),
+                "qos_mismatches": str(self.qos_mismatches)}

@@ -9,12 +9,15 @@ applied effort, same stamp. A controller that needs rates has its ``joint_states
 estimate; an earlier stamp is ignored; a message with missing or non-finite positions or effort,
 or older than ``state_timeout_s``, is refused with an error naming the topic and nothing is
 published for it (the estimate is not advanced).
+
+A managed (lifecycle) node like the controller (:mod:`robotctl_ros.nodes.managed`): it
+estimates only while active, and starts again from x̂0 when activated again.
 """
 from __future__ import annotations
 
 from sensor_msgs.msg import JointState
 
-from robotctl_ros.nodes.conversions import QOS_DEPTH, Outbox, StateError, fill_joint_state
+from robotctl_ros.nodes.conversions import Outbox, StateError, fill_joint_state
 from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns
 from robotctl_ros.nodes.intake import Intake, IntakeNode
 from robotctl_ros.nodes.ros_params import declare_validated, override_values
@@ -29,18 +32,41 @@ class ObserverNode(IntakeNode):
         super().__init__(**node_kwargs)
         self.observer = parse_observer_node(override_values(self), self.get_name(),
                                             ROS_BUILTIN)
-        declare_validated(self, self.observer.params)
+        params = self.observer.params
+        declare_validated(self, params)
         self.joint_names = self.observer.joint_names
-        self.intake = Intake(self, self.joint_names, self.observer.params.state_timeout_s,
+        self.intake = Intake(self, self.joint_names, params.state_timeout_s,
                              need_velocity=False)
         self._last_ns = -1
         self._outbox = Outbox()
-        self.pub = self.create_publisher(JointState, "observer/joint_states", QOS_DEPTH)
-        self.create_subscription(JointState, "joint_states", self._on_state, QOS_DEPTH)
-        self.diagnostics = LoopDiagnostics(self, "estimate", self.observer.params.max_step_s)
+        self.pub = self._sub = None
+        self.diagnostics = LoopDiagnostics(self, "estimate", params.max_step_s,
+                                           status=self.status)
         self.get_logger().info(f"observing {list(self.joint_names)} on joint_states")
+        self.start(params.autostart)
+
+    def configure(self) -> None:
+        qos = self.observer.params.qos
+        self.pub = self.advertise(JointState, "observer/joint_states", qos.estimate,
+                                  "qos.estimate.reliability")
+        self._sub = self.subscribe(JointState, "joint_states", self._on_state, qos.state,
+                                   "qos.state.reliability")
+
+    def activate(self) -> None:
+        self.observer.reset()
+        self._last_ns = -1
+
+    def deactivate(self) -> None:
+        pass   # nothing to send: the estimate simply stops
+
+    def cleanup(self) -> None:
+        self.destroy_publisher(self.pub)
+        self.destroy_subscription(self._sub)
+        self.pub = self._sub = None
 
     def _on_state(self, msg: JointState) -> None:
+        if not self.active:
+            return
         start = now_ns()
         skipped = "estimate not advanced, nothing published"
         state = self.intake.read(msg, skipped)

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import json
 import signal
+import sys
 import threading
 import time
 from collections.abc import Callable
@@ -12,6 +13,9 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
+
+from robotctl_ros.nodes.managed import ManagedNode
+from robotctl_ros.params import ParameterError
 
 
 def make_executor(context=None):
@@ -35,7 +39,12 @@ def run_node(factory: Callable[[], Node], args=None, graceful: bool = False) -> 
         signal.signal(sig, lambda *_: stop.set())
     node = executor = None
     try:
-        node = factory()
+        try:
+            node = factory()
+        except ParameterError as err:
+            # a one-line reason, no traceback: the parameters are the user's to fix
+            print(f"[ERROR] {err}", file=sys.stderr, flush=True)
+            raise SystemExit(1) from None
         executor = make_executor()
         executor.add_node(node)
 
@@ -58,6 +67,8 @@ def run_node(factory: Callable[[], Node], args=None, graceful: bool = False) -> 
         pass
     finally:
         if node is not None:
+            if isinstance(node, ManagedNode) and rclpy.ok(context=node.context):
+                node.on_exit()
             _final_statistics(node, executor)
             node.destroy_node()
         rclpy.try_shutdown()

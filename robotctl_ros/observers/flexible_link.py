@@ -23,6 +23,7 @@ import numpy as np
 
 from robotctl_ros.models.flexible_link import FlexibleLinkModel, FlexibleLinkParams
 from robotctl_ros.params import REQUIRED, ParameterError, build, reject_unknown, require_size, spec
+from robotctl_ros.qos import ObserverQos
 
 
 @dataclass(frozen=True)
@@ -40,6 +41,9 @@ class ObserverParams:
                              low=0.0, strict_low=True)
     state_timeout_s: float = spec(0.5, "joint states older than this are refused as stale",
                                   unit="s", low=0.0, strict_low=True)
+    autostart: bool = spec(True, "configure and activate at start (false: wait for the "
+                           "lifecycle transitions)")
+    qos: ObserverQos = spec(ObserverQos, "QoS of the observer's topics")
 
 
 class FlexibleLinkObserver:
@@ -55,7 +59,11 @@ class FlexibleLinkObserver:
         require_size(f"{section}x_hat0", params.x_hat0, 2 * n, "state")
         self.joint_names = tuple(params.joint_names)
         self._K01, self._K02 = list(params.K01), list(params.K02)
-        self.x_hat = np.array(params.x_hat0, dtype=float)
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to x̂0 with no previous sample (a new run)."""
+        self.x_hat = np.array(self.params.x_hat0, dtype=float)
         self._last: tuple[int, np.ndarray] | None = None  # (stamp [ns], x1) of the last sample
 
     def derivative(self, x_hat: list[float], x1: list[float], tau: float) -> list[float]:
