@@ -37,6 +37,7 @@ setup(
             "flexible_impedance = robotctl_ros.nodes.executables:flexible_impedance",
             "rigid_impedance = robotctl_ros.nodes.executables:rigid_impedance",
             "flexible_observer = robotctl_ros.nodes.observer_node:main",
+            "example_driver = robotctl_ros.nodes.driver_node:main",
             "recorder = robotctl_ros.nodes.executables:recorder",
             "robotctl = robotctl_ros.cli:main",
         ],

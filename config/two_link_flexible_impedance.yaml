@@ -73,6 +73,8 @@ controller:
       tau2: lqr                        # PROPOSED reading of eq. (33) (README); 'scalar' is
       Q_x: 1.0e+6                      #   the literal identity (K_v, epsilon)
       Q_e: 1.0
+      design_posture: [0.0, 1.5707963267948966, 0.0, 0.0, 0.0, 0.0]   # = the arm's q0:
+      #                                  τ2 designed once at configure, not on the first sample
       tau_max: 10.0                    # N·m
 
 robotctl:

@@ -20,9 +20,14 @@ def test_every_loop_reports_its_statistics(scenario_file, tmp_path):
         for status in msg.status:
             last[status.name] = status
     assert set(last) == {"plant_sim: sample", "observer: estimate", "controller: control"}
+    node_status = {"lifecycle": "active", "clock": "running", "rejected": "0",
+                   "qos_mismatches": "0"}
+    extra = {"plant_sim: sample": {}, "observer: estimate": node_status,
+             "controller: control": {**node_status, "time_origin_ns": "0"}}
     for name, status in last.items():
-        values = {kv.key: float(kv.value) for kv in status.values}
+        values = {kv.key: float(kv.value) for kv in status.values[:len(KEYS)]}
         assert list(values) == list(KEYS), name
+        assert {kv.key: kv.value for kv in status.values[len(KEYS):]} == extra[name], name
         assert values["samples"] >= 1999, name              # 2000 samples at 10 kHz
         assert 0 < values["compute_p50_us"] <= values["compute_p99_us"] \
             <= values["compute_max_us"] < 1e6, name
@@ -31,7 +36,7 @@ def test_every_loop_reports_its_statistics(scenario_file, tmp_path):
         assert status.level in (0, 1) and status.hardware_id == name.split(":")[0]
     plant = {kv.key: float(kv.value) for kv in last["plant_sim: sample"].values}
     assert 0 < plant["latency_p50_us"] < 1e6               # sample out -> command back
-    ctrl = {kv.key: float(kv.value) for kv in last["controller: control"].values}
+    ctrl = {kv.key: float(kv.value) for kv in last["controller: control"].values[:len(KEYS)]}
     assert math.isnan(ctrl["latency_p50_us"])
     # the lockstep sample rate is far below 10 kHz: the loop cannot keep the nominal period
     assert plant["period_p50_us"] > 100.0

@@ -79,9 +79,9 @@ def _time_origin_ns(diagnostics: list[Any], fallback: int) -> int:
 
 
 def record_from_topics(topics: dict[str, list[Any]], path: str | Path = "") -> RunRecord:
-    """The RunRecord of a bag's contract topics: sample k = the k-th distinct joint_states
-    stamp; its command is the k-th command (lockstep pairing), its true state, reference,
-    signals, plant outputs and observer estimate those stamped k. Without
+    """The RunRecord of a bag's contract topics: sample k = the k-th reference the controller
+    published (one per answered state); its command is the k-th command, its true state,
+    signals, plant outputs and observer estimate those with the reference's stamp. Without
     ground_truth/joint_states (a hardware run) the state is the measured one. Time is counted
     from the controller's time origin (a hardware run's wall-clock stamps start at 0 s)."""
     need = ["/joint_states", "/reference", "/controller/state"]
@@ -100,9 +100,13 @@ def record_from_topics(topics: dict[str, list[Any]], path: str | Path = "") -> R
         if t not in seen:  # lockstep re-sends repeat a stamp
             seen.add(t)
             states.append(m)
-    wanted = [refs, sigs, truth] + [d for d in (outputs, estimates) if d]
-    pairs = [(stamp_ns(s), c) for s, c in zip(states, topics[cmd_topic], strict=False)
-             if all(stamp_ns(s) in d for d in wanted)]
+    wanted = [sigs, truth] + [d for d in (outputs, estimates) if d]
+    # the controller publishes each answered sample's command, then its reference (stamped):
+    # the i-th command belongs to the i-th reference, whatever samples went unanswered or
+    # were lost on the way (realtime, hardware); a safe command at deactivation has none
+    pairs = [(stamp_ns(r), c) for r, c in zip(topics["/reference"], topics[cmd_topic],
+                                              strict=False)
+             if all(stamp_ns(r) in d for d in wanted)]
     joints = tuple(topics["/reference"][0].name)
     labels = tuple(topics["/controller/state"][0].name)
     out_labels = tuple(topics["/plant/outputs"][0].name) if outputs else ()

@@ -74,6 +74,11 @@ class FlexibleImpedanceParams(RigidImpedanceParams):
                       low=0.0, strict_low=True)
     Q_e: float = spec(1.0, "tau2 lqr: weight of ‖e - e_d‖² against ‖τ2‖²", unit="(N·m/m)^2",
                       low=0.0)
+    design_posture: tuple[float, ...] = spec((), "tau2 lqr: the posture φ = [θ; e] the gain is "
+                                             "designed at, once, when the parameters are "
+                                             "validated (one per joint); empty: at the first "
+                                             "sample's measured posture (a 10-30 ms overrun)",
+                                             unit="rad, m")
 
 
 class Tracking(NamedTuple):
@@ -114,10 +119,11 @@ class RigidImpedance(ControlLaw):
         self.impedance = ImpedanceTrajectory(M_d, D_d, K_d, period_s)
         self._L1, self._Kp = np.diag(params.Lambda1), np.diag(params.K_p)
         self._section = section
+        self._G0: np.ndarray | None = np.zeros((TASK, 0))   # no τ2 on the rigid model
 
     def initial_state(self):
-        return np.zeros(TASK), np.zeros(TASK), None   # ε = x_d - x_c, ε̇, τ2's gain (designed
-        #                                                 at the first sample)
+        # ε = x_d - x_c, ε̇, τ2's gain (None: designed at the first sample)
+        return np.zeros(TASK), np.zeros(TASK), self._G0
 
     def tracking(self, phi, dphi, x_d, dx_d, ddx_d, F) -> Tracking:
         """τ1 of eq. (32) for the impedance trajectory (x_d, ẋ_d, ẍ_d) and the force F."""
@@ -155,9 +161,6 @@ class RigidImpedance(ControlLaw):
         """τ2 [N·m]: none on the rigid model."""
         return 0.0
 
-    def design(self, phi) -> np.ndarray:
-        """τ2's gain, designed once at the first sample: none here (an empty matrix)."""
-        return np.zeros((TASK, 0))
 
     def step(self, t, state, measured, desired):
         p = self.params
@@ -166,7 +169,7 @@ class RigidImpedance(ControlLaw):
         x_d, dx_d = desired.q + eps, desired.dq + deps
         ddx_d = desired.ddq + self.impedance.acceleration(eps, deps, F)
         phi, dphi = measured.q, measured.dq
-        if G is None:
+        if G is None:          # τ2 = lqr without a design posture: designed here, once
             G = self.design(phi)
         tr = self.tracking(phi, dphi, x_d, dx_d, ddx_d, F)
         tau = tr.tau1 + self.tau2(tr, dphi, F, eps, deps, G)
@@ -201,6 +204,12 @@ class FlexibleImpedance(RigidImpedance):
         self._K_ee_inv = np.linalg.inv(self.model.K[TASK:, TASK:])
         self._K_d_inv = np.linalg.inv(self.impedance.K_d)
         self.tau2 = self._tau2_scalar if params.tau2 == "scalar" else self._tau2_lqr
+        if params.tau2 == "lqr":
+            self._G0 = None
+            if params.design_posture:
+                require_size(f"{section}.design_posture", params.design_posture, self.n,
+                             "joint")
+                self._G0 = self.design(np.array(params.design_posture, dtype=float))
 
     def _tau2_scalar(self, tr, dphi, F, eps, deps, G):
         """τ2 = β y / (yᵀy + ε), β = w2ᵀ (H_e - J_eᵀ F - K_v w2) (eq. 33, scalar reading)."""
@@ -220,8 +229,6 @@ class FlexibleImpedance(RigidImpedance):
         φ (x_c = f(φ)), input τ2, state [δφ; δφ̇; ξ] with ξ = [ε - K_d⁻¹F; ε̇] the impedance
         trajectory's distance to its rest (autonomous, eq. 7), cost Q_x ‖x̃‖² + Q_e ‖e - e_d‖²
         + ‖τ2‖². F drops out of these coordinates (it only moves the rest point)."""
-        if self.params.tau2 != "lqr":
-            return super().design(phi)
         n, m, phi0 = self.n, self.m, np.array(phi, dtype=float)
         x0, J, _ = self.model.end_effector(phi0, np.zeros(n))
         J_inv = np.linalg.inv(J[:, :TASK])

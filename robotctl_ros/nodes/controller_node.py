@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 from geometry_msgs.msg import WrenchStamped
+from rclpy.duration import Duration
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
@@ -40,6 +41,9 @@ from robotctl_ros.nodes.intake import Intake, IntakeNode
 from robotctl_ros.nodes.ros_params import declare_section, declare_validated, override_values
 from robotctl_ros.realtime import setup_realtime
 from robotctl_ros.scenario import CONTROLLER_NODE, ROS_BUILTIN
+
+#: how long deactivation waits for reliable subscribers to acknowledge the safe command
+SAFE_ACK_S = 0.2
 
 
 class ControllerNode(IntakeNode):
@@ -62,6 +66,7 @@ class ControllerNode(IntakeNode):
         self._matched_at_answer = 0
         self._outbox = Outbox()
         self._wrench: tuple[int, np.ndarray] | None = None
+        self._waiting: JointState | None = None   # a state whose wrench has not arrived
         self._input_subs: list = []
         self.pub_command = self.pub_reference = self.pub_signals = None
         self.diagnostics = LoopDiagnostics(self, "control", self.loop.params.period_s,
@@ -98,13 +103,16 @@ class ControllerNode(IntakeNode):
         self.loop.reset()
         self.time_origin_ns = None
         self._last_ns = -1
-        self._wrench = None
+        self._wrench = self._waiting = None
 
     def deactivate(self) -> None:
         u = self.loop.law.safe_command()
         self.pub_command.publish(self._outbox.command(u))
+        acked = self.pub_command.wait_for_all_acked(Duration(seconds=SAFE_ACK_S))
         self.get_logger().info(f"deactivated: safe command {u.tolist()} sent on "
-                               f"{self.pub_command.topic_name}; law state kept")
+                               f"{self.pub_command.topic_name}"
+                               f"{'' if acked else f' (not acknowledged within {SAFE_ACK_S} s)'}"
+                               f"; law state kept")
 
     def cleanup(self) -> None:
         for sub in self._input_subs:
@@ -135,10 +143,15 @@ class ControllerNode(IntakeNode):
         f, tq = msg.wrench.force, msg.wrench.torque
         self._wrench = (stamp_ns(msg.header.stamp),
                         np.array([f.x, f.y, f.z, tq.x, tq.y, tq.z]))
+        waiting = self._waiting
+        if waiting is not None and stamp_ns(waiting.header.stamp) == self._wrench[0]:
+            self._waiting = None
+            self._on_state(waiting)
 
     def _inputs(self, msg: JointState, t_ns: int):
-        """(effort, wrench) for the law, as it needs them, or None after a refusal: the wrench
-        must carry the same stamp as the state (the plant publishes it first)."""
+        """(effort, wrench) for the law, as it needs them, or None: the wrench must carry the
+        same stamp as the state. Published first, it may still arrive second (two topics have
+        no common order): the state then waits for it, until the next state (refused then)."""
         law = self.loop.law
         effort = wrench = None
         try:
@@ -149,15 +162,27 @@ class ControllerNode(IntakeNode):
             return None
         if law.needs_wrench:
             if self._wrench is None or self._wrench[0] != t_ns:
-                got = "none" if self._wrench is None else f"{self._wrench[0] * 1e-9:.6f} s"
-                self.intake.refuse(f"wrench: no sample stamped {t_ns * 1e-9:.6f} s (latest: "
-                                   f"{got}); no command sent")
+                if self._waiting is not None:
+                    self._refuse_waiting()
+                if self._wrench is not None and self._wrench[0] > t_ns:
+                    self.intake.refuse(f"wrench: no sample stamped {t_ns * 1e-9:.6f} s (the "
+                                       f"latest is later: {self._wrench[0] * 1e-9:.6f} s); "
+                                       f"no command sent")
+                else:
+                    self._waiting = msg    # answered when its wrench arrives
                 return None
+            self._waiting = None
             wrench = self._wrench[1]
             if not np.isfinite(wrench).all():
                 self.intake.refuse(f"wrench: non-finite {wrench.tolist()}; no command sent")
                 return None
         return effort, wrench
+
+    def _refuse_waiting(self) -> None:
+        t = stamp_ns(self._waiting.header.stamp)
+        self._waiting = None
+        self.intake.refuse(f"wrench: no sample stamped {t * 1e-9:.6f} s arrived before the "
+                           f"next state; no command sent for it")
 
     def _on_state(self, msg: JointState) -> None:
         if not self.active:

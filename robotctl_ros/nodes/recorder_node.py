@@ -1,6 +1,7 @@
 """The recorder node: serialized messages of a topic list into a rosbag2 MCAP bag.
 
 Subscribes without deserialising (``raw=True``) to every topic of the contract by default,
+each once it has a publisher and with the reliability its publishers offer (rosbag2's rule),
 logs each message at its reception time on the node clock (sim time under ``use_sim_time``),
 stores the QoS the publishers offer, flushes closed chunks every ``flush_period_s``, and on
 SIGINT/SIGTERM drains what is still in flight before writing the bag's summary and
@@ -15,7 +16,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-from robotctl_ros.bag.contract import CONTRACT_QOS, CONTRACT_TOPICS, to_bag_qos
+from robotctl_ros.bag.contract import CONTRACT_TOPICS, to_bag_qos
 from robotctl_ros.bag.recording import RecorderParams
 from robotctl_ros.bag.writer import BagWriter
 from robotctl_ros.nodes.ros_params import declare_validated, override_values
@@ -49,9 +50,8 @@ class RecorderNode(Node):
         self._subs = {}
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(self.params.flush_period_s, self.bag.flush, clock=steady)
+        self._pending_timer = self.create_timer(0.05, self._subscribe_pending, clock=steady)
         self._subscribe_pending()
-        if self._pending:
-            self.create_timer(0.1, self._subscribe_pending, clock=steady)
         self.get_logger().info(f"recording {list(self.params.topics)} to {self.bag.path}")
 
     @property
@@ -59,20 +59,27 @@ class RecorderNode(Node):
         return self.bag.counts
 
     def _subscribe_pending(self) -> None:
-        """Subscribe to every topic whose type is known (contract) or now discovered."""
+        """Subscribe to every topic that now has a publisher, as rosbag2 does: reliably if
+        every publisher offers reliable delivery, else best effort (a driver's sensor-data
+        joint_states), so that every publisher matches."""
         types = dict(self.get_topic_names_and_types())
         for topic in list(self._pending):
             name = self.resolve_topic_name(topic)
+            infos = self.get_publishers_info_by_topic(name)
             msgtype = CONTRACT_TOPICS.get(topic) or (types.get(name) or [None])[0]
-            if msgtype is None:
+            if msgtype is None or not infos:
                 continue  # not published yet: retried by the timer
-            offered = [to_bag_qos(i.qos_profile)
-                       for i in self.get_publishers_info_by_topic(name)] or [CONTRACT_QOS]
+            offered = [to_bag_qos(i.qos_profile) for i in infos]
             self.bag.add_topic(name, msgtype, offered)
-            qos = QoSProfile(depth=self.params.depth, reliability=ReliabilityPolicy.RELIABLE)
+            reliable = all(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE
+                           for i in infos)
+            qos = QoSProfile(depth=self.params.depth, reliability=ReliabilityPolicy.RELIABLE
+                             if reliable else ReliabilityPolicy.BEST_EFFORT)
             self._subs[name] = self.create_subscription(
                 message_class(msgtype), name, self._writer_for(name), qos, raw=True)
             self._pending.remove(topic)
+        if not self._pending:
+            self._pending_timer.cancel()
 
     def _writer_for(self, name: str):
         write, clock = self.bag.write, self.get_clock()

@@ -1,0 +1,61 @@
+"""What a hardware driver wraps: the arm's I/O in ros2_control's read()/write() shape (pure: no
+ROS), and the driver's parameters.
+
+A driver loop at ``rate_hz`` calls :meth:`HardwareInterface.read` on each tick and publishes the
+result as ``joint_states`` stamped with the wall clock; each command that arrives is handed to
+:meth:`HardwareInterface.write` at once and held (zero-order hold) until the next; without a
+valid command for ``command_timeout_s`` the driver writes :meth:`HardwareInterface.safe_command`
+(its watchdog: the controller process may die, the network may drop).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from robotctl_ros.params import REQUIRED, spec
+from robotctl_ros.qos import InputQos, TopicQos
+from robotctl_ros.realtime import RealtimeParams
+
+
+class HardwareInterface:
+    """One arm. Subclasses set ``joint_names`` (the names ``joint_states`` carries, in command
+    order) and ``command_kind`` ("effort": N·m or N per joint; "voltage": V per motor), and
+    implement :meth:`read` and :meth:`write`."""
+
+    joint_names: tuple[str, ...]
+    command_kind: str = "effort"
+
+    def read(self, t_ns: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Positions [rad or m], velocities [rad/s or m/s] (None: no rate sensors, then
+        ``joint_states`` has no velocity) and the applied effort (or motor currents [A]) at
+        wall-clock time ``t_ns``, each (n,)."""
+        raise NotImplementedError
+
+    def write(self, u: np.ndarray, t_ns: int) -> None:
+        """Apply command ``u`` (n,), already checked: finite, one entry per joint, at
+        ``t_ns``; held until the next write."""
+        raise NotImplementedError
+
+    def safe_command(self) -> np.ndarray:
+        """What the watchdog writes: zero effort or voltage (a real arm: brakes on)."""
+        return np.zeros(len(self.joint_names))
+
+
+@dataclass(frozen=True)
+class DriverQos:
+    state: TopicQos = spec(TopicQos, "joint_states publisher (a driver's sensor stream)")
+    command: InputQos = spec(InputQos, "commands/<effort|voltage> subscription")
+
+
+@dataclass(frozen=True)
+class DriverParams:
+    rate_hz: float = spec(1000.0, "joint_states rate (absolute deadlines on the monotonic "
+                          "clock)", unit="Hz", low=0.0, strict_low=True, high=100000.0)
+    command_timeout_s: float = spec(0.1, "watchdog: after this long without a valid command "
+                                    "the safe command is written", unit="s", low=0.0,
+                                    strict_low=True)
+    toy_scenario: str = spec(REQUIRED, "example driver only: the scenario whose plant_sim.plant "
+                             "section is the toy arm standing in for the hardware")
+    qos: DriverQos = spec(DriverQos, "QoS of the driver's topics")
+    realtime: RealtimeParams = spec(RealtimeParams, "deadline loop and OS real-time setup")

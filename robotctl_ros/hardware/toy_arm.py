@@ -1,0 +1,63 @@
+"""A toy arm standing in for hardware in the example driver: a simulated plant integrated over
+the wall-clock time that really passes between reads (RK4 steps of at most 1 ms, the command
+held), with its brakes on until the first command: the state stands still and its time does not
+run before that, as a real arm waits for its controller. A command acts from the moment it
+arrives, as on a physical actuator: the loop's delay (state measured to command applied) acts
+on the arm. Replace this class by your arm's I/O."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from plant_sim.integrators import rk4_zoh
+from plant_sim.plants import PLANTS, Plant
+from robotctl_ros.hardware.interface import HardwareInterface
+from robotctl_ros.paramfile import load_params_file
+from robotctl_ros.params import ParameterError
+
+MAX_STEP_NS = 1_000_000
+
+
+class ToyArm(HardwareInterface):
+    def __init__(self, plant: Plant):
+        self.plant = plant
+        self.joint_names = plant.joint_names
+        self.command_kind = plant.input_kind
+        self.x = plant.initial_state()
+        self.u = np.zeros(plant.n)
+        self._t0_ns: int | None = None     # brakes released at the first write
+        self._t_ns = 0                     # plant time of x [ns since release]
+
+    @classmethod
+    def from_scenario(cls, path: str) -> ToyArm:
+        """The plant of a scenario file's ``plant_sim.plant`` section."""
+        flat = load_params_file(path).get("plant_sim", {})
+        section = {k: v for k, v in flat.items() if k.startswith("plant.")}
+        if not section:
+            raise ParameterError("toy_scenario", f"{path} has no plant_sim.plant section")
+        plant_cls, params = PLANTS.build_section(section, "plant", set())
+        return cls(plant_cls(params))
+
+    def _advance(self, t_ns: int) -> None:
+        if self._t0_ns is None:
+            return
+        target = t_ns - self._t0_ns
+        dt = target - self._t_ns
+        if dt <= 0:
+            return
+        steps = math.ceil(dt / MAX_STEP_NS)
+        self.x = rk4_zoh(self.plant.derivative, self._t_ns * 1e-9, self.x, self.u, dt * 1e-9,
+                         steps)
+        self._t_ns = target
+
+    def read(self, t_ns):
+        self._advance(t_ns)
+        q, dq = self.plant.measure(self.x)
+        return q, dq, self.plant.measured_effort(self.x, self.u)
+
+    def write(self, u, t_ns):
+        if self._t0_ns is None:
+            self._t0_ns = t_ns
+        self._advance(t_ns)
+        self.u = np.array(u, dtype=float)

@@ -1,0 +1,128 @@
+"""The example hardware driver node (``example_driver``): what a real arm's driver does on the
+topic contract, around a :class:`~robotctl_ros.hardware.interface.HardwareInterface` (here the
+toy arm; replace it by your arm's I/O, docs/hardware.md).
+
+Every tick of a deadline loop at ``rate_hz`` it reads the arm and publishes ``joint_states``
+(the joint names, positions, velocities and the applied effort) stamped with the **wall clock**
+(system time, whatever ``use_sim_time`` says), with its own QoS (best effort by default, the
+sensor-data convention). Each valid ``commands/<effort|voltage>`` (Float64MultiArray in joint
+order) is written to the arm at once and held; an invalid one is refused, counted and logged.
+Its watchdog writes the safe command after ``command_timeout_s`` without a valid command and
+says so once; the next valid command releases it. Loop statistics go to ``/diagnostics``.
+"""
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+
+from plant_sim.simulator import CommandError, check_command
+from robotctl_ros.hardware.interface import DriverParams, HardwareInterface
+from robotctl_ros.hardware.toy_arm import ToyArm
+from robotctl_ros.nodes.conversions import Outbox, fill_joint_state
+from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns
+from robotctl_ros.nodes.managed import qos_profile
+from robotctl_ros.nodes.ros_params import declare_validated, override_values
+from robotctl_ros.nodes.spin import run_node
+from robotctl_ros.params import ParameterError, build, reject_unknown
+from robotctl_ros.realtime import DeadlineLoop, setup_realtime
+from robotctl_ros.scenario import ROS_BUILTIN
+
+DRIVER_NODE = "example_driver"
+
+
+class DriverNode(Node):
+    #: run_node drives realtime_tick from the deadline loop
+    deadline_driven = True
+    done = False
+
+    def __init__(self, hardware: Callable[[DriverParams], HardwareInterface] | None = None,
+                 **node_kwargs):
+        node_kwargs.setdefault("node_name", DRIVER_NODE)
+        super().__init__(**node_kwargs)
+        flat = override_values(self)
+        used: set[str] = set()
+        try:
+            self.params = build(DriverParams, flat, "", used)
+            reject_unknown(flat, used, "", ROS_BUILTIN)
+            self.hw = (hardware or (lambda p: ToyArm.from_scenario(p.toy_scenario)))(
+                self.params)
+        except ParameterError as err:
+            raise err.under(self.get_name() + ".") from None
+        declare_validated(self, self.params)
+        p, hw = self.params, self.hw
+        self.wall = Clock(clock_type=ClockType.SYSTEM_TIME)
+        self.deadline = DeadlineLoop(round(1e9 / p.rate_hz), round(p.realtime.spin_us * 1000))
+        self.command_topic = f"commands/{hw.command_kind}"
+        self.pub_state = self.create_publisher(JointState, "joint_states",
+                                               qos_profile(p.qos.state))
+        self.create_subscription(Float64MultiArray, self.command_topic, self._on_command,
+                                 qos_profile(p.qos.command))
+        self.diagnostics = LoopDiagnostics(self, "driver", 1.0 / p.rate_hz)
+        self._outbox = Outbox()
+        self.states_out = self.commands_in = self.rejected = 0
+        self.watchdog_trips = 0
+        self._last_command_ns: int | None = None
+        self._tripped = False
+        self._sent_ns = 0
+        self._latency_ns: int | None = None
+        for line in setup_realtime(p.realtime):
+            self.get_logger().warning(line) if "refused" in line else self.get_logger().info(line)
+        self.get_logger().info(f"driving {list(hw.joint_names)} at {p.rate_hz:g} Hz: "
+                               f"joint_states ({p.qos.state.reliability}), "
+                               f"{self.command_topic} ({p.qos.command.reliability})")
+
+    def answered(self) -> bool:
+        """The command for the last published state has arrived (commands carry no stamp:
+        matched by count), so the loop may stop servicing I/O until the next deadline."""
+        return self.commands_in >= self.states_out
+
+    def realtime_tick(self, lateness_ns: int | None = None) -> None:
+        start = now_ns()
+        t_ns = self.wall.now().nanoseconds
+        self._watchdog(t_ns)
+        q, dq, effort = self.hw.read(t_ns)
+        box = self._outbox
+        self.pub_state.publish(fill_joint_state(box.joint_state("state", self.hw.joint_names),
+                                                t_ns, q, dq, effort))
+        self.states_out += 1
+        self._sent_ns = now_ns()
+        self.diagnostics.stats.sample(start, self._sent_ns, self._latency_ns, lateness_ns)
+        self._latency_ns = None
+
+    def _on_command(self, msg: Float64MultiArray) -> None:
+        received = now_ns()
+        try:
+            u = check_command(msg.data, self.hw.joint_names, self.command_topic)
+        except CommandError as err:
+            self.rejected += 1
+            self.get_logger().error(str(err), throttle_duration_sec=1.0)
+            return
+        t_ns = self.wall.now().nanoseconds
+        self.hw.write(u, t_ns)
+        self.commands_in += 1
+        self._latency_ns = received - self._sent_ns
+        self._last_command_ns = t_ns
+        if self._tripped:
+            self._tripped = False
+            self.get_logger().info(f"{self.command_topic}: commands resumed; watchdog released")
+
+    def _watchdog(self, t_ns: int) -> None:
+        if self._tripped or self._last_command_ns is None:
+            return
+        silent_s = (t_ns - self._last_command_ns) * 1e-9
+        if silent_s > self.params.command_timeout_s:
+            self._tripped = True
+            self.watchdog_trips += 1
+            u = self.hw.safe_command()
+            self.hw.write(u, t_ns)
+            self.get_logger().error(f"{self.command_topic}: no valid command for "
+                                    f"{silent_s:.3f} s > command_timeout_s; safe command "
+                                    f"{u.tolist()} written")
+
+
+def main(args=None) -> None:
+    run_node(DriverNode, args)

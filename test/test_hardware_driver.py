@@ -1,0 +1,171 @@
+"""The example driver on the wall clock at 1 kHz, in its own process, against the SCARA laws in
+theirs, brought up as on hardware: use_sim_time false, autostart false, configure and activate
+through the lifecycle services, recorded by the recorder process. The run's tracking (from its
+bag) matches the offline run: reach times within 10 %, the RBFNN-FSMC's steady error within
+10 %, the sign-SMC's inside its band (its chattering moves with any actuation delay, shown
+offline here); the controller answers >= 95 % of the states while active."""
+from __future__ import annotations
+
+import signal
+import subprocess
+
+import numpy as np
+import pytest
+from lifecycle_msgs.msg import Transition
+from lifecycle_msgs.srv import ChangeState
+from rclpy.node import Node
+from std_msgs.msg import Float64MultiArray
+
+from conftest import CONFIG
+from plant_sim.integrators import rk4_zoh
+from robotctl_ros.analysis.metrics import compute_metrics
+from robotctl_ros.bag.reader import read_topics, record_from_topics, stamp_ns
+from robotctl_ros.launch import command
+from robotctl_ros.runner import simulate
+from robotctl_ros.scenario import load_scenario
+from ros_helpers import RosHarness
+
+ACTIVE_S = 4.0
+RT = ("-p", "realtime.priority:=80", "-p", "realtime.lock_memory:=true")
+TOPICS = ["joint_states", "commands/effort", "reference", "controller/state", "/diagnostics"]
+
+
+def start(exe: str, *args: str, log) -> subprocess.Popen:
+    return subprocess.Popen(command(exe) + ["--ros-args", *args], stdout=log,
+                            stderr=subprocess.STDOUT)
+
+
+def stop(procs: list[subprocess.Popen]) -> list[int]:
+    for proc in procs:
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGINT)
+    codes = []
+    for proc in procs:
+        try:
+            codes.append(proc.wait(15))
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            codes.append(proc.wait())
+    return codes
+
+
+def fmt(values) -> str:
+    return "[" + ", ".join("never" if v is None else f"{v:.5g}" for v in values) + "]"
+
+
+def bring_up(h: RosHarness, node: Node, transitions: list[str]) -> None:
+    client = node.create_client(ChangeState, "/controller/change_state")
+    assert h.spin_until(client.service_is_ready, timeout_s=30.0), "no lifecycle service"
+    for label in transitions:
+        future = client.call_async(ChangeState.Request(transition=Transition(label=label)))
+        assert h.spin_until(future.done, timeout_s=10.0) and future.result().success, label
+
+
+@pytest.mark.parametrize("scenario, law", [("scara_rbfnn_fsmc", "rbfnn_fuzzy_smc"),
+                                           ("scara_smc", "smc")])
+def test_example_driver_at_1khz_tracks_as_the_offline_run(tmp_path, scenario, law):
+    path = str(CONFIG / f"{scenario}.yaml")
+    bag = tmp_path / "bag"
+    logs = {name: (tmp_path / f"{name}.log").open("w")
+            for name in ("driver", "controller", "recorder")}
+    procs = [
+        # as on a real arm: the loop's two processes at SCHED_FIFO priority (granted to root,
+        # else refused and said in the log) and a short busy-wait in the driver, which leaves
+        # the second core to the controller
+        start("example_driver", "-p", f"toy_scenario:={path}", "-p", "realtime.spin_us:=50.0",
+              *RT, log=logs["driver"]),
+        start(law, "--params-file", path, "--params-file", str(CONFIG / "hardware/bringup.yaml"),
+              *RT, log=logs["controller"]),
+        start("recorder", "-p", f"output:={bag}", "-p", f"topics:={TOPICS!r}",
+              log=logs["recorder"]),
+    ]
+    h = RosHarness()
+    node = h.add(Node("bringup", context=h.context))
+    safe: list[list[float]] = []
+    node.create_subscription(Float64MultiArray, "commands/effort",
+                             lambda m: safe.append(list(m.data)), 100)
+    try:
+        bring_up(h, node, ["configure"])
+        # the recorder subscribes once each topic has a publisher; give discovery its time
+        readers = {"joint_states": 2, "reference": 1, "controller/state": 1,
+                   "commands/effort": 3}   # controller, recorder; recorder; driver, us
+        assert h.spin_until(lambda: all(node.count_subscribers(t) >= n
+                                        for t, n in readers.items()), timeout_s=30.0), \
+            {t: node.count_subscribers(t) for t in readers}
+        h.spin_for(1.0)
+        bring_up(h, node, ["activate"])
+        h.spin_for(ACTIVE_S)
+        safe.clear()
+        bring_up(h, node, ["deactivate"])
+        assert h.spin_until(lambda: [0.0, 0.0, 0.0] in safe), "no safe command at deactivate"
+    finally:
+        h.close()
+        codes = stop(procs[1:] + procs[:1])   # controller and recorder, then the driver
+        for log in logs.values():
+            log.close()
+    assert codes == [0, 0, 0], {n: (tmp_path / f"{n}.log").read_text()[-2000:] for n in logs}
+
+    topics = read_topics(bag)
+    refs = topics["/reference"]
+    first, last = stamp_ns(refs[0]), stamp_ns(refs[-1])
+    states = {stamp_ns(m) for m in topics["/joint_states"] if first <= stamp_ns(m) <= last}
+    answered = len(refs) / len(states)
+    rec = record_from_topics(topics, bag)
+    run = load_scenario(path).run
+    hw = compute_metrics(rec, run.reach_band, run.window_start_s)
+    offline = compute_metrics(simulate(load_scenario(path), rec.t[-1]), run.reach_band,
+                              run.window_start_s)
+    print(f"\n{law}: {len(refs)} commands for {len(states)} states ({answered:.1%}) over "
+          f"{(last - first) * 1e-9:.2f} s")
+    for group, key in (("per_joint", "reach_time_s"), ("window", "max_abs_error"),
+                       ("window", "rms_error"), ("per_joint", "rms_error")):
+        print(f"  {group}.{key:16s} driver {fmt(hw[group][key])}  "
+              f"offline {fmt(offline[group][key])}")
+    assert answered >= 0.95
+    assert rec.t[0] == 0.0    # the time origin: the first answered stamp
+    np.testing.assert_allclose(hw["per_joint"]["reach_time_s"],
+                               offline["per_joint"]["reach_time_s"], rtol=0.10)
+    if law == "smc":
+        # the sign law's steady error is a chattering limit cycle that any actuation delay
+        # reshapes (test_the_sign_laws_steady_error_moves_with_any_actuation_delay): on the
+        # wall clock the command acts 0.1-0.5 ms after the state it answers. It stays inside
+        # the reach band, within a few times the offline figure.
+        assert max(hw["window"]["max_abs_error"]) < run.reach_band[0]
+        assert np.all(np.array(hw["window"]["rms_error"]) <
+                      3.0 * np.array(offline["window"]["rms_error"]))
+    else:
+        np.testing.assert_allclose(hw["window"]["rms_error"], offline["window"]["rms_error"],
+                                   rtol=0.10)
+
+
+def delayed_rms(name: str, delay: float, duration_s: float = 4.0) -> np.ndarray:
+    """Offline, with each command acting ``delay`` periods after the state it answers (the
+    previous one held until then): the window RMS error per joint."""
+    scen = load_scenario(CONFIG / f"{name}.yaml")
+    sim, plant = scen.plant()
+    loop = scen.controller()
+    x, u_prev, h = plant.initial_state(), np.zeros(plant.n), sim.period_s
+    errors = []
+    for k in range(round(duration_s / h)):
+        q, dq = plant.measure(x)
+        out = loop.step(k * h, q, dq)
+        if k * h >= scen.run.window_start_s:
+            errors.append(q - out.desired.q)
+        x = rk4_zoh(plant.derivative, k * h, x, u_prev, delay * h, 1) if delay else x
+        x = rk4_zoh(plant.derivative, (k + delay) * h, x, out.u, (1 - delay) * h, 1)
+        u_prev = out.u
+    return np.sqrt(np.mean(np.square(errors), axis=0))
+
+
+def test_the_sign_laws_steady_error_moves_with_any_actuation_delay():
+    """Why the hardware test holds the sign-SMC's steady error to a band, not to 10 %: offline,
+    a fixed delay of 0.1 or 0.3 periods moves its steady RMS error by 30-70 % (a chattering
+    limit cycle), and the RBFNN-FSMC's by < 1 %."""
+    for name, changed in (("scara_smc", True), ("scara_rbfnn_fsmc", False)):
+        base = delayed_rms(name, 0.0)
+        for delay in (0.1, 0.3):
+            ratio = delayed_rms(name, delay) / base
+            if changed:
+                assert np.max(np.abs(ratio - 1.0)) > 0.25, (name, delay, ratio)
+            else:
+                assert np.max(np.abs(ratio - 1.0)) < 0.01, (name, delay, ratio)
