@@ -2,7 +2,9 @@
 
 Publishes ``joint_states`` (what sensors measure; effort = the command applied over the period
 that ended at the stamp; no velocity if the plant has no rate sensors),
-``ground_truth/joint_states``, ``wrench``, ``/clock`` and, for plants with extra outputs,
+``ground_truth/joint_states``, ``wrench``, ``/clock``, ``robot_markers`` (the arm drawn,
+:mod:`robotctl_ros.visual.markers`: a frame per ``markers.rate_hz`` of sample time, completed by
+the controller's ``reference`` of that sample) and, for plants with extra outputs,
 ``plant/outputs`` (JointState: names = output labels, position = values); subscribes to
 ``commands/<effort|voltage>`` (std_msgs/Float64MultiArray in joint order, the ros2_control
 forward-command convention).
@@ -42,9 +44,11 @@ import numpy as np
 from geometry_msgs.msg import WrenchStamped
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
+from visualization_msgs.msg import MarkerArray
 
 from plant_sim.simulator import (
     CommandError,
@@ -54,12 +58,14 @@ from plant_sim.simulator import (
     parse_plant_node,
     seconds,
 )
+from robotctl_ros.bag import cdr
 from robotctl_ros.nodes.conversions import QOS_DEPTH, Outbox, fill_joint_state
 from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns
 from robotctl_ros.nodes.ros_params import declare_section, declare_validated, override_values
 from robotctl_ros.nodes.spin import run_node
 from robotctl_ros.realtime import DeadlineLoop, setup_realtime
 from robotctl_ros.scenario import PLANT_NODE, ROS_BUILTIN
+from robotctl_ros.visual.markers import RobotScene
 
 RESEND_S = 0.25
 SETTLE_S = 0.5
@@ -89,6 +95,12 @@ class PlantNode(Node):
                             if plant.output_labels else None)
         self._sub_command = self.create_subscription(Float64MultiArray, self.command_topic,
                                                      self._on_command, QOS_DEPTH)
+        self.scene = RobotScene(plant, self.params.markers, self.sim.period_ns)
+        self._frame: tuple[int, np.ndarray, np.ndarray] | None = None   # due, awaiting its
+        if self.scene.enabled:                                           # reference sample
+            self.pub_markers = self.create_publisher(MarkerArray, "robot_markers", 10)
+            self.create_subscription(JointState, "reference", self._on_reference, QOS_DEPTH,
+                                     raw=True)   # decoded only for the samples due a frame
         self.started = False
         self.done = False
         self.outstanding = False
@@ -132,8 +144,8 @@ class PlantNode(Node):
         names, q_true, dq_true = plant.ground_truth(sim.x)
         self.pub_truth.publish(fill_joint_state(box.joint_state("truth", names), t_ns, q_true,
                                                 dq_true, sim.u_applied))
-        self.pub_wrench.publish(box.wrench(t_ns, plant.wrench(seconds(t_ns), sim.x),
-                                           plant.wrench_frame))
+        wrench = plant.wrench(seconds(t_ns), sim.x)
+        self.pub_wrench.publish(box.wrench(t_ns, wrench, plant.wrench_frame))
         if self.pub_outputs is not None:
             self.pub_outputs.publish(fill_joint_state(
                 box.joint_state("outputs", plant.output_labels), t_ns,
@@ -159,6 +171,24 @@ class PlantNode(Node):
             self.pub_state.publish(self._late_states.popleft()[1])
             self._states_out += 1
         self._sent_at_ns = now_ns()
+        if self.scene.due(sim.k):
+            if self._frame is not None:      # the last one's reference never came
+                self._publish_frame(None)
+            self._frame = (t_ns, sim.x[:plant.n].copy(), wrench)
+
+    # -- robot markers ----------------------------------------------------------------------
+    def _on_reference(self, raw: bytes) -> None:
+        """The controller's reference of a sample that is due a frame completes it (so both
+        runners draw the same reference point, whatever the order messages arrive in). Its
+        stamp is read from the CDR header; only that sample is deserialised."""
+        if self._frame is not None and cdr.stamp_ns(raw) == self._frame[0]:
+            msg = deserialize_message(raw, JointState)
+            self._publish_frame((msg.name, msg.position))
+
+    def _publish_frame(self, reference) -> None:
+        t_ns, q, wrench = self._frame
+        self._frame = None
+        self.pub_markers.publish(self.scene.frame(t_ns, q, wrench, reference))
 
     def _say_fault(self, counter: str, what: str) -> None:
         if getattr(self, counter) == 1:

@@ -17,6 +17,7 @@ from plant_sim.integrators import rk4_zoh
 from plant_sim.plants import PLANTS, Plant
 from robotctl_ros.params import ParameterError, build, reject_unknown, spec
 from robotctl_ros.realtime import RealtimeParams
+from robotctl_ros.visual.markers import MarkerParams
 
 NS_PER_S = 1_000_000_000
 
@@ -65,6 +66,7 @@ class SimulatorParams:
     realtime: RealtimeParams = spec(RealtimeParams, "deadline loop and OS real-time setup")
     faults: FaultParams = spec(FaultParams, "seeded fault injection (sensors, network, "
                                "actuators); none by default")
+    markers: MarkerParams = spec(MarkerParams, "the arm drawn on robot_markers")
 
 
 def parse_plant_node(flat: Mapping[str, Any], node: str = "plant_sim",

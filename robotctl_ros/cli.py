@@ -64,12 +64,13 @@ def _default_out(scenario: str) -> Path:
 
 def _run(args, ros: bool) -> int:
     out = Path(args.out) if args.out else _default_out(args.scenario)
-    _run_one(Path(args.scenario), out, args.duration, ros, getattr(args, "mode", "lockstep"))
+    _run_one(Path(args.scenario), out, args.duration, ros, getattr(args, "mode", "lockstep"),
+             getattr(args, "live", None))
     return 0
 
 
 def _run_one(path: Path, out: Path, duration: float | None, ros: bool,
-             mode: str = "lockstep") -> None:
+             mode: str = "lockstep", live: int | None = None) -> None:
     """One recorded run into the run directory ``out``, with its report."""
     scenario = load_scenario(path)
     bag = out / BAG
@@ -83,10 +84,10 @@ def _run_one(path: Path, out: Path, duration: float | None, ros: bool,
         from robotctl_ros.launch import run_processes
         print(f"realtime: one process per node, {duration or scenario.run.duration_s} s of wall "
               f"time (logs in {out / 'logs'})", file=sys.stderr)
-        run_processes(scenario, out, duration)
+        run_processes(scenario, out, duration, live_port=live)
     elif ros:
         from robotctl_ros.nodes.inprocess import run_lockstep
-        run_lockstep(scenario, bag, duration, progress=_progress)
+        run_lockstep(scenario, bag, duration, progress=_progress, live_port=live)
     else:
         from robotctl_ros.runner import simulate
         writer = BagWriter(bag)
@@ -182,6 +183,9 @@ def main(argv=None) -> int:
             p.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep",
                            help="lockstep: deterministic, nodes in one process (default); "
                            "realtime: wall clock, each node in its own process")
+            p.add_argument("--live", nargs="?", type=int, const=8765, default=None,
+                           metavar="PORT", help="serve the run live to Foxglove on "
+                           "ws://127.0.0.1:PORT (default port 8765)")
     p = sub.add_parser("report", help="metrics.json, report.md and figures of a run or bag")
     p.add_argument("path", help="run directory or bag directory")
     p = sub.add_parser("compare", help="overlay runs and tabulate their metrics")

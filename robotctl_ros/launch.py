@@ -61,7 +61,8 @@ class NodeProcess:
 
 def run_processes(scenario: Scenario, out: Path, duration_s: float | None = None,
                   mode: str = "realtime", record: bool = True,
-                  timeout_s: float | None = None) -> dict[str, int]:
+                  timeout_s: float | None = None,
+                  live_port: int | None = None) -> dict[str, int]:
     """Run ``scenario`` for ``duration_s`` with one process per node; the bag (if ``record``)
     goes to ``out/bag``. Returns each node's exit code (all 0, else ProcessRunError)."""
     duration = duration_s or scenario.run.duration_s
@@ -78,6 +79,9 @@ def run_processes(scenario: Scenario, out: Path, duration_s: float | None = None
     if record:
         plan.append(("recorder", ["-p", f"recorder:output:={(out / 'bag').resolve()}",
                                   "-p", f"recorder:topics:={scenario.topics()!r}"]))
+    if live_port is not None:
+        plan.append(("live_view", ["-p", f"live_view:port:={live_port}",
+                                   "-p", f"live_view:topics:={scenario.topics()!r}"]))
     if observer:
         plan.append(("flexible_observer", []))
     plan.append((law, [a for rule in scenario.remaps() for a in ("-r", rule)]))

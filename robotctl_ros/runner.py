@@ -11,6 +11,7 @@ from robotctl_ros.bag.writer import BagWriter
 from robotctl_ros.params import ParameterError
 from robotctl_ros.record import RecordBuilder, RunRecord
 from robotctl_ros.scenario import Scenario
+from robotctl_ros.visual.markers import RobotScene
 
 
 def simulate(scenario: Scenario, duration_s: float | None = None,
@@ -47,6 +48,7 @@ def simulate(scenario: Scenario, duration_s: float | None = None,
     # (no /diagnostics offline: loop statistics belong to nodes running on a clock)
     offline_topics = [t for t in scenario.topics() if t != "/diagnostics"]
     sink = OfflineBag(bag, topic, offline_topics) if bag is not None else None
+    scene = RobotScene(plant, sim_params.markers, sim.period_ns) if sink is not None else None
     every = max(1, n // 20)
     dq_est = None
     for k in range(n):
@@ -72,6 +74,10 @@ def simulate(scenario: Scenario, duration_s: float | None = None,
         u = check_command(out.u, plant.joint_names, topic, plant.actuated)
         if sink is not None:
             sink.controller_sample(sim.t_ns, loop.reference_names, loop.signal_labels, out)
+            if scene.due(k):
+                sink.markers(sim.t_ns, scene.frame(sim.t_ns, sim.x[:plant.n],
+                                                   plant.wrench(t, sim.x),
+                                                   (loop.reference_names, out.desired.q)))
         rec.add(t, q_true[tracked], dq_true[tracked], u, out.desired.q, out.desired.dq,
                 out.signals, plant.outputs(t, sim.x), dq_est)
         sim.advance(u)

@@ -75,8 +75,10 @@ class Scenario:
 
     def topics(self) -> list[str]:
         """The contract topics this scenario's nodes publish (what the recorder records)."""
-        _, plant = self.plant()
+        sim, plant = self.plant()
         skip = {"commands/effort", "commands/voltage"} - {f"commands/{plant.input_kind}"}
+        if not sim.markers.rate_hz:
+            skip.add("robot_markers")
         if not plant.output_labels:
             skip.add("plant/outputs")
         if OBSERVER_NODE not in self.nodes:

@@ -48,9 +48,11 @@ def test_ros_and_offline_bags_decode_to_the_same_values_with_rosbags(bags):
     offline, ros = (read_topics(b) for b in bags)
     assert set(offline) == set(ros) - {"/diagnostics"} == {
         "/clock", "/joint_states", "/ground_truth/joint_states", "/wrench", "/commands/effort",
-        "/reference", "/controller/state"}  # loop statistics exist only over ROS
+        "/reference", "/controller/state", "/robot_markers"}  # loop statistics: only over ROS
     for topic in offline:
-        assert len(offline[topic]) == len(ros[topic]) == 500, topic
+        # 30 frames/s of sample time: every 33rd of the 500 samples
+        assert len(offline[topic]) == len(ros[topic]) == (
+            16 if topic == "/robot_markers" else 500), topic
         for a, b in zip(offline[topic], ros[topic], strict=True):
             assert values(a) == values(b), topic
 
@@ -97,7 +99,7 @@ def test_metadata_counts_match_the_file(bags, which):
               for t in meta["topics_with_message_count"]}
     assert listed == counted
     assert meta["message_count"] == sum(counted.values())
-    assert sum(c for t, c in counted.items() if t != "/diagnostics") == 3500
+    assert sum(c for t, c in counted.items() if t != "/diagnostics") == 3500 + 16  # + markers
     assert meta["storage_identifier"] == "mcap" and meta["version"] == 8
     for t in meta["topics_with_message_count"]:
         assert t["topic_metadata"]["offered_qos_profiles"]  # stored for replay

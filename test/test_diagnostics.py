@@ -40,6 +40,6 @@ def test_every_loop_reports_its_statistics(scenario_file, tmp_path):
     assert math.isnan(ctrl["latency_p50_us"])
     # the lockstep sample rate is far below 10 kHz: the loop cannot keep the nominal period
     assert plant["period_p50_us"] > 100.0
-    _, metrics, _ = analyse(tmp_path / "bag")
+    metrics = analyse(tmp_path / "bag").metrics
     assert set(metrics["loops"]) == set(last)
     assert metrics["loops"]["controller: control"]["samples"] == ctrl["samples"]

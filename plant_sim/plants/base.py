@@ -1,12 +1,27 @@
 """What every simulated plant provides to the simulator and the plant node."""
 from __future__ import annotations
 
-from typing import ClassVar
+from typing import ClassVar, NamedTuple
 
 import numpy as np
 
 from robotctl_ros.params import ParameterError
 from robotctl_ros.registry import Registry
+
+
+class Skeleton(NamedTuple):
+    """The arm drawn as one polyline from its base to its end effector, frame ``base`` [m]
+    (a flexible link sampled along its deflected shape); ``joints`` index its joint points."""
+
+    points: np.ndarray          # (k, 3)
+    joints: tuple[int, ...]
+
+
+class Box(NamedTuple):
+    """A fixed obstacle to draw (the PUMA's wall), frame ``base``: centre and size [m]."""
+
+    center: tuple[float, float, float]
+    size: tuple[float, float, float]
 
 
 class Plant:
@@ -65,6 +80,18 @@ class Plant:
     def wrench(self, t: float, x: np.ndarray) -> np.ndarray:
         """External force and torque at the end effector, (fx, fy, fz, tx, ty, tz) [N, N·m]."""
         return np.zeros(6)
+
+    #: length of the drawn force arrow per newton [m/N]
+    force_display_scale: ClassVar[float] = 0.01
+
+    def skeleton(self, q: np.ndarray) -> Skeleton:
+        """The arm at positions q (n,) (joint angles [rad] / m, modal coordinates), from its
+        own kinematics."""
+        raise NotImplementedError
+
+    def scenery(self) -> tuple[Box, ...]:
+        """Fixed obstacles to draw with the arm."""
+        return ()
 
 
 def check_sizes(params, names: tuple[str, ...], n: int, what: str) -> None:

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from plant_sim.plants.base import PLANTS, Plant, check_sizes
+from plant_sim.plants.base import PLANTS, Plant, Skeleton, check_sizes
 from robotctl_ros.models.flexible_link import (
     FlexibleLinkModel,
     FlexibleLinkParams,
@@ -72,6 +72,10 @@ class FlexibleLinkPlant(Plant):
 
     def ground_truth(self, x: np.ndarray) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
         return self.joint_names, x[:self.n].copy(), x[self.n:].copy()
+
+    def skeleton(self, q: np.ndarray) -> Skeleton:
+        """The beam drawn deflected from its modal coordinates; the hub is the joint."""
+        return Skeleton(self.model.beam_points(q), (0,))
 
     def outputs(self, t: float, x: np.ndarray) -> np.ndarray:
         n, model = self.n, self.model

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from plant_sim.plants.base import PLANTS, Plant
+from plant_sim.plants.base import PLANTS, Box, Plant, Skeleton
 from robotctl_ros.models.pmdc import PmdcDrives, PmdcParams
 from robotctl_ros.models.puma560 import (
     JOINTS,
@@ -106,6 +106,18 @@ class PumaPmdcPlant(Plant):
     def wrench(self, t: float, x: np.ndarray) -> np.ndarray:
         return np.array([self.wall_force(self.model.fk(x[:JOINTS])[0][0]), 0, 0, 0, 0, 0],
                         dtype=float)
+
+    #: a 20 N contact drawn 10 cm long
+    force_display_scale = 0.005
+
+    def skeleton(self, q: np.ndarray) -> Skeleton:
+        """The six joint origins and the tool point, from the model's frames."""
+        return Skeleton(self.model.joint_points(q), tuple(range(JOINTS)))
+
+    def scenery(self) -> tuple[Box, ...]:
+        """The wall: the plane x = x_e, drawn 1 m square around the start pose."""
+        p0 = self.model.fk(np.array(self.params.q0))[0]
+        return (Box((self.params.wall.x_e + 0.005, p0[1], p0[2]), (0.01, 1.0, 1.0)),)
 
     def outputs(self, t: float, x: np.ndarray) -> np.ndarray:
         p, R = self.model.fk(x[:JOINTS])   # one kinematics pass for force and pose

@@ -16,7 +16,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from plant_sim.plants.base import PLANTS, Plant
+from plant_sim.plants.base import PLANTS, Plant, Skeleton
 from robotctl_ros.models.planar3 import Planar3Model, Planar3Params
 from robotctl_ros.models.scara import ScaraModel, ScaraModelParams
 from robotctl_ros.params import REQUIRED, ParameterError, spec
@@ -67,6 +67,11 @@ class RigidArmPlant(Plant):
 
     def initial_state(self) -> np.ndarray:
         return np.concatenate([self.params.q0, self.params.dq0]).astype(float)
+
+    def skeleton(self, q: np.ndarray) -> Skeleton:
+        """The model's joint points: base, joints, end effector."""
+        points = self.model.joint_points(q)
+        return Skeleton(points, tuple(range(len(points) - 1)))
 
     def friction(self, t: float, dq: np.ndarray) -> np.ndarray:
         """f(q̇, t)."""

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from plant_sim.plants.base import PLANTS, Plant, check_sizes
+from plant_sim.plants.base import PLANTS, Plant, Skeleton, check_sizes
 from robotctl_ros.models.two_link_flexible import TwoLinkFlexibleModel, TwoLinkFlexibleParams
 from robotctl_ros.params import REQUIRED, ParameterError, spec
 
@@ -105,6 +105,17 @@ class TwoLinkFlexiblePlant(Plant):
         out = np.zeros(6)
         out[:2] = -self.force(t)
         return out
+
+    #: 0.5 N drawn 5 cm long
+    force_display_scale = 0.1
+
+    def skeleton(self, q: np.ndarray) -> Skeleton:
+        """The two links drawn deflected through the model's mass points (link-1 nodes, the
+        elbow, link-2 nodes, the payload at the tip); the joints are the base and the elbow."""
+        p = self.model.kinematics(np.asarray(q, dtype=float), np.zeros(self.n)).p
+        points = np.vstack([np.zeros(2), p])
+        return Skeleton(np.column_stack([points, np.zeros(len(points))]),
+                        (0, self.model.elbow_index + 1))
 
     def outputs(self, t: float, x: np.ndarray) -> np.ndarray:
         return np.concatenate([self.model.link_deflections(x[:self.n]), self.force(t)])

@@ -131,3 +131,64 @@ def compare_figures(runs: dict[str, RunRecord], out: Path) -> list[Path]:
         axes[0].legend(loc="upper right", fontsize="small")
         paths.append(_save(fig, out / "compare_observer.png"))
     return paths
+
+
+def _points(marker) -> np.ndarray:
+    return np.array([[p.x, p.y, p.z] for p in marker.points]).reshape(-1, 3)
+
+
+def arm_figure(frames: list, path: Path, title: str, poses: int = 4) -> Path:
+    """The arm from a run's robot_markers: ``poses`` frames spread over the run (darker is
+    later), the force arrows, the obstacles, and the last frame's reference and travelled
+    paths; seen from above when the arm moves in a plane (z = 0 throughout)."""
+    picks = [frames[round(i)] for i in np.linspace(0, len(frames) - 1, poses)]
+    by_ns = [{m.ns: m for m in f.markers} for f in picks]
+    allpts = np.vstack([_points(m) for f in by_ns for m in f.values()])
+    planar = np.ptp(allpts[:, 2]) < 1e-9
+    fig = plt.figure(figsize=(6.5, 6))
+    ax = fig.add_subplot(111) if planar else fig.add_subplot(111, projection="3d")
+    dims = 2 if planar else 3
+
+    def draw(pts, *args, **kw):
+        return ax.plot(*pts[:, :dims].T, *args, **kw)
+    last = by_ns[-1]
+    draw(_points(last["reference_path"]), "--", color="tab:green", lw=1.5, label="reference")
+    draw(_points(last["path"]), color="0.45", lw=1.0, label="travelled")
+    for i, f in enumerate(by_ns):
+        shade = 0.25 + 0.75 * (i + 1) / len(by_ns)
+        t = picks[i].markers[0].header.stamp
+        draw(_points(f["links"]), "-", color=(0.2, 0.45, 0.85, shade), lw=3,
+             label=f"t = {t.sec + t.nanosec * 1e-9:.2f} s")
+        draw(_points(f["joints"]), "o", color=(0.95, 0.6, 0.1, shade), ms=6)
+        tail, head = _points(f["force"])
+        if np.linalg.norm(head - tail) > 1e-6:
+            draw(np.array([tail, head]), "-", color="tab:red", lw=2.5)
+    for m in last.values():
+        if m.ns == "scenery":
+            c, sz = np.array([m.pose.position.x, m.pose.position.y, m.pose.position.z]), \
+                np.array([m.scale.x, m.scale.y, m.scale.z])
+            lo, hi = c - sz / 2, c + sz / 2
+            if planar:
+                ax.fill([lo[0], hi[0], hi[0], lo[0]], [lo[1], lo[1], hi[1], hi[1]],
+                        color="0.6", alpha=0.35)
+            else:   # a wall: the rectangle in its plane
+                y, z = np.meshgrid([lo[1], hi[1]], [lo[2], hi[2]])
+                ax.plot_surface(np.full_like(y, c[0]), y, z, color="0.6", alpha=0.3)
+    lo, hi = allpts.min(axis=0), allpts.max(axis=0)
+    mid, half = (lo + hi) / 2, max(np.max(hi - lo) / 2, 0.05) * 1.1
+    ax.set_xlim(mid[0] - half, mid[0] + half)
+    ax.set_ylim(mid[1] - half, mid[1] + half)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    if planar:
+        ax.set_aspect("equal")
+        ax.grid(True, alpha=0.3)
+    else:
+        ax.set_zlim(mid[2] - half, mid[2] + half)
+        ax.set_zlabel("z [m]")
+    ax.legend(loc="best", fontsize=8)
+    ax.set_title(f"{title}: the arm (robot_markers)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path

@@ -8,10 +8,10 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 from robotctl_ros.analysis.metrics import clean, compute_metrics, loop_summary
-from robotctl_ros.analysis.plots import compare_figures, run_figures
+from robotctl_ros.analysis.plots import arm_figure, compare_figures, run_figures
 from robotctl_ros.bag.reader import read_topics, record_from_topics
 from robotctl_ros.bag.writer import BagError
 from robotctl_ros.record import RunRecord
@@ -38,8 +38,15 @@ def run_settings(run_dir: Path) -> RunParams:
     return load_scenario(scenario).run if scenario.is_file() else RunParams()
 
 
-def analyse(path: str | Path, progress=None) -> tuple[RunRecord, dict[str, Any], Path]:
-    """Read a run (or bag) and compute its metrics; returns (record, metrics, output dir)."""
+class Analysis(NamedTuple):
+    record: RunRecord
+    metrics: dict[str, Any]
+    out: Path                  # the run directory
+    markers: list[Any]         # the robot_markers frames (MarkerArray), if recorded
+
+
+def analyse(path: str | Path, progress=None) -> Analysis:
+    """Read a run (or bag) and compute its metrics."""
     bag, out = locate(path)
     topics = read_topics(bag, progress)
     rec = record_from_topics(topics, bag)
@@ -48,7 +55,7 @@ def analyse(path: str | Path, progress=None) -> tuple[RunRecord, dict[str, Any],
     loops = loop_summary(topics.get("/diagnostics", []))
     if loops:
         metrics["loops"] = clean(loops)
-    return rec, metrics, out
+    return Analysis(rec, metrics, out, topics.get("/robot_markers", []))
 
 
 def _table(rows: list[tuple[str, list]], header: list[str]) -> str:
@@ -75,12 +82,14 @@ def run_info(run_dir: Path) -> dict[str, Any]:
 
 def write_report(path: str | Path, title: str | None = None, progress=None) -> Path:
     """metrics.json, report.md and the figures of one run; returns the report path."""
-    rec, metrics, out = analyse(path, progress)
+    rec, metrics, out, markers = analyse(path, progress)
     metrics.update(run_info(out))
     out.mkdir(parents=True, exist_ok=True)
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     title = title or out.name
     figures = run_figures(rec, out, title)
+    if markers:
+        figures.append(arm_figure(markers, out / "arm.png", title))
     md = [f"# {title}", "", f"- samples: {metrics['samples']} at {metrics['dt_s']} s "
           f"({metrics['duration_s']:.3f} s)"]
     md += [f"- {k}: {metrics[k]}" for k in ("scenario", "mode", "law", "wall_time_s")
@@ -127,7 +136,7 @@ def write_comparison(paths: list[str | Path], out: str | Path) -> Path:
     out = Path(out)
     runs, metrics = {}, {}
     for p in paths:
-        rec, m, run_out = analyse(p)
+        rec, m, run_out, _ = analyse(p)
         law = run_info(run_out).get("law")
         name = f"{run_out.name} ({law})" if law else run_out.name
         if name in runs:

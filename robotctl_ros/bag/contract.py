@@ -23,6 +23,7 @@ CONTRACT_TOPICS: dict[str, str] = {
     "plant/outputs": "sensor_msgs/msg/JointState",
     "observer/joint_states": "sensor_msgs/msg/JointState",
     "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
+    "robot_markers": "visualization_msgs/msg/MarkerArray",
 }
 
 #: topics a controller node's ``joint_states`` subscription may be remapped to: the measured

@@ -37,6 +37,10 @@ class OfflineBag:
                                                      () if dq is None else dq,
                                                      plant.measured_effort(x, u_applied)))
 
+    def markers(self, t_ns: int, frame: bytes) -> None:
+        """A robot_markers frame (as the plant node)."""
+        self.bag.write("/robot_markers", t_ns, frame)
+
     def observer_sample(self, t_ns: int, joint_names, q, dq_est, effort) -> None:
         """observer/joint_states of sample k (as the observer node)."""
         self.bag.write("/observer/joint_states", t_ns,

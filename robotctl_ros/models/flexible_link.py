@@ -62,6 +62,14 @@ class FlexibleLinkModel:
         """w(L, t) = Σ φ_i(L) q_i [m]."""
         return float(self.phi_tip @ q)
 
+    def beam_points(self, x1: np.ndarray, samples: int = 21) -> np.ndarray:
+        """The deflected beam at x1 = [θ, q1..] (samples, 3) [m]: the point at x along the link
+        is x·t + w(x)·n, with t, n the hub frame's axes (eq. 1); the last is the tip."""
+        xs = np.linspace(0.0, self.p.L, samples)
+        w = self.mode_shapes(xs).T @ np.asarray(x1[1:], dtype=float)
+        c, s = math.cos(x1[0]), math.sin(x1[0])
+        return np.column_stack([xs * c - w * s, xs * s + w * c, np.zeros(samples)])
+
     def mass_matrix(self, x1: np.ndarray) -> np.ndarray:
         q = x1[1:]
         M = np.eye(self.n)

@@ -77,6 +77,15 @@ class Planar3Model:
             T = T @ dh(theta, 0.0, a, 0.0)
         return T
 
+    def joint_points(self, th: np.ndarray) -> np.ndarray:
+        """Origins of DH frames 0..3 (4, 3) [m]: the joints and the end effector (the last
+        point is forward_kinematics' (X, Y))."""
+        T, out = np.eye(4), [np.zeros(3)]
+        for theta, a in zip(th, self.p.L, strict=True):
+            T = T @ dh(theta, 0.0, a, 0.0)
+            out.append(T[:3, 3].copy())
+        return np.array(out)
+
     def forward_kinematics(self, th: np.ndarray) -> np.ndarray:
         """(X, Y, φ) of the end effector [m, m, rad] (eqs. 3.11, 3.12, 3.16)."""
         L1, L2, L3 = self.p.L

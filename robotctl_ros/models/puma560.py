@@ -105,6 +105,12 @@ class Puma560Model:
         M = self.data.oMf[self.tool]
         return M.translation.copy(), M.rotation.copy()
 
+    def joint_points(self, q: np.ndarray) -> np.ndarray:
+        """Origins of the six joints and the tool frame (7, 3) [m], base frame."""
+        pin.framesForwardKinematics(self.model, self.data, q)
+        return np.array([self.data.oMi[j].translation for j in range(1, JOINTS + 1)]
+                        + [self.data.oMf[self.tool].translation])
+
     def pose(self, q: np.ndarray) -> np.ndarray:
         """x = [p, φ_x, φ_y, φ_z]."""
         p, R = self.fk(q)

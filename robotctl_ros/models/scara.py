@@ -77,6 +77,15 @@ class ScaraModel:
         return np.array([(m22 * r0 - m12 * r1) / det, (m11 * r1 - m12 * r0) / det,
                          (tau[2] - self._G[2]) / self._m3])
 
+    def joint_points(self, q: np.ndarray) -> np.ndarray:
+        """Base, elbow, wrist (the prismatic joint's axis) and tool tip (4, 3) [m]: links 1
+        and 2 in the horizontal plane z = 0, the quill along the vertical at height q3."""
+        l1, l2 = self.p.l
+        a1, a12 = q[0], q[0] + q[1]
+        p1 = np.array([l1 * math.cos(a1), l1 * math.sin(a1), 0.0])
+        p2 = p1 + np.array([l2 * math.cos(a12), l2 * math.sin(a12), 0.0])
+        return np.array([np.zeros(3), p1, p2, p2 + np.array([0.0, 0.0, q[2]])])
+
     def energy(self, q: np.ndarray, dq: np.ndarray) -> float:
         """Kinetic + potential energy ½ q̇ᵀ M q̇ + m3 g q3 [J]."""
         return float(0.5 * dq @ self.mass_matrix(q) @ dq + self._G[2] * q[2])

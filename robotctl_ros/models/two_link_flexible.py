@@ -89,6 +89,7 @@ class TwoLinkFlexibleModel:
         # link-1 points: beam nodes + the elbow (hub 2); link-2 points: beam nodes + payload
         self._x1 = np.append(0.5 * l1 * (nodes + 1.0), l1)
         self._x2 = np.append(0.5 * l2 * (nodes + 1.0), l2)
+        self.elbow_index = len(self._x1) - 1     # in kinematics().p: the last link-1 point
         self._mass = np.concatenate([rho1 * 0.5 * l1 * weights, [p.m_h2],
                                      rho2 * 0.5 * l2 * weights, [p.m_p]])
         self._phi1 = self.link1.shapes(self._x1)          # (m, K1)

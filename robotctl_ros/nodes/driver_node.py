@@ -25,11 +25,10 @@ from robotctl_ros.hardware.toy_arm import ToyArm
 from robotctl_ros.nodes.conversions import Outbox, fill_joint_state
 from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns
 from robotctl_ros.nodes.managed import qos_profile
-from robotctl_ros.nodes.ros_params import declare_validated, override_values
+from robotctl_ros.nodes.ros_params import node_params
 from robotctl_ros.nodes.spin import run_node
-from robotctl_ros.params import ParameterError, build, reject_unknown
+from robotctl_ros.params import ParameterError
 from robotctl_ros.realtime import DeadlineLoop, setup_realtime
-from robotctl_ros.scenario import ROS_BUILTIN
 
 DRIVER_NODE = "example_driver"
 
@@ -43,16 +42,12 @@ class DriverNode(Node):
                  **node_kwargs):
         node_kwargs.setdefault("node_name", DRIVER_NODE)
         super().__init__(**node_kwargs)
-        flat = override_values(self)
-        used: set[str] = set()
+        self.params = node_params(self, DriverParams)
         try:
-            self.params = build(DriverParams, flat, "", used)
-            reject_unknown(flat, used, "", ROS_BUILTIN)
             self.hw = (hardware or (lambda p: ToyArm.from_scenario(p.toy_scenario)))(
                 self.params)
         except ParameterError as err:
             raise err.under(self.get_name() + ".") from None
-        declare_validated(self, self.params)
         p, hw = self.params, self.hw
         self.wall = Clock(clock_type=ClockType.SYSTEM_TIME)
         self.deadline = DeadlineLoop(round(1e9 / p.rate_hz), round(p.realtime.spin_us * 1000))

@@ -20,6 +20,7 @@ from plant_sim.node import PlantNode
 from plant_sim.simulator import n_samples
 from robotctl_ros.bag.reader import record_from_bag
 from robotctl_ros.nodes.controller_node import ControllerNode
+from robotctl_ros.nodes.live_node import LiveViewNode
 from robotctl_ros.nodes.observer_node import ObserverNode
 from robotctl_ros.nodes.recorder_node import RecorderNode
 from robotctl_ros.nodes.spin import make_executor
@@ -44,11 +45,13 @@ def matched(nodes: list[Node]) -> bool:
 
 def run_lockstep(scenario: Scenario, bag: str | Path, duration_s: float | None = None,
                  timeout_s: float | None = None,
-                 progress: Callable[[int, int], None] | None = None) -> RunRecord:
+                 progress: Callable[[int, int], None] | None = None,
+                 live_port: int | None = None) -> RunRecord:
     """Run the scenario over ROS topics in lockstep, record the bag ``bag`` and read it back.
 
     Uses a private rclpy Context (domain from ROS_DOMAIN_ID). Raises :class:`RunTimeout` if
     discovery or the run exceed ``timeout_s`` of wall time (default: 30 s + 2 ms per sample).
+    ``live_port``: also serve the run to Foxglove (the live view node) on that port.
     """
     duration = duration_s or scenario.run.duration_s
     sim_params, _ = scenario.plant()
@@ -59,7 +62,10 @@ def run_lockstep(scenario: Scenario, bag: str | Path, duration_s: float | None =
             "-p", f"plant_sim:duration_s:={n * sim_params.period_s!r}",
             "-p", "plant_sim:autostart:=false", "-p", "plant_sim:mode:=lockstep",
             "-p", f"recorder:output:={Path(bag).resolve()}",
-            "-p", f"recorder:topics:={scenario.topics()!r}"]
+            "-p", f"recorder:topics:={scenario.topics()!r}",
+            "-p", f"live_view:topics:={scenario.topics()!r}"]
+    if live_port is not None:
+        args += ["-p", f"live_view:port:={live_port}"]
     context = rclpy.Context()
     rclpy.init(context=context, args=args)
     nodes: list[Node] = []
@@ -73,6 +79,8 @@ def run_lockstep(scenario: Scenario, bag: str | Path, duration_s: float | None =
         nodes = [plant, controller, recorder]
         if scenario.observer() is not None:
             nodes.append(ObserverNode(context=context))
+        if live_port is not None:
+            nodes.append(LiveViewNode(context=context))
         for node in nodes:
             executor.add_node(node)
         deadline = time.monotonic() + timeout
@@ -100,6 +108,10 @@ def run_lockstep(scenario: Scenario, bag: str | Path, duration_s: float | None =
                     controller.pub_signals.topic_name]
         spin_until(lambda: min(recorder.counts[t] for t in answered) >= n,
                    "all samples recorded")
+        if plant.scene.enabled:
+            frames = len(range(0, n, plant.scene.every))
+            spin_until(lambda: recorder.counts.get("/robot_markers", 0) >= frames,
+                       "all robot_markers frames recorded")
         before = recorder.counts["/diagnostics"]
         loops = [node for node in nodes if hasattr(node, "diagnostics")]
         for node in loops:  # each loop's final statistics, whatever the timer has sent

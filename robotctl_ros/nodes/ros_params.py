@@ -12,7 +12,8 @@ from typing import Any
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 
-from robotctl_ros.params import describe
+from robotctl_ros.params import ParameterError, build, describe, reject_unknown
+from robotctl_ros.scenario import ROS_BUILTIN
 
 
 def override_values(node: Node) -> dict[str, Any]:
@@ -39,3 +40,17 @@ def declare_section(node: Node, section: str, kind: str, params: Any) -> None:
     node.declare_parameter(f"{section}.kind", kind, ParameterDescriptor(
         description=f"which {section} implementation runs", read_only=True, dynamic_typing=True))
     declare_validated(node, params, f"{section}.")
+
+
+def node_params(node: Node, schema: type) -> Any:
+    """The node's parameter overrides validated into ``schema`` (unknown keys refused), then
+    declared read-only; a ParameterError names the key under the node's name."""
+    flat = override_values(node)
+    used: set[str] = set()
+    try:
+        params = build(schema, flat, "", used)
+        reject_unknown(flat, used, "", ROS_BUILTIN)
+    except ParameterError as err:
+        raise err.under(node.get_name() + ".") from None
+    declare_validated(node, params)
+    return params

@@ -1,0 +1,1 @@
+"""Drawing the arm: robot markers and the live view."""
