@@ -1,5 +1,5 @@
 """Two-link flexible arm benchmark (seed 000 b): µs per dynamics evaluation, per plant step (RK4),
-per law step (flexible and rigid), the one-off design of τ2 = lqr (at the first sample), and the
+per law step (flexible and rigid), the one-off design of τ2 = lqr (at configure), and the
 offline real-time factor of each scenario at 1 kHz.
 
     python benchmarks/bench_two_link.py [--seconds 2]

@@ -23,7 +23,8 @@ from ros_helpers import RosHarness
 
 NODE_EXECUTABLES = ("plant_sim", "rbfnn_fuzzy_smc", "smc", "ismc", "afismc", "absmc_qf",
                     "absmc_blf", "pd", "flexible_observer", "fs_impedance", "voltage_impedance",
-                    "flexible_impedance", "rigid_impedance", "recorder")
+                    "flexible_impedance", "rigid_impedance", "recorder", "example_driver",
+                    "live_view")
 SCENARIO_OF = {"rbfnn_fuzzy_smc": "scara_rbfnn_fsmc", "smc": "scara_smc",
                "ismc": "planar_ismc", "afismc": "planar_afismc",
                "fs_impedance": "puma_fs_impedance", "voltage_impedance": "puma_voltage_impedance",
