@@ -26,6 +26,10 @@ in-process runner) an rclpy timer wakes it and the same deadline accounting appl
 deadline misses and skipped deadlines go to ``/diagnostics``; ``realtime.priority`` /
 ``realtime.lock_memory`` request SCHED_FIFO and mlockall, and the log says what was granted.
 
+Command guard: more than one publisher on the command topic is an error (logged, counted on
+/diagnostics); in realtime each published state takes one command and further ones are refused
+and counted (``flooded``). A state that leaves the finite numbers stops the run with an error.
+
 Realtime watchdog: when no valid command has arrived for ``command_timeout_s`` (wall time), the
 plant applies ``safe_command`` (``zero``: zero effort or voltage; ``hold``: the last valid
 command), logs it once, and releases it at the next valid command.
@@ -52,6 +56,7 @@ from visualization_msgs.msg import MarkerArray
 
 from plant_sim.simulator import (
     CommandError,
+    PlantDiverged,
     Simulator,
     check_command,
     n_samples,
@@ -69,6 +74,7 @@ from robotctl_ros.visual.markers import RobotScene
 
 RESEND_S = 0.25
 SETTLE_S = 0.5
+GUARD_S = 0.5   # realtime: how often the command topic's publishers are counted
 
 
 class PlantNode(Node):
@@ -103,9 +109,12 @@ class PlantNode(Node):
                                      raw=True)   # decoded only for the samples due a frame
         self.started = False
         self.done = False
+        self.failure = ""   # why the run stopped early (a diverging state), if it did
         self.outstanding = False
         self.rejected = 0
         self.unsolicited = 0
+        self.flooded = 0            # realtime: commands beyond one per published state
+        self.command_publishers = 0
         self.last_rejection = ""
         self._u_hold = np.zeros(plant.n)
         self._last_command_at: float | None = None  # monotonic time of the last valid command
@@ -116,7 +125,8 @@ class PlantNode(Node):
         self._outbox = Outbox()
         self._sent_at_ns = 0  # monotonic time the current sample was published
         self._latency_ns: int | None = None  # realtime: last sample -> command round trip
-        self.diagnostics = LoopDiagnostics(self, "sample", self.params.period_s)
+        self.diagnostics = LoopDiagnostics(self, "sample", self.params.period_s,
+                                           status=self.status)
         self.faults = self.sim.faults
         self.dropped = self.delayed = self.lost = 0
         self._late_states: deque = deque()   # (due sample index, JointState) of delayed states
@@ -128,9 +138,11 @@ class PlantNode(Node):
         steady = Clock(clock_type=ClockType.STEADY_TIME)  # the plant is the sim-time source
         if self.params.mode == "lockstep":
             self.create_timer(RESEND_S / 5, self._lockstep_watch, clock=steady)
-        elif not self.deadline_driven:
-            self.create_timer(self.params.period_s,
-                              lambda: self.realtime_tick(self.deadline.tick()), clock=steady)
+        else:
+            self.create_timer(GUARD_S, self._check_publishers, clock=steady)
+            if not self.deadline_driven:
+                self.create_timer(self.params.period_s,
+                                  lambda: self.realtime_tick(self.deadline.tick()), clock=steady)
         self.get_logger().info(
             f"plant '{plant.kind}' ({self.params.mode}, {1 / self.params.period_s:.0f} Hz, "
             f"{self.params.substeps} RK4 substeps), input {self.command_topic}")
@@ -190,6 +202,12 @@ class PlantNode(Node):
         self._frame = None
         self.pub_markers.publish(self.scene.frame(t_ns, q, wrench, reference))
 
+    def status(self) -> dict[str, str]:
+        """Refusals and faults for /diagnostics, beside the loop statistics."""
+        return {"rejected": str(self.rejected), "unsolicited": str(self.unsolicited),
+                "flooded": str(self.flooded), "command_publishers": str(self.command_publishers),
+                "watchdog_trips": str(self.watchdog_trips), "failure": self.failure or "none"}
+
     def _say_fault(self, counter: str, what: str) -> None:
         if getattr(self, counter) == 1:
             self.get_logger().warning(f"fault injection: {what} (counted in '{counter}')")
@@ -212,12 +230,20 @@ class PlantNode(Node):
         return self.count_publishers(self._sub_command.topic_name) > 0 and \
             self.pub_state.get_subscription_count() > 0
 
-    def _lockstep_watch(self) -> None:
-        publishers = self.count_publishers(self._sub_command.topic_name)
+    def _check_publishers(self) -> int:
+        """More than one publisher on the command topic is an error, said (at most every 2 s)
+        and on /diagnostics: only one controller may command the plant."""
+        publishers = self.command_publishers = self.count_publishers(
+            self._sub_command.topic_name)
         if publishers > 1:
             self.get_logger().error(
-                f"{self.command_topic}: {publishers} publishers; lockstep pairs each sample "
-                f"with the next command, so it needs exactly one", throttle_duration_sec=2.0)
+                f"{self.command_topic}: {publishers} publishers; one controller may command "
+                f"the plant (lockstep pairs each sample with the next command; realtime takes "
+                f"one command per state and refuses the rest)", throttle_duration_sec=2.0)
+        return publishers
+
+    def _lockstep_watch(self) -> None:
+        self._check_publishers()
         if not self.started:
             if self.params.autostart and self.controller_connected():
                 self.start()
@@ -235,6 +261,13 @@ class PlantNode(Node):
             self.get_logger().error(str(err), throttle_duration_sec=1.0)
             return
         if self.params.mode == "realtime":
+            if self._commands_in >= self._states_out:
+                self.flooded += 1
+                self.get_logger().error(
+                    f"{self.command_topic}: more commands than states published ({self.flooded} "
+                    f"refused so far): a second controller, or a flood; each state takes one "
+                    f"command", throttle_duration_sec=1.0)
+                return
             if self.faults.lose_command():
                 self.lost += 1
                 self._say_fault("lost", "a command lost on its way to the actuator")
@@ -255,13 +288,26 @@ class PlantNode(Node):
             return
         self.outstanding = False
         latency = start - self._sent_at_ns  # sample k published -> its command back
-        self.sim.advance(u)
+        if not self._advance(u):
+            return
         if self._finished():
             self.done = True
         else:
             self.outstanding = True
             self._publish_sample()
         self.diagnostics.stats.sample(start, now_ns(), latency)
+
+    def _advance(self, u: np.ndarray) -> bool:
+        """Integrate one period; a diverging state ends the run with the error (``failure``,
+        logged; the node's process exits 1) instead of publishing non-finite states."""
+        try:
+            self.sim.advance(u)
+        except PlantDiverged as err:
+            self.failure = str(err)
+            self.done = True
+            self.get_logger().error(self.failure)
+            return False
+        return True
 
     # -- realtime ---------------------------------------------------------------------------
     def _watchdog(self) -> None:
@@ -312,8 +358,8 @@ class PlantNode(Node):
             if not self.params.autostart or not self._readers_settled():
                 return
             self.started = True
-        elif not self.done:
-            self.sim.advance(self._u_hold)
+        elif not self._advance(self._u_hold):
+            return
         if self._finished():
             self.done = True
             return

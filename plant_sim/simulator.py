@@ -15,7 +15,15 @@ import numpy as np
 from plant_sim.faults import FaultInjector, FaultParams
 from plant_sim.integrators import rk4_zoh
 from plant_sim.plants import PLANTS, Plant
-from robotctl_ros.params import ParameterError, build, reject_unknown, spec
+from robotctl_ros.params import (
+    MAX_PERIOD_S,
+    MIN_PERIOD_S,
+    ParameterError,
+    build,
+    numerically_sound,
+    reject_unknown,
+    spec,
+)
 from robotctl_ros.realtime import RealtimeParams
 from robotctl_ros.visual.markers import MarkerParams
 
@@ -45,7 +53,8 @@ def n_samples(duration_s: float, period_s: float) -> int:
 class SimulatorParams:
     """Plant-node parameters besides the ``plant`` section."""
 
-    period_s: float = spec(0.001, "sample (control) period", unit="s", low=0.0, strict_low=True)
+    period_s: float = spec(0.001, "sample (control) period", unit="s", low=MIN_PERIOD_S,
+                           high=MAX_PERIOD_S)
     substeps: int = spec(1, "RK4 steps per sample period", low=1, high=1000)
     mode: str = spec("lockstep", "lockstep: integrate only when the command for the current "
                      "sample has arrived; realtime: wall-clock timer, zero-order hold",
@@ -78,8 +87,9 @@ def parse_plant_node(flat: Mapping[str, Any], node: str = "plant_sim",
         cls, params = PLANTS.build_section(flat, "plant", used)
         reject_unknown(flat, used, "", ignore)
         period_ns(sim.period_s)
-        plant = cls(params)
-        plant.check_step(sim.period_s / sim.substeps, "substeps")
+        with numerically_sound("plant"):
+            plant = cls(params)
+            plant.check_step(sim.period_s / sim.substeps, "substeps")
         FaultInjector(sim.faults, plant.n, sim.mode == "realtime")   # refuse bad faults now
     except ParameterError as err:
         raise err.under(node + ".") from None
@@ -109,12 +119,32 @@ class Simulator:
 
     def advance(self, u: np.ndarray) -> None:
         """x_{k+1} from x_k with ``u`` held over [t_k, t_k+1] (after actuator saturation);
-        ``u`` must already be checked."""
+        ``u`` must already be checked. A state that leaves the finite numbers or grows past
+        :data:`STATE_LIMIT` raises :class:`PlantDiverged` and is not taken: x stays x_k."""
         u = self.faults.saturate(u)
-        self.x = rk4_zoh(self.plant.derivative, seconds(self.t_ns), self.x, u,
-                         seconds(self.period_ns), self.substeps)
+        try:
+            x = rk4_zoh(self.plant.derivative, seconds(self.t_ns), self.x, u,
+                        seconds(self.period_ns), self.substeps)
+        except (ArithmeticError, ValueError):        # math.cos(inf), an overflow on the way
+            x = np.full_like(self.x, np.nan)
+        if not np.all(np.abs(x) <= STATE_LIMIT):     # (False for NaN too)
+            raise PlantDiverged(
+                f"plant '{self.plant.kind}': the state left the finite range (|x| > "
+                f"{STATE_LIMIT:g} or not a number) integrating from t = "
+                f"{seconds(self.t_ns):.6f} s with the command {np.asarray(u).tolist()}; the run "
+                f"stops (a command or gain too large, or a step too coarse: substeps)")
+        self.x = x
         self.u_applied = np.array(u, dtype=float)
         self.k += 1
+
+
+#: the largest |state| a plant may reach [rad, m, rad/s, A, modal units]: far beyond any arm,
+#: well inside the floats
+STATE_LIMIT = 1e9
+
+
+class PlantDiverged(RuntimeError):
+    """The plant's state left the finite numbers or grew past :data:`STATE_LIMIT`."""
 
 
 class CommandError(ValueError):

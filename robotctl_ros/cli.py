@@ -20,10 +20,12 @@ import time
 from datetime import UTC, datetime
 from pathlib import Path
 
+from plant_sim.simulator import PlantDiverged
 from robotctl_ros.analysis.report import BAG, RUN_INFO, SCENARIO, write_comparison, write_report
 from robotctl_ros.bag.recover import recover
 from robotctl_ros.bag.writer import BagError, BagWriter
-from robotctl_ros.launch import ProcessRunError
+from robotctl_ros.control.base import ControlLawError
+from robotctl_ros.launch import ProcessRunError, RunFailed, RunInterrupted, RunTimeout
 from robotctl_ros.params import ParameterError, describe
 from robotctl_ros.scenario import load_scenario
 
@@ -73,10 +75,13 @@ def _run_one(path: Path, out: Path, duration: float | None, ros: bool,
              mode: str = "lockstep", live: int | None = None) -> None:
     """One recorded run into the run directory ``out``, with its report."""
     scenario = load_scenario(path)
+    scenario.samples(duration)               # refuse a bad --duration before anything runs
+    if out.exists() and not out.is_dir():
+        raise ParameterError("--out", f"{out} is a file, not a run directory")
     bag = out / BAG
     if bag.exists():
-        raise BagError(f"bag {bag} already exists; refusing to overwrite it (choose another "
-                       f"--out or remove it)")
+        raise ParameterError("--out", f"bag {bag} already exists; refusing to overwrite it "
+                             f"(choose another --out or remove it)")
     out.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(path, out / SCENARIO)
     t0 = time.perf_counter()
@@ -222,9 +227,17 @@ def main(argv=None) -> int:
         if args.command == "figures":
             return _figures(args)
         return _run(args, ros=args.command == "run")
-    except (ParameterError, BagError, ProcessRunError) as err:
+    except ParameterError as err:                       # the input: a usage error
         print(f"robotctl: error: {err}", file=sys.stderr)
         return 2
+    except (RunInterrupted, KeyboardInterrupt) as err:
+        print(f"robotctl: interrupted: {err or 'SIGINT'}; no metrics written (the run is "
+              f"incomplete)", file=sys.stderr)
+        return 130
+    except (BagError, ProcessRunError, RunTimeout, RunFailed, PlantDiverged, ControlLawError,
+            OSError) as err:                            # the run failed
+        print(f"robotctl: error: {err}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

@@ -11,6 +11,8 @@ SIGINT, and the recorder last, so it closes a complete bag. Each process's outpu
 """
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import signal
 import subprocess
 import sys
@@ -19,12 +21,37 @@ from dataclasses import dataclass
 from importlib.metadata import entry_points
 from pathlib import Path
 
-from plant_sim.simulator import n_samples
 from robotctl_ros.scenario import Scenario
 
 
 class ProcessRunError(RuntimeError):
     """A node process crashed, hung or did not finish in time."""
+
+
+class RunTimeout(RuntimeError):
+    """A lockstep run did not complete within its wall-clock deadline."""
+
+
+class RunFailed(RuntimeError):
+    """A lockstep run stopped on an error (the plant's state diverged)."""
+
+
+class RunInterrupted(RuntimeError):
+    """SIGINT or SIGTERM reached the launcher; the nodes were stopped."""
+
+
+def _interrupt(signum, _frame) -> None:
+    raise RunInterrupted(signal.Signals(signum).name)
+
+
+PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent() -> None:
+    """In the child, before exec: SIGTERM when the launching process dies (even by SIGKILL);
+    the node's handler then shuts it down cleanly (the recorder closes its bag)."""
+    libc = ctypes.CDLL(ctypes.util.find_library("c"), use_errno=True)
+    libc.prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
 
 
 def command(executable: str) -> list[str]:
@@ -65,9 +92,8 @@ def run_processes(scenario: Scenario, out: Path, duration_s: float | None = None
                   live_port: int | None = None) -> dict[str, int]:
     """Run ``scenario`` for ``duration_s`` with one process per node; the bag (if ``record``)
     goes to ``out/bag``. Returns each node's exit code (all 0, else ProcessRunError)."""
-    duration = duration_s or scenario.run.duration_s
     sim, _ = scenario.plant()
-    duration = n_samples(duration, sim.period_s) * sim.period_s
+    duration = scenario.samples(duration_s) * sim.period_s
     params = scenario.write_params_file(out / "params.yaml")
     logs = out / "logs"
     logs.mkdir(parents=True, exist_ok=True)
@@ -90,11 +116,15 @@ def run_processes(scenario: Scenario, out: Path, duration_s: float | None = None
                                "-p", "plant_sim:autostart:=true",
                                "-p", f"plant_sim:wait_for_subscribers:={readers}"]))
     nodes: list[NodeProcess] = []
+    previous = {sig: signal.signal(sig, _interrupt) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
         for name, extra in plan:
             log = logs / f"{name}.log"
+            # own process group: a terminal's Ctrl-C reaches only this process, which stops the
+            # nodes in order; parent-death signal: they stop if this process is killed
             proc = subprocess.Popen(command(name) + base + extra, stdout=log.open("w"),
-                                    stderr=subprocess.STDOUT)
+                                    stderr=subprocess.STDOUT, process_group=0,
+                                    preexec_fn=_die_with_parent)
             nodes.append(NodeProcess(name, proc, log))
         plant = nodes[-1]
         limit = timeout_s if timeout_s is not None else 60.0 + 3.0 * duration
@@ -107,7 +137,14 @@ def run_processes(scenario: Scenario, out: Path, duration_s: float | None = None
         codes = {plant.name: plant.proc.returncode}
         for node in reversed(nodes[:-1]):    # controller, observer, then the recorder
             codes[node.name] = node.stop()
+    except RunInterrupted:
+        for node in reversed(nodes):         # the plant first, the recorder last: its bag
+            node.stop()                      # closes with what was recorded
+        raise RunInterrupted(f"interrupted; the nodes were stopped, the bag "
+                             f"{out / 'bag'} holds the run up to the interruption") from None
     finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
         for node in nodes:
             if node.proc.poll() is None:
                 node.proc.kill()

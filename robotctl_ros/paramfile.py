@@ -6,6 +6,7 @@ every node) and rejects malformed files with an error naming the key.
 """
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any
 
@@ -14,6 +15,49 @@ import yaml
 from robotctl_ros.params import ParameterError
 
 WILDCARD = "/**"
+#: a scenario is a few kB; a larger file is refused before it is parsed
+MAX_FILE_BYTES = 1 << 20
+
+
+class RclLoader(yaml.SafeLoader):
+    """Plain scalars typed as rcl's parameter parser types them, not as YAML 1.1 does, so a file
+    means the same to ``robotctl`` and to the nodes: ``1e-3``, ``1E5``, ``inf`` and ``nan`` are
+    floats (strtod), ``0x10`` and ``012`` integers (strtol, base 0), ``1_000``, ``1:30`` and ``~``
+    strings; booleans are YAML 1.1's words (yes/no/on/off/true/false). Quoted scalars are
+    strings. ``test_paramfile.py`` checks this against rcl on a table of scalars."""
+
+
+RclLoader.yaml_implicit_resolvers = {
+    k: [(tag, rx) for tag, rx in v if tag == "tag:yaml.org,2002:null"]
+    for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+for _ch, _resolvers in RclLoader.yaml_implicit_resolvers.items():
+    _resolvers[:] = [(tag, re.compile(r"^$")) for tag, _ in _resolvers]   # only '' is null
+_BOOL = re.compile(r"^(?:yes|Yes|YES|no|No|NO|true|True|TRUE|false|False|FALSE|on|On|ON|off|Off"
+                   r"|OFF)$")
+_INT = re.compile(r"^[-+]?(?:0[xX][0-9a-fA-F]+|0[0-7]*|[1-9][0-9]*)$")
+_FLOAT = re.compile(r"^[-+]?(?:(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?|\.?(?:inf|Inf|INF)"
+                    r"(?:inity)?|\.?(?:nan|NaN|NAN))$")
+_YAML_SPECIAL = re.compile(r"^[-+]?\.(?:inf|Inf|INF|nan|NaN|NAN)$")   # YAML's .inf, .nan
+for _tag, _rx in (("tag:yaml.org,2002:bool", _BOOL), ("tag:rcl,int", _INT),
+                  ("tag:rcl,float", _FLOAT)):
+    RclLoader.add_implicit_resolver(_tag, _rx, list("-+0123456789.iInNyYtTfFoO"))
+
+
+def _strtol(loader, node) -> int:
+    text = loader.construct_scalar(node)
+    sign, digits = (-1, text[1:]) if text[0] == "-" else (1, text.lstrip("+"))
+    if digits[:2] in ("0x", "0X"):
+        return sign * int(digits, 16)
+    return sign * int(digits, 8 if len(digits) > 1 and digits[0] == "0" else 10)
+
+
+def _strtod(loader, node) -> float:
+    text = loader.construct_scalar(node)
+    return float(text.replace(".", "", 1) if _YAML_SPECIAL.match(text) else text)
+
+
+RclLoader.add_constructor("tag:rcl,int", _strtol)
+RclLoader.add_constructor("tag:rcl,float", _strtod)
 
 
 def _flatten(prefix: str, value: Any, out: dict[str, Any]) -> None:
@@ -42,9 +86,17 @@ def load_params_file(path: str | Path) -> dict[str, dict[str, Any]]:
     """``{node_name: {dotted_key: value}}`` from a ROS 2 params file, ``/**`` merged in."""
     path = Path(path)
     try:
-        doc = yaml.safe_load(path.read_text())
+        size = path.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise ParameterError(str(path), f"{size} bytes: a params file over "
+                                 f"{MAX_FILE_BYTES} bytes is refused (scenarios are a few kB)")
+        doc = yaml.load(path.read_text(), Loader=RclLoader)   # noqa: S506 (a SafeLoader)
     except FileNotFoundError:
         raise ParameterError(str(path), "no such params file") from None
+    except IsADirectoryError:
+        raise ParameterError(str(path), "is a directory, not a params file") from None
+    except (PermissionError, UnicodeDecodeError) as err:
+        raise ParameterError(str(path), f"cannot be read ({err})") from None
     except yaml.YAMLError as err:
         raise ParameterError(str(path), f"not valid YAML: {err}") from None
     if not isinstance(doc, dict) or not doc:

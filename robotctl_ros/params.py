@@ -8,12 +8,20 @@ ROS declarations and documentation. Every failure is a :class:`ParameterError` n
 """
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
 import typing
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
+
+import numpy as np
+
+#: sample periods: at least 1 µs (1 MHz), at most 10 s
+MIN_PERIOD_S, MAX_PERIOD_S = 1e-6, 10.0
+#: the longest list a parameter may hold (per-joint vectors, tables, rule bases)
+MAX_LIST = 10_000
 
 
 class ParameterError(ValueError):
@@ -41,16 +49,18 @@ REQUIRED: Any = _Required()
 
 def spec(default: Any, doc: str, *, unit: str = "", low: float | None = None,
          high: float | None = None, strict_low: bool = False, size: int | None = None,
-         min_size: int = 0, choices: tuple[str, ...] | None = None) -> Any:
+         min_size: int = 0, choices: tuple[str, ...] | None = None,
+         unique: bool = False) -> Any:
     """A schema field: default, description, unit and the checks applied to its value.
 
     ``default`` may be :data:`REQUIRED`: the value must then come from the params file (the
     values a paper specifies or the models file proposes are never defaults in code).
     ``low``/``high`` bound every element (``strict_low`` makes ``low`` exclusive); ``size`` fixes
-    the length of a tuple field, ``min_size`` bounds it from below; ``choices`` restricts a str.
+    the length of a tuple field, ``min_size`` bounds it from below (every list holds at most
+    :data:`MAX_LIST` values); ``unique`` refuses repeated entries; ``choices`` restricts a str.
     """
     meta = dict(doc=doc, unit=unit, low=low, high=high, strict_low=strict_low, size=size,
-                min_size=min_size, choices=choices)
+                min_size=min_size, choices=choices, unique=unique)
     if isinstance(default, type) and dataclasses.is_dataclass(default):
         return dataclasses.field(default_factory=default, metadata=meta)
     return dataclasses.field(default=default, metadata=meta)
@@ -150,15 +160,21 @@ def _coerce(key: str, value: Any, hint: Any, meta: Mapping[str, Any]) -> Any:
         (elem,) = {a for a in typing.get_args(hint) if a is not Ellipsis}
         if isinstance(value, (str, bytes)) or not hasattr(value, "__iter__"):
             raise ParameterError(key, f"expected a list, got {type(value).__name__} {value!r}")
+        if len(value) > MAX_LIST:
+            raise ParameterError(key, f"{len(value)} values; a parameter list holds at most "
+                                 f"{MAX_LIST}")
         items = list(value)
         size, min_size = meta.get("size"), meta.get("min_size", 0)
+        if meta.get("unique") and len(set(items)) != len(items):
+            repeated = sorted({v for v in items if items.count(v) > 1})
+            raise ParameterError(key, f"repeats {repeated}: every entry must be unique")
         if size is not None and len(items) != size:
             raise ParameterError(key, f"expected {size} values, got {len(items)}")
         if len(items) < min_size:
             raise ParameterError(key, f"expected at least {min_size} values, got {len(items)}")
         out = []
         for i, item in enumerate(items):
-            sub = dict(meta, size=None, min_size=0)
+            sub = dict(meta, size=None, min_size=0, unique=False)
             out.append(_coerce(f"{key}[{i}]", item, elem, sub))
         return tuple(out)
     raise TypeError(f"schema field {key} has unsupported type {hint!r}")
@@ -203,6 +219,18 @@ def reject_unknown(flat: Mapping[str, Any], used: set[str], where: str,
         raise ParameterError(f"{where}.{unknown[0]}" if where else unknown[0],
                              "unknown parameter" + (
                                  f" (and {len(unknown) - 1} more)" if len(unknown) > 1 else ""))
+
+
+@contextlib.contextmanager
+def numerically_sound(section: str, *also: type[Exception]):
+    """Building a model, law or reference from validated values: an overflow or a singular
+    matrix on the way (values finite but absurd, 1e308 masses) is a ParameterError naming the
+    section, not a traceback."""
+    try:
+        yield
+    except (ArithmeticError, np.linalg.LinAlgError, *also) as err:
+        raise ParameterError(section, f"these values cannot be used ({type(err).__name__}: "
+                             f"{err}); check their magnitudes") from None
 
 
 def require_size(key: str, values: tuple, n: int, what: str) -> None:

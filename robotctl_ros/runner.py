@@ -5,13 +5,16 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from plant_sim.faults import REALTIME_ONLY
-from plant_sim.simulator import Simulator, check_command, n_samples, seconds
+from plant_sim.simulator import Simulator, check_command, seconds
 from robotctl_ros.bag.offline import OfflineBag
 from robotctl_ros.bag.writer import BagWriter
 from robotctl_ros.params import ParameterError
 from robotctl_ros.record import RecordBuilder, RunRecord
 from robotctl_ros.scenario import Scenario
 from robotctl_ros.visual.markers import RobotScene
+
+#: samples between two flushes of the offline bag (a few hundred kB of messages)
+FLUSH_EVERY = 256
 
 
 def simulate(scenario: Scenario, duration_s: float | None = None,
@@ -36,7 +39,7 @@ def simulate(scenario: Scenario, duration_s: float | None = None,
             raise ParameterError(f"plant_sim.faults.{key}", "an offline run has no messages to "
                                  "drop, delay or lose: run it with robotctl run --mode realtime")
     sim = Simulator(plant, sim_params)
-    n = n_samples(duration_s or scenario.run.duration_s, sim_params.period_s)
+    n = scenario.samples(duration_s)
     topic = f"commands/{plant.input_kind}"
     if observer is not None:  # (the controller's joints are the plant's, in order)
         obs_idx = [plant.joint_names.index(j) for j in observer.joint_names]
@@ -81,6 +84,8 @@ def simulate(scenario: Scenario, duration_s: float | None = None,
         rec.add(t, q_true[tracked], dq_true[tracked], u, out.desired.q, out.desired.dq,
                 out.signals, plant.outputs(t, sim.x), dq_est)
         sim.advance(u)
+        if bag is not None and (k + 1) % FLUSH_EVERY == 0:
+            bag.flush()         # bounded chunks on disk: a killed run leaves a recoverable bag
         if progress is not None and (k + 1) % every == 0:
             progress(k + 1, n)
     return rec.build()

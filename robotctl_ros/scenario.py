@@ -9,6 +9,7 @@ optionally ``observer`` and ``recorder``, and ``robotctl`` (run settings read on
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -16,7 +17,7 @@ from typing import Any
 import yaml
 
 from plant_sim.plants import Plant
-from plant_sim.simulator import SimulatorParams, parse_plant_node
+from plant_sim.simulator import SimulatorParams, n_samples, parse_plant_node
 from robotctl_ros.bag.contract import CONTRACT_TOPICS, CONTROLLER_INPUTS
 from robotctl_ros.bag.recording import RecorderParams
 from robotctl_ros.control.loop import ControlLoop, parse_controller_node
@@ -46,6 +47,8 @@ class RunParams:
     controller_input: str = spec("joint_states", "topic the controller's joint_states is "
                                  "remapped to: measured state, the simulator's true state, or "
                                  "the observer's estimate", choices=CONTROLLER_INPUTS)
+    max_samples: int = spec(10_000_000, "the most samples one run may take (duration / period); "
+                            "raise it for longer runs", low=1)
 
 
 @dataclass(frozen=True)
@@ -67,6 +70,21 @@ class Scenario:
         if OBSERVER_NODE not in self.nodes:
             return None
         return parse_observer_node(self.nodes[OBSERVER_NODE], OBSERVER_NODE, ROS_BUILTIN)
+
+    def samples(self, duration_s: float | None = None) -> int:
+        """Samples of a run of ``duration_s`` (default: the scenario's), or a ParameterError
+        naming the duration or the cap."""
+        sim, _ = self.plant()
+        duration = self.run.duration_s if duration_s is None else duration_s
+        if not (math.isfinite(duration) and duration > 0):
+            raise ParameterError("--duration", f"must be a finite number of seconds > 0, got "
+                                 f"{duration}")
+        n = n_samples(duration, sim.period_s)
+        if n > self.run.max_samples:
+            raise ParameterError(f"{RUN_NODE}.max_samples", f"{duration} s at "
+                                 f"{sim.period_s} s is {n} samples > {self.run.max_samples}: "
+                                 f"shorten the run or raise {RUN_NODE}.max_samples")
+        return n
 
     def remaps(self) -> list[str]:
         """``-r`` rules of the controller node (empty: it reads joint_states)."""

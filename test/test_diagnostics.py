@@ -22,7 +22,10 @@ def test_every_loop_reports_its_statistics(scenario_file, tmp_path):
     assert set(last) == {"plant_sim: sample", "observer: estimate", "controller: control"}
     node_status = {"lifecycle": "active", "clock": "running", "rejected": "0",
                    "qos_mismatches": "0"}
-    extra = {"plant_sim: sample": {}, "observer: estimate": node_status,
+    extra = {"plant_sim: sample": {"rejected": "0", "unsolicited": "0", "flooded": "0",
+                                   "command_publishers": "1", "watchdog_trips": "0",
+                                   "failure": "none"},
+             "observer: estimate": node_status,
              "controller: control": {**node_status, "time_origin_ns": "0"}}
     for name, status in last.items():
         values = {kv.key: float(kv.value) for kv in status.values[:len(KEYS)]}
@@ -34,7 +37,7 @@ def test_every_loop_reports_its_statistics(scenario_file, tmp_path):
         assert values["period_p50_us"] > 0, name
         assert values["overruns"] <= values["samples"], name
         assert status.level in (0, 1) and status.hardware_id == name.split(":")[0]
-    plant = {kv.key: float(kv.value) for kv in last["plant_sim: sample"].values}
+    plant = {kv.key: float(kv.value) for kv in last["plant_sim: sample"].values[:len(KEYS)]}
     assert 0 < plant["latency_p50_us"] < 1e6               # sample out -> command back
     ctrl = {kv.key: float(kv.value) for kv in last["controller: control"].values[:len(KEYS)]}
     assert math.isnan(ctrl["latency_p50_us"])

@@ -33,7 +33,7 @@ from robotctl_ros.params import REQUIRED, spec
 @dataclass(frozen=True)
 class FlexibleLinkPlantParams:
     joint_names: tuple[str, ...] = spec(REQUIRED, "names of θ and of the modal coordinates "
-                                        "q_1..q_N, in state order", min_size=2)
+                                        "q_1..q_N, in state order", min_size=2, unique=True)
     model: FlexibleLinkParams = spec(FlexibleLinkParams, "true beam, hub and damping values")
     q0: tuple[float, ...] = spec(REQUIRED, "initial [θ, q_1..q_N]", unit="rad, kg^½·m")
     dq0: tuple[float, ...] = spec(REQUIRED, "initial [θ̇, q̇_1..q̇_N]", unit="rad/s, kg^½·m/s")

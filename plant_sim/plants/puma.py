@@ -36,7 +36,8 @@ class WallParams:
 
 @dataclass(frozen=True)
 class PumaPmdcPlantParams:
-    joint_names: tuple[str, ...] = spec(REQUIRED, "joint names, in DH order", size=JOINTS)
+    joint_names: tuple[str, ...] = spec(REQUIRED, "joint names, in DH order", size=JOINTS,
+                                        unique=True)
     model: Puma560Params = spec(Puma560Params, "true kinematic and inertial values")
     motors: PmdcParams = spec(PmdcParams, "true motor, gear and amplifier values")
     wall: WallParams = spec(WallParams, "the environment")

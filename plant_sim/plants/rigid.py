@@ -98,7 +98,7 @@ def _plant_params(name: str, model_params: type, joints: int) -> type:
     """The parameter schema of a rigid arm whose model takes ``model_params``."""
     return make_dataclass(f"{name}PlantParams", [
         ("joint_names", tuple[str, ...], spec(REQUIRED, "joint names, in state order",
-                                              size=joints)),
+                                              size=joints, unique=True)),
         ("model", model_params, spec(model_params, "true rigid-body parameters")),
         ("friction", JointFriction, spec(JointFriction, "friction f(q̇, t)")),
         ("disturbance", SinusoidalDisturbance, spec(SinusoidalDisturbance,

@@ -38,7 +38,7 @@ class ExternalForceParams:
 @dataclass(frozen=True)
 class TwoLinkFlexiblePlantParams:
     joint_names: tuple[str, ...] = spec(REQUIRED, "names of θ1, θ2 and the modal amplitudes "
-                                        "δ11.., δ21.., in state order", min_size=4)
+                                        "δ11.., δ21.., in state order", min_size=4, unique=True)
     model: TwoLinkFlexibleParams = spec(TwoLinkFlexibleParams, "true arm values")
     external: ExternalForceParams = spec(ExternalForceParams, "the external force profile")
     q0: tuple[float, ...] = spec(REQUIRED, "initial φ = [θ1, θ2, e]", unit="rad, modal")

@@ -134,9 +134,15 @@ def _extra_tables(metrics: dict[str, dict[str, Any]]) -> list[str]:
 def write_comparison(paths: list[str | Path], out: str | Path) -> Path:
     """Overlay several runs and tabulate their metrics in ``out/compare.md``."""
     out = Path(out)
-    runs, metrics = {}, {}
+    if (out / "compare.md").exists() or (out.exists() and not out.is_dir()):
+        raise BagError(f"{out} already holds a comparison (or is a file); refusing to "
+                       f"overwrite it (choose another --out or remove it)")
+    runs, metrics, plants = {}, {}, {}
     for p in paths:
         rec, m, run_out, _ = analyse(p)
+        scenario = run_out / SCENARIO
+        if scenario.is_file():
+            plants[str(p)] = load_scenario(scenario).plant()[1].kind
         law = run_info(run_out).get("law")
         name = f"{run_out.name} ({law})" if law else run_out.name
         if name in runs:
@@ -145,6 +151,8 @@ def write_comparison(paths: list[str | Path], out: str | Path) -> Path:
     joints = {tuple(r.joint_names) for r in runs.values()}
     if len(joints) != 1:
         raise BagError(f"runs control different joints {sorted(joints)}; cannot overlay them")
+    if len(set(plants.values())) > 1:
+        raise BagError(f"runs are of different robots {plants}; cannot overlay them")
     figures = compare_figures(runs, out)
     md = [f"# Comparison of {', '.join(runs)}", ""]
     for key, group, header in CORE_ROWS:

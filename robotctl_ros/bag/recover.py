@@ -7,6 +7,7 @@ complete bag is written next to the original, which is left untouched.
 """
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 from mcap.records import Channel, Message, Schema
@@ -47,4 +48,8 @@ def recover(path: str | Path, out: str | Path | None = None) -> tuple[Path, dict
             except Exception as err:  # the first truncated or corrupt record ends the scan
                 stopped = f"{file.name}: {type(err).__name__}: {err}"
     writer.close()
+    if not writer.counts:          # not one schema, channel or message: not a bag's MCAP
+        shutil.rmtree(out)
+        raise BagError(f"bag {path}: nothing recoverable (scan stopped at: {stopped}); is it "
+                       f"a bag's MCAP file?")
     return out, dict(writer.counts), stopped

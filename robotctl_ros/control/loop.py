@@ -12,8 +12,18 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from robotctl_ros.control import LAWS, ControlLaw, Measured
+from robotctl_ros.control.base import ControlLawError
 from robotctl_ros.models import MODELS
-from robotctl_ros.params import REQUIRED, ParameterError, build, reject_unknown, spec
+from robotctl_ros.params import (
+    MAX_PERIOD_S,
+    MIN_PERIOD_S,
+    REQUIRED,
+    ParameterError,
+    build,
+    numerically_sound,
+    reject_unknown,
+    spec,
+)
 from robotctl_ros.qos import ControllerQos
 from robotctl_ros.realtime import RealtimeParams
 from robotctl_ros.reference import REFERENCES, Desired, Reference
@@ -24,10 +34,10 @@ class ControllerParams:
     """Controller-node parameters besides the ``law`` and ``reference`` sections."""
 
     period_s: float = spec(0.001, "sample period the law is discretised with", unit="s",
-                           low=0.0, strict_low=True)
+                           low=MIN_PERIOD_S, high=MAX_PERIOD_S)
     joint_names: tuple[str, ...] = spec(REQUIRED, "joints the law "
                                         "controls; incoming states are matched by name",
-                                        min_size=1)
+                                        min_size=1, unique=True)
     state_timeout_s: float = spec(0.5, "joint states older than this (sim or wall time, by "
                                   "use_sim_time) are refused as stale", unit="s", low=0.0,
                                   strict_low=True)
@@ -92,11 +102,14 @@ def parse_controller_node(flat: Mapping[str, Any], node: str = "controller",
         model = None
         if "nominal.kind" in flat:
             model_cls, model_params = MODELS.build_section(flat, "nominal", used)
-            model = model_cls(model_params)
+            with numerically_sound("nominal"):
+                model = model_cls(model_params)
         reject_unknown(flat, used, "", ignore)
         n = len(params.joint_names)
-        law = law_cls(law_params, params.joint_names, params.period_s, model=model)
-        reference = ref_cls(ref_params, n, model=model)
+        with numerically_sound("law", ControlLawError):   # (one-off design work included)
+            law = law_cls(law_params, params.joint_names, params.period_s, model=model)
+        with numerically_sound("reference"):
+            reference = ref_cls(ref_params, n, model=model)
     except ParameterError as err:
         raise err.under(node + ".") from None
     return ControlLoop(params, law, reference, model)

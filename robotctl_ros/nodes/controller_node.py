@@ -15,14 +15,17 @@ answered after activation (in simulation sample 0 at 0 s, so t is the simulated 
 hardware, wall-clock stamps from any epoch give the same trajectory); t0 is logged and on
 ``/diagnostics`` (``time_origin_ns``). QoS of every topic from the ``qos.*`` parameters.
 
-Each sample stamp is answered once; a state that repeats or precedes the last stamp is not
-answered again, and one older than ``state_timeout_s`` on the node clock or with missing /
-non-finite values is refused with an error naming the topic, and no command is sent for it; so
-is a sample where the law itself cannot answer (:class:`ControlLawError`, e.g. a violated
-barrier). Discovery races: a sample that arrives while no subscriber is matched to the command
-topic is left unanswered (the plant re-sends it), and a re-send of the sample answered last gets
-the same command again (law not stepped) only if a subscriber was matched after the answer,
-i.e. may have missed it; so no command is lost and none is duplicated.
+Commands are in the order the state's publisher lists the law's joints (a plant or driver
+commands its joints in the order it reports them), so a law configured with its joints in
+another order still drives each joint with its own torque. Each sample stamp is answered once;
+a state that repeats or precedes the last stamp is not answered again, and one older than
+``state_timeout_s`` on the node clock or with missing / non-finite values is refused with an
+error naming the topic, and no command is sent for it; so is a sample where the law itself
+cannot answer (:class:`ControlLawError`, e.g. a violated barrier). Discovery races: a sample
+that arrives while no subscriber is matched to the command topic is left unanswered (the plant
+re-sends it), and a re-send of the sample answered last gets the same command again (law not
+stepped) only if a subscriber was matched after the answer, i.e. may have missed it; so no
+command is lost and none is duplicated.
 """
 from __future__ import annotations
 
@@ -227,7 +230,8 @@ class ControllerNode(IntakeNode):
         self._last_ns = t_ns
         self._matched_at_answer = matched
         box = self._outbox
-        self.pub_command.publish(box.command(out.u))
+        order = self.intake.reader.publisher_order   # commands go in the driver's joint order
+        self.pub_command.publish(box.command(out.u if order is None else out.u[order]))
         self.pub_reference.publish(fill_joint_state(
             box.joint_state("reference", self.loop.reference_names), t_ns, out.desired.q,
             out.desired.dq))

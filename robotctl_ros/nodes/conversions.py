@@ -95,13 +95,21 @@ class JointStateReader:
         self.need_velocity = need_velocity
         self._names: list[str] | None = None
         self._idx: list[int] = []
+        #: the law's joints in the order the publisher lists them (None: the law's own order)
+        self.publisher_order: np.ndarray | None = None
 
     def _index(self, names: list[str]) -> list[int]:
         if names != self._names:
             missing = [j for j in self.joint_names if j not in names]
             if missing:
                 raise StateError(f"{self.topic}: joints {missing} missing (message has {names})")
+            repeated = sorted({n for n in names if names.count(n) > 1})
+            if repeated:
+                raise StateError(f"{self.topic}: joints {repeated} named more than once "
+                                 f"(message has {names})")
             self._names, self._idx = list(names), [names.index(j) for j in self.joint_names]
+            order = np.argsort(self._idx)
+            self.publisher_order = None if (order == np.arange(order.size)).all() else order
         return self._idx
 
     def read(self, msg: JointState) -> tuple[int, np.ndarray, np.ndarray]:

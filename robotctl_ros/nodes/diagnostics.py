@@ -18,6 +18,8 @@ from robotctl_ros.loopstats import KEYS, LoopStats
 TOPIC = "/diagnostics"
 #: status values that make the level ERROR
 FAULTS = {"clock": "missing"}
+#: status values other than these make the level ERROR
+HEALTHY = {"failure": "none"}
 
 
 def now_ns() -> int:
@@ -40,7 +42,8 @@ class LoopDiagnostics:
         status = DiagnosticStatus()
         status.name = self.name
         status.hardware_id = self.node.get_name()
-        faults = [f"{k} {v}" for k, v in extra.items() if FAULTS.get(k) == v]
+        faults = [f"{k} {v}" for k, v in extra.items()
+                  if FAULTS.get(k) == v or k in HEALTHY and HEALTHY[k] != v]
         status.level = (DiagnosticStatus.ERROR if faults else
                         DiagnosticStatus.WARN if s["overruns"] else DiagnosticStatus.OK)
         status.message = (f"{int(s['overruns'])} overruns in {int(s['samples'])} samples"

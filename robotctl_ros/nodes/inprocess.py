@@ -17,8 +17,8 @@ import rclpy
 from rclpy.node import Node
 
 from plant_sim.node import PlantNode
-from plant_sim.simulator import n_samples
 from robotctl_ros.bag.reader import record_from_bag
+from robotctl_ros.launch import RunFailed, RunTimeout
 from robotctl_ros.nodes.controller_node import ControllerNode
 from robotctl_ros.nodes.live_node import LiveViewNode
 from robotctl_ros.nodes.observer_node import ObserverNode
@@ -26,10 +26,6 @@ from robotctl_ros.nodes.recorder_node import RecorderNode
 from robotctl_ros.nodes.spin import make_executor
 from robotctl_ros.record import RunRecord
 from robotctl_ros.scenario import Scenario
-
-
-class RunTimeout(RuntimeError):
-    """A lockstep run did not complete within its wall-clock deadline."""
 
 
 def matched(nodes: list[Node]) -> bool:
@@ -53,9 +49,8 @@ def run_lockstep(scenario: Scenario, bag: str | Path, duration_s: float | None =
     discovery or the run exceed ``timeout_s`` of wall time (default: 30 s + 2 ms per sample).
     ``live_port``: also serve the run to Foxglove (the live view node) on that port.
     """
-    duration = duration_s or scenario.run.duration_s
     sim_params, _ = scenario.plant()
-    n = n_samples(duration, sim_params.period_s)
+    n = scenario.samples(duration_s)
     timeout = timeout_s if timeout_s is not None else 30.0 + 2e-3 * n
     params_file = scenario.write_params_file(Path(bag).resolve().parent / "params.yaml")
     args = ["--ros-args", "--params-file", str(params_file),
@@ -87,6 +82,8 @@ def run_lockstep(scenario: Scenario, bag: str | Path, duration_s: float | None =
 
         def spin_until(cond: Callable[[], bool], what: str) -> None:
             while not cond():
+                if plant.failure:
+                    raise RunFailed(f"lockstep run: {plant.failure}")
                 if time.monotonic() > deadline:
                     raise RunTimeout(
                         f"lockstep run: {what} not reached within {timeout:.1f} s (plant at "

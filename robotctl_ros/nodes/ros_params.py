@@ -23,6 +23,8 @@ def override_values(node: Node) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for name, param in node._parameter_overrides.items():
         value = param.value
+        if value is None:      # rcl gives an empty list ``[]`` no type: NOT_SET
+            value = []
         out[name] = value if isinstance(value, (str, bool, int, float)) else list(value)
     return out
 

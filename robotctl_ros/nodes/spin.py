@@ -72,6 +72,8 @@ def run_node(factory: Callable[[], Node], args=None, graceful: bool = False) -> 
             _final_statistics(node, executor)
             node.destroy_node()
         rclpy.try_shutdown()
+    if getattr(node, "failure", ""):
+        raise SystemExit(1)     # the node stopped on an error it logged (a diverged plant)
 
 
 def _final_statistics(node: Node, executor) -> None:

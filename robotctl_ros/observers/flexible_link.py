@@ -22,14 +22,22 @@ from typing import Any
 import numpy as np
 
 from robotctl_ros.models.flexible_link import FlexibleLinkModel, FlexibleLinkParams
-from robotctl_ros.params import REQUIRED, ParameterError, build, reject_unknown, require_size, spec
+from robotctl_ros.params import (
+    REQUIRED,
+    ParameterError,
+    build,
+    numerically_sound,
+    reject_unknown,
+    require_size,
+    spec,
+)
 from robotctl_ros.qos import ObserverQos
 
 
 @dataclass(frozen=True)
 class ObserverParams:
     joint_names: tuple[str, ...] = spec(REQUIRED, "[hub, mode1, ..] as in joint_states, matched "
-                                        "by name", min_size=2)
+                                        "by name", min_size=2, unique=True)
     model: FlexibleLinkParams = spec(FlexibleLinkParams, "the model the observer assumes")
     K01: tuple[float, ...] = spec(REQUIRED, "position-error gain on x̂̇1, diagonal",
                                   unit="1/s", low=0.0, strict_low=True)
@@ -129,6 +137,7 @@ def parse_observer_node(flat: Mapping[str, Any], node: str = "observer",
     try:
         params = build(ObserverParams, flat, "", used)
         reject_unknown(flat, used, "", ignore)
-        return FlexibleLinkObserver(params)
+        with numerically_sound("model"):
+            return FlexibleLinkObserver(params)
     except ParameterError as err:
         raise err.under(node + ".") from None

@@ -1,0 +1,349 @@
+"""Careless and hostile input, table by table: scenario values, params files, messages, the CLI
+and signals. Each case asserts its outcome: a refusal naming the key, topic or value (never a
+traceback or a silent result), and nothing lost (bags complete, no orphan processes)."""
+from __future__ import annotations
+
+import errno
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import rclpy
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+
+from conftest import CONFIG
+from plant_sim.simulator import PlantDiverged, Simulator
+from robotctl_ros.bag.writer import BagWriter
+from robotctl_ros.cli import main
+from robotctl_ros.nodes.controller_node import ControllerNode
+from robotctl_ros.paramfile import load_params_file
+from robotctl_ros.params import ParameterError
+from robotctl_ros.scenario import load_scenario, validate
+from ros_helpers import RosHarness
+
+SCARA = CONFIG / "scara_rbfnn_fsmc.yaml"
+NAMES = ("joint1", "joint2", "joint3")
+MS = 1_000_000
+
+# -- one reading of every value: robotctl's parser == rcl's --------------------------------------
+SCALARS = {"a": "1e-3", "b": "1.0e308", "c": "1.0e+3", "d": ".5", "e": "5.", "f": "1_000",
+           "g": "0x10", "h": "yes", "i": "On", "j": '"1e-3"', "k": "inf", "l": ".inf",
+           "m": "nan", "o": "+12", "p": "012", "q": "1:30", "r": "~", "s": "[1e-3, 2.0]",
+           "t": "-0", "u": "1E5", "v": "'true'", "w": "NO", "z": "0.1e1", "y": "-.inf"}
+
+
+def test_params_files_mean_the_same_to_robotctl_and_to_rcl(tmp_path):
+    path = tmp_path / "p.yaml"
+    path.write_text("n:\n  ros__parameters:\n" + "".join(f"    {k}: {v}\n"
+                                                        for k, v in SCALARS.items()))
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, args=["--ros-args", "--params-file", str(path)])
+    try:
+        node = Node("n", context=ctx)
+        rcl = {k: p.value for k, p in node._parameter_overrides.items()}
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=ctx)
+    ours = load_params_file(path)["n"]
+    assert set(rcl) == set(ours) == set(SCALARS)
+    for key, value in rcl.items():
+        mine = ours[key]
+        value = list(value) if isinstance(value, (list, tuple)) or hasattr(value, "tolist") \
+            else value
+        assert type(mine) is type(value), (key, mine, value)
+        assert mine == value or (isinstance(value, float) and math.isnan(value)
+                                 and math.isnan(mine)), (key, mine, value)
+
+
+# -- scenario values: each refused, naming its key ------------------------------------------------
+def with_value(node: str, key: str, value):
+    nodes = load_params_file(SCARA)
+    nodes[node] = {**nodes[node], key: value}
+    return nodes
+
+
+SCENARIO_CASES = [
+    ("plant_sim", "period_s", 1e-9, "plant_sim.period_s': must be >= 1e-06"),
+    ("controller", "period_s", 1e-9, "controller.period_s': must be >= 1e-06"),
+    ("plant_sim", "plant.joint_names", ["joint1", "joint1", "joint3"], "repeats ['joint1']"),
+    ("controller", "joint_names", ["joint1", "joint1", "joint3"], "repeats ['joint1']"),
+    ("controller", "joint_names", ["joint2", "joint1", "joint3"], "differ from the plant's"),
+    ("controller", "law.lam", [], "controller.law.lam"),
+    ("controller", "law.lam", [1.0] * 20000, "holds at most 10000"),
+    ("plant_sim", "plant.model.m", [1.0, float("inf"), 1.0], "must be finite"),
+    ("robotctl", "duration_s", float("inf"), "robotctl.duration_s': must be finite"),
+    ("robotctl", "max_samples", 0, "robotctl.max_samples': must be >= 1"),
+    ("controller", "qos.state.reliability", "sometimes", "must be one of"),
+    ("controller", "autostart", "yes please", "expected true/false"),
+]
+
+
+@pytest.mark.parametrize("node, key, value, problem", SCENARIO_CASES,
+                         ids=[f"{c[0]}.{c[1]}" for c in SCENARIO_CASES])
+def test_scenario_values_are_refused_naming_the_key(node, key, value, problem):
+    with pytest.raises(ParameterError) as err:
+        validate(SCARA, with_value(node, key, value))
+    assert problem in str(err.value)
+
+
+def test_finite_but_absurd_model_values_are_refused_naming_the_section():
+    """1e308 N·m² of stiffness overflows the modal analysis: a ParameterError, no traceback."""
+    path = CONFIG / "flexible_absmc_blf.yaml"
+    nodes = load_params_file(path)
+    nodes["plant_sim"] = {**nodes["plant_sim"], "plant.model.EI": 1e308}
+    with pytest.raises(ParameterError, match=r"plant_sim.plant': these values cannot be used"):
+        validate(path, nodes)
+
+
+def test_run_length_is_bounded_and_says_how_to_lift_it():
+    scen = load_scenario(SCARA)
+    assert scen.samples(1.0) == 1000
+    with pytest.raises(ParameterError, match=r"robotctl.max_samples.*raise robotctl.max_samples"):
+        scen.samples(1e5)
+    for bad in (float("inf"), float("nan"), 0.0, -1.0):
+        with pytest.raises(ParameterError, match="--duration"):
+            scen.samples(bad)
+
+
+def test_oversized_and_unreadable_params_files_are_refused_at_once(tmp_path):
+    big = tmp_path / "big.yaml"
+    big.write_text("n:\n  ros__parameters:\n    x: [" + ", ".join(["1.0"] * 300_000) + "]\n")
+    t0 = time.monotonic()
+    with pytest.raises(ParameterError, match="bytes: a params file over"):
+        load_params_file(big)
+    assert time.monotonic() - t0 < 1.0                      # refused before parsing
+    with pytest.raises(ParameterError, match="is a directory"):
+        load_params_file(tmp_path)
+    binary = tmp_path / "bin.yaml"
+    binary.write_bytes(b"\xff\xfe\x00garbage")
+    with pytest.raises(ParameterError, match="cannot be read|not valid YAML"):
+        load_params_file(binary)
+
+
+def test_an_absurd_command_stops_the_plant_instead_of_making_nan():
+    sim_params, plant = load_scenario(SCARA).plant()
+    sim = Simulator(plant, sim_params)
+    x0 = sim.x.copy()
+    with pytest.raises(PlantDiverged, match="left the finite range"):
+        sim.advance(np.array([1e308, 0.0, 0.0]))
+    np.testing.assert_array_equal(sim.x, x0)                # the bad step is not taken
+    assert sim.k == 0
+
+
+# -- messages into the nodes ---------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def controller():
+    h = RosHarness(["--ros-args", "--params-file", str(SCARA), "-p", "use_sim_time:=false",
+                    "-p", "controller:state_timeout_s:=1.0e9"])
+    ctrl = h.add(ControllerNode("rbfnn_fuzzy_smc", context=h.context))
+    sink = h.add(Node("sink", context=h.context))
+    sink.create_subscription(Float64MultiArray, "commands/effort", lambda m: None, 10)
+    assert h.spin_until(lambda: ctrl.pub_command.get_subscription_count() > 0)
+    yield ctrl
+    h.close()
+
+
+MESSAGE_CASES = [
+    (("joint1", "joint2", "joint3", "joint1"), [0.0] * 4, [0.0] * 4, "named more than once"),
+    (("joint1", "joint2"), [0.0] * 2, [0.0] * 2, "joints ['joint3'] missing"),
+    (NAMES, [0.0, 1e400, 0.0], [0.0] * 3, "non-finite position"),
+    (NAMES, [0.0] * 3, [], "3 names but 3 positions and 0 velocities"),
+]
+
+
+@pytest.mark.parametrize("names, q, dq, problem", MESSAGE_CASES,
+                         ids=[c[3] for c in MESSAGE_CASES])
+def test_unusable_states_are_refused_naming_the_problem(controller, names, q, dq, problem):
+    before = controller.rejected
+    t = time.time_ns() + (len(problem) << 20)   # a new stamp for each case
+    msg = JointState(name=list(names), position=list(q), velocity=list(dq))
+    msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(t, 1_000_000_000)
+    controller._on_state(msg)
+    assert controller.rejected == before + 1 and problem in controller.last_rejection
+
+
+finite = st.floats(allow_nan=True, allow_infinity=True, width=64)
+
+
+@settings(max_examples=150, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(names=st.lists(st.sampled_from(["joint1", "joint2", "joint3", "gripper", ""]),
+                      max_size=6),
+       q=st.lists(finite, max_size=6), dq=st.lists(finite, max_size=6),
+       effort=st.lists(finite, max_size=6),
+       stamp=st.integers(min_value=0, max_value=2**62))
+def test_no_joint_state_makes_the_controller_raise(controller, names, q, dq, effort, stamp):
+    """Fuzz: any JointState is answered or refused with a reason; the callback never raises
+    and never publishes a non-finite command."""
+    msg = JointState(name=names, position=q, velocity=dq, effort=effort)
+    msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp % (2**31 * 10**9),
+                                                            1_000_000_000)
+    before = controller.rejected
+    controller._on_state(msg)
+    box = controller._outbox.command_msg
+    assert np.all(np.isfinite(box.data)) if len(box.data) else True
+    assert controller.rejected >= before
+
+
+def test_a_flood_and_a_second_publisher_are_counted_and_refused(scenario_file):
+    from plant_sim.node import PlantNode
+    h = RosHarness(["--ros-args", "--params-file", str(scenario_file("scara_smc")),
+                    "-p", "plant_sim:mode:=realtime", "-p", "plant_sim:period_s:=0.01",
+                    "-p", "controller:period_s:=0.01"])
+    try:
+        plant = h.add(PlantNode(context=h.context))
+        rogue = [h.add(Node(f"rogue{i}", context=h.context)).create_publisher(
+            Float64MultiArray, "commands/effort", 10) for i in range(2)]
+        assert h.spin_until(lambda: plant._check_publishers() >= 2)
+        assert int(plant.status()["command_publishers"]) >= 2
+        plant.started = True
+        plant._states_out = 1                       # one state out: one command taken
+        for _ in range(5):
+            plant._on_command(Float64MultiArray(data=[1.0, 2.0, 3.0]))
+        assert plant._commands_in == 1 and plant.flooded == 4
+        assert plant.status()["flooded"] == "4"
+        del rogue
+    finally:
+        h.close()
+
+
+# -- the CLI: one line, no traceback, 2 for usage, 1 for failures --------------------------------
+def cli(argv, capsys) -> tuple[int, str]:
+    code = main([str(a) for a in argv])
+    err = capsys.readouterr().err
+    return code, err
+
+
+def test_cli_errors_are_one_line_with_the_right_code(tmp_path, capsys):
+    scen = SCARA
+    a_file = tmp_path / "a_file"
+    a_file.write_text("x")
+    garbage = tmp_path / "garbage"
+    garbage.mkdir()
+    (garbage / "bag.mcap").write_bytes(os.urandom(4096))
+    cases = [
+        (["simulate", scen, "--out", a_file], 2, "is a file, not a run directory"),
+        (["simulate", tmp_path, "--out", tmp_path / "o1"], 2, "is a directory"),
+        (["simulate", scen, "--duration", "inf", "--out", tmp_path / "o2"], 2, "--duration"),
+        (["simulate", scen, "--duration", "-1", "--out", tmp_path / "o3"], 2, "--duration"),
+        (["simulate", scen, "--duration", "1e5", "--out", tmp_path / "o4"], 2, "max_samples"),
+        (["simulate", scen, "--duration", "0.01", "--out", "/proc/no/such/place"], 1,
+         "robotctl: error:"),
+        (["bag", "recover", garbage], 1, "nothing recoverable"),
+        (["bag", "recover", tmp_path / "missing"], 1, "no .mcap file"),
+        (["report", garbage], 1, "metadata.yaml is missing"),
+    ]
+    for argv, code, text in cases:
+        got, err = cli(argv, capsys)
+        assert (got, text in err) == (code, True), (argv, got, err)
+        assert "Traceback" not in err and err.count("\n") == 1, (argv, err)
+    assert not (tmp_path / "garbage.recovered").exists()
+
+
+def test_compare_refuses_other_robots_and_keeps_what_it_wrote(tmp_path, capsys):
+    for name in ("scara_smc", "planar_ismc"):
+        assert main(["simulate", str(CONFIG / f"{name}.yaml"), "--duration", "0.05",
+                     "--out", str(tmp_path / name)]) == 0
+    code, err = cli(["compare", tmp_path / "scara_smc", tmp_path / "planar_ismc",
+                     "--out", tmp_path / "cmp"], capsys)
+    assert code == 1 and "different robots" in err
+    assert main(["compare", str(tmp_path / "scara_smc"), str(tmp_path / "scara_smc"),
+                 "--out", str(tmp_path / "cmp")]) == 0
+    code, err = cli(["compare", tmp_path / "scara_smc", tmp_path / "scara_smc",
+                     "--out", tmp_path / "cmp"], capsys)
+    assert code == 1 and "refusing to overwrite" in err
+
+
+def test_a_full_disk_is_a_clean_failure(tmp_path, capsys, monkeypatch):
+    calls = {"n": 0}
+    real = BagWriter.write
+
+    def fill_up(self, topic, t_ns, data):
+        calls["n"] += 1
+        if calls["n"] > 2000:
+            raise OSError(errno.ENOSPC, "No space left on device", str(self.path))
+        return real(self, topic, t_ns, data)
+    monkeypatch.setattr(BagWriter, "write", fill_up)
+    code, err = cli(["simulate", SCARA, "--duration", "1.0", "--out", tmp_path / "run"],
+                    capsys)
+    assert code == 1 and "No space left on device" in err and "Traceback" not in err
+    assert not (tmp_path / "run" / "metrics.json").exists()
+
+
+def test_a_half_written_offline_bag_is_recovered(tmp_path):
+    """Offline bags are flushed in bounded chunks: half the file still holds messages."""
+    writer = BagWriter(tmp_path / "bag")
+    from robotctl_ros.runner import simulate
+    simulate(load_scenario(SCARA), 2.0, bag=writer)
+    writer.close()
+    (mcap,) = (tmp_path / "bag").glob("*.mcap")
+    data = mcap.read_bytes()
+    mcap.write_bytes(data[:len(data) // 2])
+    (tmp_path / "bag" / "metadata.yaml").unlink()
+    assert main(["bag", "recover", str(tmp_path / "bag")]) == 0
+    from robotctl_ros.bag.reader import read_topics
+    recovered = read_topics(tmp_path / "bag.recovered")
+    assert len(recovered["/joint_states"]) > 500
+
+
+# -- stopping a run: its nodes stop with it ------------------------------------------------------
+def robotctl(*args: str, **kw) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-c", "import sys; from robotctl_ros.cli import "
+                             "main; sys.exit(main())", *args], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, **kw)
+
+
+def node_processes(run_dir: Path) -> list[int]:
+    """PIDs of processes started with this run's params file."""
+    pids = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                if str(run_dir) in (entry / "cmdline").read_bytes().decode(errors="ignore"):
+                    pids.append(int(entry.name))
+            except OSError:
+                pass
+    return pids
+
+
+def wait_for(cond, timeout_s: float) -> bool:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if cond():
+            return True
+        time.sleep(0.1)
+    return False
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL])
+def test_a_realtime_run_stopped_by_a_signal_leaves_no_node_and_a_closed_bag(tmp_path, sig):
+    run = tmp_path / "run"
+    proc = robotctl("run", str(CONFIG / "scara_smc.yaml"), "--mode", "realtime",
+                    "--duration", "30", "--out", str(run))
+    try:
+        assert wait_for(lambda: (run / "logs" / "plant_sim.log").exists()
+                        and "plant 'scara'" in (run / "logs" / "plant_sim.log").read_text(),
+                        30.0), "the plant never started"
+        assert len(node_processes(run)) >= 3
+        time.sleep(1.0)
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert wait_for(lambda: not node_processes(run), 20.0), node_processes(run)
+    assert wait_for(lambda: (run / "bag" / "metadata.yaml").exists(), 10.0)
+    assert not (run / "metrics.json").exists()               # not reported as complete
+    if sig == signal.SIGINT:
+        assert proc.returncode == 130 and "robotctl: interrupted" in err
+        assert "Traceback" not in err
