@@ -227,14 +227,14 @@ def main(argv=None) -> int:
         if args.command == "figures":
             return _figures(args)
         return _run(args, ros=args.command == "run")
-    except ParameterError as err:                       # the input: a usage error
+    except (ParameterError, BagError) as err:           # what was given: a usage error
         print(f"robotctl: error: {err}", file=sys.stderr)
         return 2
     except (RunInterrupted, KeyboardInterrupt) as err:
         print(f"robotctl: interrupted: {err or 'SIGINT'}; no metrics written (the run is "
               f"incomplete)", file=sys.stderr)
         return 130
-    except (BagError, ProcessRunError, RunTimeout, RunFailed, PlantDiverged, ControlLawError,
+    except (ProcessRunError, RunTimeout, RunFailed, PlantDiverged, ControlLawError,
             OSError) as err:                            # the run failed
         print(f"robotctl: error: {err}", file=sys.stderr)
         return 1

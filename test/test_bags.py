@@ -126,7 +126,11 @@ def damaged(bags, tmp_path, how):
     if how == "truncated":
         mcap.write_bytes(data[: len(data) // 2])
     elif how == "corrupted":
-        mid = len(data) // 2
+        # the middle chunk's record header (rosbags writes no chunk CRCs, so damage inside a
+        # payload cannot be told from data: README, "noticed")
+        with mcap.open("rb") as f:
+            starts = [c.chunk_start_offset for c in make_reader(f).get_summary().chunk_indexes]
+        mid = starts[len(starts) // 2]
         data[mid: mid + 64] = b"\xff" * 64
         mcap.write_bytes(bytes(data))
     elif how == "no metadata":

@@ -26,7 +26,8 @@ def test_every_loop_reports_its_statistics(scenario_file, tmp_path):
                                    "command_publishers": "1", "watchdog_trips": "0",
                                    "failure": "none"},
              "observer: estimate": node_status,
-             "controller: control": {**node_status, "time_origin_ns": "0"}}
+             "controller: control": {**node_status, "time_origin_ns": "0",
+                                     "period_mismatches": "0"}}
     for name, status in last.items():
         values = {kv.key: float(kv.value) for kv in status.values[:len(KEYS)]}
         assert list(values) == list(KEYS), name

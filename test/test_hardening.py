@@ -105,6 +105,41 @@ def test_finite_but_absurd_model_values_are_refused_naming_the_section():
         validate(path, nodes)
 
 
+def test_a_node_given_an_empty_list_names_the_key(tmp_path):
+    """rcl hands a params file's empty list over untyped (NOT_SET): still the schema's error
+    naming the key, not a TypeError."""
+    path = tmp_path / "empty.yaml"
+    path.write_text(SCARA.read_text().replace("lam: [2.5, 3.0, 14.0]", "lam: []"))
+    h = RosHarness(["--ros-args", "--params-file", str(path)])
+    try:
+        with pytest.raises(ParameterError, match=r"controller.law.lam"):
+            ControllerNode("rbfnn_fuzzy_smc", context=h.context)
+    finally:
+        h.close()
+
+
+LEAVES = sorted((node, key) for node, flat in load_params_file(SCARA).items() for key in flat)
+values = st.one_of(st.none(), st.booleans(), st.integers(-10**12, 10**12),
+                   st.floats(allow_nan=True, allow_infinity=True), st.text(max_size=8),
+                   st.lists(st.floats(allow_nan=True, allow_infinity=True), max_size=8),
+                   st.lists(st.integers(-5, 5), max_size=8), st.lists(st.text(max_size=3),
+                                                                       max_size=4))
+
+
+@settings(max_examples=300, deadline=None)
+@given(leaf=st.sampled_from(LEAVES), value=values)
+def test_no_scenario_value_gets_past_validation_as_anything_but_a_named_error(leaf, value):
+    """Fuzz: any value of any key of a scenario either validates into a scenario that builds
+    its nodes' objects, or is a ParameterError naming a key; nothing else escapes."""
+    node, key = leaf
+    try:
+        scen = validate(SCARA, with_value(node, key, value))
+        scen.controller()
+        scen.plant()
+    except ParameterError as err:
+        assert err.key, err
+
+
 def test_run_length_is_bounded_and_says_how_to_lift_it():
     scen = load_scenario(SCARA)
     assert scen.samples(1.0) == 1000
@@ -217,7 +252,8 @@ def test_a_flood_and_a_second_publisher_are_counted_and_refused(scenario_file):
         h.close()
 
 
-# -- the CLI: one line, no traceback, 2 for usage, 1 for failures --------------------------------
+# -- the CLI: one line, no traceback, 2 for what was given (flags, scenario, bags, --out), 1 for
+#    a run that failed ---------------------------------------------------------------------------
 def cli(argv, capsys) -> tuple[int, str]:
     code = main([str(a) for a in argv])
     err = capsys.readouterr().err
@@ -239,9 +275,9 @@ def test_cli_errors_are_one_line_with_the_right_code(tmp_path, capsys):
         (["simulate", scen, "--duration", "1e5", "--out", tmp_path / "o4"], 2, "max_samples"),
         (["simulate", scen, "--duration", "0.01", "--out", "/proc/no/such/place"], 1,
          "robotctl: error:"),
-        (["bag", "recover", garbage], 1, "nothing recoverable"),
-        (["bag", "recover", tmp_path / "missing"], 1, "no .mcap file"),
-        (["report", garbage], 1, "metadata.yaml is missing"),
+        (["bag", "recover", garbage], 2, "nothing recoverable"),
+        (["bag", "recover", tmp_path / "missing"], 2, "no .mcap file"),
+        (["report", garbage], 2, "metadata.yaml is missing"),
     ]
     for argv, code, text in cases:
         got, err = cli(argv, capsys)
@@ -256,12 +292,12 @@ def test_compare_refuses_other_robots_and_keeps_what_it_wrote(tmp_path, capsys):
                      "--out", str(tmp_path / name)]) == 0
     code, err = cli(["compare", tmp_path / "scara_smc", tmp_path / "planar_ismc",
                      "--out", tmp_path / "cmp"], capsys)
-    assert code == 1 and "different robots" in err
+    assert code == 2 and "different robots" in err
     assert main(["compare", str(tmp_path / "scara_smc"), str(tmp_path / "scara_smc"),
                  "--out", str(tmp_path / "cmp")]) == 0
     code, err = cli(["compare", tmp_path / "scara_smc", tmp_path / "scara_smc",
                      "--out", tmp_path / "cmp"], capsys)
-    assert code == 1 and "refusing to overwrite" in err
+    assert code == 2 and "refusing to overwrite" in err
 
 
 def test_a_full_disk_is_a_clean_failure(tmp_path, capsys, monkeypatch):
@@ -278,6 +314,30 @@ def test_a_full_disk_is_a_clean_failure(tmp_path, capsys, monkeypatch):
                     capsys)
     assert code == 1 and "No space left on device" in err and "Traceback" not in err
     assert not (tmp_path / "run" / "metrics.json").exists()
+
+
+def test_a_recorder_whose_disk_fills_says_so_counts_the_loss_and_fails(tmp_path,
+                                                                        monkeypatch):
+    from robotctl_ros.nodes.recorder_node import RecorderNode
+    h = RosHarness(["--ros-args", "-p", f"recorder:output:={tmp_path / 'bag'}",
+                    "-p", "recorder:topics:=[commands/effort]"])
+    try:
+        rec = h.add(RecorderNode(context=h.context))
+        pub = h.add(Node("talker", context=h.context)).create_publisher(
+            Float64MultiArray, "commands/effort", 100)
+        assert h.spin_until(rec.connected)
+        pub.publish(Float64MultiArray(data=[1.0]))
+        assert h.spin_until(lambda: rec.counts.get("/commands/effort") == 1)
+
+        def full(*_a):
+            raise OSError(errno.ENOSPC, "No space left on device")
+        monkeypatch.setattr(rec.bag._writer, "write", full)   # under BagWriter.write
+        for _ in range(3):
+            pub.publish(Float64MultiArray(data=[2.0]))
+        assert h.spin_until(lambda: rec.lost == 3)
+        assert "No space left on device" in rec.failure and "bag recover" in rec.failure
+    finally:
+        h.close()
 
 
 def test_a_half_written_offline_bag_is_recovered(tmp_path):

@@ -66,6 +66,8 @@ class ControllerNode(IntakeNode):
         self.intake = Intake(self, self.joint_names, self.loop.params.state_timeout_s)
         self.time_origin_ns: int | None = None   # stamp of the first sample answered since
         self._last_ns = -1                        # activation: the laws' t = 0
+        self._period_ns = round(self.loop.params.period_s * 1e9)
+        self.period_mismatches = 0
         self._matched_at_answer = 0
         self._outbox = Outbox()
         self._wrench: tuple[int, np.ndarray] | None = None
@@ -129,6 +131,7 @@ class ControllerNode(IntakeNode):
     def status(self) -> dict[str, str]:
         out = super().status()
         out["time_origin_ns"] = "none" if self.time_origin_ns is None else str(self.time_origin_ns)
+        out["period_mismatches"] = str(self.period_mismatches)
         return out
 
     def _answer_again(self) -> None:
@@ -181,6 +184,19 @@ class ControllerNode(IntakeNode):
                 return None
         return effort, wrench
 
+    def _check_period(self, t_ns: int) -> None:
+        """States should come every period_s (the law is discretised with it): a gap off by
+        more than half a period is counted and said (a dropped sample, or another rate)."""
+        if self._last_ns >= 0:
+            gap = t_ns - self._last_ns
+            if abs(gap - self._period_ns) * 2 > self._period_ns:
+                self.period_mismatches += 1
+                self.get_logger().warning(
+                    f"joint_states: {gap * 1e-9:.6f} s since the last state answered, "
+                    f"period_s is {self._period_ns * 1e-9:g} s ({self.period_mismatches} such "
+                    f"gaps): samples lost, or the driver runs at another rate",
+                    throttle_duration_sec=1.0)
+
     def _refuse_waiting(self) -> None:
         t = stamp_ns(self._waiting.header.stamp)
         self._waiting = None
@@ -223,6 +239,7 @@ class ControllerNode(IntakeNode):
             self.intake.refuse(f"law '{self.loop.law.kind}' produced a non-finite command "
                                f"{out.u.tolist()} at t = {t:.6f} s; not sent")
             return
+        self._check_period(t_ns)
         if self.time_origin_ns is None:
             self.time_origin_ns = origin
             self.get_logger().info(f"time origin: the laws' t = 0 is the stamp {origin} ns "

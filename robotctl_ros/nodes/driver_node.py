@@ -56,7 +56,8 @@ class DriverNode(Node):
                                                qos_profile(p.qos.state))
         self.create_subscription(Float64MultiArray, self.command_topic, self._on_command,
                                  qos_profile(p.qos.command))
-        self.diagnostics = LoopDiagnostics(self, "driver", 1.0 / p.rate_hz)
+        self.diagnostics = LoopDiagnostics(self, "driver", 1.0 / p.rate_hz, status=lambda: {
+            "rejected": str(self.rejected), "watchdog_trips": str(self.watchdog_trips)})
         self._outbox = Outbox()
         self.states_out = self.commands_in = self.rejected = 0
         self.watchdog_trips = 0

@@ -32,6 +32,8 @@ class RecorderNode(Node):
         self.bag = BagWriter(self.params.output)
         self.last_message = time.monotonic()
         self._closed = False
+        self.failure = ""      # why recording stopped (the process then exits 1)
+        self.lost = 0
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(self.params.flush_period_s, self.bag.flush, clock=steady)
         self.tap = TopicTap(self, self.params.topics, self.params.depth, self._writer_for)
@@ -47,7 +49,17 @@ class RecorderNode(Node):
 
         def on_message(raw: bytes) -> None:
             self.last_message = time.monotonic()
-            write(name, clock.now().nanoseconds, raw)
+            if self.failure:
+                self.lost += 1
+                return
+            try:
+                write(name, clock.now().nanoseconds, raw)
+            except OSError as err:           # a full disk, a vanished directory
+                self.failure = (f"bag {self.bag.path}: writing failed ({err}); messages from "
+                                f"now on are counted as lost; what was flushed is kept "
+                                f"(robotctl bag recover {self.bag.path})")
+                self.lost += 1
+                self.get_logger().error(self.failure)
         return on_message
 
     def connected(self) -> bool:
@@ -65,8 +77,14 @@ class RecorderNode(Node):
     def close(self) -> None:
         if not self._closed:
             self._closed = True
-            self.bag.close()
-            self.get_logger().info(f"bag {self.bag.path} closed: {self.bag.counts}")
+            try:
+                self.bag.close()
+            except OSError as err:
+                self.failure = self.failure or f"bag {self.bag.path}: closing failed ({err})"
+                self.get_logger().error(f"{self.failure}; {self.lost} messages lost")
+                return
+            self.get_logger().info(f"bag {self.bag.path} closed: {self.bag.counts}"
+                                   + (f"; {self.lost} messages lost" if self.lost else ""))
 
     def destroy_node(self) -> None:
         self.close()
