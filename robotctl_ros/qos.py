@@ -34,6 +34,14 @@ class InputQos(TopicQos):
 
 
 @dataclass(frozen=True)
+class SensorQos(TopicQos):
+    """A sensor stream's publisher (a driver's joint_states)."""
+
+    reliability: str = spec("best_effort", "best_effort (the sensor-data convention: a late "
+                            "sample is worth nothing) or reliable", choices=RELIABILITY)
+
+
+@dataclass(frozen=True)
 class ControllerQos:
     state: InputQos = spec(InputQos, "joint_states (and wrench) subscriptions")
     command: TopicQos = spec(TopicQos, "commands/<effort|voltage> publisher")

@@ -13,7 +13,7 @@ import subprocess
 import numpy as np
 import pytest
 from lifecycle_msgs.msg import Transition
-from lifecycle_msgs.srv import ChangeState
+from lifecycle_msgs.srv import ChangeState, GetState
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
 
@@ -54,12 +54,31 @@ def fmt(values) -> str:
     return "[" + ", ".join("never" if v is None else f"{v:.5g}" for v in values) + "]"
 
 
+TARGET = {"configure": "inactive", "activate": "active", "deactivate": "inactive"}
+
+
 def bring_up(h: RosHarness, node: Node, transitions: list[str]) -> None:
-    client = node.create_client(ChangeState, "/controller/change_state")
-    assert h.spin_until(client.service_is_ready, timeout_s=30.0), "no lifecycle service"
+    """`ros2 lifecycle set /controller <label>` for each label, robust to a lost response
+    (a service that is 'ready' may not yet have matched its reply path): on no answer within
+    2 s, read the state with get_state and call again only if the transition did not happen."""
+    change = node.create_client(ChangeState, "/controller/change_state")
+    get = node.create_client(GetState, "/controller/get_state")
+    assert h.spin_until(lambda: change.service_is_ready() and get.service_is_ready(),
+                        timeout_s=30.0), "no lifecycle service"
+
+    def state() -> str | None:
+        future = get.call_async(GetState.Request())
+        return future.result().current_state.label if h.spin_until(future.done, 2.0) else None
     for label in transitions:
-        future = client.call_async(ChangeState.Request(transition=Transition(label=label)))
-        assert h.spin_until(future.done, timeout_s=10.0) and future.result().success, label
+        for _ in range(5):
+            future = change.call_async(ChangeState.Request(transition=Transition(label=label)))
+            if h.spin_until(future.done, timeout_s=2.0):
+                assert future.result().success, label
+                break
+            if state() == TARGET[label]:
+                break
+        else:
+            raise AssertionError(f"lifecycle transition {label} not confirmed")
 
 
 @pytest.mark.parametrize("scenario, law", [("scara_rbfnn_fsmc", "rbfnn_fuzzy_smc"),

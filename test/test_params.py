@@ -67,7 +67,7 @@ def test_model_based_law_needs_a_nominal_model():
     ({"law.kind": "pid"}, r"controller\.law\.kind", "unknown control law 'pid'"),
     ({"law.kind": "smc"}, r"controller\.law\.k'", "required"),
     ({"reference.omega": [1.0]}, r"controller\.reference\.omega", "expected 3 values"),
-    ({"period_s": 0.0}, r"controller\.period_s", "> 0"),
+    ({"period_s": 0.0}, r"controller\.period_s", ">= 1e-06"),
     ({"joint_names": "joint1"}, r"controller\.joint_names", "expected a list"),
 ])
 def test_controller_params_rejected(overrides, key, problem):
@@ -97,7 +97,7 @@ def test_paper_values_are_required(key):
     ({"substeps": 0}, r"plant_sim\.substeps", ">= 1"),
     ({"substeps": 1.5}, r"plant_sim\.substeps", "expected an integer"),
     ({"mode": "fast"}, r"plant_sim\.mode", "one of"),
-    ({"period_s": 1.5e-10}, r"plant_sim\.period_s", "whole number of nanoseconds"),
+    ({"period_s": 1.0000005e-3}, r"plant_sim\.period_s", "whole number of nanoseconds"),
     ({"plant.kind": "puma"}, r"plant_sim\.plant\.kind", "unknown plant 'puma'"),
     ({"plant.model.g": None}, r"plant_sim\.plant\.model\.g", "expected a number"),
     ({"plant.mass": 1.0}, r"plant_sim\.plant\.mass", "unknown parameter"),

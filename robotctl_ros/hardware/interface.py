@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from robotctl_ros.params import REQUIRED, spec
-from robotctl_ros.qos import InputQos, TopicQos
+from robotctl_ros.qos import InputQos, SensorQos
 from robotctl_ros.realtime import RealtimeParams
 
 
@@ -44,7 +44,7 @@ class HardwareInterface:
 
 @dataclass(frozen=True)
 class DriverQos:
-    state: TopicQos = spec(TopicQos, "joint_states publisher (a driver's sensor stream)")
+    state: SensorQos = spec(SensorQos, "joint_states publisher (a driver's sensor stream)")
     command: InputQos = spec(InputQos, "commands/<effort|voltage> subscription")
 
 

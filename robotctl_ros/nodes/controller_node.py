@@ -222,7 +222,10 @@ class ControllerNode(IntakeNode):
             # nobody would receive the command: leave the sample unanswered (and the law
             # unstepped) until a re-send of it finds the plant listening
             self.get_logger().warning(f"{self.pub_command.topic_name}: no subscriber matched "
-                                      f"yet; sample not answered", throttle_duration_sec=1.0)
+                                      f"yet; sample not answered (law '{self.loop.law.kind}' "
+                                      f"commands {self.loop.law.output}: does the plant or "
+                                      f"driver take {self.pub_command.topic_name}?)",
+                                      throttle_duration_sec=1.0)
             return
         inputs = self._inputs(msg, t_ns)
         if inputs is None:
