@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
@@ -46,10 +47,12 @@ def test_driver_refuses_bad_commands_and_its_watchdog_writes_the_safe_command():
         driver = h.add(DriverNode(context=h.context))
         peer = h.add(Node("controller_stub", context=h.context))
         states: list[JointState] = []
-        peer.create_subscription(JointState, "joint_states", states.append, 100)
+        peer.create_subscription(JointState, "joint_states", states.append,
+                                 qos_profile_sensor_data)   # the driver publishes best effort
         pub = peer.create_publisher(Float64MultiArray, "commands/effort", 100)
-        assert h.spin_until(lambda: pub.get_subscription_count() > 0)
-        driver.realtime_tick()
+        assert h.spin_until(lambda: pub.get_subscription_count() > 0 and
+                            driver.pub_state.get_subscription_count() > 0)
+        driver.realtime_tick()          # best effort (sensor data): matched, so delivered
         assert h.spin_until(lambda: len(states) == 1)
         assert states[0].header.stamp.sec > 1_600_000_000    # wall clock, not sim time
         assert list(states[0].name) == ["joint1", "joint2", "joint3"]

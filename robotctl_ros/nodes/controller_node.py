@@ -99,10 +99,10 @@ class ControllerNode(IntakeNode):
         self.pub_signals = self.advertise(JointState, "controller/state", qos.telemetry,
                                           "qos.telemetry.reliability")
         self._input_subs = [self.subscribe(JointState, "joint_states", self._on_state,
-                                              qos.state, "qos.state.reliability")]
+                                           qos.state, "qos.state.reliability")]
         if law.needs_wrench:
             self._input_subs.append(self.subscribe(WrenchStamped, "wrench", self._on_wrench,
-                                                      qos.state, "qos.state.reliability"))
+                                                   qos.state, "qos.state.reliability"))
 
     def activate(self) -> None:
         self.loop.reset()
