@@ -20,7 +20,6 @@ from plant_sim.node import PlantNode
 from robotctl_ros.bag.reader import record_from_bag
 from robotctl_ros.launch import RunFailed, RunTimeout
 from robotctl_ros.nodes.controller_node import ControllerNode
-from robotctl_ros.nodes.live_node import LiveViewNode
 from robotctl_ros.nodes.observer_node import ObserverNode
 from robotctl_ros.nodes.recorder_node import RecorderNode
 from robotctl_ros.nodes.spin import make_executor
@@ -75,6 +74,7 @@ def run_lockstep(scenario: Scenario, bag: str | Path, duration_s: float | None =
         if scenario.observer() is not None:
             nodes.append(ObserverNode(context=context))
         if live_port is not None:
+            from robotctl_ros.nodes.live_node import LiveViewNode  # (foxglove-sdk: optional)
             nodes.append(LiveViewNode(context=context))
         for node in nodes:
             executor.add_node(node)

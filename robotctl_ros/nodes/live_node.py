@@ -10,14 +10,19 @@ deserialised, so the node adds no work per message beyond a copy.
 """
 from __future__ import annotations
 
-import foxglove
 from rclpy.node import Node
 
 from robotctl_ros.bag.writer import TYPESTORE
 from robotctl_ros.nodes.ros_params import node_params
 from robotctl_ros.nodes.spin import run_node
 from robotctl_ros.nodes.tap import TopicTap
+from robotctl_ros.params import ParameterError
 from robotctl_ros.visual.live import LiveParams
+
+try:
+    import foxglove
+except ImportError:   # optional: pip only, rosdep has no key for it
+    foxglove = None
 
 LIVE_NODE = "live_view"
 
@@ -27,6 +32,9 @@ class LiveViewNode(Node):
         node_kwargs.setdefault("node_name", LIVE_NODE)
         super().__init__(**node_kwargs)
         self.params = node_params(self, LiveParams)
+        if foxglove is None:
+            raise ParameterError(self.get_name(), "the live view needs the foxglove-sdk Python "
+                                 "package: pip install foxglove-sdk")
         self.context_fg = foxglove.Context()
         try:
             self.server = foxglove.start_server(name="robotctl_ros", host=self.params.host,
