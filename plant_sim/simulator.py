@@ -127,7 +127,7 @@ class Simulator:
                         seconds(self.period_ns), self.substeps)
         except (ArithmeticError, ValueError):        # math.cos(inf), an overflow on the way
             x = np.full_like(self.x, np.nan)
-        if not np.all(np.abs(x) <= STATE_LIMIT):     # (False for NaN too)
+        if not -STATE_LIMIT <= x.min() <= x.max() <= STATE_LIMIT:   # (False for NaN too)
             raise PlantDiverged(
                 f"plant '{self.plant.kind}': the state left the finite range (|x| > "
                 f"{STATE_LIMIT:g} or not a number) integrating from t = "

@@ -45,13 +45,13 @@ def _interrupt(signum, _frame) -> None:
 
 
 PR_SET_PDEATHSIG = 1
+_LIBC = ctypes.CDLL(ctypes.util.find_library("c"), use_errno=True)   # (not loaded after fork)
 
 
 def _die_with_parent() -> None:
     """In the child, before exec: SIGTERM when the launching process dies (even by SIGKILL);
     the node's handler then shuts it down cleanly (the recorder closes its bag)."""
-    libc = ctypes.CDLL(ctypes.util.find_library("c"), use_errno=True)
-    libc.prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+    _LIBC.prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
 
 
 def command(executable: str) -> list[str]:

@@ -74,7 +74,7 @@ class Scenario:
     def samples(self, duration_s: float | None = None) -> int:
         """Samples of a run of ``duration_s`` (default: the scenario's), or a ParameterError
         naming the duration or the cap."""
-        sim, _ = self.plant()
+        sim = build(SimulatorParams, self.nodes[PLANT_NODE])   # (the period; no plant built)
         duration = self.run.duration_s if duration_s is None else duration_s
         if not (math.isfinite(duration) and duration > 0):
             raise ParameterError("--duration", f"must be a finite number of seconds > 0, got "

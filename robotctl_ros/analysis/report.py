@@ -14,8 +14,9 @@ from robotctl_ros.analysis.metrics import clean, compute_metrics, loop_summary
 from robotctl_ros.analysis.plots import arm_figure, compare_figures, run_figures
 from robotctl_ros.bag.reader import read_topics, record_from_topics
 from robotctl_ros.bag.writer import BagError
+from robotctl_ros.paramfile import load_params_file
 from robotctl_ros.record import RunRecord
-from robotctl_ros.scenario import RunParams, load_scenario
+from robotctl_ros.scenario import PLANT_NODE, RunParams, load_scenario
 
 BAG = "bag"
 SCENARIO = "scenario.yaml"
@@ -142,7 +143,7 @@ def write_comparison(paths: list[str | Path], out: str | Path) -> Path:
         rec, m, run_out, _ = analyse(p)
         scenario = run_out / SCENARIO
         if scenario.is_file():
-            plants[str(p)] = load_scenario(scenario).plant()[1].kind
+            plants[str(p)] = load_params_file(scenario).get(PLANT_NODE, {}).get("plant.kind")
         law = run_info(run_out).get("law")
         name = f"{run_out.name} ({law})" if law else run_out.name
         if name in runs:

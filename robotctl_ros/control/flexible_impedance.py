@@ -161,7 +161,6 @@ class RigidImpedance(ControlLaw):
         """τ2 [N·m]: none on the rigid model."""
         return 0.0
 
-
     def step(self, t, state, measured, desired):
         p = self.params
         eps, deps, G = state

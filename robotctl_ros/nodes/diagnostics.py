@@ -16,10 +16,8 @@ from rclpy.node import Node
 from robotctl_ros.loopstats import KEYS, LoopStats
 
 TOPIC = "/diagnostics"
-#: status values that make the level ERROR
-FAULTS = {"clock": "missing"}
-#: status values other than these make the level ERROR
-HEALTHY = {"failure": "none"}
+#: status keys whose value, when the test holds, makes the level ERROR
+FAULTS = {"clock": lambda v: v == "missing", "failure": lambda v: v != "none"}
 
 
 def now_ns() -> int:
@@ -42,8 +40,7 @@ class LoopDiagnostics:
         status = DiagnosticStatus()
         status.name = self.name
         status.hardware_id = self.node.get_name()
-        faults = [f"{k} {v}" for k, v in extra.items()
-                  if FAULTS.get(k) == v or k in HEALTHY and HEALTHY[k] != v]
+        faults = [f"{k} {v}" for k, v in extra.items() if k in FAULTS and FAULTS[k](v)]
         status.level = (DiagnosticStatus.ERROR if faults else
                         DiagnosticStatus.WARN if s["overruns"] else DiagnosticStatus.OK)
         status.message = (f"{int(s['overruns'])} overruns in {int(s['samples'])} samples"

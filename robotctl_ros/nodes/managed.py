@@ -23,8 +23,6 @@ from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallba
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_policy_name_from_kind
 
-from robotctl_ros.control.base import ControlLawError
-from robotctl_ros.params import ParameterError
 from robotctl_ros.qos import TopicQos
 
 SUCCESS, FAILURE = TransitionCallbackReturn.SUCCESS, TransitionCallbackReturn.FAILURE
@@ -42,10 +40,14 @@ class ManagedNode(LifecycleNode):
 
     def __init__(self, **node_kwargs):
         super().__init__(**node_kwargs)
-        self.active = False
         self.lifecycle_state = "unconfigured"
         self.qos_mismatches = 0
         self.last_qos_mismatch = ""
+
+    @property
+    def active(self) -> bool:
+        """Whether the node acts on samples (the lifecycle state 'active')."""
+        return self.lifecycle_state == "active"
 
     # -- what subclasses provide ------------------------------------------------------------
     def configure(self) -> None:
@@ -75,7 +77,7 @@ class ManagedNode(LifecycleNode):
                     ) -> TransitionCallbackReturn:
         try:
             action()
-        except (ParameterError, ControlLawError, ValueError, RuntimeError) as err:
+        except (ValueError, RuntimeError) as err:   # (ParameterError, ControlLawError too)
             self.get_logger().error(f"{name} failed: {err}")
             return FAILURE
         self.lifecycle_state = to
@@ -86,13 +88,10 @@ class ManagedNode(LifecycleNode):
         return self._transition("configure", self.configure, "inactive")
 
     def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
-        def go():
-            self.activate()
-            self.active = True
-        return self._transition("activate", go, "active")
+        return self._transition("activate", self.activate, "active")
 
     def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
-        return self._transition("deactivate", self._stop, "inactive")
+        return self._transition("deactivate", self.deactivate, "inactive")
 
     def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
         return self._transition("cleanup", self.cleanup, "unconfigured")
@@ -100,20 +99,16 @@ class ManagedNode(LifecycleNode):
     def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
         def go():
             if self.active:
-                self._stop()
+                self.deactivate()
             if state.label != "unconfigured":
                 self.cleanup()
         return self._transition("shutdown", go, "finalized")
 
     def on_error(self, state: LifecycleState) -> TransitionCallbackReturn:
-        self.active = False
+        self.lifecycle_state = "unconfigured"
         self.get_logger().error(f"lifecycle error while '{state.label}': node reset to "
                                 f"unconfigured")
         return SUCCESS
-
-    def _stop(self) -> None:
-        self.active = False
-        self.deactivate()
 
     def on_exit(self) -> None:
         """Before the process ends (SIGINT, SIGTERM): the shutdown transition, so an active

@@ -67,6 +67,8 @@ class RobotScene:
         self.reference_path = Trail(params.trail)
         self.path = Trail(params.trail)
         self.joint_names = tuple(plant.joint_names)
+        self._scenery = [MarkerSpec("scenery", CUBE, np.zeros((0, 3)), box.size,
+                                    COLOURS["scenery"], box.center) for box in plant.scenery()]
 
     @property
     def enabled(self) -> bool:
@@ -111,6 +113,5 @@ class RobotScene:
                        COLOURS["path"]),
             MarkerSpec("reference_path", LINE_STRIP, self.reference_path.points(),
                        (0.004, 0.0, 0.0), COLOURS["reference_path"]),
-        ] + [MarkerSpec("scenery", CUBE, np.zeros((0, 3)), box.size, COLOURS["scenery"],
-                        box.center) for box in self.plant.scenery()]
+        ] + self._scenery
         return marker_array(t_ns, FRAME, markers)
