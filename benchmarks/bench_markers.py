@@ -1,13 +1,15 @@
 """robot_markers cost: per frame for each arm, amortised per sample at the default 30 frames
 per second of sample time, and what it adds to whole runs (offline with its bag, and lockstep
-over ROS), markers on vs off in the same run of this script.
+over ROS): markers off, the plant's reference subscription alone, and 30 frames/s, alternating
+in the same run of this script.
 
-    python benchmarks/bench_markers.py [--duration 2.0] [--repeat 3]
+    python benchmarks/bench_markers.py [--duration 2.0] [--repeat 4]
 """
 from __future__ import annotations
 
 import argparse
 import os
+import statistics
 import tempfile
 import time
 from pathlib import Path
@@ -37,9 +39,9 @@ def per_frame_us(name: str, frames: int = 300) -> tuple[float, int]:
     return (time.perf_counter() - t0) / frames * 1e6, scene.every
 
 
-def run_seconds(name: str, duration: float, markers: bool, ros: bool) -> float:
+def run_seconds(name: str, duration: float, rate_hz: float, ros: bool) -> float:
     scen = with_overrides(load_scenario(REPO / "config" / f"{name}.yaml"), "plant_sim",
-                          {"markers.rate_hz": 30.0 if markers else 0.0})
+                          {"markers.rate_hz": rate_hz})
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
         if ros:
@@ -51,10 +53,14 @@ def run_seconds(name: str, duration: float, markers: bool, ros: bool) -> float:
         return time.perf_counter() - t0
 
 
+#: markers off; on but (almost) never due (the plant's reference subscription alone); on
+VARIANTS = {"off": 0.0, "subscribed only": 0.001, "30 frames/s": 30.0}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--duration", type=float, default=2.0)
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=4)
     args = ap.parse_args()
     print(f"load average {os.getloadavg()[0]:.2f} (2 cores)")
     print(f"{'scenario':32s} {'µs/frame':>9s} {'samples/frame':>14s} {'µs/sample':>10s}")
@@ -63,15 +69,16 @@ def main() -> None:
         print(f"{name:32s} {us:9.0f} {every:14d} {us / every:10.2f}")
     n = round(args.duration / 1e-3)
     for ros in (False, True):
+        times: dict[str, list[float]] = {v: [] for v in VARIANTS}
+        for _ in range(args.repeat):          # alternating, median of each: load drifts
+            for variant, rate in VARIANTS.items():
+                times[variant].append(run_seconds("scara_rbfnn_fsmc", args.duration, rate, ros)
+                                      / n * 1e6)
         label = "lockstep over ROS" if ros else "offline with bag"
-        times: dict[bool, list[float]] = {False: [], True: []}
-        for _ in range(args.repeat):          # alternating, best of each: load drifts
-            for m in (False, True):
-                times[m].append(run_seconds("scara_rbfnn_fsmc", args.duration, m, ros))
-        off, on = min(times[False]), min(times[True])
-        print(f"SCARA {args.duration:g} s {label}: {off / n * 1e6:.1f} µs/sample without "
-              f"markers, {on / n * 1e6:.1f} with (+{(on - off) / n * 1e6:.1f} µs/sample, "
-              f"{100 * (on - off) / off:+.1f} %)")
+        print(f"SCARA {args.duration:g} s {label}, µs/sample, median (range) of "
+              f"{args.repeat}: " + "; ".join(
+                  f"{v} {statistics.median(t):.1f} ({min(t):.0f}-{max(t):.0f})"
+                  for v, t in times.items()))
 
 
 if __name__ == "__main__":

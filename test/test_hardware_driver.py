@@ -180,12 +180,13 @@ def delayed_rms(name: str, delay: float, duration_s: float = 4.0) -> np.ndarray:
 
 def test_the_sign_laws_steady_error_moves_with_any_actuation_delay():
     """Why the hardware test holds the sign-SMC's steady error to a band, not to 10 %: offline,
-    a fixed delay of 0.1 or 0.3 periods moves its steady RMS error by 30-70 % (a chattering
-    limit cycle), and the RBFNN-FSMC's by < 1 %."""
+    a fixed delay of 0.1 or 0.3 periods scales its steady RMS error by 0.32-1.07 per joint (a
+    chattering limit cycle; measured, -s prints them), and the RBFNN-FSMC's by < 0.5 %."""
     for name, changed in (("scara_smc", True), ("scara_rbfnn_fsmc", False)):
         base = delayed_rms(name, 0.0)
         for delay in (0.1, 0.3):
             ratio = delayed_rms(name, delay) / base
+            print(f"{name}: delay {delay} period -> steady RMS x {np.round(ratio, 3).tolist()}")
             if changed:
                 assert np.max(np.abs(ratio - 1.0)) > 0.25, (name, delay, ratio)
             else:
