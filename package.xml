@@ -26,7 +26,9 @@
   <exec_depend>pinocchio</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
   <exec_depend>mcap-ros2-support</exec_depend>
-  <!-- optional, pip only (rosdep has no key): foxglove-sdk, for the live view -->
+  <exec_depend>python3-numba</exec_depend>
+  <!-- pip only (rosdep has no key): foxglove-sdk (the live view), pyarrow (robotctl sweep),
+       distributed (robotctl sweep --scheduler) -->
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-pytest-timeout</test_depend>

@@ -13,7 +13,6 @@ from typing import Any
 import numpy as np
 
 from plant_sim.faults import FaultInjector, FaultParams
-from plant_sim.integrators import rk4_zoh
 from plant_sim.plants import PLANTS, Plant
 from robotctl_ros.params import (
     MAX_PERIOD_S,
@@ -90,6 +89,8 @@ def parse_plant_node(flat: Mapping[str, Any], node: str = "plant_sim",
         with numerically_sound("plant"):
             plant = cls(params)
             plant.check_step(sim.period_s / sim.substeps, "substeps")
+            plant.integrate(0.0, plant.initial_state(), np.zeros(plant.n), 1e-9, 1)  # (loads
+            # or compiles the kernels now, not at the first sample)
         FaultInjector(sim.faults, plant.n, sim.mode == "realtime")   # refuse bad faults now
     except ParameterError as err:
         raise err.under(node + ".") from None
@@ -108,6 +109,7 @@ class Simulator:
         self.k = 0
         self.x = plant.initial_state()
         self.u_applied = np.zeros(plant.n)  # the input held over the last period
+        plant.integrate(0.0, self.x, np.zeros(plant.n), 1e-9, 1)   # (kernels loaded now)
 
     @property
     def t_ns(self) -> int:
@@ -123,8 +125,8 @@ class Simulator:
         :data:`STATE_LIMIT` raises :class:`PlantDiverged` and is not taken: x stays x_k."""
         u = self.faults.saturate(u)
         try:
-            x = rk4_zoh(self.plant.derivative, seconds(self.t_ns), self.x, u,
-                        seconds(self.period_ns), self.substeps)
+            x = self.plant.integrate(seconds(self.t_ns), self.x, u, seconds(self.period_ns),
+                                     self.substeps)
         except (ArithmeticError, ValueError):        # math.cos(inf), an overflow on the way
             x = np.full_like(self.x, np.nan)
         if not -STATE_LIMIT <= x.min() <= x.max() <= STATE_LIMIT:   # (False for NaN too)

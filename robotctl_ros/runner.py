@@ -8,6 +8,7 @@ from plant_sim.faults import REALTIME_ONLY
 from plant_sim.simulator import Simulator, check_command, seconds
 from robotctl_ros.bag.offline import OfflineBag
 from robotctl_ros.bag.writer import BagWriter
+from robotctl_ros.compiled import CompiledLoop, unsupported
 from robotctl_ros.params import ParameterError
 from robotctl_ros.record import RecordBuilder, RunRecord
 from robotctl_ros.scenario import Scenario
@@ -19,7 +20,7 @@ FLUSH_EVERY = 256
 
 def simulate(scenario: Scenario, duration_s: float | None = None,
              progress: Callable[[int, int], None] | None = None,
-             bag: BagWriter | None = None) -> RunRecord:
+             bag: BagWriter | None = None, per_sample: bool = False) -> RunRecord:
     """Run the scenario offline for ``duration_s`` (default: the scenario's) and record it.
 
     Per sample k, in the order the nodes react to each other: the plant measures x_k; the
@@ -28,7 +29,13 @@ def simulate(scenario: Scenario, duration_s: float | None = None,
     command is checked exactly as the plant node checks it; the plant integrates to x_{k+1}.
     With ``bag``, every sample's contract messages are also written to it, as the nodes would
     publish them.
+
+    Where the scenario's plant, law and reference have kernels (:mod:`robotctl_ros.compiled`),
+    the whole loop runs as one compiled call (bit-identical) and the bag is written afterwards
+    from its arrays; ``per_sample=True`` forces the loop below.
     """
+    if not per_sample and unsupported(scenario) is None:
+        return simulate_compiled(scenario, duration_s, progress, bag)
     sim_params, plant = scenario.plant()
     loop = scenario.controller()
     observer = scenario.observer()
@@ -89,3 +96,19 @@ def simulate(scenario: Scenario, duration_s: float | None = None,
         if progress is not None and (k + 1) % every == 0:
             progress(k + 1, n)
     return rec.build()
+
+
+def simulate_compiled(scenario: Scenario, duration_s: float | None = None,
+                      progress: Callable[[int, int], None] | None = None,
+                      bag: BagWriter | None = None) -> RunRecord:
+    """:func:`simulate` as one compiled call; the bag (if any) written from the record rows.
+    A failed run writes the samples it completed and raises as the per-sample loop does."""
+    loop = CompiledLoop(scenario)
+    n = scenario.samples(duration_s)
+    rec, done, status = loop.run_rows(n)
+    if bag is not None:
+        loop.write_bag(bag, rec[:done + (status == 2)])
+    loop.check(rec, done, status)
+    if progress is not None:
+        progress(n, n)
+    return loop.record(rec)

@@ -134,6 +134,18 @@ def with_overrides(scenario: Scenario, node: str, values: dict[str, Any]) -> Sce
     return validate(scenario.path, nodes)
 
 
+def with_values(scenario: Scenario, values: dict[str, Any]) -> Scenario:
+    """A validated copy of ``scenario`` with ``values`` keyed ``node.dotted.key`` (e.g.
+    ``plant_sim.plant.model.m``, as ``robotctl sweep --vary`` names them)."""
+    nodes = dict(scenario.nodes)
+    for key, value in values.items():
+        node, _, rest = key.partition(".")
+        if not rest:
+            raise ParameterError(key, "expected node.key (e.g. plant_sim.plant.model.m)")
+        nodes[node] = {**nodes.get(node, {}), rest: value}
+    return validate(scenario.path, nodes)
+
+
 def validate(path: Path, nodes: dict[str, dict[str, Any]]) -> Scenario:
     """Check every node section and their consistency; the :class:`Scenario` if all is well."""
     for required in (PLANT_NODE, CONTROLLER_NODE):

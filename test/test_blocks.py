@@ -8,18 +8,30 @@ from conftest import CONFIG
 from robotctl_ros.blocks.fuzzy import GaussianSingletonFuzzy
 from robotctl_ros.blocks.lqr import LqrError, dare, dlqr_gain, sampled_lqr_gain, zoh
 from robotctl_ros.blocks.rbf import GaussianRBF
-from robotctl_ros.blocks.switching import sgn, shifted_sigmoid
+from robotctl_ros.control.base import Measured
+from robotctl_ros.reference.base import Desired
 from robotctl_ros.scenario import load_scenario
 
 LAW = load_scenario(CONFIG / "scara_rbfnn_fsmc.yaml").controller().law
 
 
 def test_sgn_and_shifted_sigmoid():
-    s = np.array([-2.0, -0.1, 0.0, 0.3])
-    np.testing.assert_array_equal(sgn(s), [-1, -1, 0, 1])
-    np.testing.assert_allclose(shifted_sigmoid(s, 5.0), 2 / (1 + np.exp(-5 * s)) - 1,
-                               rtol=1e-14, atol=1e-15)
-    assert shifted_sigmoid(np.array([1e4]), 5.0)[0] == 1.0  # no overflow
+    """Sign SMC: u = -K sgn(s) with sgn(0) = 0; the RBFNN-FSMC's corrective term
+    -K(s) (2/(1 + e^{-a s}) - 1), overflow-free at large s."""
+    smc = load_scenario(CONFIG / "scara_smc.yaml").controller().law
+    s = np.array([-2.0, -0.1, 0.0])
+    _, u, sig = smc.step(0.0, smc.initial_state(), Measured(np.zeros(3), s),
+                         Desired(np.zeros(3), np.zeros(3), np.zeros(3)))
+    np.testing.assert_array_equal(sig, s)
+    np.testing.assert_array_equal(u, -np.array(smc.params.k) * [-1, -1, 0])
+    n, a = 3, LAW.params.sigmoid_slope
+    for value in (-0.3, 0.01, 0.2, 1e4):
+        q = np.array([0.0, 0.0, value / LAW.params.lam[2]])
+        _, _, sig = LAW.step(0.0, LAW.initial_state(), Measured(q, np.zeros(3)),
+                             Desired(np.zeros(3), np.zeros(3), np.zeros(3)))
+        K, u_c = sig[n + 2], sig[3 * n + 2]
+        assert u_c == pytest.approx(-K * (2 / (1 + np.exp(-a * value)) - 1), rel=1e-13,
+                                    abs=1e-15)
 
 
 def test_fuzzy_input_sets_as_models_file():
@@ -76,21 +88,34 @@ def test_rbf_hidden_output_and_descent():
     g = rbf.hidden(s)
     np.testing.assert_allclose(g, np.exp(-d2 / (2 * rbf.sigma**2)))
     assert g[2] == pytest.approx(np.exp(-1.5 / 0.32))
-    W = np.arange(15.0).reshape(5, 3)
-    np.testing.assert_allclose(rbf.output(W, g), W.T @ g)
-    np.testing.assert_allclose(rbf.descend(W, g, s, 1000.0, 1e-3), W - np.outer(g, s))
+
+
+
+def test_rbfnn_law_output_and_descent():
+    """u_eq = Wᵀ g(s) and W_{k+1} = W_k - Ts η g sᵀ, from the law's kernel."""
+    W = np.arange(15.0) / 15.0
+    m = Measured(np.array([0.1, 0.2, 0.3]), np.array([0.05, -0.1, 0.2]))
+    d = Desired(np.zeros(3), np.zeros(3), np.zeros(3))
+    W_next, u, signals = LAW.step(0.0, W, m, d)
+    s = m.dq + np.array(LAW.params.lam) * m.q
+    g = LAW.rbf.hidden(s)
+    n = 3
+    np.testing.assert_allclose(signals[:n], s, rtol=1e-15)
+    np.testing.assert_allclose(signals[2 * n:3 * n], W.reshape(5, 3).T @ g, rtol=1e-13)
+    np.testing.assert_allclose(W_next.reshape(5, 3),
+                               W.reshape(5, 3) - LAW.Ts * LAW.params.eta * np.outer(g, s),
+                               rtol=1e-14)
+    np.testing.assert_allclose(u, signals[2 * n:3 * n] + signals[3 * n:4 * n], rtol=1e-15)
 
 
 def test_law_step_is_pure():
     """Same inputs, same state: same outputs; the passed state is not modified."""
-    from robotctl_ros.control.base import Measured
-    from robotctl_ros.reference.base import Desired
-    W = np.ones((5, 3))
+    W = np.ones(15)
     m = Measured(np.array([0.1, 0.2, 0.3]), np.zeros(3))
     d = Desired(np.ones(3), np.zeros(3), np.zeros(3))
     a = LAW.step(0.0, W, m, d)
     b = LAW.step(0.0, W, m, d)
-    assert np.array_equal(W, np.ones((5, 3)))
+    assert np.array_equal(W, np.ones(15))
     for x, y in zip(a, b, strict=True):
         assert np.array_equal(x, y)
 

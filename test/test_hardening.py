@@ -302,14 +302,22 @@ def test_compare_refuses_other_robots_and_keeps_what_it_wrote(tmp_path, capsys):
 
 def test_a_full_disk_is_a_clean_failure(tmp_path, capsys, monkeypatch):
     calls = {"n": 0}
-    real = BagWriter.write
+    real, real_rows = BagWriter.write, BagWriter.write_rows
 
-    def fill_up(self, topic, t_ns, data):
-        calls["n"] += 1
+    def full(self, count):
+        calls["n"] += count
         if calls["n"] > 2000:
             raise OSError(errno.ENOSPC, "No space left on device", str(self.path))
+
+    def fill_up(self, topic, t_ns, data):
+        full(self, 1)
         return real(self, topic, t_ns, data)
+
+    def fill_up_rows(self, stamps, messages):       # (the compiled loop's bulk write)
+        full(self, len(stamps) * len(messages))
+        return real_rows(self, stamps, messages)
     monkeypatch.setattr(BagWriter, "write", fill_up)
+    monkeypatch.setattr(BagWriter, "write_rows", fill_up_rows)
     code, err = cli(["simulate", SCARA, "--duration", "1.0", "--out", tmp_path / "run"],
                     capsys)
     assert code == 1 and "No space left on device" in err and "Traceback" not in err

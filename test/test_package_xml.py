@@ -16,7 +16,9 @@ ROSDEP = {"numpy": "python3-numpy", "yaml": "python3-yaml", "matplotlib": "pytho
           "pinocchio": "pinocchio", "rosbags": "python3-rosbags-pip",
           "mcap": "mcap-ros2-support", "mcap_ros2": "mcap-ros2-support",
           "pytest": "python3-pytest", "hypothesis": "python3-hypothesis",
-          "websockets": "python3-websockets", "foxglove": None}
+          "websockets": "python3-websockets", "numba": "python3-numba",
+          # pip only (rosdistro has no key): the live view, the sweep table, the Dask engine
+          "foxglove": None, "pyarrow": None, "distributed": None}
 ROS = {"rclpy", "ament_index_python", "builtin_interfaces", "rcl_interfaces"}
 OWN = {"robotctl_ros", "plant_sim", "conftest", "ros_helpers", "parallel"}
 

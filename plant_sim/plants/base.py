@@ -5,6 +5,8 @@ from typing import ClassVar, NamedTuple
 
 import numpy as np
 
+from plant_sim.integrators import rk4_zoh
+from robotctl_ros.kernels.integrate import work_array
 from robotctl_ros.params import ParameterError
 from robotctl_ros.registry import Registry
 
@@ -28,7 +30,9 @@ class Plant:
     """A continuous-time plant ẋ = f(t, x, u) with what its sensors measure.
 
     Subclasses set ``Params`` (a schema), ``input_kind`` ("effort" [N·m / N] or "voltage" [V]),
-    and implement :meth:`derivative`, :meth:`initial_state`, :meth:`measure`.
+    and implement :meth:`initial_state`, :meth:`measure` and either ``derivative_kernel`` (a
+    compiled ``f(t, x, u, p, out)`` of :mod:`robotctl_ros.kernels`, with :meth:`pack` giving
+    its ``p``) or :meth:`derivative`.
 
     The command has one entry per joint (generalised force on every coordinate, joint order);
     ``actuated[i]`` False marks a coordinate no actuator drives (a flexible mode): its command
@@ -49,11 +53,41 @@ class Plant:
 
     output_labels: tuple[str, ...] = ()
 
+    #: the compiled derivative kernel ẋ = f(t, x, u, p, out), or None
+    derivative_kernel: ClassVar = None
+
     def initial_state(self) -> np.ndarray:
         raise NotImplementedError
 
-    def derivative(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+    def pack(self) -> np.ndarray:
+        """The packed parameters ``p`` of ``derivative_kernel``."""
         raise NotImplementedError
+
+    def derivative(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """ẋ = f(t, x, u) (the kernel's, where the plant has one)."""
+        out = np.empty(len(x))
+        self.derivative_kernel(float(t), np.asarray(x, float), np.asarray(u, float),
+                               self.pack(), out)
+        return out
+
+    def integrate(self, t: float, x: np.ndarray, u: np.ndarray, period_s: float,
+                  substeps: int) -> np.ndarray:
+        """x(t + period_s) from x(t) with u held: ``substeps`` classical RK4 steps (the
+        compiled ``advance`` of the plant's derivative kernel, else :func:`rk4_zoh` on
+        :meth:`derivative`). The first call loads (or compiles) the kernels: call it once
+        before a deadline loop starts."""
+        if self.derivative_kernel is None:
+            return rk4_zoh(self.derivative, t, x, u, period_s, substeps)
+        if self._advance is None:
+            from robotctl_ros.kernels.codegen import plant_module
+            self._advance = plant_module(self.kind, type(self).derivative_kernel).advance
+            self._work = work_array(len(x))
+        out = np.empty(len(x))
+        self._advance(float(t), np.asarray(x, float), np.asarray(u, float), self.pack(),
+                      float(period_s), int(substeps), self._work, out)
+        return out
+
+    _advance = None
 
     def measure(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
         """What the joint sensors give: positions and velocities, each (n,); velocities None

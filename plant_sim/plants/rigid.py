@@ -10,13 +10,13 @@ Registered plants: ``scara`` (seed 000) and ``planar3`` (seed 001).
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, make_dataclass
 from typing import ClassVar
 
 import numpy as np
 
 from plant_sim.plants.base import PLANTS, Plant, Skeleton
+from robotctl_ros.kernels.rigid import planar3_derivative, rigid_sensors, scara_derivative
 from robotctl_ros.models.planar3 import Planar3Model, Planar3Params
 from robotctl_ros.models.scara import ScaraModel, ScaraModelParams
 from robotctl_ros.params import REQUIRED, ParameterError, spec
@@ -48,6 +48,7 @@ class RigidArmPlant(Plant):
     """True rigid-arm dynamics (model + friction + disturbance), effort input."""
 
     Model: ClassVar[type]
+    sensors_kernel = staticmethod(rigid_sensors)
 
     def __init__(self, params):
         super().__init__(params)
@@ -64,6 +65,12 @@ class RigidArmPlant(Plant):
         self._fv, self._fc = np.array(fr.viscous), np.array(fr.coulomb)
         self._ft, self._wf = np.array(fr.time_amplitude), fr.time_omega
         self._da, self._wd = np.array(di.amplitude), di.omega
+        self._packed = np.concatenate([self.model.pack(), self._fv, self._fc, self._ft,
+                                       [self._wf], self._da, [self._wd]])
+
+    def pack(self) -> np.ndarray:
+        """[model, F_v, F_c, F_t, ω_f, D, ω_d] (:mod:`robotctl_ros.kernels.rigid`)."""
+        return self._packed
 
     def initial_state(self) -> np.ndarray:
         return np.concatenate([self.params.q0, self.params.dq0]).astype(float)
@@ -72,23 +79,6 @@ class RigidArmPlant(Plant):
         """The model's joint points: base, joints, end effector."""
         points = self.model.joint_points(q)
         return Skeleton(points, tuple(range(len(points) - 1)))
-
-    def friction(self, t: float, dq: np.ndarray) -> np.ndarray:
-        """f(q̇, t)."""
-        return self._fv * dq + self._fc * np.sign(dq) + self._ft * math.sin(self._wf * t)
-
-    def disturbance(self, t: float) -> np.ndarray:
-        """τ_d(t)."""
-        return self._da * math.sin(self._wd * t)
-
-    def derivative(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        n = self.n
-        q, dq = x[:n], x[n:]
-        tau = u - self.friction(t, dq) - self.disturbance(t)
-        out = np.empty(2 * n)
-        out[:n] = dq
-        out[n:] = self.model.forward_dynamics(q, dq, tau)
-        return out
 
     def measure(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return x[:self.n].copy(), x[self.n:].copy()
@@ -114,6 +104,7 @@ class ScaraPlant(RigidArmPlant):
     """3-link SCARA of seed 000 (RRP)."""
 
     Model = ScaraModel
+    derivative_kernel = staticmethod(scara_derivative)
     Params = _plant_params("Scara", ScaraModelParams, 3)
 
 
@@ -122,4 +113,5 @@ class Planar3Plant(RigidArmPlant):
     """3-DOF planar RRR arm of seed 001 in a vertical plane."""
 
     Model = Planar3Model
+    derivative_kernel = staticmethod(planar3_derivative)
     Params = _plant_params("Planar3", Planar3Params, 3)

@@ -27,6 +27,7 @@ class _Buffer:
     def __init__(self):
         self.parts: list[bytes] = []
         self.size = 0
+        self.arrays: list[int] = []   # where each sequence<double>'s values start (payload)
 
     def _pad(self, align: int) -> None:
         pad = -self.size % align
@@ -51,6 +52,7 @@ class _Buffer:
         """sequence<double>: count, then the values aligned to 8."""
         arr = np.ascontiguousarray(values, dtype="<f8")
         self.u32(arr.size)
+        self.arrays.append(self.size + (-self.size % 8))   # (no padding when empty)
         if arr.size:
             self.raw(arr.tobytes(), 8)
 
@@ -73,6 +75,10 @@ def clock(t_ns: int) -> bytes:
 
 
 def joint_state(t_ns: int, names, position, velocity=(), effort=(), frame_id: str = "") -> bytes:
+    return _joint_state(t_ns, names, position, velocity, effort, frame_id).bytes()
+
+
+def _joint_state(t_ns, names, position, velocity, effort, frame_id) -> _Buffer:
     b = _Buffer()
     b.header(t_ns, frame_id)
     b.u32(len(names))
@@ -81,22 +87,85 @@ def joint_state(t_ns: int, names, position, velocity=(), effort=(), frame_id: st
     b.doubles(position)
     b.doubles(velocity)
     b.doubles(effort)
-    return b.bytes()
+    return b
+
+
+def _wrench_stamped(t_ns: int, wrench, frame_id: str) -> _Buffer:
+    b = _Buffer()
+    b.header(t_ns, frame_id)
+    b._pad(8)
+    b.arrays.append(b.size)
+    b.raw(np.ascontiguousarray(wrench, dtype="<f8").tobytes(), 8)
+    return b
 
 
 def wrench_stamped(t_ns: int, wrench, frame_id: str) -> bytes:
-    b = _Buffer()
-    b.header(t_ns, frame_id)
-    b.raw(np.ascontiguousarray(wrench, dtype="<f8").tobytes(), 8)
-    return b.bytes()
+    return _wrench_stamped(t_ns, wrench, frame_id).bytes()
 
 
-def float64_multi_array(data) -> bytes:
+def _float64_multi_array(data) -> _Buffer:
     b = _Buffer()
     b.u32(0)  # layout.dim: empty
     b.u32(0)  # layout.data_offset
     b.doubles(data)
-    return b.bytes()
+    return b
+
+
+def float64_multi_array(data) -> bytes:
+    return _float64_multi_array(data).bytes()
+
+
+# -- in bulk: N messages of one fixed layout (the same names and array sizes) at once --------
+
+def _block(template: _Buffer, stamps_ns: np.ndarray | None,
+           arrays: list[np.ndarray]) -> np.ndarray:
+    """(N, size) uint8: the template's bytes per row, stamp and double arrays filled in."""
+    data = template.bytes()
+    n = len(arrays[0]) if arrays else len(stamps_ns)
+    out = np.tile(np.frombuffer(data, np.uint8), (n, 1))
+    base = len(_ENCAPSULATION)
+    if stamps_ns is not None:
+        sec, nsec = np.divmod(np.asarray(stamps_ns, np.int64), 1_000_000_000)
+        out[:, base:base + 4] = sec.astype("<i4").view(np.uint8).reshape(n, 4)
+        out[:, base + 4:base + 8] = nsec.astype("<u4").view(np.uint8).reshape(n, 4)
+    for start, values in zip(template.arrays, arrays, strict=True):
+        values = np.ascontiguousarray(values, dtype="<f8").reshape(n, -1)
+        if values.shape[1]:
+            at = base + start
+            out[:, at:at + 8 * values.shape[1]] = values.view(np.uint8)
+    return out
+
+
+def joint_state_block(stamps_ns, names, position, velocity=None, effort=None,
+                      frame_id: str = "") -> np.ndarray:
+    """N sensor_msgs/JointState at once: position, velocity, effort (N, ·) or None (empty)."""
+    n = len(stamps_ns)
+    arrays = [np.zeros((n, 0)) if a is None else np.asarray(a) for a in (position, velocity,
+                                                                         effort)]
+    template = _joint_state(0, names, *(np.zeros(a.shape[1]) for a in arrays), frame_id)
+    return _block(template, stamps_ns, arrays)
+
+
+def wrench_stamped_block(stamps_ns, wrench, frame_id: str) -> np.ndarray:
+    """N geometry_msgs/WrenchStamped at once, wrench (N, 6)."""
+    return _block(_wrench_stamped(0, np.zeros(6), frame_id), stamps_ns, [wrench])
+
+
+def float64_multi_array_block(data) -> np.ndarray:
+    """N std_msgs/Float64MultiArray at once, data (N, k)."""
+    data = np.asarray(data)
+    return _block(_float64_multi_array(np.zeros(data.shape[1])), None, [data])
+
+
+def clock_block(stamps_ns) -> np.ndarray:
+    """N rosgraph_msgs/Clock at once."""
+    n = len(stamps_ns)
+    out = np.zeros((n, len(_ENCAPSULATION) + 8), np.uint8)
+    out[:, :4] = np.frombuffer(_ENCAPSULATION, np.uint8)
+    sec, nsec = np.divmod(np.asarray(stamps_ns, np.int64), 1_000_000_000)
+    out[:, 4:8] = sec.astype("<i4").view(np.uint8).reshape(n, 4)
+    out[:, 8:12] = nsec.astype("<u4").view(np.uint8).reshape(n, 4)
+    return out
 
 
 class MarkerSpec(NamedTuple):

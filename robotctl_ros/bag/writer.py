@@ -3,6 +3,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 from rosbags.interfaces import Qos
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
@@ -48,6 +49,62 @@ class BagWriter:
         """Append one CDR-serialized message received or produced at ``t_ns``."""
         self._writer.write(self._connections[topic], t_ns, data)
         self.counts[topic] += 1
+
+    def write_rows(self, stamps_ns: np.ndarray, messages: list[tuple[str, np.ndarray]]) -> None:
+        """Append N samples at once: row k of each (topic, (N, size) uint8 CDR payloads) is a
+        message at ``stamps_ns[k]``, written in the given topic order per sample, as N × len
+        :meth:`write` calls would (same MCAP records, chunks of about 1 MiB), but built with
+        numpy. Touches rosbags' MCAP storage object, like :meth:`flush`."""
+        stamps = np.ascontiguousarray(stamps_ns, dtype=np.int64)
+        n = len(stamps)
+        if n == 0:
+            return
+        # MCAP message record: opcode, length (u64), channel (u16), sequence (u32), log and
+        # publish time (u64 each), data
+        sizes = [31 + data.shape[1] for _, data in messages]
+        width = sum(sizes)
+        rows = np.empty((n, width), np.uint8)
+        stamp_bytes = stamps.astype("<u8").view(np.uint8).reshape(n, 8)
+        starts, col = [], 0
+        for (topic, data), size in zip(messages, sizes, strict=True):
+            if data.shape[0] != n:
+                raise ValueError(f"{topic}: {data.shape[0]} messages for {n} stamps")
+            conn = self._connections[topic]
+            rows[:, col] = 0x05
+            rows[:, col + 1:col + 9] = np.frombuffer((size - 9).to_bytes(8, "little"), np.uint8)
+            rows[:, col + 9:col + 11] = np.frombuffer(conn.id.to_bytes(2, "little"), np.uint8)
+            rows[:, col + 11:col + 15] = 0
+            rows[:, col + 15:col + 23] = stamp_bytes
+            rows[:, col + 23:col + 31] = stamp_bytes
+            rows[:, col + 31:col + size] = data
+            starts.append(col)
+            col += size
+        storage, writer = self._writer.storage, self._writer
+        per_chunk = max(1, 2**20 // width)
+        stamp_list = stamps.tolist()
+        for a in range(0, n, per_chunk):
+            b = min(n, a + per_chunk)
+            chunk = storage.chunk
+            base = chunk.bio.tell()
+            chunk.bio.write(rows[a:b].tobytes())
+            offsets = base + np.arange(b - a, dtype=np.int64) * width
+            for (topic, _), start in zip(messages, starts, strict=True):
+                cid = self._connections[topic].id
+                chunk.msgs[cid].extend(zip(stamp_list[a:b], (offsets + start).tolist(),
+                                           strict=True))
+                storage.channel_stats[cid] += b - a
+                writer.counts[cid] += b - a
+            lo, hi = min(stamp_list[a:b]), max(stamp_list[a:b])
+            chunk.message_start_time = min(chunk.message_start_time, lo)
+            chunk.message_end_time = max(chunk.message_end_time, hi)
+            storage.message_start_time = min(storage.message_start_time, lo)
+            storage.message_end_time = max(storage.message_end_time, hi)
+            writer.min_timestamp = min(writer.min_timestamp, lo)
+            writer.max_timestamp = max(writer.max_timestamp, hi)
+            if chunk.bio.tell() > 2**20:
+                storage.close_chunk()
+        for topic, _ in messages:
+            self.counts[topic] += n
 
     def flush(self) -> None:
         """Close the pending chunk and hand it to the OS (rosbags has no public flush; this is

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from robotctl_ros.kernels.blocks import singleton_fuzzy
+
 
 class GaussianSingletonFuzzy:
     """A bank of independent single-input fuzzy systems, one per channel (joint).
@@ -27,16 +29,18 @@ class GaussianSingletonFuzzy:
             raise ValueError("alpha, sigma and theta must all be (channels, rules) arrays")
         if np.any(self.sigma <= 0):
             raise ValueError("fuzzy set widths sigma must be > 0")
-        self._lo = self.alpha.min(axis=1)
-        self._hi = self.alpha.max(axis=1)
+        self.lo = self.alpha.min(axis=1)
+        self.hi = self.alpha.max(axis=1)
 
     def memberships(self, x: np.ndarray) -> np.ndarray:
         """(n, M) membership grades mu^m of each channel's (clipped) input."""
-        xc = np.minimum(np.maximum(x, self._lo), self._hi)[:, None]
+        xc = np.minimum(np.maximum(x, self.lo), self.hi)[:, None]
         z = (xc - self.alpha) / self.sigma
         return np.exp(-(z * z))
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
-        """(n,) defuzzified outputs theta^T psi(x), psi = mu / sum(mu)."""
-        mu = self.memberships(x)
-        return (mu * self.theta).sum(axis=1) / mu.sum(axis=1)
+        """(n,) defuzzified outputs theta^T psi(x), psi = mu / sum(mu) (kernel
+        ``singleton_fuzzy``, channel by channel)."""
+        return np.array([singleton_fuzzy(float(xi), a, s, th, lo, hi) for xi, a, s, th, lo, hi
+                         in zip(x, self.alpha, self.sigma, self.theta, self.lo, self.hi,
+                                strict=True)])

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from robotctl_ros.kernels.blocks import rbf_hidden
+
 
 class GaussianRBF:
     """Hidden layer g(s) of a Gaussian RBF network; centres ``c`` and spreads ``sigma``, (J,)."""
@@ -21,19 +23,10 @@ class GaussianRBF:
             raise ValueError("RBF centres and spreads must be 1-D arrays of the same length")
         if np.any(self.sigma <= 0):
             raise ValueError("RBF spreads sigma must be > 0")
-        self._inv_two_sigma2 = 1.0 / (2.0 * self.sigma**2)
+        self.inv_two_sigma2 = 1.0 / (2.0 * self.sigma**2)
 
     def hidden(self, s: np.ndarray) -> np.ndarray:
-        """(J,) activations g_j(s) for an (n,) input s."""
-        d = s[None, :] - self.c[:, None]
-        return np.exp(-(d * d).sum(axis=1) * self._inv_two_sigma2)
-
-    @staticmethod
-    def output(W: np.ndarray, g: np.ndarray) -> np.ndarray:
-        """(n,) network output W^T g."""
-        return np.dot(g, W)
-
-    @staticmethod
-    def descend(W: np.ndarray, g: np.ndarray, s: np.ndarray, eta: float, Ts: float) -> np.ndarray:
-        """The next weights W - Ts eta g s^T (one explicit-Euler step of ẇ = -eta s g)."""
-        return W - ((Ts * eta) * g)[:, None] * s
+        """(J,) activations g_j(s) for an (n,) input s (kernel ``rbf_hidden``)."""
+        g = np.empty(self.c.size)
+        rbf_hidden(np.ascontiguousarray(s, dtype=float), self.c, self.inv_two_sigma2, g)
+        return g

@@ -1,23 +1,10 @@
-"""Switching functions of sliding-mode control, element-wise on arrays.
-
-- ``sgn(s)``: 1, 0, -1 (seed 000, eq. (5): the classical corrective term, which chatters);
-- ``shifted_sigmoid(s, a) = 2 / (1 + exp(-a s)) - 1 = tanh(a s / 2)`` (seed 000, the
-  replacement for sgn; ``a`` is the slope, 1/(unit of s));
-- ``sat(s / Φ)``: the boundary-layer saturation of seed 001, eq. (3.48).
+"""Switching functions of sliding-mode control, element-wise on arrays: ``sat(s / Φ)``, the
+boundary-layer saturation of seed 001, eq. (3.48). (Seed 000's sgn and shifted sigmoid
+tanh(a s / 2) are inside its laws' kernels, :mod:`robotctl_ros.kernels.sliding`.)
 """
 from __future__ import annotations
 
 import numpy as np
-
-
-def sgn(s: np.ndarray) -> np.ndarray:
-    """Signum with sgn(0) = 0."""
-    return np.sign(s)
-
-
-def shifted_sigmoid(s: np.ndarray, a: np.ndarray | float) -> np.ndarray:
-    """2/(1+exp(-a s)) - 1, computed as tanh(a s / 2) (identical, and overflow-free)."""
-    return np.tanh(0.5 * a * s)
 
 
 def sat(x: np.ndarray) -> np.ndarray:

@@ -32,8 +32,9 @@ class Measured(NamedTuple):
 
 
 class ControlLaw:
-    """Base of the laws. Subclasses set ``Params`` and ``signal_names`` and implement
-    :meth:`initial_state` and :meth:`step`.
+    """Base of the laws. Subclasses set ``Params`` and ``signal_names`` and either
+    ``step_kernel`` (a compiled one-sample kernel of :mod:`robotctl_ros.kernels`, with
+    :meth:`pack`, ``state_size`` and ``work_size``) or :meth:`initial_state` and :meth:`step`.
 
     ``signal_names`` are per-joint internal signals (published as ``<name>.<joint>``);
     ``scalar_signal_names`` are signals that are not per joint (published as ``<name>``).
@@ -50,6 +51,12 @@ class ControlLaw:
     #: whether the law reads the effort of joint_states / the ``wrench`` topic
     needs_effort: ClassVar[bool] = False
     needs_wrench: ClassVar[bool] = False
+    #: compiled ``step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u,
+    #: signals)``, or None
+    step_kernel: ClassVar = None
+    #: entries of the flat law state z and of the kernel's scratch array
+    state_size: int = 0
+    work_size: int = 0
 
     def __init__(self, params, joint_names: tuple[str, ...], period_s: float,
                  section: str = "law", model=None):
@@ -67,8 +74,13 @@ class ControlLaw:
         return tuple(f"{s}.{j}" for s in self.signal_names for j in self.joint_names) + \
             self.scalar_signal_names
 
-    def initial_state(self) -> Any:
+    def pack(self) -> np.ndarray:
+        """The packed parameters ``p`` of ``step_kernel``."""
         raise NotImplementedError
+
+    def initial_state(self) -> Any:
+        """z(0) of a kernel law: zeros."""
+        return np.zeros(self.state_size)
 
     def safe_command(self) -> np.ndarray:
         """What a controller sends once when it stops commanding (deactivation): zero effort
@@ -77,8 +89,28 @@ class ControlLaw:
 
     def step(self, t: float, state: Any, measured: Measured,
              desired: Desired) -> tuple[Any, np.ndarray, np.ndarray]:
-        """(next state, u (n,), signals (len(signal_labels),)) for the sample at time t [s]."""
-        raise NotImplementedError
+        """(next state, u (n,), signals (len(signal_labels),)) for the sample at time t [s]
+        (the kernel's, where the law has one)."""
+        z_next = np.empty(self.state_size)
+        u = np.empty(self.n)
+        signals = np.empty(len(self.signal_labels))
+        effort = measured.effort if measured.effort is not None else np.zeros(self.n)
+        wrench = measured.wrench if measured.wrench is not None else np.zeros(6)
+        self.step_kernel(float(t), state, _f64(measured.q), _f64(measured.dq), _f64(effort),
+                         _f64(wrench), _f64(desired.q), _f64(desired.dq), _f64(desired.ddq),
+                         self.pack(), self._work, z_next, u, signals)
+        return z_next, u, signals
+
+    @property
+    def _work(self) -> np.ndarray:
+        work = self.__dict__.get("_work_array")
+        if work is None:
+            work = self.__dict__["_work_array"] = np.zeros(self.work_size)
+        return work
+
+
+def _f64(a) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=float)
 
 
 LAWS: Registry[ControlLaw] = Registry("control law")

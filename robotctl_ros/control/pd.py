@@ -10,6 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from robotctl_ros.control.base import LAWS, ControlLaw
+from robotctl_ros.kernels.sliding import pd_step
 from robotctl_ros.params import REQUIRED, require_size, spec
 
 
@@ -24,16 +25,14 @@ class PdParams:
 @LAWS.register("pd")
 class Pd(ControlLaw):
     Params = PdParams
+    step_kernel = staticmethod(pd_step)
 
     def __init__(self, params: PdParams, joint_names, period_s, section="law", model=None):
         super().__init__(params, joint_names, period_s, section, model)
         require_size(f"{section}.kp", params.kp, self.n, "joint")
         require_size(f"{section}.kv", params.kv, self.n, "joint")
-        self._kp, self._kv = np.array(params.kp), np.array(params.kv)
+        self._packed = np.concatenate([params.kp, params.kv]).astype(float)
 
-    def initial_state(self) -> None:
-        return None
-
-    def step(self, t, state, measured, desired):
-        u = -self._kp * (measured.q - desired.q) - self._kv * (measured.dq - desired.dq)
-        return None, u, np.zeros(0)
+    def pack(self) -> np.ndarray:
+        """[k_p, k_v] (kernel ``pd_step``)."""
+        return self._packed

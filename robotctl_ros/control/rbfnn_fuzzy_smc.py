@@ -8,9 +8,10 @@
     u_eq = Wᵀ g(s),  g_j = exp(-||s - c_j||² / (2 σ_j²))      RBFNN, 5 hidden nodes
     ẇ_jk = -η s_k g_j                                         steepest descent of s ṡ
 
-Law state: the RBF weights W (hidden × n), W(0) = 0 ("Initial weights of network are adjusted
-to zero"). The weight update is explicit Euler at the sample period: W_{k+1} = W_k - Ts η g sᵀ,
-and u_eq at sample k uses W_k. Numbers PROPOSED in the models file live in the scenario YAML.
+Law state: the RBF weights W (hidden × n, flattened row-major), W(0) = 0 ("Initial weights of
+network are adjusted to zero"). The weight update is explicit Euler at the sample period:
+W_{k+1} = W_k - Ts η g sᵀ, and u_eq at sample k uses W_k. Numbers PROPOSED in the models file
+live in the scenario YAML.
 """
 from __future__ import annotations
 
@@ -20,9 +21,8 @@ import numpy as np
 
 from robotctl_ros.blocks.fuzzy import GaussianSingletonFuzzy
 from robotctl_ros.blocks.rbf import GaussianRBF
-from robotctl_ros.blocks.switching import shifted_sigmoid
 from robotctl_ros.control.base import LAWS, ControlLaw
-from robotctl_ros.control.sliding import sliding_surface
+from robotctl_ros.kernels.sliding import rbfnn_fsmc_step
 from robotctl_ros.params import REQUIRED, ParameterError, check_rule_table, require_size, spec
 
 
@@ -66,6 +66,7 @@ class RbfnnFuzzySmc(ControlLaw):
     Params = RbfnnFuzzySmcParams
     signal_names = ("s", "K", "u_eq", "u_c")
     scalar_signal_names = ("W_norm",)
+    step_kernel = staticmethod(rbfnn_fsmc_step)
 
     def __init__(self, params: RbfnnFuzzySmcParams, joint_names, period_s, section="law",
                  model=None):
@@ -81,18 +82,14 @@ class RbfnnFuzzySmc(ControlLaw):
         self.fuzzy_k = GaussianSingletonFuzzy(alpha, np.broadcast_to(s_max * p.input_width,
                                                                       alpha.shape), theta)
         self.rbf = GaussianRBF(np.array(p.rbf_centres), np.array(p.rbf_spreads))
-        self._eta = p.eta
+        f, rbf = self.fuzzy_k, self.rbf
+        self.state_size = rbf.c.size * self.n
+        self.work_size = rbf.c.size
+        self._packed = np.concatenate([
+            [self.n, rbf.c.size, f.alpha.shape[1], p.sigmoid_slope, period_s * p.eta],
+            self._lam, f.alpha.ravel(), f.sigma.ravel(), f.theta.ravel(), f.lo, f.hi, rbf.c,
+            rbf.inv_two_sigma2])
 
-    def initial_state(self) -> np.ndarray:
-        """W(0) = 0, shape (hidden nodes, joints)."""
-        return np.zeros((self.rbf.c.size, self.n))
-
-    def step(self, t, W, measured, desired):
-        s = sliding_surface(measured, desired, self._lam)
-        K = self.fuzzy_k(s)
-        u_c = -K * shifted_sigmoid(s, self._a)
-        g = self.rbf.hidden(s)
-        u_eq = self.rbf.output(W, g)
-        W_next = self.rbf.descend(W, g, s, self._eta, self.Ts)
-        signals = np.concatenate([s, K, u_eq, u_c, [np.sqrt((W * W).sum())]])
-        return W_next, u_eq + u_c, signals
+    def pack(self) -> np.ndarray:
+        """The kernel's layout (``rbfnn_fsmc_step``)."""
+        return self._packed

@@ -8,9 +8,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robotctl_ros.blocks.switching import sgn
 from robotctl_ros.control.base import LAWS, ControlLaw
-from robotctl_ros.control.sliding import sliding_surface
+from robotctl_ros.kernels.sliding import smc_step
 from robotctl_ros.params import REQUIRED, require_size, spec
 
 
@@ -26,17 +25,14 @@ class SmcParams:
 class SignSmc(ControlLaw):
     Params = SmcParams
     signal_names = ("s",)
+    step_kernel = staticmethod(smc_step)
 
     def __init__(self, params: SmcParams, joint_names, period_s, section="law", model=None):
         super().__init__(params, joint_names, period_s, section, model)
         require_size(f"{section}.lam", params.lam, self.n, "joint")
         require_size(f"{section}.k", params.k, self.n, "joint")
-        self._lam = np.array(params.lam)
-        self._k = np.array(params.k)
+        self._packed = np.concatenate([params.lam, params.k]).astype(float)
 
-    def initial_state(self) -> None:
-        return None
-
-    def step(self, t, state, measured, desired):
-        s = sliding_surface(measured, desired, self._lam)
-        return None, -self._k * sgn(s), s
+    def pack(self) -> np.ndarray:
+        """[λ, K] (kernel ``smc_step``)."""
+        return self._packed

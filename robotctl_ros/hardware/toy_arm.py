@@ -10,7 +10,6 @@ import math
 
 import numpy as np
 
-from plant_sim.integrators import rk4_zoh
 from plant_sim.plants import PLANTS, Plant
 from robotctl_ros.hardware.interface import HardwareInterface
 from robotctl_ros.paramfile import load_params_file
@@ -28,6 +27,7 @@ class ToyArm(HardwareInterface):
         self.u = np.zeros(plant.n)
         self._t0_ns: int | None = None     # brakes released at the first write
         self._t_ns = 0                     # plant time of x [ns since release]
+        plant.integrate(0.0, self.x, self.u, 1e-9, 1)   # kernels loaded before the loop runs
 
     @classmethod
     def from_scenario(cls, path: str) -> ToyArm:
@@ -47,8 +47,7 @@ class ToyArm(HardwareInterface):
         if dt <= 0:
             return
         steps = math.ceil(dt / MAX_STEP_NS)
-        self.x = rk4_zoh(self.plant.derivative, self._t_ns * 1e-9, self.x, self.u, dt * 1e-9,
-                         steps)
+        self.x = self.plant.integrate(self._t_ns * 1e-9, self.x, self.u, dt * 1e-9, steps)
         self._t_ns = target
 
     def read(self, t_ns):

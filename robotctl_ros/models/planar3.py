@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robotctl_ros.kernels.rigid import planar3_forward_dynamics
 from robotctl_ros.params import REQUIRED, spec
 
 
@@ -171,10 +172,16 @@ class Planar3Model:
         c1, c12, c123 = math.cos(th[0]), math.cos(th[0] + th[1]), math.cos(th[0] + th[1] + th[2])
         return np.array([g1 * c1 + g2 * c12 + g3 * c123, g2 * c12 + g3 * c123, g3 * c123])
 
+    def pack(self) -> np.ndarray:
+        """The kernels' model parameters (:mod:`robotctl_ros.kernels.rigid`)."""
+        return np.array([self._a, self._b, self._c, *self._beta, *self._gamma])
+
     def forward_dynamics(self, th: np.ndarray, dth: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """θ̈ = M⁻¹ (τ - C θ̇ - G)."""
-        rhs = tau - self.coriolis_matrix(th, dth) @ dth - self.gravity(th)
-        return np.linalg.solve(self.mass_matrix(th), rhs)
+        """θ̈ = M⁻¹ (τ - C θ̇ - G) (kernel ``planar3_forward_dynamics``)."""
+        ddth = np.empty(3)
+        planar3_forward_dynamics(self.pack(), np.asarray(th, float), np.asarray(dth, float),
+                                 np.asarray(tau, float), ddth)
+        return ddth
 
     def energy(self, th: np.ndarray, dth: np.ndarray) -> float:
         """½ θ̇ᵀ M θ̇ + γ1 s1 + γ2 s12 + γ3 s123 [J]."""

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robotctl_ros.kernels.rigid import scara_forward_dynamics
 from robotctl_ros.params import REQUIRED, spec
 
 
@@ -66,16 +67,16 @@ class ScaraModel:
         """G, (3,) [N·m, N·m, N]."""
         return self._G
 
+    def pack(self) -> np.ndarray:
+        """The kernels' model parameters (:mod:`robotctl_ros.kernels.rigid`)."""
+        return np.array([self._a, self._b, self._c, self._m3, self._G[2]])
+
     def forward_dynamics(self, q: np.ndarray, dq: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """q̈ = M⁻¹ (τ - C q̇ - G), using the block structure of M (2×2 block + m3)."""
-        c2, s2 = math.cos(q[1]), math.sin(q[1])
-        bc, h = self._b * c2, self._b * s2
-        m11, m12, m22 = self._a + 2.0 * bc, self._c + bc, self._c
-        r0 = tau[0] + h * dq[1] * (2.0 * dq[0] + dq[1])
-        r1 = tau[1] - h * dq[0] * dq[0]
-        det = m11 * m22 - m12 * m12
-        return np.array([(m22 * r0 - m12 * r1) / det, (m11 * r1 - m12 * r0) / det,
-                         (tau[2] - self._G[2]) / self._m3])
+        """q̈ = M⁻¹ (τ - C q̇ - G) (kernel ``scara_forward_dynamics``)."""
+        ddq = np.empty(3)
+        scara_forward_dynamics(self.pack(), np.asarray(q, float), np.asarray(dq, float),
+                               np.asarray(tau, float), ddq)
+        return ddq
 
     def joint_points(self, q: np.ndarray) -> np.ndarray:
         """Base, elbow, wrist (the prismatic joint's axis) and tool tip (4, 3) [m]: links 1

@@ -17,10 +17,13 @@ class Desired(NamedTuple):
 
 
 class Reference:
-    """Maps time t [s] to a :class:`Desired` sample; pure, no state."""
+    """Maps time t [s] to a :class:`Desired` sample; pure, no state. Subclasses set
+    ``sample_kernel`` (compiled ``sample(t, p, qd, dqd, ddqd)`` of :mod:`robotctl_ros.kernels`,
+    with :meth:`pack`) or implement :meth:`sample`."""
 
     Params: ClassVar[type]
     kind: ClassVar[str]
+    sample_kernel: ClassVar = None
 
     def __init__(self, params, n: int, section: str = "reference", model=None):
         self.params = params
@@ -32,8 +35,15 @@ class Reference:
         references) or task coordinates (task-space references override this)."""
         return tuple(joint_names)
 
-    def sample(self, t: float) -> Desired:
+    def pack(self) -> np.ndarray:
+        """The packed parameters ``p`` of ``sample_kernel``."""
         raise NotImplementedError
+
+    def sample(self, t: float) -> Desired:
+        """q_d, q̇_d, q̈_d at t [s] (the kernel's, where the reference has one)."""
+        out = np.empty((3, self.n))
+        self.sample_kernel(float(t), self.pack(), out[0], out[1], out[2])
+        return Desired(out[0], out[1], out[2])
 
 
 REFERENCES: Registry[Reference] = Registry("reference")

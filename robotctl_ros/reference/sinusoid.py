@@ -8,8 +8,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robotctl_ros.kernels.references import sinusoid_sample
 from robotctl_ros.params import REQUIRED, require_size, spec
-from robotctl_ros.reference.base import REFERENCES, Desired, Reference
+from robotctl_ros.reference.base import REFERENCES, Reference
 
 
 @dataclass(frozen=True)
@@ -25,18 +26,15 @@ class SinusoidParams:
 @REFERENCES.register("sinusoid")
 class Sinusoid(Reference):
     Params = SinusoidParams
+    sample_kernel = staticmethod(sinusoid_sample)
 
     def __init__(self, params: SinusoidParams, n: int, section: str = "reference", model=None):
         super().__init__(params, n, section, model)
         for name in ("offset", "amplitude", "omega", "phase"):
             require_size(f"{section}.{name}", getattr(params, name), n, "joint")
-        self._c = np.array(params.offset)
-        self._a = np.array(params.amplitude)
-        self._w = np.array(params.omega)
-        self._p = np.array(params.phase)
+        self._packed = np.concatenate([params.offset, params.amplitude, params.omega,
+                                       params.phase]).astype(float)
 
-    def sample(self, t: float) -> Desired:
-        arg = self._w * t + self._p
-        s, c = np.sin(arg), np.cos(arg)
-        return Desired(self._c + self._a * s, self._a * self._w * c,
-                       -self._a * self._w**2 * s)
+    def pack(self) -> np.ndarray:
+        """[c, A, ω, φ] (kernel ``sinusoid_sample``)."""
+        return self._packed

@@ -1,0 +1,224 @@
+"""A scenario's closed loop as one compiled function: single runs for ``robotctl simulate``,
+batched runs (one compiled call, threads) for studies.
+
+The loop (:mod:`robotctl_ros.kernels.loop`) is generated for the scenario's combination of
+plant, law and reference from their kernels, the same kernels the Python classes (and so the
+nodes) call per sample, in the same order as :func:`robotctl_ros.runner.simulate`: a compiled run
+equals the per-sample run bit for bit (``test_compiled.py``).
+"""
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from plant_sim.faults import REALTIME_ONLY, FaultInjector
+from plant_sim.plants.base import Plant
+from plant_sim.simulator import (
+    STATE_LIMIT,
+    CommandError,
+    PlantDiverged,
+    check_command,
+    period_ns,
+)
+from robotctl_ros.bag import cdr
+from robotctl_ros.bag.offline import OfflineBag
+from robotctl_ros.bag.writer import BagWriter
+from robotctl_ros.control.loop import ControlLoop
+from robotctl_ros.kernels.loop import COLUMNS
+from robotctl_ros.record import RunRecord
+from robotctl_ros.scenario import Scenario
+from robotctl_ros.visual.markers import RobotScene
+
+
+def unsupported(scenario: Scenario) -> str | None:
+    """Why the scenario cannot run compiled (then the per-sample loop runs it), or None."""
+    sim, plant = scenario.plant()
+    loop = scenario.controller()
+    if plant.derivative_kernel is None or getattr(plant, "sensors_kernel", None) is None:
+        return f"plant '{plant.kind}' has no compiled sensors and derivative"
+    if loop.law.step_kernel is None:
+        return f"law '{loop.law.kind}' has no compiled step"
+    if loop.reference.sample_kernel is None:
+        return f"reference '{loop.reference.kind}' has no compiled sample"
+    if scenario.observer() is not None:
+        return "the observer has no compiled step"
+    if scenario.run.controller_input not in ("joint_states", "ground_truth/joint_states"):
+        return f"controller input {scenario.run.controller_input}"
+    if plant.output_labels or tuple(loop.reference_names) != plant.joint_names:
+        return "the plant's outputs or a task-space reference"
+    if any(getattr(sim.faults, key) for key in REALTIME_ONLY):
+        return "message faults (realtime only)"
+    return None
+
+
+@dataclass
+class Packed:
+    """One run's packed inputs of the compiled loop."""
+
+    x0: np.ndarray
+    pp: np.ndarray
+    z0: np.ndarray
+    pl: np.ndarray
+    pr: np.ndarray
+    draws: np.ndarray
+    noise_q: np.ndarray
+    noise_dq: np.ndarray
+    q_step: np.ndarray
+    quantised: np.ndarray
+    limit: np.ndarray
+
+
+def pack(plant: Plant, loop: ControlLoop, faults: FaultInjector, n_samples: int) -> Packed:
+    """The packed parameters, initial states and fault draws of one run (the fault generator's
+    draws in the order the simulator makes them: per sample, position noise then velocity
+    noise, each only where set)."""
+    n = plant.n
+    cols = n * (bool(faults.noise_q.any()) + bool(faults.noise_dq.any()))
+    return Packed(plant.initial_state().astype(float), plant.pack(),
+                  np.asarray(loop.law.initial_state(), float).ravel(), loop.law.pack(),
+                  loop.reference.pack(), faults.rng.standard_normal((n_samples, cols)),
+                  faults.noise_q, faults.noise_dq, np.where(faults.resolution > 0,
+                                                            faults.resolution, 1.0),
+                  (faults.resolution > 0).astype(float), faults.limit)
+
+
+class CompiledLoop:
+    """The compiled closed loop of a scenario's combination of plant, law and reference."""
+
+    def __init__(self, scenario: Scenario):
+        why = unsupported(scenario)
+        if why is not None:
+            raise ValueError(f"no compiled loop for this scenario: {why}")
+        from robotctl_ros.kernels.codegen import loop_module
+        self.scenario = scenario
+        self.sim_params, self.plant = scenario.plant()
+        self.loop = scenario.controller()
+        law, ref = self.loop.law, self.loop.reference
+        tag = f"{self.plant.kind}_{law.kind}_{ref.kind}"
+        self.module = loop_module(tag, type(self.plant).derivative_kernel,
+                                  type(self.plant).sensors_kernel, type(law).step_kernel,
+                                  law.work_size, type(ref).sample_kernel)
+        self.period_ns = period_ns(self.sim_params.period_s)
+        self.truth_input = scenario.run.controller_input == "ground_truth/joint_states"
+        n, m = self.plant.n, len(self.loop.signal_labels)
+        widths = {"nx": self.plant.initial_state().size, "n": n, "6": 6, "m": m}
+        self.columns: dict[str, slice] = {}
+        c = 0
+        for name, width in COLUMNS:
+            self.columns[name] = slice(c, c + widths[width])
+            c += widths[width]
+        self.width = c
+
+    def _args(self, n_samples: int):
+        return (self.sim_params.period_s, self.period_ns, self.sim_params.substeps, n_samples,
+                self.truth_input)
+
+    def pack(self, n_samples: int, scenario: Scenario | None = None) -> Packed:
+        """A run's packed inputs: of this scenario, or of a variant of it (same structure)."""
+        if scenario is None:
+            sim, plant, loop = self.sim_params, self.plant, self.loop
+        else:
+            (sim, plant), loop = scenario.plant(), scenario.controller()
+        return pack(plant, loop, FaultInjector(sim.faults, plant.n, False), n_samples)
+
+    def run_rows(self, n_samples: int, packed: Packed | None = None
+                 ) -> tuple[np.ndarray, int, int]:
+        """One run of n_samples: (record rows (n_samples, width), samples done, status); see
+        :meth:`check` for what a status means."""
+        p = packed or self.pack(n_samples)
+        rec = np.zeros((n_samples, self.width))
+        done, status = self.module.run(p.x0, p.pp, p.z0, p.pl, p.pr, *self._args(n_samples),
+                                       p.draws, p.noise_q, p.noise_dq, p.q_step, p.quantised,
+                                       p.limit, STATE_LIMIT, rec)
+        return rec, int(done), int(status)
+
+    def run_batch(self, n_samples: int, runs: Sequence[Packed], threads: bool = True
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """R runs in one compiled call: (records (R, n_samples, width), samples done (R,),
+        status (R,)); a run that failed stops at its ``done`` with its status. ``threads``:
+        on numba's threads (all cores), else one after the other with the GIL released."""
+        stack = {f: np.ascontiguousarray(np.stack([getattr(p, f) for p in runs]))
+                 for f in Packed.__dataclass_fields__}
+        rec = np.zeros((len(runs), n_samples, self.width))
+        done = np.zeros(len(runs), np.int64)
+        status = np.zeros(len(runs), np.int64)
+        run = self.module.run_batch if threads else self.module.run_serial
+        run(stack["x0"], stack["pp"], stack["z0"], stack["pl"], stack["pr"],
+            *self._args(n_samples), stack["draws"], stack["noise_q"], stack["noise_dq"],
+            stack["q_step"], stack["quantised"], stack["limit"], STATE_LIMIT, rec, done, status)
+        return rec, done, status
+
+    def error(self, rec: np.ndarray, done: int, status: int) -> Exception | None:
+        """The exception the per-sample runner raises for this outcome, or None."""
+        c = self.columns
+        if status == 1:
+            u = rec[done, c["u"]]
+            try:       # the plant node's check and message, on the offending command
+                check_command(u, self.plant.joint_names, f"commands/{self.plant.input_kind}",
+                              self.plant.actuated)
+            except CommandError as err:
+                return err
+        if status == 2:
+            u = rec[done, c["u"]]
+            return PlantDiverged(
+                f"plant '{self.plant.kind}': the state left the finite range (|x| > "
+                f"{STATE_LIMIT:g} or not a number) integrating from t = "
+                f"{done * self.period_ns * 1e-9:.6f} s with the command {u.tolist()}; the run "
+                f"stops (a command or gain too large, or a step too coarse: substeps)")
+        return None
+
+    def check(self, rec: np.ndarray, done: int, status: int) -> None:
+        """Raise what the per-sample runner raises for this outcome (CommandError,
+        PlantDiverged); nothing for a complete run."""
+        err = self.error(rec, done, status)
+        if err is not None:
+            raise err
+
+    def record(self, rec: np.ndarray) -> RunRecord:
+        """The RunRecord of (complete) record rows, as the per-sample runner builds it."""
+        c, n = self.columns, len(rec)
+        t = (np.arange(n, dtype=np.int64) * self.period_ns) * 1e-9
+        return RunRecord(self.loop.reference_names, self.sim_params.period_s, t,
+                         rec[:, c["q_true"]].copy(), rec[:, c["dq_true"]].copy(),
+                         rec[:, c["u"]].copy(), rec[:, c["qd"]].copy(), rec[:, c["dqd"]].copy(),
+                         self.loop.signal_labels, rec[:, c["signals"]].copy(), (),
+                         np.zeros((n, 0)), None, self.plant.joint_names)
+
+    def write_bag(self, bag: BagWriter, rec: np.ndarray) -> None:
+        """The run's contract messages from its record rows, as the per-sample runner writes
+        them (same topics, stamps, bytes and order per sample), encoded in bulk; robot_markers
+        frames between the samples they belong to."""
+        plant, loop, c = self.plant, self.loop, self.columns
+        topic = f"commands/{plant.input_kind}"
+        sink = OfflineBag(bag, topic, [t for t in self.scenario.topics() if t != "/diagnostics"])
+        n = len(rec)
+        stamps = np.arange(n, dtype=np.int64) * self.period_ns
+        truth_names = plant.ground_truth(plant.initial_state())[0]
+        messages = [
+            ("/clock", cdr.clock_block(stamps)),
+            ("/ground_truth/joint_states", cdr.joint_state_block(
+                stamps, truth_names, rec[:, c["q_true"]], rec[:, c["dq_true"]],
+                rec[:, c["u_applied"]])),
+            ("/wrench", cdr.wrench_stamped_block(stamps, rec[:, c["wrench"]],
+                                                 plant.wrench_frame)),
+            ("/joint_states", cdr.joint_state_block(stamps, plant.joint_names, rec[:, c["q"]],
+                                                    rec[:, c["dq"]], rec[:, c["effort"]])),
+            (sink.command_topic, cdr.float64_multi_array_block(rec[:, c["u"]])),
+            ("/reference", cdr.joint_state_block(stamps, loop.reference_names,
+                                                 rec[:, c["qd"]], rec[:, c["dqd"]])),
+            ("/controller/state", cdr.joint_state_block(stamps, loop.signal_labels,
+                                                        rec[:, c["signals"]])),
+        ]
+        scene = RobotScene(plant, self.sim_params.markers, self.period_ns)
+        frames = range(0, n, scene.every) if scene.enabled else range(0)
+        start = 0
+        for k in frames:
+            bag.write_rows(stamps[start:k + 1], [(t, m[start:k + 1]) for t, m in messages])
+            start = k + 1
+            x = rec[k, c["x"]]
+            sink.markers(int(stamps[k]), scene.frame(int(stamps[k]), x[:plant.n],
+                                                     rec[k, c["wrench"]],
+                                                     (loop.reference_names, rec[k, c["qd"]])))
+        bag.write_rows(stamps[start:], [(t, m[start:]) for t, m in messages])

@@ -1,0 +1,53 @@
+"""Classical RK4 with a zero-order-held input (the plants' integrator).
+
+numba cannot cache a function that receives another compiled function as an argument, so each
+plant's ``advance`` is generated from :data:`ADVANCE` with the plant's derivative kernel
+``derivative(t, x, u, p, out)`` bound by name (:func:`robotctl_ros.kernels.codegen.plant_module`).
+``advance(t, x, u, p, period, substeps, work, out)`` integrates ẋ = f(t, x, u) over
+[t, t + period] in ``substeps`` equal steps with u held (a sampled controller's zero-order
+hold) and writes x(t + period) to ``out``; ``work`` is the (5, len(x)) scratch of
+:func:`work_array`.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def rk4_combine(x, k1, k2, k3, k4, h, out):
+    """out = x + h/6 (k1 + 2 (k2 + k3) + k4) (out may be x)."""
+    c = h / 6.0
+    for i in range(x.size):
+        out[i] = x[i] + c * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
+
+
+@njit(cache=True)
+def axpy(x, a, k, out):
+    """out = x + a k."""
+    for i in range(x.size):
+        out[i] = x[i] + a * k[i]
+
+
+def work_array(nx: int) -> np.ndarray:
+    """The scratch array ``advance`` needs for a state of nx entries."""
+    return np.zeros((5, nx))
+
+
+ADVANCE = '''
+@njit(cache=True)
+def advance(t, x, u, p, period, substeps, work, out):
+    h = period / substeps
+    k1, k2, k3, k4, xs = work[0], work[1], work[2], work[3], work[4]
+    out[:] = x
+    for i in range(substeps):
+        ti = t + i * h
+        derivative(ti, out, u, p, k1)
+        axpy(out, 0.5 * h, k1, xs)
+        derivative(ti + 0.5 * h, xs, u, p, k2)
+        axpy(out, 0.5 * h, k2, xs)
+        derivative(ti + 0.5 * h, xs, u, p, k3)
+        axpy(out, h, k3, xs)
+        derivative(ti + h, xs, u, p, k4)
+        rk4_combine(out, k1, k2, k3, k4, h, out)
+'''

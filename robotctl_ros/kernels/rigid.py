@@ -1,0 +1,124 @@
+"""Rigid arms: forward dynamics of the SCARA and the planar RRR arm, and the plant derivative
+with friction and disturbance (the equations are written out in ``robotctl_ros.models.scara``,
+``robotctl_ros.models.planar3`` and ``plant_sim.plants.rigid``).
+
+Packed model parameters ``mp``:
+    SCARA  (5):  a = (m1+m2+m3) l1² + (m2+m3) l2², b = (m2+m3) l1 l2, c = (m2+m3) l2², m3, m3 g
+    planar (9):  a, b, c, β1, β2, β3, γ1, γ2, γ3 (eqs. 3.33-3.42 of seed 001)
+Packed plant parameters ``p`` = [mp, F_v (n), F_c (n), F_t (n), ω_f, D (n), ω_d].
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+SCARA_MODEL_SIZE = 5
+PLANAR3_MODEL_SIZE = 9
+
+
+@njit(cache=True)
+def scara_forward_dynamics(mp, q, dq, tau, ddq):
+    """q̈ = M⁻¹ (τ - C q̇ - G) of the SCARA, using the block structure of M (2×2 block + m3);
+    ddq may be tau (all of τ is read first)."""
+    a, b, c, m3, g3 = mp[0], mp[1], mp[2], mp[3], mp[4]
+    t0, t1, t2 = tau[0], tau[1], tau[2]
+    c2, s2 = math.cos(q[1]), math.sin(q[1])
+    bc, h = b * c2, b * s2
+    m11, m12, m22 = a + 2.0 * bc, c + bc, c
+    r0 = t0 + h * dq[1] * (2.0 * dq[0] + dq[1])
+    r1 = t1 - h * dq[0] * dq[0]
+    det = m11 * m22 - m12 * m12
+    ddq[0] = (m22 * r0 - m12 * r1) / det
+    ddq[1] = (m11 * r1 - m12 * r0) / det
+    ddq[2] = (t2 - g3) / m3
+
+
+@njit(cache=True)
+def solve3_sym(m11, m12, m13, m22, m23, m33, r0, r1, r2, out):
+    """out = M⁻¹ r for a symmetric positive definite 3×3 M (Cholesky, LDLᵀ form)."""
+    d1 = m11
+    l21 = m12 / d1
+    l31 = m13 / d1
+    d2 = m22 - l21 * m12
+    l32 = (m23 - l31 * m12) / d2
+    d3 = m33 - l31 * m13 - l32 * l32 * d2
+    y0 = r0
+    y1 = r1 - l21 * y0
+    y2 = r2 - l31 * y0 - l32 * y1
+    x2 = y2 / d3
+    x1 = y1 / d2 - l32 * x2
+    x0 = y0 / d1 - l21 * x1 - l31 * x2
+    out[0], out[1], out[2] = x0, x1, x2
+
+
+@njit(cache=True)
+def planar3_forward_dynamics(mp, th, dth, tau, ddth):
+    """θ̈ = M⁻¹ (τ - C θ̇ - G) of the planar RRR arm; ddth may be tau."""
+    a, b, c, b1, b2, b3, g1, g2, g3 = (mp[0], mp[1], mp[2], mp[3], mp[4], mp[5], mp[6],
+                                       mp[7], mp[8])
+    t0, t1, t2 = tau[0], tau[1], tau[2]
+    d1, d2, d3 = dth[0], dth[1], dth[2]
+    c2, c3, c23 = math.cos(th[1]), math.cos(th[2]), math.cos(th[1] + th[2])
+    s2, s3, s23 = math.sin(th[1]), math.sin(th[2]), math.sin(th[1] + th[2])
+    m12 = b2 + a * c2 + b * c23 + 2 * c * c3
+    m13 = b3 + b * c23 + c * c3
+    m23 = b3 + c * c3
+    m11 = b1 + 2 * a * c2 + 2 * b * c23 + 2 * c * c3
+    m22 = b2 + 2 * c * c3
+    A = a * s2 + b * s23
+    B = b * s23 + c * s3
+    S = c * s3
+    # C θ̇ (Christoffel form, rows of models.planar3.coriolis_matrix times θ̇)
+    cd0 = (-A * d2 - B * d3) * d1 + (-A * (d1 + d2) - B * d3) * d2 + (-B * (d1 + d2 + d3)) * d3
+    cd1 = (A * d1 - S * d3) * d1 + (-S * d3) * d2 + (-S * (d1 + d2 + d3)) * d3
+    cd2 = (B * d1 + S * d2) * d1 + (S * (d1 + d2)) * d2
+    k1, k12 = math.cos(th[0]), math.cos(th[0] + th[1])
+    k123 = math.cos(th[0] + th[1] + th[2])
+    G0 = g1 * k1 + g2 * k12 + g3 * k123
+    G1 = g2 * k12 + g3 * k123
+    G2 = g3 * k123
+    solve3_sym(m11, m12, m13, m22, m23, b3, t0 - cd0 - G0, t1 - cd1 - G1, t2 - cd2 - G2, ddth)
+
+
+@njit(cache=True)
+def rigid_input(t, x, u, p, off, n, tau):
+    """τ = u - f(q̇, t) - τ_d(t) with f_i = F_v,i q̇_i + F_c,i sgn(q̇_i) + F_t,i sin(ω_f t),
+    τ_d,i = D_i sin(ω_d t); friction and disturbance parameters at p[off:]."""
+    sf = math.sin(p[off + 3 * n] * t)
+    sd = math.sin(p[off + 4 * n + 1] * t)
+    for i in range(n):
+        dq = x[n + i]
+        f = p[off + i] * dq + p[off + n + i] * np.sign(dq) + p[off + 2 * n + i] * sf
+        tau[i] = u[i] - f - p[off + 3 * n + 1 + i] * sd
+
+
+@njit(cache=True)
+def scara_derivative(t, x, u, p, out):
+    """ẋ = [q̇, q̈] of the SCARA plant (seed 000)."""
+    n = 3
+    rigid_input(t, x, u, p, SCARA_MODEL_SIZE, n, out[n:])
+    scara_forward_dynamics(p, x[:n], x[n:], out[n:], out[n:])
+    out[:n] = x[n:]
+
+
+@njit(cache=True)
+def planar3_derivative(t, x, u, p, out):
+    """ẋ = [θ̇, θ̈] of the planar RRR plant (seed 001)."""
+    n = 3
+    rigid_input(t, x, u, p, PLANAR3_MODEL_SIZE, n, out[n:])
+    planar3_forward_dynamics(p, x[:n], x[n:], out[n:], out[n:])
+    out[:n] = x[n:]
+
+
+@njit(cache=True)
+def rigid_sensors(t, x, u_applied, p, q, dq, effort, wrench):
+    """What a rigid arm's joint_states carry (before sensor faults): q = x[:n], q̇ = x[n:],
+    effort = the torque applied over the last period; no contact: wrench = 0."""
+    n = q.size
+    for i in range(n):
+        q[i] = x[i]
+        dq[i] = x[n + i]
+        effort[i] = u_applied[i]
+    wrench[:] = 0.0

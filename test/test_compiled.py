@@ -1,0 +1,137 @@
+"""The compiled closed loop against the per-sample loop: the same numbers bit for bit (records,
+bags), batched runs equal to single runs, failures reported as the per-sample loop reports
+them, and the kernel cache keyed by the kernels' sources."""
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from rosbags.rosbag2 import Reader
+
+from conftest import CONFIG, REPO
+from plant_sim.simulator import CommandError, PlantDiverged
+from robotctl_ros.bag.writer import BagWriter
+from robotctl_ros.compiled import CompiledLoop, unsupported
+from robotctl_ros.runner import simulate
+from robotctl_ros.scenario import load_scenario, with_values
+
+SCARA = load_scenario(CONFIG / "scara_rbfnn_fsmc.yaml")
+FIELDS = ("t", "q", "dq", "u", "qd", "dqd", "signals", "outputs")
+
+FAULTS = {"plant_sim.faults.seed": 7, "plant_sim.faults.sensor_noise_std": [1e-3],
+          "plant_sim.faults.velocity_noise_std": [0.0, 0.01, 0.02],
+          "plant_sim.faults.encoder_resolution": [1e-3, 0.0, 2e-3],
+          "plant_sim.faults.saturation": [30.0, 25.0, 0.0]}
+
+
+def assert_records_equal(a, b):
+    for field in FIELDS:
+        x, y = getattr(a, field), getattr(b, field)
+        assert x.shape == y.shape, field
+        assert np.array_equal(x, y), f"{field}: max |Δ| {np.abs(x - y).max()}"
+    assert a.joint_names == b.joint_names and a.signal_labels == b.signal_labels
+    assert a.command_names == b.command_names
+
+
+@pytest.mark.parametrize("name, overrides", [
+    ("scara_rbfnn_fsmc", {}),
+    ("scara_smc", {}),
+    ("scara_rbfnn_fsmc", FAULTS),
+    ("scara_smc", {"robotctl.controller_input": "ground_truth/joint_states",
+                   "plant_sim.substeps": 3}),
+])
+def test_compiled_run_equals_per_sample_run(name, overrides):
+    scenario = with_values(load_scenario(CONFIG / f"{name}.yaml"), overrides)
+    assert unsupported(scenario) is None
+    assert_records_equal(simulate(scenario, 2.0), simulate(scenario, 2.0, per_sample=True))
+
+
+def _messages(path):
+    out = {}
+    with Reader(path) as reader:
+        for conn, stamp, raw in reader.messages():
+            out.setdefault(conn.topic, []).append((stamp, bytes(raw)))
+    return out
+
+
+def test_compiled_bag_is_the_per_sample_bag_byte_for_byte(tmp_path):
+    scenario = with_values(SCARA, FAULTS)
+    for mode in (False, True):
+        bag = BagWriter(tmp_path / str(mode))
+        simulate(scenario, 1.5, bag=bag, per_sample=mode)
+        bag.close()
+    compiled, per_sample = _messages(tmp_path / "False"), _messages(tmp_path / "True")
+    assert sorted(compiled) == sorted(per_sample)
+    assert "/robot_markers" in compiled and len(compiled["/joint_states"]) == 1500
+    for topic, messages in per_sample.items():
+        assert compiled[topic] == messages, topic
+
+
+def test_batch_equals_single_runs():
+    """Per-run parameters and fault seeds: run r of one batched call is single run r."""
+    loop = CompiledLoop(SCARA)
+    n = 1500
+    variants = [with_values(SCARA, {**FAULTS, "plant_sim.faults.seed": seed,
+                                       "plant_sim.plant.model.m": [1.0 + 0.1 * seed, 1.0, 1.0],
+                                       "controller.law.eta": 800.0 + 50 * seed})
+                for seed in range(5)]
+    packed = [loop.pack(n, v) for v in variants]
+    rec, done, status = loop.run_batch(n, packed)
+    assert done.tolist() == [n] * 5 and status.tolist() == [0] * 5
+    for r, variant in enumerate(variants):
+        single, d, s = CompiledLoop(variant).run_rows(n)
+        assert (d, s) == (n, 0)
+        assert np.array_equal(rec[r], single)
+        assert_records_equal(loop.record(rec[r]), simulate(variant, n * 1e-3, per_sample=True))
+    assert not np.array_equal(rec[0], rec[1])
+
+
+def test_non_finite_command_is_the_plant_nodes_error():
+    scenario = with_values(SCARA, {"controller.reference.amplitude": [1e308, 0.1, 0.1],
+                                      "controller.reference.omega": [1e10, 3.0, 3.0]})
+    with pytest.raises(CommandError) as per_sample:
+        simulate(scenario, 0.5, per_sample=True)
+    with pytest.raises(CommandError) as compiled:
+        simulate(scenario, 0.5)
+    assert str(compiled.value) == str(per_sample.value)
+    assert "non-finite value" in str(compiled.value)
+
+
+def test_divergence_is_reported_and_the_bag_keeps_the_samples(tmp_path):
+    scenario = with_values(SCARA, {"controller.law.k_max": [1e12, 1e12, 1e12],
+                                      "plant_sim.plant.model.m": [1e-6, 1e-6, 1e-6]})
+    with pytest.raises(PlantDiverged) as per_sample:
+        simulate(scenario, 1.0, per_sample=True)
+    bag = BagWriter(tmp_path / "bag")
+    with pytest.raises(PlantDiverged) as compiled:
+        simulate(scenario, 1.0, bag=bag)
+    bag.close()
+    assert str(compiled.value) == str(per_sample.value)
+    assert _messages(tmp_path / "bag")["/joint_states"]
+
+
+def test_unsupported_scenarios_name_the_missing_kernel():
+    why = unsupported(load_scenario(CONFIG / "planar_ismc.yaml"))
+    assert why is not None and "has no compiled" in why
+
+
+def test_kernel_cache_is_reused_and_keyed_by_the_sources(tmp_path):
+    """A second process loads the compiled loop from the cache (no compiling); the cache
+    folder is named by a hash of the kernel sources."""
+    code = ("import time; from robotctl_ros.scenario import load_scenario; "
+            "from robotctl_ros.compiled import CompiledLoop; from robotctl_ros import kernels; "
+            f"s = load_scenario({str(CONFIG / 'scara_smc.yaml')!r}); loop = CompiledLoop(s); "
+            "loop.run_rows(10); m = loop.module.run; "
+            "print(kernels.CACHE_DIR.name, sum(m.stats.cache_hits.values()), "
+            "sum(m.stats.cache_misses.values()))")
+    env = {"ROBOTCTL_KERNEL_CACHE": str(tmp_path), "PATH": "/usr/bin:/bin"}
+    runs = [subprocess.run([sys.executable, "-c", code], cwd=REPO, env=env, capture_output=True,
+                           text=True, timeout=300) for _ in range(2)]
+    for run in runs:
+        assert run.returncode == 0, run.stderr
+    (name1, hits1, misses1), (name2, hits2, misses2) = (r.stdout.split() for r in runs)
+    assert name1 == name2 and (tmp_path / name1 / "generated").is_dir()
+    assert (int(hits1), int(misses1)) == (0, 1)
+    assert (int(hits2), int(misses2)) == (1, 0)
