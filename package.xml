@@ -28,7 +28,7 @@
   <exec_depend>mcap-ros2-support</exec_depend>
   <exec_depend>python3-numba</exec_depend>
   <!-- pip only (rosdep has no key): foxglove-sdk (the live view), pyarrow (robotctl sweep),
-       distributed (robotctl sweep --scheduler) -->
+       distributed (the Dask engine of robotctl sweep) -->
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-pytest-timeout</test_depend>

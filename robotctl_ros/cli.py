@@ -7,6 +7,9 @@
     robotctl report RUN_OR_BAG                              metrics.json, report.md, figures
     robotctl compare RUN_A RUN_B ... [--out DIR]            overlays and metric tables
     robotctl figures PAPER [--out DIR] [--ros]              run a paper's scenarios, compare
+    robotctl sweep SCENARIO --vary KEY=DIST ... [--n N]     robustness study: many offline runs
+                 [--seed S] [--duration S] [--out DIR]     with sampled parameters, a Parquet
+                 [--scheduler tcp://HOST:8786]             table, sweep.md, the worst runs' bags
     robotctl bag recover BAG [--out NEW]                    rebuild a bag after a SIGKILL
     robotctl params [KIND ...]                              parameter tables of plants/laws
 """
@@ -14,20 +17,20 @@ from __future__ import annotations
 
 import argparse
 import json
-import shutil
+import os
 import sys
 import time
 from datetime import UTC, datetime
 from pathlib import Path
 
 from plant_sim.simulator import PlantDiverged
-from robotctl_ros.analysis.report import BAG, RUN_INFO, SCENARIO, write_comparison, write_report
+from robotctl_ros.analysis.report import write_comparison, write_report
 from robotctl_ros.bag.recover import recover
-from robotctl_ros.bag.writer import BagError, BagWriter
+from robotctl_ros.bag.writer import BagError
 from robotctl_ros.control.base import ControlLawError
 from robotctl_ros.launch import ProcessRunError, RunFailed, RunInterrupted, RunTimeout
 from robotctl_ros.params import ParameterError, describe
-from robotctl_ros.scenario import load_scenario
+from robotctl_ros.rundir import MODES, record_run
 
 
 def _progress(done: int, total: int) -> None:
@@ -74,40 +77,9 @@ def _run(args, ros: bool) -> int:
 def _run_one(path: Path, out: Path, duration: float | None, ros: bool,
              mode: str = "lockstep", live: int | None = None) -> None:
     """One recorded run into the run directory ``out``, with its report."""
-    scenario = load_scenario(path)
-    scenario.samples(duration)               # refuse a bad --duration before anything runs
-    if out.exists() and not out.is_dir():
-        raise ParameterError("--out", f"{out} is a file, not a run directory")
-    bag = out / BAG
-    if bag.exists():
-        raise ParameterError("--out", f"bag {bag} already exists; refusing to overwrite it "
-                             f"(choose another --out or remove it)")
-    out.mkdir(parents=True, exist_ok=True)
-    shutil.copyfile(path, out / SCENARIO)
-    t0 = time.perf_counter()
-    if ros and mode == "realtime":
-        from robotctl_ros.launch import run_processes
-        print(f"realtime: one process per node, {duration or scenario.run.duration_s} s of wall "
-              f"time (logs in {out / 'logs'})", file=sys.stderr)
-        run_processes(scenario, out, duration, live_port=live)
-    elif ros:
-        from robotctl_ros.nodes.inprocess import run_lockstep
-        run_lockstep(scenario, bag, duration, progress=_progress, live_port=live)
-    else:
-        from robotctl_ros.runner import simulate
-        writer = BagWriter(bag)
-        try:
-            simulate(scenario, duration, progress=_progress, bag=writer)
-        finally:
-            writer.close()
-    wall = time.perf_counter() - t0
-    mode = {"lockstep": "ros_lockstep", "realtime": "ros_realtime_processes"}[mode] if ros \
-        else "offline"
-    info = {"scenario": str(path), "mode": mode,
-            "law": scenario.controller().law.kind, "wall_time_s": round(wall, 3)}
-    (out / RUN_INFO).write_text(json.dumps(info, indent=2) + "\n")
-    report = write_report(out, f"{path.stem} ({mode})")
-    metrics = json.loads((out / "metrics.json").read_text())
+    metrics, report, wall = record_run(path, out, duration, mode if ros else "offline", live,
+                                       _progress)
+    mode = MODES[mode if ros else "offline"]
     print(f"{mode} run of {path} ({metrics['law']}): {metrics['duration_s']:.3f} s "
           f"simulated in {wall:.2f} s wall (real-time factor {metrics['duration_s'] / wall:.1f})")
     print(_summary(metrics))
@@ -123,6 +95,35 @@ def _figures(args) -> int:
         _run_one(path, out / path.stem, args.duration, args.ros)
     report = write_comparison([out / p.stem for p in paths], out)
     print(f"wrote {report}, {out / 'compare.json'} and the comparison figures")
+    if not args.no_robustness:
+        from robotctl_ros.sweep.robustness import robustness
+        md = robustness(args.paper, paths[0].parent, out / "robustness", args.duration)
+        print(f"wrote {md} and {md.parent / 'robustness.png'} (the laws over a model error)")
+    return 0
+
+
+def _sweep(args) -> int:
+    from robotctl_ros.scenario import load_scenario
+    from robotctl_ros.sweep.engine import Progress, run_sweep
+    from robotctl_ros.sweep.plan import Plan, parse_vary
+    from robotctl_ros.sweep.report import summary, write_sweep_report
+    if not args.vary:
+        raise ParameterError("--vary", "give at least one KEY=DIST (e.g. "
+                             "plant_sim.plant.model.m=scale(0.8,1.2))")
+    plan = Plan(load_scenario(args.scenario), tuple(parse_vary(v) for v in args.vary), args.n,
+                args.seed)
+    out = Path(args.out) if args.out else _default_out(Path(args.scenario).stem + "-sweep")
+    where = (f"Dask scheduler {args.scheduler}" if args.scheduler else
+             f"locally on {os.cpu_count()} cores")
+    print(f"sweep of {args.scenario}: {plan.runs} runs, {where}, into {out}", file=sys.stderr)
+    t0 = time.perf_counter()
+    table = run_sweep(plan, out, args.duration, args.scheduler, args.chunk, args.run_timeout,
+                      progress=Progress(plan.runs))
+    wall = time.perf_counter() - t0
+    report = write_sweep_report(out, table, plan, args.duration, wall, where, args.worst)
+    s = summary(table)
+    print(f"{s['runs']} runs ({s['failed']} failed) in {wall:.1f} s: {out / 'results.parquet'}, "
+          f"{report}")
     return 0
 
 
@@ -191,6 +192,24 @@ def main(argv=None) -> int:
             p.add_argument("--live", nargs="?", type=int, const=8765, default=None,
                            metavar="PORT", help="serve the run live to Foxglove on "
                            "ws://127.0.0.1:PORT (default port 8765)")
+    p = sub.add_parser("sweep", help="robustness study: many offline runs with sampled "
+                       "parameters (Monte Carlo, grids), locally or on a Dask cluster")
+    p.add_argument("scenario", help="scenario params file (config/*.yaml)")
+    p.add_argument("--vary", action="append", default=[], metavar="KEY=DIST",
+                   help="a dotted scenario key (optionally [i]) and uniform(a,b), normal(mu,s),"
+                   " scale(a,b), randint(a,b) or grid(a,b,k); repeatable")
+    p.add_argument("--n", type=int, default=100, help="runs per grid point (default 100)")
+    p.add_argument("--seed", type=int, default=0, help="sweep seed (default 0)")
+    p.add_argument("--duration", type=float, default=None, help="simulated seconds per run")
+    p.add_argument("--out", default=None, help="sweep directory (default: "
+                   "runs/<scenario>-sweep-<UTC time>); an interrupted sweep resumes there")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="a Dask scheduler (tcp://HOST:8786); default: this machine")
+    p.add_argument("--chunk", type=int, default=None, help="runs per task (default 32 "
+                   "compiled, 2 otherwise)")
+    p.add_argument("--run-timeout", type=float, default=None, metavar="S",
+                   help="wall-time limit of one run (runs without a compiled loop)")
+    p.add_argument("--worst", type=int, default=3, help="worst runs re-run with their bag")
     p = sub.add_parser("report", help="metrics.json, report.md and figures of a run or bag")
     p.add_argument("path", help="run directory or bag directory")
     p = sub.add_parser("compare", help="overlay runs and tabulate their metrics")
@@ -205,6 +224,8 @@ def main(argv=None) -> int:
                    "offline)")
     p.add_argument("--config", default=None, help="scenario directory (default: installed "
                    "share/robotctl_ros/config, else the source tree's config/)")
+    p.add_argument("--no-robustness", action="store_true", help="skip the robustness sweep "
+                   "(the laws over a grid of one model error, robustness/)")
     p = sub.add_parser("bag", help="bag utilities")
     bag_sub = p.add_subparsers(dest="bag_command", required=True)
     r = bag_sub.add_parser("recover", help="rebuild a bag whose recorder was killed")
@@ -222,6 +243,8 @@ def main(argv=None) -> int:
             return _compare(args)
         if args.command == "bag":
             return _recover(args)
+        if args.command == "sweep":
+            return _sweep(args)
         if args.duration is not None and not args.duration > 0:
             raise ParameterError("--duration", f"must be > 0, got {args.duration}")
         if args.command == "figures":

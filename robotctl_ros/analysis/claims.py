@@ -46,16 +46,16 @@ _SCARA = tuple(
      for i, (j, lo, hi) in enumerate((("joint1", 1.5, 2.5), ("joint2", 1.0, 2.0),
                                       ("joint3", 0.3, 0.8)))]
     + [Claim("A-C2 TV(u)/s ≤ 100 (window)", "window.total_variation_per_s[*]", None, 100.0),
-       Claim("A-C3 max |s| ≤ 0.1 (window)", "signals.s.*.max_abs_window", None, 0.1),
-       Claim("A-C4 max |e| ≤ 0.02 (window)", "window.max_abs_error[*]", None, 0.02)])
+       Claim("A-C3 max abs(s) ≤ 0.1 (window)", "signals.s.*.max_abs_window", None, 0.1),
+       Claim("A-C4 max abs(e) ≤ 0.02 (window)", "window.max_abs_error[*]", None, 0.02)])
 
 _FLEXIBLE_BLF = (
-    Claim("C12 |z1| < kb (hub 0.25 rad)", "signals.z1.hub.max_abs", None, 0.25),
-    Claim("C12 |z1| < kb (modes 0.05)", "signals.z1.mode1.max_abs", None, 0.05),
-    Claim("C7 max |e_hub| < 0.0045 rad (window)", "window.max_abs_error[0]", None, 0.0045),
+    Claim("C12 abs(z1) < kb (hub 0.25 rad)", "signals.z1.hub.max_abs", None, 0.25),
+    Claim("C12 abs(z1) < kb (mode 1: 0.05)", "signals.z1.mode1.max_abs", None, 0.05),
+    Claim("C7 max abs(e_hub) < 0.0045 rad (window)", "window.max_abs_error[0]", None, 0.0045),
 )
 
-_PUMA = (Claim("C2 |u| < 60 V", "control.max_abs[*]", None, 60.0),)
+_PUMA = (Claim("C2 abs(u) < 60 V", "control.max_abs[*]", None, 60.0),)
 
 CLAIMS: dict[str, tuple[Claim, ...]] = {
     "scara_rbfnn_fsmc": _SCARA,

@@ -6,7 +6,8 @@ one element of a vector (``...m[0]``), and DIST one of
 - ``uniform(a,b)``: a value drawn uniformly in [a, b);
 - ``normal(mu,sigma)``: a Gaussian draw;
 - ``scale(a,b)``: the scenario's value (a whole vector, or the element) times one factor drawn
-  uniformly in [a, b) (the table records the factor);
+  uniformly in [a, b) (the table records the factor); ``scale(a,b,k)``: times k factors evenly
+  from a to b (a grid);
 - ``randint(a,b)``: an integer in [a, b] (seeds);
 - ``grid(a,b,k)``: k values evenly from a to b; the grids of a sweep form a full factorial.
 
@@ -28,7 +29,7 @@ from robotctl_ros.params import ParameterError
 from robotctl_ros.scenario import Scenario, with_values
 
 _VARY = re.compile(r"^\s*([A-Za-z_][\w.]*?)(?:\[(\d+)\])?\s*=\s*(\w+)\s*\((.*)\)\s*$")
-_ARGS = {"uniform": 2, "normal": 2, "scale": 2, "randint": 2, "grid": 3}
+_ARGS = {"uniform": (2,), "normal": (2,), "scale": (2, 3), "randint": (2,), "grid": (3,)}
 
 
 @dataclass(frozen=True)
@@ -40,6 +41,10 @@ class Vary:
     index: int | None
     kind: str
     args: tuple[float, ...]
+
+    @property
+    def is_grid(self) -> bool:
+        return len(self.args) == 3
 
     @property
     def column(self) -> str:
@@ -66,16 +71,17 @@ def parse_vary(text: str) -> Vary:
         args = tuple(float(a) for a in raw.split(",")) if raw.strip() else ()
     except ValueError:
         raise ParameterError("--vary", f"'{text}': arguments must be numbers") from None
-    if len(args) != _ARGS[kind] or not all(math.isfinite(a) for a in args):
-        raise ParameterError("--vary", f"'{text}': {kind} takes {_ARGS[kind]} finite numbers")
+    if len(args) not in _ARGS[kind] or not all(math.isfinite(a) for a in args):
+        counts = " or ".join(str(c) for c in _ARGS[kind])
+        raise ParameterError("--vary", f"'{text}': {kind} takes {counts} finite numbers")
     lo, hi = args[0], args[1]
-    if kind in ("uniform", "scale") and not lo < hi:
+    if kind in ("uniform", "scale") and len(args) == 2 and not lo < hi:
         raise ParameterError("--vary", f"'{text}': needs a < b")
     if kind == "normal" and not hi >= 0:
         raise ParameterError("--vary", f"'{text}': sigma must be >= 0")
     if kind == "randint" and not (lo == int(lo) and hi == int(hi) and lo <= hi):
         raise ParameterError("--vary", f"'{text}': needs integers a <= b")
-    if kind == "grid" and not (args[2] == int(args[2]) and args[2] >= 1):
+    if len(args) == 3 and not (args[2] == int(args[2]) and args[2] >= 1):
         raise ParameterError("--vary", f"'{text}': k must be an integer >= 1")
     return Vary(key, None if index is None else int(index), kind, args)
 
@@ -102,7 +108,7 @@ class Plan:
 
     @property
     def grids(self) -> list[Vary]:
-        return [v for v in self.varies if v.kind == "grid"]
+        return [v for v in self.varies if v.is_grid]
 
     @property
     def runs(self) -> int:
@@ -136,7 +142,7 @@ class Plan:
         out: dict[str, float] = {}
         for v in self.varies:
             a, b = v.args[0], v.args[1]
-            if v.kind == "grid":
+            if v.is_grid:
                 out[v.column] = float(v.grid()[at[v.column]])
             elif v.kind in ("uniform", "scale"):
                 out[v.column] = float(rng.uniform(a, b))
