@@ -2,9 +2,9 @@
 batched runs (one compiled call, threads) for studies.
 
 The loop (:mod:`robotctl_ros.kernels.loop`) is generated for the scenario's combination of
-plant, law and reference from their kernels, the same kernels the Python classes (and so the
-nodes) call per sample, in the same order as :func:`robotctl_ros.runner.simulate`: a compiled run
-equals the per-sample run bit for bit (``test_compiled.py``).
+plant, observer, law and reference from their kernels, the same kernels the Python classes (and
+so the nodes) call per sample, in the same order as :func:`robotctl_ros.runner.simulate`: a
+compiled run equals the per-sample run bit for bit (``test_compiled.py``).
 """
 from __future__ import annotations
 
@@ -25,29 +25,36 @@ from plant_sim.simulator import (
 from robotctl_ros.bag import cdr
 from robotctl_ros.bag.offline import OfflineBag
 from robotctl_ros.bag.writer import BagWriter
+from robotctl_ros.control.base import ControlLawError, Measured
 from robotctl_ros.control.loop import ControlLoop
+from robotctl_ros.kernels.flexible import observer_advance
 from robotctl_ros.kernels.loop import COLUMNS
 from robotctl_ros.record import RunRecord
+from robotctl_ros.reference import Desired
 from robotctl_ros.scenario import Scenario
 from robotctl_ros.visual.markers import RobotScene
+
+#: the controller's input topic -> ``input_kind`` of the loop
+INPUTS = {"joint_states": 0, "ground_truth/joint_states": 1, "observer/joint_states": 2}
 
 
 def unsupported(scenario: Scenario) -> str | None:
     """Why the scenario cannot run compiled (then the per-sample loop runs it), or None."""
     sim, plant = scenario.plant()
     loop = scenario.controller()
-    if plant.derivative_kernel is None or getattr(plant, "sensors_kernel", None) is None:
+    observer = scenario.observer()
+    if plant.derivative_kernel is None or plant.sensors_kernel is None:
         return f"plant '{plant.kind}' has no compiled sensors and derivative"
+    if plant.output_labels and plant.outputs_kernel is None:
+        return f"plant '{plant.kind}' has no compiled outputs"
     if loop.law.step_kernel is None:
         return f"law '{loop.law.kind}' has no compiled step"
     if loop.reference.sample_kernel is None:
         return f"reference '{loop.reference.kind}' has no compiled sample"
-    if scenario.observer() is not None:
-        return "the observer has no compiled step"
-    if scenario.run.controller_input not in ("joint_states", "ground_truth/joint_states"):
-        return f"controller input {scenario.run.controller_input}"
-    if plant.output_labels or tuple(loop.reference_names) != plant.joint_names:
-        return "the plant's outputs or a task-space reference"
+    if observer is not None and observer.joint_names != plant.joint_names:
+        return "an observer of other joints than the plant's"
+    if tuple(loop.reference_names) != plant.joint_names:
+        return "a task-space reference"
     if any(getattr(sim.faults, key) for key in REALTIME_ONLY):
         return "message faults (realtime only)"
     return None
@@ -62,6 +69,8 @@ class Packed:
     z0: np.ndarray
     pl: np.ndarray
     pr: np.ndarray
+    po: np.ndarray
+    xh0: np.ndarray
     draws: np.ndarray
     noise_q: np.ndarray
     noise_dq: np.ndarray
@@ -70,22 +79,27 @@ class Packed:
     limit: np.ndarray
 
 
-def pack(plant: Plant, loop: ControlLoop, faults: FaultInjector, n_samples: int) -> Packed:
+def pack(scenario: Scenario, n_samples: int) -> Packed:
     """The packed parameters, initial states and fault draws of one run (the fault generator's
     draws in the order the simulator makes them: per sample, position noise then velocity
-    noise, each only where set)."""
-    n = plant.n
-    cols = n * (bool(faults.noise_q.any()) + bool(faults.noise_dq.any()))
+    noise, each only where set and measured)."""
+    (sim, plant), loop, observer = scenario.plant(), scenario.controller(), scenario.observer()
+    faults = FaultInjector(sim.faults, plant.n, False)
+    noise_dq = faults.noise_dq if plant.velocity_sensors else np.zeros(plant.n)
+    cols = plant.n * (bool(faults.noise_q.any()) + bool(noise_dq.any()))
     return Packed(plant.initial_state().astype(float), plant.pack(),
                   np.asarray(loop.law.initial_state(), float).ravel(), loop.law.pack(),
-                  loop.reference.pack(), faults.rng.standard_normal((n_samples, cols)),
-                  faults.noise_q, faults.noise_dq, np.where(faults.resolution > 0,
-                                                            faults.resolution, 1.0),
+                  loop.reference.pack(),
+                  observer.pack() if observer is not None else np.zeros(0),
+                  observer.x_hat.copy() if observer is not None else np.zeros(2 * plant.n),
+                  faults.rng.standard_normal((n_samples, cols)), faults.noise_q, noise_dq,
+                  np.where(faults.resolution > 0, faults.resolution, 1.0),
                   (faults.resolution > 0).astype(float), faults.limit)
 
 
 class CompiledLoop:
-    """The compiled closed loop of a scenario's combination of plant, law and reference."""
+    """The compiled closed loop of a scenario's combination of plant, observer, law and
+    reference."""
 
     def __init__(self, scenario: Scenario):
         why = unsupported(scenario)
@@ -95,15 +109,21 @@ class CompiledLoop:
         self.scenario = scenario
         self.sim_params, self.plant = scenario.plant()
         self.loop = scenario.controller()
-        law, ref = self.loop.law, self.loop.reference
-        tag = f"{self.plant.kind}_{law.kind}_{ref.kind}"
-        self.module = loop_module(tag, type(self.plant).derivative_kernel,
-                                  type(self.plant).sensors_kernel, type(law).step_kernel,
-                                  law.work_size, type(ref).sample_kernel)
+        self.observer = scenario.observer()
+        law, ref, plant = self.loop.law, self.loop.reference, self.plant
+        tag = f"{plant.kind}_{law.kind}_{ref.kind}" + ("_observer" if self.observer else "")
+        self.module = loop_module(tag, type(plant).derivative_kernel,
+                                  type(plant).sensors_kernel,
+                                  type(plant).outputs_kernel if plant.output_labels else None,
+                                  type(law).step_kernel, law.work_size,
+                                  type(ref).sample_kernel,
+                                  observer_advance if self.observer is not None else None)
         self.period_ns = period_ns(self.sim_params.period_s)
-        self.truth_input = scenario.run.controller_input == "ground_truth/joint_states"
-        n, m = self.plant.n, len(self.loop.signal_labels)
-        widths = {"nx": self.plant.initial_state().size, "n": n, "6": 6, "m": m}
+        self.input_kind = INPUTS[scenario.run.controller_input]
+        n = plant.n
+        self.n_signals, self.n_outputs = len(self.loop.signal_labels), len(plant.output_labels)
+        widths = {"nx": plant.initial_state().size, "n": n, "6": 6, "m": self.n_signals,
+                  "o": self.n_outputs, "e": n if self.observer is not None else 0}
         self.columns: dict[str, slice] = {}
         c = 0
         for name, width in COLUMNS:
@@ -111,17 +131,15 @@ class CompiledLoop:
             c += widths[width]
         self.width = c
 
-    def _args(self, n_samples: int):
-        return (self.sim_params.period_s, self.period_ns, self.sim_params.substeps, n_samples,
-                self.truth_input)
-
     def pack(self, n_samples: int, scenario: Scenario | None = None) -> Packed:
         """A run's packed inputs: of this scenario, or of a variant of it (same structure)."""
-        if scenario is None:
-            sim, plant, loop = self.sim_params, self.plant, self.loop
-        else:
-            (sim, plant), loop = scenario.plant(), scenario.controller()
-        return pack(plant, loop, FaultInjector(sim.faults, plant.n, False), n_samples)
+        return pack(scenario or self.scenario, n_samples)
+
+    def _args(self, n_samples: int) -> tuple:
+        return (self.period_ns, self.sim_params.substeps, n_samples, self.input_kind)
+
+    def _rest(self) -> tuple:
+        return (STATE_LIMIT, self.n_signals, self.n_outputs)
 
     def run_rows(self, n_samples: int, packed: Packed | None = None
                  ) -> tuple[np.ndarray, int, int]:
@@ -129,9 +147,11 @@ class CompiledLoop:
         :meth:`check` for what a status means."""
         p = packed or self.pack(n_samples)
         rec = np.zeros((n_samples, self.width))
-        done, status = self.module.run(p.x0, p.pp, p.z0, p.pl, p.pr, *self._args(n_samples),
-                                       p.draws, p.noise_q, p.noise_dq, p.q_step, p.quantised,
-                                       p.limit, STATE_LIMIT, rec)
+        self._law_status = np.zeros(1, np.int64)
+        done, status = self.module.run(p.x0, p.pp, p.z0, p.pl, p.pr, p.po, p.xh0,
+                                       *self._args(n_samples), p.draws, p.noise_q, p.noise_dq,
+                                       p.q_step, p.quantised, p.limit, *self._rest(), rec,
+                                       self._law_status)
         return rec, int(done), int(status)
 
     def run_batch(self, n_samples: int, runs: Sequence[Packed], threads: bool = True
@@ -139,25 +159,27 @@ class CompiledLoop:
         """R runs in one compiled call: (records (R, n_samples, width), samples done (R,),
         status (R,)); a run that failed stops at its ``done`` with its status. ``threads``:
         on numba's threads (all cores), else one after the other with the GIL released."""
-        stack = {f: np.ascontiguousarray(np.stack([getattr(p, f) for p in runs]))
-                 for f in Packed.__dataclass_fields__}
+        s = {f: np.ascontiguousarray(np.stack([getattr(p, f) for p in runs]))
+             for f in Packed.__dataclass_fields__}
         rec = np.zeros((len(runs), n_samples, self.width))
         done = np.zeros(len(runs), np.int64)
         status = np.zeros(len(runs), np.int64)
+        self._batch_law_status = np.zeros((len(runs), 1), np.int64)
         run = self.module.run_batch if threads else self.module.run_serial
-        run(stack["x0"], stack["pp"], stack["z0"], stack["pl"], stack["pr"],
-            *self._args(n_samples), stack["draws"], stack["noise_q"], stack["noise_dq"],
-            stack["q_step"], stack["quantised"], stack["limit"], STATE_LIMIT, rec, done, status)
+        run(s["x0"], s["pp"], s["z0"], s["pl"], s["pr"], s["po"], s["xh0"],
+            *self._args(n_samples), s["draws"], s["noise_q"], s["noise_dq"], s["q_step"],
+            s["quantised"], s["limit"], *self._rest(), rec, self._batch_law_status, done,
+            status)
         return rec, done, status
 
-    def error(self, rec: np.ndarray, done: int, status: int) -> Exception | None:
+    def error(self, rec: np.ndarray, done: int, status: int,
+              law_status: int = 1) -> Exception | None:
         """The exception the per-sample runner raises for this outcome, or None."""
         c = self.columns
         if status == 1:
-            u = rec[done, c["u"]]
             try:       # the plant node's check and message, on the offending command
-                check_command(u, self.plant.joint_names, f"commands/{self.plant.input_kind}",
-                              self.plant.actuated)
+                check_command(rec[done, c["u"]], self.plant.joint_names,
+                              f"commands/{self.plant.input_kind}", self.plant.actuated)
             except CommandError as err:
                 return err
         if status == 2:
@@ -167,12 +189,19 @@ class CompiledLoop:
                 f"{STATE_LIMIT:g} or not a number) integrating from t = "
                 f"{done * self.period_ns * 1e-9:.6f} s with the command {u.tolist()}; the run "
                 f"stops (a command or gain too large, or a step too coarse: substeps)")
+        if status == 3:
+            row = rec[done]
+            q, dq = ((row[c["q_true"]], row[c["dq_true"]]) if self.input_kind == 1 else
+                     (row[c["q"]], row[c["dq_est"]] if self.input_kind == 2 else row[c["dq"]]))
+            return ControlLawError(self.loop.law.failure(
+                law_status, Measured(q, dq), Desired(row[c["qd"]], row[c["dqd"]], None)))
         return None
 
     def check(self, rec: np.ndarray, done: int, status: int) -> None:
         """Raise what the per-sample runner raises for this outcome (CommandError,
-        PlantDiverged); nothing for a complete run."""
-        err = self.error(rec, done, status)
+        PlantDiverged, ControlLawError); nothing for a complete run."""
+        law_status = int(getattr(self, "_law_status", [1])[0]) or 1
+        err = self.error(rec, done, status, law_status)
         if err is not None:
             raise err
 
@@ -183,8 +212,10 @@ class CompiledLoop:
         return RunRecord(self.loop.reference_names, self.sim_params.period_s, t,
                          rec[:, c["q_true"]].copy(), rec[:, c["dq_true"]].copy(),
                          rec[:, c["u"]].copy(), rec[:, c["qd"]].copy(), rec[:, c["dqd"]].copy(),
-                         self.loop.signal_labels, rec[:, c["signals"]].copy(), (),
-                         np.zeros((n, 0)), None, self.plant.joint_names)
+                         self.loop.signal_labels, rec[:, c["signals"]].copy(),
+                         self.plant.output_labels, rec[:, c["outputs"]].copy(),
+                         rec[:, c["dq_est"]].copy() if self.observer is not None else None,
+                         self.plant.joint_names)
 
     def write_bag(self, bag: BagWriter, rec: np.ndarray) -> None:
         """The run's contract messages from its record rows, as the per-sample runner writes
@@ -196,20 +227,27 @@ class CompiledLoop:
         n = len(rec)
         stamps = np.arange(n, dtype=np.int64) * self.period_ns
         truth_names = plant.ground_truth(plant.initial_state())[0]
+        js = cdr.joint_state_block
         messages = [
             ("/clock", cdr.clock_block(stamps)),
-            ("/ground_truth/joint_states", cdr.joint_state_block(
-                stamps, truth_names, rec[:, c["q_true"]], rec[:, c["dq_true"]],
-                rec[:, c["u_applied"]])),
+            ("/ground_truth/joint_states", js(stamps, truth_names, rec[:, c["q_true"]],
+                                              rec[:, c["dq_true"]], rec[:, c["u_applied"]])),
             ("/wrench", cdr.wrench_stamped_block(stamps, rec[:, c["wrench"]],
-                                                 plant.wrench_frame)),
-            ("/joint_states", cdr.joint_state_block(stamps, plant.joint_names, rec[:, c["q"]],
-                                                    rec[:, c["dq"]], rec[:, c["effort"]])),
+                                                 plant.wrench_frame))]
+        if plant.output_labels:
+            messages.append(("/plant/outputs", js(stamps, plant.output_labels,
+                                                  rec[:, c["outputs"]])))
+        messages.append(("/joint_states", js(stamps, plant.joint_names, rec[:, c["q"]],
+                                             rec[:, c["dq"]] if plant.velocity_sensors
+                                             else None, rec[:, c["effort"]])))
+        if self.observer is not None:
+            messages.append(("/observer/joint_states", js(
+                stamps, self.observer.joint_names, rec[:, c["q"]], rec[:, c["dq_est"]],
+                rec[:, c["effort"]])))
+        messages += [
             (sink.command_topic, cdr.float64_multi_array_block(rec[:, c["u"]])),
-            ("/reference", cdr.joint_state_block(stamps, loop.reference_names,
-                                                 rec[:, c["qd"]], rec[:, c["dqd"]])),
-            ("/controller/state", cdr.joint_state_block(stamps, loop.signal_labels,
-                                                        rec[:, c["signals"]])),
+            ("/reference", js(stamps, loop.reference_names, rec[:, c["qd"]], rec[:, c["dqd"]])),
+            ("/controller/state", js(stamps, loop.signal_labels, rec[:, c["signals"]])),
         ]
         scene = RobotScene(plant, self.sim_params.markers, self.period_ns)
         frames = range(0, n, scene.every) if scene.enabled else range(0)

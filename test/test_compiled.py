@@ -12,13 +12,14 @@ from rosbags.rosbag2 import Reader
 
 from conftest import CONFIG, REPO
 from plant_sim.simulator import CommandError, PlantDiverged
+from robotctl_ros.control.base import ControlLawError
 from robotctl_ros.bag.writer import BagWriter
 from robotctl_ros.compiled import CompiledLoop, unsupported
 from robotctl_ros.runner import simulate
 from robotctl_ros.scenario import load_scenario, with_values
 
 SCARA = load_scenario(CONFIG / "scara_rbfnn_fsmc.yaml")
-FIELDS = ("t", "q", "dq", "u", "qd", "dqd", "signals", "outputs")
+FIELDS = ("t", "q", "dq", "u", "qd", "dqd", "signals", "outputs", "dq_est")
 
 FAULTS = {"plant_sim.faults.seed": 7, "plant_sim.faults.sensor_noise_std": [1e-3],
           "plant_sim.faults.velocity_noise_std": [0.0, 0.01, 0.02],
@@ -29,23 +30,51 @@ FAULTS = {"plant_sim.faults.seed": 7, "plant_sim.faults.sensor_noise_std": [1e-3
 def assert_records_equal(a, b):
     for field in FIELDS:
         x, y = getattr(a, field), getattr(b, field)
+        if x is None or y is None:
+            assert x is None and y is None, field
+            continue
         assert x.shape == y.shape, field
         assert np.array_equal(x, y), f"{field}: max |Δ| {np.abs(x - y).max()}"
     assert a.joint_names == b.joint_names and a.signal_labels == b.signal_labels
     assert a.command_names == b.command_names
 
 
-@pytest.mark.parametrize("name, overrides", [
-    ("scara_rbfnn_fsmc", {}),
-    ("scara_smc", {}),
-    ("scara_rbfnn_fsmc", FAULTS),
-    ("scara_smc", {"robotctl.controller_input": "ground_truth/joint_states",
-                   "plant_sim.substeps": 3}),
+FLEX_NOISE = {"plant_sim.faults.seed": 3, "plant_sim.faults.sensor_noise_std": [1e-4],
+              "plant_sim.faults.encoder_resolution": [1e-5, 0.0, 0.0],
+              "plant_sim.faults.saturation": [2.0, 0.0, 0.0]}
+
+
+@pytest.mark.parametrize("name, seconds, overrides", [
+    ("scara_rbfnn_fsmc", 2.0, {}),
+    ("scara_smc", 2.0, {}),
+    ("scara_rbfnn_fsmc", 2.0, FAULTS),
+    ("scara_smc", 2.0, {"robotctl.controller_input": "ground_truth/joint_states",
+                        "plant_sim.substeps": 3}),
+    ("flexible_pd_observer", 0.5, FLEX_NOISE),
+    ("flexible_absmc_blf_observer", 0.5, {}),
+    ("flexible_absmc_qf_observer", 0.5, FLEX_NOISE),
+    ("flexible_absmc_qf", 0.5, {"plant_sim.substeps": 2}),
+    ("flexible_absmc_blf", 0.5, {"controller.law.cancel_coupling": True,
+                                 "controller.law.sigma": 0.1}),
 ])
-def test_compiled_run_equals_per_sample_run(name, overrides):
+def test_compiled_run_equals_per_sample_run(name, seconds, overrides):
     scenario = with_values(load_scenario(CONFIG / f"{name}.yaml"), overrides)
     assert unsupported(scenario) is None
-    assert_records_equal(simulate(scenario, 2.0), simulate(scenario, 2.0, per_sample=True))
+    assert_records_equal(simulate(scenario, seconds),
+                         simulate(scenario, seconds, per_sample=True))
+
+
+def test_a_barrier_violation_is_the_laws_error_in_both_loops():
+    """BLF with a reference that runs away from the hub: |z1| reaches kb mid-run."""
+    scenario = with_values(load_scenario(CONFIG / "flexible_absmc_blf.yaml"),
+                           {"controller.reference.amplitude": [3.0, 0.0, 0.0],
+                            "controller.reference.omega": [20.0, 1.0, 1.0]})
+    with pytest.raises(ControlLawError) as per_sample:
+        simulate(scenario, 1.0, per_sample=True)
+    with pytest.raises(ControlLawError) as compiled:
+        simulate(scenario, 1.0)
+    assert str(compiled.value) == str(per_sample.value)
+    assert "barrier violated" in str(compiled.value)
 
 
 def _messages(path):
@@ -110,6 +139,21 @@ def test_divergence_is_reported_and_the_bag_keeps_the_samples(tmp_path):
     bag.close()
     assert str(compiled.value) == str(per_sample.value)
     assert _messages(tmp_path / "bag")["/joint_states"]
+
+
+def test_flexible_bag_is_the_per_sample_bag_byte_for_byte(tmp_path):
+    """With the observer, the plant's outputs and no velocity sensors."""
+    scenario = with_values(load_scenario(CONFIG / "flexible_absmc_qf_observer.yaml"),
+                           FLEX_NOISE)
+    for mode in (False, True):
+        bag = BagWriter(tmp_path / str(mode))
+        simulate(scenario, 0.3, bag=bag, per_sample=mode)
+        bag.close()
+    compiled, per_sample = _messages(tmp_path / "False"), _messages(tmp_path / "True")
+    assert sorted(compiled) == sorted(per_sample)
+    assert {"/observer/joint_states", "/plant/outputs"} <= set(compiled)
+    for topic, messages in per_sample.items():
+        assert compiled[topic] == messages, topic
 
 
 def test_unsupported_scenarios_name_the_missing_kernel():

@@ -55,6 +55,13 @@ class Plant:
 
     #: the compiled derivative kernel ẋ = f(t, x, u, p, out), or None
     derivative_kernel: ClassVar = None
+    #: compiled ``sensors(t, x, u_applied, p, q, dq, effort, wrench)``: what joint_states and
+    #: the wrench carry before sensor faults, where the ground truth is (x[:n], x[n:]); and
+    #: ``outputs(t, x, p, out)`` of ``output_labels``; None: the compiled loop cannot run it
+    sensors_kernel: ClassVar = None
+    outputs_kernel: ClassVar = None
+    #: whether joint_states carries velocities
+    velocity_sensors: bool = True
 
     def initial_state(self) -> np.ndarray:
         raise NotImplementedError

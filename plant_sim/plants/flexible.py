@@ -16,12 +16,12 @@ fixed frame XOY [m] (eq. 1). The command is [τ, 0, .., 0] [N·m]: only the hub 
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from plant_sim.plants.base import PLANTS, Plant, Skeleton, check_sizes
+from robotctl_ros.kernels import flexible as kernels
 from robotctl_ros.models.flexible_link import (
     FlexibleLinkModel,
     FlexibleLinkParams,
@@ -45,6 +45,9 @@ class FlexibleLinkPlantParams:
 class FlexibleLinkPlant(Plant):
     Params = FlexibleLinkPlantParams
     output_labels = ("tip_deflection", "tip_deflection_rate", "tip_x", "tip_y")
+    derivative_kernel = staticmethod(kernels.derivative)
+    sensors_kernel = staticmethod(kernels.sensors)
+    outputs_kernel = staticmethod(kernels.outputs)
 
     def __init__(self, params: FlexibleLinkPlantParams):
         super().__init__(params)
@@ -52,19 +55,19 @@ class FlexibleLinkPlant(Plant):
         check_sizes(params, ("joint_names", "q0", "dq0"), self.model.n,
                     f"hub + {params.model.modes} modes")
         self.actuated = (True,) + (False,) * params.model.modes
+        self.velocity_sensors = params.velocity_sensors
+        self._packed = np.concatenate([self.model.pack(), [params.model.L],
+                                       self.model.phi_tip])
+
+    def pack(self) -> np.ndarray:
+        """[model, L, φ(L)] (:mod:`robotctl_ros.kernels.flexible`)."""
+        return self._packed
 
     def check_step(self, step_s: float, key: str) -> None:
         check_modes_resolved(self.model, step_s, 1, key)
 
     def initial_state(self) -> np.ndarray:
         return np.concatenate([self.params.q0, self.params.dq0]).astype(float)
-
-    def derivative(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        n = self.n
-        out = np.empty(2 * n)
-        out[:n] = x[n:]
-        out[n:] = self.model.forward_dynamics(x[:n], x[n:], u[0])
-        return out
 
     def measure(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
         q = x[:self.n].copy()
@@ -78,8 +81,6 @@ class FlexibleLinkPlant(Plant):
         return Skeleton(self.model.beam_points(q), (0,))
 
     def outputs(self, t: float, x: np.ndarray) -> np.ndarray:
-        n, model = self.n, self.model
-        theta, w = x[0], model.tip_deflection(x[1:n])
-        L = model.p.L
-        c, s = math.cos(theta), math.sin(theta)
-        return np.array([w, model.tip_deflection(x[n + 1:]), L * c - w * s, L * s + w * c])
+        out = np.empty(len(self.output_labels))
+        kernels.outputs(float(t), np.asarray(x, float), self._packed, out)
+        return out

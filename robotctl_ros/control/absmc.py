@@ -24,9 +24,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robotctl_ros.blocks.switching import sat
-from robotctl_ros.control.base import LAWS, ControlLaw, ControlLawError
-from robotctl_ros.models.flexible_link import parameter_names, regressor
+from robotctl_ros.control.base import LAWS, ControlLaw
+from robotctl_ros.kernels.absmc import absmc_step
+from robotctl_ros.models.flexible_link import parameter_names
 from robotctl_ros.params import REQUIRED, ParameterError, require_size, spec
 
 
@@ -64,10 +64,12 @@ class AbsmcBlfParams(AbsmcQfParams):
 
 
 class AbsmcBase(ControlLaw):
-    """The shared ABSMC step; subclasses give α and α̇ (the Lyapunov form)."""
+    """The shared ABSMC step (kernel ``absmc_step``); subclasses give the Lyapunov form."""
 
     signal_names = ("z1", "s")
     needs_model = False
+    step_kernel = staticmethod(absmc_step)
+    form = 0.0            # QF; 1.0 BLF
 
     def __init__(self, params, joint_names, period_s, section="law", model=None):
         super().__init__(params, joint_names, period_s, section, model)
@@ -83,59 +85,42 @@ class AbsmcBase(ControlLaw):
                                  f"{len(params.gamma)}")
         self.scalar_signal_names = tuple(f"theta_hat.{n}" for n in self.theta_names) + (
             "theta_hat_norm",)
-        self._c, self._lam = np.array(params.c1), np.array(params.lam)
-        self._k, self._eta = np.array(params.k), np.array(params.eta)
-        self._gamma = np.broadcast_to(np.array(params.gamma), (p,)).copy()
-        self._mask = np.array(params.actuated, dtype=float)
+        self.state_size = p
+        self.work_size = n * p + 7 * n
+        kb = getattr(params, "kb", (1.0,) * n)
+        require_size(f"{section}.kb", kb, n, "coordinate")
+        self._kb2 = np.array(kb, dtype=float) ** 2
+        self._packed = np.concatenate([
+            [n, p, self.form, float(getattr(params, "cancel_coupling", False)), params.delta,
+             params.sigma, period_s], params.c1, params.lam, params.k, params.eta,
+            np.broadcast_to(np.array(params.gamma, dtype=float), (p,)),
+            np.array(params.actuated, dtype=float), self._kb2])
+
+    def pack(self) -> np.ndarray:
+        return self._packed
 
     def initial_state(self) -> np.ndarray:
         return np.array(self.params.theta_hat0, dtype=float)
 
-    def virtual_control(self, z1, dz1, desired) -> tuple[np.ndarray, np.ndarray]:
-        """(α, α̇)."""
-        raise NotImplementedError
-
-    def coupling(self, z1: np.ndarray) -> np.ndarray | float:
-        """An extra term subtracted from U (none in the paper's laws)."""
-        return 0.0
-
-    def step(self, t, state, measured, desired):
-        x1, x2 = measured.q, measured.dq
-        z1 = x1 - desired.q
-        dz1 = x2 - desired.dq
-        alpha, dalpha = self.virtual_control(z1, dz1, desired)
-        s = self._lam * z1 + x2 - alpha                    # s = λ z1 + z2 (eq. 22)
-        W = regressor(x1, x2, dalpha - self._lam * dz1, alpha - self._lam * z1)
-        d = self.params.delta
-        U = W @ state - self._eta * (d * sat(s / d)) - self._k * s - self.coupling(z1)
-        theta = state - self.Ts * self._gamma * (W.T @ s + self.params.sigma * state)
-        signals = np.concatenate([z1, s, state, [np.linalg.norm(state)]])
-        return theta, self._mask * U, signals
-
 
 @LAWS.register("absmc_qf")
 class AbsmcQf(AbsmcBase):
-    """Quadratic Lyapunov form (eq. 19-28)."""
+    """Quadratic Lyapunov form (eq. 19-28): α = ẋ1d - c1 z1."""
 
     Params = AbsmcQfParams
-
-    def virtual_control(self, z1, dz1, desired):
-        c = self._c
-        return desired.dq - c * z1, desired.ddq - c * dz1
 
 
 @LAWS.register("absmc_blf")
 class AbsmcBlf(AbsmcBase):
-    """Barrier Lyapunov form (eq. 29-34): |z1_i| < kb_i for all t if it holds at t = 0
-    (Lemma 1). Outside the barrier the law is undefined: a sample with |z1_i| >= kb_i raises
-    :class:`ControlLawError` naming the coordinate."""
+    """Barrier Lyapunov form (eq. 29-34): α = ẋ1d - c1 z1 (kb² - z1²); |z1_i| < kb_i for all t
+    if it holds at t = 0 (Lemma 1). Outside the barrier the law is undefined: a sample with
+    |z1_i| >= kb_i raises :class:`ControlLawError` naming the coordinate."""
 
     Params = AbsmcBlfParams
+    form = 1.0
 
     def __init__(self, params, joint_names, period_s, section="law", model=None):
         super().__init__(params, joint_names, period_s, section, model)
-        require_size(f"{section}.kb", params.kb, self.n, "coordinate")
-        self._kb2 = np.array(params.kb) ** 2
         self.section = section
 
     def check_initial_error(self, z1: np.ndarray) -> None:
@@ -147,15 +132,8 @@ class AbsmcBlf(AbsmcBase):
                                  f"exceed |z1(0)| = {abs(z1[i]):.6g} for {self.joint_names[i]} "
                                  f"(the barrier is undefined outside |z1| < kb)")
 
-    def coupling(self, z1):
-        return z1 / (self._kb2 - z1 * z1) if self.params.cancel_coupling else 0.0
-
-    def virtual_control(self, z1, dz1, desired):
-        room = self._kb2 - z1 * z1
-        if (room <= 0).any():
-            i = int(np.argmax(room <= 0))
-            raise ControlLawError(f"barrier violated: |z1| = {abs(z1[i]):.6g} >= kb = "
-                                  f"{self.params.kb[i]} for {self.joint_names[i]}")
-        c = self._c
-        return (desired.dq - c * z1 * room,
-                desired.ddq - c * (self._kb2 - 3.0 * z1 * z1) * dz1)
+    def failure(self, status, measured, desired) -> str:
+        z1 = np.asarray(measured.q, float) - np.asarray(desired.q, float)
+        i = int(np.argmax(self._kb2 - z1 * z1 <= 0))
+        return (f"barrier violated: |z1| = {abs(z1[i]):.6g} >= kb = {self.params.kb[i]} for "
+                f"{self.joint_names[i]}")

@@ -96,10 +96,17 @@ class ControlLaw:
         signals = np.empty(len(self.signal_labels))
         effort = measured.effort if measured.effort is not None else np.zeros(self.n)
         wrench = measured.wrench if measured.wrench is not None else np.zeros(6)
-        self.step_kernel(float(t), state, _f64(measured.q), _f64(measured.dq), _f64(effort),
-                         _f64(wrench), _f64(desired.q), _f64(desired.dq), _f64(desired.ddq),
-                         self.pack(), self._work, z_next, u, signals)
+        status = self.step_kernel(float(t), state, _f64(measured.q), _f64(measured.dq),
+                                  _f64(effort), _f64(wrench), _f64(desired.q),
+                                  _f64(desired.dq), _f64(desired.ddq), self.pack(), self._work,
+                                  z_next, u, signals)
+        if status:
+            raise ControlLawError(self.failure(status, measured, desired))
         return z_next, u, signals
+
+    def failure(self, status: int, measured: Measured, desired: Desired) -> str:
+        """Why the kernel refused this sample (its non-zero status)."""
+        return f"law '{self.kind}' is undefined at this sample (status {status})"
 
     @property
     def _work(self) -> np.ndarray:

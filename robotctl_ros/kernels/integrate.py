@@ -29,6 +29,11 @@ def axpy(x, a, k, out):
         out[i] = x[i] + a * k[i]
 
 
+@njit(cache=True)
+def no_outputs(t, x, p, out):
+    """The outputs kernel of a plant without outputs."""
+
+
 def work_array(nx: int) -> np.ndarray:
     """The scratch array ``advance`` needs for a state of nx entries."""
     return np.zeros((5, nx))

@@ -1,18 +1,21 @@
 """The closed loop of one scenario as compiled code (a template, instantiated per combination of
-plant, law and reference by :func:`robotctl_ros.kernels.codegen.loop_module`).
+plant, observer, law and reference by :func:`robotctl_ros.kernels.codegen.loop_module`).
 
 Per sample k, in the order the nodes react to each other (as ``robotctl_ros.runner``): the
 plant's sensors at x_k, sensor faults (noise from the pre-drawn ``draws[k]``: position noise in
 the first n columns when ``noise_q`` is set, then velocity noise; then encoder quantisation),
-the reference at t_k, the law on the controller's input (measured, or the true joint state with
-``truth_input``), the command checked finite, actuator saturation to ±``limit``, RK4 to
-x_{k+1}, the state checked inside ±``state_limit``.
+the observer's estimate (where the scenario has one) from the measured positions and the
+applied hub torque, the reference at t_k, the law on the controller's input (measured, the true
+joint state with ``truth_input``, or the observer's rates with ``observer_input``), the command
+checked finite, actuator saturation to ±``limit``, RK4 to x_{k+1}, the state checked inside
+±``state_limit``. Times are k·period_ns·1e-9 and periods period_ns·1e-9, as the simulator's.
 
 Row k of ``rec`` receives, in :data:`COLUMNS` order: x_k, the input applied over the last
-period, the true and the measured q and q̇, effort, wrench (6), command u, q_d, q̇_d, signals.
-``run`` returns (samples done, status): 0 ok; 1 the command of sample ``done`` is not finite
-(its row holds it); 2 the state left the bound integrating from sample ``done`` (rows up to
-``done`` are recorded).
+period, the true and the measured q and q̇, effort, wrench (6), command u, q_d, q̇_d, the law's
+signals, the plant's outputs, the observer's rate estimate. ``run`` returns (samples done,
+status): 0 ok; 1 the command of sample ``done`` is not finite; 2 the state left the bound
+integrating from sample ``done``; 3 the law refused sample ``done`` (its status in ``law``);
+the row of sample ``done`` is recorded in every case.
 
 ``run_batch`` runs R loops in parallel threads (``prange``), one per leading index of every
 per-run argument; each is the same ``run`` call, so a batch equals R single runs bit for bit.
@@ -22,18 +25,29 @@ at once).
 """
 from __future__ import annotations
 
-#: the blocks of a record row, with their widths as a function of (nx, n, signals)
+#: the blocks of a record row, with their widths by (nx: state, n: joints, m: signals,
+#: o: plant outputs, e: observer estimates)
 COLUMNS = (("x", "nx"), ("u_applied", "n"), ("q_true", "n"), ("dq_true", "n"),
            ("q", "n"), ("dq", "n"), ("effort", "n"), ("wrench", "6"), ("u", "n"),
-           ("qd", "n"), ("dqd", "n"), ("signals", "m"))
+           ("qd", "n"), ("dqd", "n"), ("signals", "m"), ("outputs", "o"), ("dq_est", "e"))
+
+#: the observer's lines of the loop (``{OBSERVE}``), where the scenario has one
+OBSERVE = '''
+        if k > 0:
+            observer_advance(period_ns * 1e-9, x1_prev, qm, eff[0], po, xh, work_obs)
+        x1_prev[:] = qm
+        for i in range(n):
+            dqe[i] = xh[n + i]
+'''
 
 LOOP = '''
 @njit(cache=True, nogil=True)
-def run(x0, pp, z0, pl, pr, period, period_ns, substeps, n_samples, truth_input,
-        draws, noise_q, noise_dq, q_step, quantised, limit, state_limit, rec):
+def run(x0, pp, z0, pl, pr, po, xh0, period_ns, substeps, n_samples, input_kind, draws,
+        noise_q, noise_dq, q_step, quantised, limit, state_limit, n_signals, n_outputs, rec,
+        law_status):
     n = limit.size
     nx = x0.size
-    m = rec.shape[1] - nx - 9 * n - 6
+    period = period_ns * 1e-9
     x = x0.copy()
     xn = np.empty(nx)
     z = z0.copy()
@@ -42,7 +56,9 @@ def run(x0, pp, z0, pl, pr, period, period_ns, substeps, n_samples, truth_input,
     qs, dqs, qm, dqm = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     eff, wr = np.empty(n), np.empty(6)
     qd, dqd, ddqd = np.empty(n), np.empty(n), np.empty(n)
-    u, sig = np.empty(n), np.empty(m)
+    u, sig, outv = np.empty(n), np.empty(n_signals), np.empty(n_outputs)
+    xh, x1_prev, dqe = xh0.copy(), np.empty(n), np.zeros(n)
+    work_obs = np.zeros((8, 2 * n))
     work_plant = np.zeros((5, nx))
     work_law = np.zeros(LAW_WORK)
     nq = noise_q.max() > 0.0
@@ -62,32 +78,49 @@ def run(x0, pp, z0, pl, pr, period, period_ns, substeps, n_samples, truth_input,
             if ndq:
                 w = w + noise_dq[i] * draws[k, ndq_at + i]
             dqm[i] = w
+{OBSERVE}
         ref_sample(t, pr, qd, dqd, ddqd)
-        if truth_input:
-            law_step(t, z, qs, dqs, eff, wr, qd, dqd, ddqd, pl, work_law, zn, u, sig)
+        if input_kind == 1:
+            st = law_step(t, z, qs, dqs, eff, wr, qd, dqd, ddqd, pl, work_law, zn, u, sig)
+        elif input_kind == 2:
+            st = law_step(t, z, qm, dqe, eff, wr, qd, dqd, ddqd, pl, work_law, zn, u, sig)
         else:
-            law_step(t, z, qm, dqm, eff, wr, qd, dqd, ddqd, pl, work_law, zn, u, sig)
+            st = law_step(t, z, qm, dqm, eff, wr, qd, dqd, ddqd, pl, work_law, zn, u, sig)
+        if n_outputs:
+            plant_outputs(t, x, pp, outv)
+        row = rec[k]
+        c = 0
         for i in range(nx):
-            rec[k, i] = x[i]
-        c = nx
+            row[c + i] = x[i]
+        c += nx
         for i in range(n):
-            rec[k, c + i] = ua[i]
-            rec[k, c + n + i] = qs[i]
-            rec[k, c + 2 * n + i] = dqs[i]
-            rec[k, c + 3 * n + i] = qm[i]
-            rec[k, c + 4 * n + i] = dqm[i]
-            rec[k, c + 5 * n + i] = eff[i]
+            row[c + i] = ua[i]
+            row[c + n + i] = qs[i]
+            row[c + 2 * n + i] = dqs[i]
+            row[c + 3 * n + i] = qm[i]
+            row[c + 4 * n + i] = dqm[i]
+            row[c + 5 * n + i] = eff[i]
         c += 6 * n
         for i in range(6):
-            rec[k, c + i] = wr[i]
+            row[c + i] = wr[i]
         c += 6
         for i in range(n):
-            rec[k, c + i] = u[i]
-            rec[k, c + n + i] = qd[i]
-            rec[k, c + 2 * n + i] = dqd[i]
+            row[c + i] = u[i]
+            row[c + n + i] = qd[i]
+            row[c + 2 * n + i] = dqd[i]
         c += 3 * n
-        for i in range(m):
-            rec[k, c + i] = sig[i]
+        for i in range(n_signals):
+            row[c + i] = sig[i]
+        c += n_signals
+        for i in range(n_outputs):
+            row[c + i] = outv[i]
+        c += n_outputs
+        if c < row.size:
+            for i in range(n):
+                row[c + i] = dqe[i]
+        if st != 0:
+            law_status[0] = st
+            return k, 3
         for i in range(n):
             if not np.isfinite(u[i]):
                 return k, 1
@@ -103,25 +136,27 @@ def run(x0, pp, z0, pl, pr, period, period_ns, substeps, n_samples, truth_input,
 
 
 @njit(cache=True, parallel=True)
-def run_batch(x0, pp, z0, pl, pr, period, period_ns, substeps, n_samples, truth_input,
-              draws, noise_q, noise_dq, q_step, quantised, limit, state_limit, rec, done,
-              status):
+def run_batch(x0, pp, z0, pl, pr, po, xh0, period_ns, substeps, n_samples, input_kind, draws,
+              noise_q, noise_dq, q_step, quantised, limit, state_limit, n_signals, n_outputs,
+              rec, law_status, done, status):
     for r in prange(x0.shape[0]):
-        d, s = run(x0[r], pp[r], z0[r], pl[r], pr[r], period, period_ns, substeps, n_samples,
-                   truth_input, draws[r], noise_q[r], noise_dq[r], q_step[r], quantised[r],
-                   limit[r], state_limit, rec[r])
+        d, s = run(x0[r], pp[r], z0[r], pl[r], pr[r], po[r], xh0[r], period_ns, substeps,
+                   n_samples, input_kind, draws[r], noise_q[r], noise_dq[r], q_step[r],
+                   quantised[r], limit[r], state_limit, n_signals, n_outputs, rec[r],
+                   law_status[r])
         done[r] = d
         status[r] = s
 
 
 @njit(cache=True, nogil=True)
-def run_serial(x0, pp, z0, pl, pr, period, period_ns, substeps, n_samples, truth_input,
-               draws, noise_q, noise_dq, q_step, quantised, limit, state_limit, rec, done,
-               status):
+def run_serial(x0, pp, z0, pl, pr, po, xh0, period_ns, substeps, n_samples, input_kind, draws,
+               noise_q, noise_dq, q_step, quantised, limit, state_limit, n_signals, n_outputs,
+               rec, law_status, done, status):
     for r in range(x0.shape[0]):
-        d, s = run(x0[r], pp[r], z0[r], pl[r], pr[r], period, period_ns, substeps, n_samples,
-                   truth_input, draws[r], noise_q[r], noise_dq[r], q_step[r], quantised[r],
-                   limit[r], state_limit, rec[r])
+        d, s = run(x0[r], pp[r], z0[r], pl[r], pr[r], po[r], xh0[r], period_ns, substeps,
+                   n_samples, input_kind, draws[r], noise_q[r], noise_dq[r], q_step[r],
+                   quantised[r], limit[r], state_limit, n_signals, n_outputs, rec[r],
+                   law_status[r])
         done[r] = d
         status[r] = s
 '''

@@ -4,7 +4,9 @@
 Every law kernel has the signature
 ``step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u, signals)``: law state
 z (flat), measured q [rad, m], q̇, joint_states effort, wrench (fx..tz), desired q_d, q̇_d, q̈_d,
-packed parameters p; it writes the next state, the command u and the signals.
+packed parameters p, a scratch array ``work`` (the law's ``work_size``); it writes the next
+state, the command u and the signals and returns 0, or a law-specific non-zero status where
+the law is undefined (the Python class says why: ``ControlLaw.failure``).
 """
 from __future__ import annotations
 
@@ -30,6 +32,7 @@ def smc_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u, sig
     surface(q, dq, qd, dqd, p[:n], signals)
     for i in range(n):
         u[i] = -p[n + i] * np.sign(signals[i])
+    return 0
 
 
 @njit(cache=True)
@@ -72,6 +75,7 @@ def rbfnn_fsmc_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next,
             w2 += w * w
             z_next[j * n + k] = w - (ts_eta * g[j]) * s[k]
     signals[4 * n] = math.sqrt(w2)
+    return 0
 
 
 @njit(cache=True)
@@ -80,3 +84,4 @@ def pd_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u, sign
     n = q.size
     for i in range(n):
         u[i] = -p[i] * (q[i] - qd[i]) - p[n + i] * (dq[i] - dqd[i])
+    return 0

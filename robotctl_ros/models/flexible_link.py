@@ -16,6 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robotctl_ros.kernels.absmc import regressor as regressor_kernel
+from robotctl_ros.kernels.flexible import accelerations
 from robotctl_ros.models.beam_modes import ClampedBeamModes
 from robotctl_ros.params import REQUIRED, ParameterError, spec
 
@@ -51,8 +53,8 @@ class FlexibleLinkModel:
         self.D_q = p.gamma0 * self.beam_mass + p.gamma1 * np.diag(self.omega**2)
         self._k = self.omega**2
         self._hh = float(self.h @ self.h)
-        self._h_list, self._D_list, self._k_list = (self.h.tolist(), self.D_q.tolist(),
-                                                    self._k.tolist())
+        self._packed = np.concatenate([[p.modes, self.J_t, p.b, self._hh], self.h,
+                                       self.D_q.ravel(), self._k])
 
     def mode_shapes(self, x: np.ndarray, derivative: int = 0) -> np.ndarray:
         """φ_i^(derivative)(x), the normalised shapes, (modes, len(x)) [kg^-½ · m^-derivative]."""
@@ -98,33 +100,22 @@ class FlexibleLinkModel:
         out[1:] = self._k * x1[1:]
         return out
 
-    def forward_dynamics(self, x1: np.ndarray, x2: np.ndarray, tau: float) -> np.ndarray:
-        """ẍ1 = M⁻¹ ([τ, 0..] - V x2 - F - K) (eq. 12), see :meth:`accelerations`."""
-        return np.array(self.accelerations(x1.tolist(), x2.tolist(), tau))
+    def pack(self) -> np.ndarray:
+        """The kernels' model parameters (:mod:`robotctl_ros.kernels.flexible`)."""
+        return self._packed
 
-    def accelerations(self, x1: list[float], x2: list[float], tau: float) -> list[float]:
-        """ẍ1 of eq. (12) on Python floats, with r = [τ, 0..] - V x2 - F - K:
+    def forward_dynamics(self, x1: np.ndarray, x2: np.ndarray, tau: float) -> np.ndarray:
+        """ẍ1 = M⁻¹ ([τ, 0..] - V x2 - F - K) (eq. 12): with r = [τ, 0..] - V x2 - F - K,
 
             θ̈ = (r_θ - hᵀ r_q) / (J_t + qᵀq - hᵀh),   q̈ = r_q - h θ̈
 
         (the Schur complement of M's identity block: exact, no inverse; J_t + qᵀq - hᵀh > I_h
-        for every q, so M is positive definite everywhere, models file A.5.2). Floats, not
-        numpy: for a handful of modes numpy's per-call cost is most of the time."""
-        N, h, D, k = self.n_modes, self._h_list, self._D_list, self._k_list
-        dth = x2[0]
-        qq = qdq = hr = 0.0
-        rq = [0.0] * N
-        for i in range(N):
-            qi, Di = x1[1 + i], D[i]
-            qq += qi * qi
-            qdq += qi * x2[1 + i]
-            r = (dth * dth - k[i]) * qi
-            for j in range(N):
-                r -= Di[j] * x2[1 + j]
-            rq[i] = r
-            hr += h[i] * r
-        ddth = (tau - 2.0 * dth * qdq - self.p.b * dth - hr) / (self.J_t + qq - self._hh)
-        return [ddth] + [rq[i] - h[i] * ddth for i in range(N)]
+        for every q, so M is positive definite everywhere, models file A.5.2); kernel
+        ``accelerations``."""
+        out = np.empty(self.n)
+        accelerations(self._packed, np.asarray(x1, float), np.asarray(x2, float), float(tau),
+                      out)
+        return out
 
     def parameters(self) -> np.ndarray:
         """The true ϑ of eq. (13) for this model, named by :func:`parameter_names` (μ_q = 1
@@ -152,31 +143,11 @@ def regressor(x1: np.ndarray, x2: np.ndarray, a: np.ndarray, v: np.ndarray) -> n
     """W(x1, x2, a, v) with M(x1) a + V(x1, x2) v + F(x2) + K(x1) = W ϑ exactly (eq. 13;
     explicit W of models file A.3.2, here for any number of modes N = len(x1) - 1), shape
     (1 + N, len(ϑ)), columns [J_t, h_i, μ_q, b, d_ij (i <= j), k_i]. Needs only the model's
-    structure, none of its values."""
+    structure, none of its values (kernel ``robotctl_ros.kernels.absmc.regressor``)."""
     N = len(x1) - 1
-    x1, x2, a, v = x1.tolist(), x2.tolist(), a.tolist(), v.tolist()
-    q, dth, dq = x1[1:], x2[0], x2[1:]
-    width = 3 + 2 * N + N * (N + 1) // 2
-    rows = [[0.0] * width for _ in range(1 + N)]
-    top = rows[0]
-    top[0] = a[0]
-    mu = 1 + N
-    top[mu] = dth * sum(q[i] * v[1 + i] for i in range(N)) + sum(
-        q[i] * (q[i] * a[0] + dq[i] * v[0]) for i in range(N))
-    top[mu + 1] = dth
-    col = mu + 2
-    for i in range(N):
-        row = rows[1 + i]
-        top[1 + i] = a[1 + i]
-        row[1 + i] = a[0]
-        row[mu] = a[1 + i] - dth * q[i] * v[0]
-        row[width - N + i] = q[i]
-        for j in range(i, N):
-            row[col] = dq[j]
-            if j != i:
-                rows[1 + j][col] = dq[i]
-            col += 1
-    return np.array(rows)
+    W = np.empty((1 + N, len(parameter_names(N))))
+    regressor_kernel(*(np.asarray(z, float) for z in (x1, x2, a, v)), W)
+    return W
 
 
 def check_modes_resolved(model: FlexibleLinkModel, period_s: float, substeps: int,

@@ -14,13 +14,13 @@ steps of at most ``max_step_s``.
 """
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from robotctl_ros.kernels.flexible import observer_advance
 from robotctl_ros.models.flexible_link import FlexibleLinkModel, FlexibleLinkParams
 from robotctl_ros.params import (
     REQUIRED,
@@ -67,6 +67,9 @@ class FlexibleLinkObserver:
         require_size(f"{section}x_hat0", params.x_hat0, 2 * n, "state")
         self.joint_names = tuple(params.joint_names)
         self._K01, self._K02 = list(params.K01), list(params.K02)
+        self._packed = np.concatenate([[n, params.max_step_s], params.K01, params.K02,
+                                       self.model.pack()])
+        self._work = np.zeros((8, 2 * n))
         self.reset()
 
     def reset(self) -> None:
@@ -74,44 +77,24 @@ class FlexibleLinkObserver:
         self.x_hat = np.array(self.params.x_hat0, dtype=float)
         self._last: tuple[int, np.ndarray] | None = None  # (stamp [ns], x1) of the last sample
 
-    def derivative(self, x_hat: list[float], x1: list[float], tau: float) -> list[float]:
-        """x̂̇ of eq. (38) at measured positions x1 and applied hub torque τ [N·m] (floats)."""
-        n, K01, K02 = self.n, self._K01, self._K02
-        acc = self.model.accelerations(x1, x_hat[n:], tau)
-        out = [0.0] * (2 * n)
-        for i in range(n):
-            err = x1[i] - x_hat[i]
-            out[i] = x_hat[n + i] + K01[i] * err
-            out[n + i] = acc[i] + K02[i] * err
-        return out
+    def pack(self) -> np.ndarray:
+        """[n, max_step_s, K01, K02, model] (kernel ``observer_advance``)."""
+        return self._packed
 
     def step(self, t_ns: int, x1: np.ndarray, tau: float) -> np.ndarray:
         """The estimate x̂ at stamp ``t_ns`` given the positions measured then and the torque
         applied since the previous sample; a repeated stamp returns the same estimate."""
-        x1 = [float(v) for v in x1]
+        x1 = np.array(x1, dtype=float)
         if self._last is not None:
             t0_ns, x1_0 = self._last
             if t_ns < t0_ns:
                 raise ValueError(f"stamp {t_ns} ns precedes the last one {t0_ns} ns")
             if t_ns == t0_ns:
                 return self.x_hat
-            dt = (t_ns - t0_ns) * 1e-9
-            steps = max(1, math.ceil(dt / self.params.max_step_s - 1e-9))
-            h = dt / steps
-            slope = [(b - a) / dt for a, b in zip(x1_0, x1, strict=True)]
-            f, x = self.derivative, self.x_hat.tolist()
-            for i in range(steps):
-                t_a = i * h
-                a = [p + s * t_a for p, s in zip(x1_0, slope, strict=True)]
-                m = [p + s * (t_a + 0.5 * h) for p, s in zip(x1_0, slope, strict=True)]
-                b = [p + s * (t_a + h) for p, s in zip(x1_0, slope, strict=True)]
-                k1 = f(x, a, tau)
-                k2 = f([x_ + 0.5 * h * k_ for x_, k_ in zip(x, k1, strict=True)], m, tau)
-                k3 = f([x_ + 0.5 * h * k_ for x_, k_ in zip(x, k2, strict=True)], m, tau)
-                k4 = f([x_ + h * k_ for x_, k_ in zip(x, k3, strict=True)], b, tau)
-                x = [x_ + (h / 6.0) * (p + 2.0 * (q + r) + s)
-                     for x_, p, q, r, s in zip(x, k1, k2, k3, k4, strict=True)]
-            self.x_hat = np.array(x)
+            x_hat = self.x_hat.copy()
+            observer_advance((t_ns - t0_ns) * 1e-9, x1_0, x1, float(tau), self._packed, x_hat,
+                             self._work)
+            self.x_hat = x_hat
         self._last = (t_ns, x1)
         return self.x_hat
 

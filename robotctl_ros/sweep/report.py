@@ -42,12 +42,21 @@ def column(table: pa.Table, name: str) -> np.ndarray:
     return np.array([math.nan if v is None else float(v) for v in table.column(name).to_pylist()])
 
 
+def row_max(table: pa.Table, cols: list[str]) -> np.ndarray:
+    """The largest of these columns per row (NaN where all are None)."""
+    values = np.column_stack([column(table, c) for c in cols])
+    finite = np.isfinite(values).any(axis=1)
+    out = np.full(len(values), np.nan)
+    out[finite] = np.nanmax(values[finite], axis=1)
+    return out
+
+
 def worst_runs(table: pa.Table, metric: str, count: int) -> list[int]:
     """The runs (complete ones) with the largest ``metric`` (the max over its family)."""
     cols = family(table, metric)
     if not cols or count <= 0:
         return []
-    values = np.nanmax(np.column_stack([column(table, c) for c in cols]), axis=1)
+    values = row_max(table, cols)
     ok = np.array([e is None for e in table.column("error").to_pylist()]) & np.isfinite(values)
     runs = np.array(table.column("run").to_pylist())
     order = np.argsort(-np.where(ok, values, -np.inf), kind="stable")
@@ -84,7 +93,7 @@ def _figures(table: pa.Table, plan: Plan, out: Path) -> list[str]:
         fig.savefig(out / "hist_rms_error.png", dpi=110)
         plt.close(fig)
         names.append("hist_rms_error.png")
-        worst = np.nanmax(np.column_stack([column(table, c) for c in cols]), axis=1)
+        worst = row_max(table, cols)
         failed = np.array([e is not None for e in table.column("error").to_pylist()])
         for v in plan.varies:
             x = column(table, v.column)

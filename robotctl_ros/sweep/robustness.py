@@ -14,7 +14,7 @@ import numpy as np  # noqa: E402
 from robotctl_ros.scenario import load_scenario  # noqa: E402
 from robotctl_ros.sweep.engine import run_sweep  # noqa: E402
 from robotctl_ros.sweep.plan import Plan, parse_vary  # noqa: E402
-from robotctl_ros.sweep.report import column, family  # noqa: E402
+from robotctl_ros.sweep.report import column, family, row_max  # noqa: E402
 
 
 @dataclass(frozen=True)
@@ -34,14 +34,14 @@ ROBUSTNESS: dict[str, Robustness] = {
                         (("per_joint.reach_time_s", "reach time [s]", False),),
                         "reach time of each joint vs the true masses (all three scaled)"),
     "planar": Robustness(("planar_afismc_perturbed", "planar_ismc_perturbed"),
-                         "plant_sim.plant.model.m=scale(0.7,1.5,5)",
+                         "plant_sim.plant.model.m=scale(0.5,1.5,5)",
                          (("per_joint.rms_error", "RMS error [rad]", False),),
                          "RMS joint error vs the true link masses (the perturbed 1.2 kg "
                          "scaled; the nominal model stays 1 kg)"),
     "flexible": Robustness(("flexible_absmc_blf_observer", "flexible_absmc_qf_observer",
                             "flexible_pd_observer"),
                            "plant_sim.plant.model.m_tip=scale(0.5,2.0,4)",
-                           (("per_joint.rms_error", "RMS hub error [rad]", False),
+                           (("per_joint.rms_error[0]", "RMS hub error [rad]", False),
                             ("outputs.tip_deflection.max_abs", "peak tip deflection [m]",
                              True)),
                            "hub error and tip vibration vs the true tip mass"),
@@ -51,7 +51,7 @@ ROBUSTNESS: dict[str, Robustness] = {
                         ("control.max_abs", "peak voltage [V]", True)),
                        "contact force and peak motor voltage vs the wall stiffness"),
     "two_link": Robustness(("two_link_flexible_impedance", "two_link_rigid_impedance"),
-                           "plant_sim.plant.model.m_p=scale(0.5,3.0,4)",
+                           "plant_sim.plant.model.m_p=scale(0.5,2.0,4)",
                            (("per_joint.rms_error", "RMS task error [m]", True),),
                            "end-effector error vs the true payload mass"),
 }
@@ -68,7 +68,7 @@ def robustness(paper: str, config: Path, out: Path, duration_s: float | None) ->
         tables[stem] = run_sweep(plan, out / stem, duration_s)
     panels = []
     for name, label, peak in spec.metrics:
-        cols = family(next(iter(tables.values())), name)
+        cols = sorted({c for t in tables.values() for c in family(t, name)})
         panels += [(name, (cols,), label)] if peak else [(c, ([c],), label) for c in cols]
     fig, axes = plt.subplots(1, len(panels), figsize=(3.6 * len(panels), 3.0), squeeze=False)
     md = [f"# Robustness: {spec.what}", "", f"Grid: `{spec.vary}`, {duration_s or 'full'} s "
@@ -79,7 +79,8 @@ def robustness(paper: str, config: Path, out: Path, duration_s: float | None) ->
         rows = {}
         for stem, table in tables.items():
             x = column(table, vary.column)
-            y = np.nanmax(np.column_stack([column(table, c) for c in cols]), axis=1)
+            have = [c for c in cols if c in table.column_names]
+            y = row_max(table, have) if have else np.full(table.num_rows, np.nan)
             errors = table.column("error").to_pylist()
             y = np.where([e is None for e in errors], y, np.nan)
             ax.plot(x, y, marker="o", ms=3, label=stem)

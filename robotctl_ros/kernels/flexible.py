@@ -1,0 +1,124 @@
+"""The single flexible link of seed 002: forward dynamics (eq. 12), the plant's derivative,
+sensors and outputs, and the nonlinear observer's sample step (eq. 38); the equations are
+written out in ``robotctl_ros.models.flexible_link``, ``plant_sim.plants.flexible`` and
+``robotctl_ros.observers.flexible_link``.
+
+Packed model ``mp`` = [N, J_t, b, hᵀh, h (N), D_q (N², row-major), ω² (N)], N modes; the plant's
+``p`` = [mp, L, φ(L) (N)]; the observer's ``p`` = [n, max_step_s, K01 (n), K02 (n), mp].
+"""
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from robotctl_ros.kernels.integrate import axpy, rk4_combine
+
+
+@njit(cache=True)
+def model_size(N):
+    return 4 + 2 * N + N * N
+
+
+@njit(cache=True)
+def accelerations(mp, x1, x2, tau, out):
+    """ẍ1 = [θ̈, q̈] of eq. (12) by the Schur complement of M's identity block, r = [τ, 0..] -
+    V x2 - F - K:  θ̈ = (τ - 2 θ̇ qᵀq̇ - b θ̇ - hᵀ r_q) / (J_t + qᵀq - hᵀh),  q̈ = r_q - h θ̈."""
+    N = int(mp[0])
+    J_t, b, hh = mp[1], mp[2], mp[3]
+    h, D, k = mp[4:4 + N], mp[4 + N:4 + N + N * N], mp[4 + N + N * N:4 + 2 * N + N * N]
+    dth = x2[0]
+    qq = 0.0
+    qdq = 0.0
+    hr = 0.0
+    for i in range(N):
+        qi = x1[1 + i]
+        qq += qi * qi
+        qdq += qi * x2[1 + i]
+        r = (dth * dth - k[i]) * qi
+        for j in range(N):
+            r -= D[i * N + j] * x2[1 + j]
+        out[1 + i] = r
+        hr += h[i] * r
+    ddth = (tau - 2.0 * dth * qdq - b * dth - hr) / (J_t + qq - hh)
+    out[0] = ddth
+    for i in range(N):
+        out[1 + i] = out[1 + i] - h[i] * ddth
+
+
+@njit(cache=True)
+def derivative(t, x, u, p, out):
+    """ẋ = [ẋ1, ẍ1] of the plant; only the hub torque u[0] acts."""
+    n = x.size // 2
+    out[:n] = x[n:]
+    accelerations(p, x[:n], x[n:], u[0], out[n:])
+
+
+@njit(cache=True)
+def sensors(t, x, u_applied, p, q, dq, effort, wrench):
+    """Hub angle and modal coordinates (and their rates, published only with velocity
+    sensors), the torque applied over the last period; no contact."""
+    n = q.size
+    for i in range(n):
+        q[i] = x[i]
+        dq[i] = x[n + i]
+        effort[i] = u_applied[i]
+    wrench[:] = 0.0
+
+
+@njit(cache=True)
+def outputs(t, x, p, out):
+    """Tip deflection w(L) = φ(L)ᵀq [m], its rate, the tip in the fixed frame (eq. 1) [m]."""
+    n = x.size // 2
+    N = n - 1
+    at = model_size(N)
+    L = p[at]
+    w = 0.0
+    dw = 0.0
+    for i in range(N):
+        w += p[at + 1 + i] * x[1 + i]
+        dw += p[at + 1 + i] * x[n + 1 + i]
+    c, s = math.cos(x[0]), math.sin(x[0])
+    out[0] = w
+    out[1] = dw
+    out[2] = L * c - w * s
+    out[3] = L * s + w * c
+
+
+@njit(cache=True)
+def observer_derivative(x_hat, x1, tau, p, out):
+    """x̂̇ of eq. (38) at measured positions x1 and applied hub torque τ [N·m]."""
+    n = x1.size
+    K01, K02, mp = p[2:2 + n], p[2 + n:2 + 2 * n], p[2 + 2 * n:]
+    accelerations(mp, x1, x_hat[n:], tau, out[n:])
+    for i in range(n):
+        err = x1[i] - x_hat[i]
+        out[i] = x_hat[n + i] + K01[i] * err
+        out[n + i] = out[n + i] + K02[i] * err
+
+
+@njit(cache=True)
+def observer_advance(dt, x1_0, x1, tau, p, x_hat, work):
+    """x̂ over one sample of dt [s] (in place): RK4 steps of at most max_step_s, the measured
+    x1 interpolated linearly from x1_0 to x1. work: (8, 2n) scratch."""
+    n = x1.size
+    steps = max(1, math.ceil(dt / p[1] - 1e-9))
+    h = dt / steps
+    k1, k2, k3, k4, xs = work[0], work[1], work[2], work[3], work[4]
+    a, m, b, slope = work[5, :n], work[6, :n], work[7, :n], work[5, n:]
+    for i in range(n):
+        slope[i] = (x1[i] - x1_0[i]) / dt
+    for step in range(steps):
+        t_a = step * h
+        for i in range(n):
+            a[i] = x1_0[i] + slope[i] * t_a
+            m[i] = x1_0[i] + slope[i] * (t_a + 0.5 * h)
+            b[i] = x1_0[i] + slope[i] * (t_a + h)
+        observer_derivative(x_hat, a, tau, p, k1)
+        axpy(x_hat, 0.5 * h, k1, xs)
+        observer_derivative(xs, m, tau, p, k2)
+        axpy(x_hat, 0.5 * h, k2, xs)
+        observer_derivative(xs, m, tau, p, k3)
+        axpy(x_hat, h, k3, xs)
+        observer_derivative(xs, b, tau, p, k4)
+        rk4_combine(x_hat, k1, k2, k3, k4, h, x_hat)
