@@ -14,7 +14,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from plant_sim.faults import REALTIME_ONLY, FaultInjector
-from plant_sim.plants.base import Plant
 from plant_sim.simulator import (
     STATE_LIMIT,
     CommandError,
@@ -26,7 +25,6 @@ from robotctl_ros.bag import cdr
 from robotctl_ros.bag.offline import OfflineBag
 from robotctl_ros.bag.writer import BagWriter
 from robotctl_ros.control.base import ControlLawError, Measured
-from robotctl_ros.control.loop import ControlLoop
 from robotctl_ros.kernels.flexible import observer_advance
 from robotctl_ros.kernels.loop import COLUMNS
 from robotctl_ros.record import RunRecord

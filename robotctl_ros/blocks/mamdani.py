@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from robotctl_ros.kernels.planar import mamdani_many
+
 
 def triangular(x: np.ndarray, centres: np.ndarray, half_width: float) -> np.ndarray:
     """Membership of ``x`` (any shape) in triangles at ``centres``: shape x.shape + (M,)."""
@@ -50,27 +52,27 @@ class Mamdani:
             raise ValueError(f"rule table entries must index the {output.centres.size} "
                              f"output sets")
         self.y = np.linspace(output.centres[0], output.centres[-1], points)
-        # output-set memberships over the universe, (K, P); rules grouped by their output set:
-        # max_r min(w_r, μ_k(r)) = max_k min(max_{r -> k} w_r, μ_k), so aggregation runs over
-        # the K output sets instead of the R rules (identical result, R/K times less work)
-        self._sets = triangular(self.y, output.centres, output.half_width).T
-        flat = self.rules.ravel()
-        self._groups = [(k, np.flatnonzero(flat == k)) for k in range(output.centres.size)
-                        if np.any(flat == k)]
+        sets = triangular(self.y, output.centres, output.half_width).T       # (K, P)
+        second = inputs[1] if len(inputs) > 1 else None
+        self._packed = np.concatenate([
+            [inputs[0].centres.size, 0 if second is None else second.centres.size,
+             output.centres.size, points, inputs[0].half_width,
+             1.0 if second is None else second.half_width], inputs[0].centres,
+            [] if second is None else second.centres, self.rules.ravel(), self.y,
+            sets.ravel(), np.argmax(sets > 0, axis=0),
+            len(sets) - 1 - np.argmax(sets[::-1] > 0, axis=0)])
+        self.work_size = sum(s.centres.size for s in inputs) + 2 * output.centres.size + points
 
-    def firing(self, *x: np.ndarray) -> np.ndarray:
-        """(n, R) rule strengths: the min over the inputs' memberships."""
-        mu = [sets(xi) for sets, xi in zip(self.inputs, x, strict=True)]
-        if len(mu) == 1:
-            return mu[0]
-        return np.minimum(mu[0][:, :, None], mu[1][:, None, :]).reshape(mu[0].shape[0], -1)
+    def pack(self) -> np.ndarray:
+        """The kernel's parameters (``robotctl_ros.kernels.planar.mamdani``)."""
+        return self._packed
 
     def __call__(self, *x: np.ndarray) -> np.ndarray:
-        """(n,) crisp outputs for inputs of shape (n,)."""
-        w = self.firing(*x)
-        agg = None
-        for k, rules in self._groups:  # a loop over the few output sets beats a 3-D reduce
-            strength = w[:, rules[0]] if rules.size == 1 else w[:, rules].max(axis=1)
-            clipped = np.minimum(strength[:, None], self._sets[k])
-            agg = clipped if agg is None else np.maximum(agg, clipped, out=agg)
-        return (agg @ self.y) / agg.sum(axis=1)
+        """(n,) crisp outputs for inputs of shape (n,) (kernel ``mamdani``: rule strengths
+        min over the inputs, grouped by output set with max, min implication, max aggregation
+        over the sampled universe, centroid)."""
+        x1 = np.ascontiguousarray(x[0], dtype=float)
+        x2 = np.ascontiguousarray(x[1], dtype=float) if len(x) > 1 else np.zeros(x1.size)
+        out = np.empty(x1.size)
+        mamdani_many(x1, x2, self._packed, np.empty(self.work_size), out)
+        return out

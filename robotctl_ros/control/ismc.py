@@ -13,7 +13,7 @@ seven sets (its output is the saturated switching term itself: a signed output c
 sat(s), models file B.3 item 8). The models file divides by the universe bound 0.01 instead;
 the centroid of the edge set is only 0.891 of it, so that reading caps the switching torque at
 0.891 K̄_s and lets joint 1 of the perturbed arm leave the boundary layer (README).
-Law state: z, (n,); it is set to -ė at the first sample.
+Law state: z, (n,) (and a flag: started); z is set to -ė at the first sample.
 Discretisation: z_{k+1} = z_k + Ts (K_p ė_k + K_i e_k), with the gains of sample k.
 """
 from __future__ import annotations
@@ -23,8 +23,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from robotctl_ros.blocks.mamdani import Mamdani, TriangularSets
-from robotctl_ros.blocks.switching import sat
 from robotctl_ros.control.base import LAWS, ControlLaw
+from robotctl_ros.kernels.planar import ismc_step
+from robotctl_ros.models.planar3 import Planar3Model
 from robotctl_ros.params import REQUIRED, ParameterError, check_rule_table, require_size, spec
 
 
@@ -41,33 +42,28 @@ class IsmcParams:
 
 
 class IntegralSmcBase(ControlLaw):
-    """The integral-sliding-mode structure; subclasses choose the gains and the switching."""
+    """The integral-sliding-mode structure (kernel ``ismc_step``); subclasses choose the gains
+    and the switching. Law state: [z (n), started (0 until the first sample)]."""
 
     needs_model = True
     signal_names = ("s", "Kp", "Ki", "tau_eq", "tau_1")
+    step_kernel = staticmethod(ismc_step)
 
-    def gains(self, e: np.ndarray, de: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        raise NotImplementedError
+    def _pack(self, adaptive: bool, phi: float, offsets: tuple[float, ...], kp, ki, ks,
+              tuners: tuple) -> None:
+        if not isinstance(self.model, Planar3Model):
+            raise ParameterError("nominal.kind", f"law '{self.kind}' needs the 'planar3' "
+                                 f"nominal model")
+        blocks = [t.pack() for t in tuners]
+        sizes = [b.size for b in blocks] + [0] * (3 - len(blocks))
+        self.state_size = self.n + 1
+        self.work_size = 3 * self.n + max([t.work_size for t in tuners], default=0)
+        self._packed = np.concatenate([
+            [self.n, float(adaptive), self.Ts, phi, *offsets], sizes,
+            self.model.pack(), kp, ki, ks, *blocks])
 
-    def switching(self, s: np.ndarray) -> np.ndarray:
-        raise NotImplementedError
-
-    def initial_state(self) -> None:
-        return None  # z is set at the first sample, so that s(0) = 0
-
-    def step(self, t, z, measured, desired):
-        q, dq = measured.q, measured.dq
-        e, de = q - desired.q, dq - desired.dq
-        if z is None:
-            z = -de
-        s = de + z
-        kp, ki = self.gains(e, de)
-        m = self.model
-        tau_eq = m.mass_matrix(q) @ (desired.ddq - kp * de - ki * e) + \
-            m.coriolis_matrix(q, dq) @ dq + m.gravity(q)
-        tau_1 = self.switching(s)
-        z_next = z + self.Ts * (kp * de + ki * e)
-        return z_next, tau_eq + tau_1, np.concatenate([s, kp, ki, tau_eq, tau_1])
+    def pack(self) -> np.ndarray:
+        return self._packed
 
 
 @LAWS.register("ismc")
@@ -78,14 +74,8 @@ class Ismc(IntegralSmcBase):
         super().__init__(params, joint_names, period_s, section, model)
         for name in ("kp", "ki", "ks"):
             require_size(f"{section}.{name}", getattr(params, name), self.n, "joint")
-        self._kp, self._ki = np.array(params.kp), np.array(params.ki)
-        self._ks, self._phi = np.array(params.ks), params.phi
-
-    def gains(self, e, de):
-        return self._kp, self._ki
-
-    def switching(self, s):
-        return -self._ks * sat(s / self._phi)
+        self._pack(False, params.phi, (0.0, 0.0, 0.0, 0.0), params.kp, params.ki, params.ks,
+                   ())
 
 
 @dataclass(frozen=True)
@@ -153,11 +143,12 @@ class Afismc(IntegralSmcBase):
             raise ParameterError(f"{section}.ks_rules", "the K_s tuner's output at s = "
                                  f"{p.ks_centres[-1]} is {y_max}, not > 0")
         self._ks_gain = np.array(p.ks_bar) / y_max
+        zeros = np.zeros(self.n)
+        self._pack(True, 1.0, (p.kp_offset, p.kp_scale, p.ki_offset, p.ki_scale), zeros, zeros,
+                   self._ks_gain, (self.kp_tuner, self.ki_tuner, self.ks_tuner))
 
     def gains(self, e, de):
+        """(K_p, K_i) the tuners give at errors e, ė (what the kernel computes)."""
         p = self.params
         return (p.kp_offset + p.kp_scale * self.kp_tuner(de, e),
                 p.ki_offset + p.ki_scale * self.ki_tuner(de, e))
-
-    def switching(self, s):
-        return -self._ks_gain * self.ks_tuner(s)

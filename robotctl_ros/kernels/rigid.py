@@ -54,11 +54,11 @@ def solve3_sym(m11, m12, m13, m22, m23, m33, r0, r1, r2, out):
 
 
 @njit(cache=True)
-def planar3_forward_dynamics(mp, th, dth, tau, ddth):
-    """θ̈ = M⁻¹ (τ - C θ̇ - G) of the planar RRR arm; ddth may be tau."""
+def planar3_terms(mp, th, dth):
+    """M(θ) (upper triangle m11, m12, m13, m22, m23, m33), C(θ, θ̇) θ̇ and G(θ) of the planar
+    RRR arm (eqs. 3.33-3.42)."""
     a, b, c, b1, b2, b3, g1, g2, g3 = (mp[0], mp[1], mp[2], mp[3], mp[4], mp[5], mp[6],
                                        mp[7], mp[8])
-    t0, t1, t2 = tau[0], tau[1], tau[2]
     d1, d2, d3 = dth[0], dth[1], dth[2]
     c2, c3, c23 = math.cos(th[1]), math.cos(th[2]), math.cos(th[1] + th[2])
     s2, s3, s23 = math.sin(th[1]), math.sin(th[2]), math.sin(th[1] + th[2])
@@ -79,7 +79,25 @@ def planar3_forward_dynamics(mp, th, dth, tau, ddth):
     G0 = g1 * k1 + g2 * k12 + g3 * k123
     G1 = g2 * k12 + g3 * k123
     G2 = g3 * k123
-    solve3_sym(m11, m12, m13, m22, m23, b3, t0 - cd0 - G0, t1 - cd1 - G1, t2 - cd2 - G2, ddth)
+    return m11, m12, m13, m22, m23, b3, cd0, cd1, cd2, G0, G1, G2
+
+
+@njit(cache=True)
+def planar3_forward_dynamics(mp, th, dth, tau, ddth):
+    """θ̈ = M⁻¹ (τ - C θ̇ - G) of the planar RRR arm; ddth may be tau."""
+    t0, t1, t2 = tau[0], tau[1], tau[2]
+    m11, m12, m13, m22, m23, m33, cd0, cd1, cd2, G0, G1, G2 = planar3_terms(mp, th, dth)
+    solve3_sym(m11, m12, m13, m22, m23, m33, t0 - cd0 - G0, t1 - cd1 - G1, t2 - cd2 - G2, ddth)
+
+
+@njit(cache=True)
+def planar3_inverse_dynamics(mp, th, dth, acc, tau):
+    """τ = M(θ) a + C(θ, θ̇) θ̇ + G(θ) of the planar RRR arm."""
+    m11, m12, m13, m22, m23, m33, cd0, cd1, cd2, G0, G1, G2 = planar3_terms(mp, th, dth)
+    a0, a1, a2 = acc[0], acc[1], acc[2]
+    tau[0] = (m11 * a0 + m12 * a1 + m13 * a2) + cd0 + G0
+    tau[1] = (m12 * a0 + m22 * a1 + m23 * a2) + cd1 + G1
+    tau[2] = (m13 * a0 + m23 * a1 + m33 * a2) + cd2 + G2
 
 
 @njit(cache=True)

@@ -10,9 +10,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robotctl_ros.kernels.planar import circle_sample
 from robotctl_ros.models.planar3 import KinematicsError, Planar3Model
 from robotctl_ros.params import REQUIRED, ParameterError, spec
-from robotctl_ros.reference.base import REFERENCES, Desired, Reference
+from robotctl_ros.reference.base import REFERENCES, Reference
 
 
 @dataclass(frozen=True)
@@ -31,6 +32,7 @@ class PlanarCircleParams:
 @REFERENCES.register("planar_circle")
 class PlanarCircle(Reference):
     Params = PlanarCircleParams
+    sample_kernel = staticmethod(circle_sample)
 
     def __init__(self, params: PlanarCircleParams, n: int, section: str = "reference",
                  model=None):
@@ -38,6 +40,8 @@ class PlanarCircle(Reference):
         if not isinstance(model, Planar3Model):
             raise ParameterError("nominal.kind", "reference 'planar_circle' needs the "
                                  "'planar3' nominal model")
+        self._packed = np.array([*params.centre, params.radius, params.omega, params.phi,
+                                 params.elbow, *model.p.L], dtype=float)
         # the whole circle must be reachable and away from singularities
         for t in np.linspace(0.0, 2 * np.pi / max(abs(params.omega), 1e-9), 73):
             try:
@@ -45,22 +49,13 @@ class PlanarCircle(Reference):
             except KinematicsError as err:
                 raise ParameterError(section, f"circle not trackable: {err}") from None
 
-    def _task(self, t: float):
-        p = self.params
-        c, s = np.cos(p.omega * t), np.sin(p.omega * t)
-        r, w = p.radius, p.omega
-        x = np.array([p.centre[0] + r * c, p.centre[1] + r * s, p.phi])
-        dx = np.array([-r * w * s, r * w * c, 0.0])
-        ddx = np.array([-r * w * w * c, -r * w * w * s, 0.0])
-        return x, dx, ddx
+    def pack(self) -> np.ndarray:
+        """[cx, cy, r, ω, φ0, elbow, L] (kernel ``circle_sample``)."""
+        return self._packed
 
     def _ik(self, t: float):
-        x, dx, ddx = self._task(t)
-        return self.model.inverse_kinematics(x, self.params.elbow), dx, ddx
-
-    def sample(self, t: float) -> Desired:
-        q, dx, ddx = self._ik(t)
-        J = self.model.jacobian(q)
-        dq = np.linalg.solve(J, dx)
-        ddq = np.linalg.solve(J, ddx - self.model.jacobian_dot(q, dq) @ dq)
-        return Desired(q, dq, ddq)
+        """θ on the circle at t (the Python kinematics, for the trackability check)."""
+        p = self.params
+        x = np.array([p.centre[0] + p.radius * np.cos(p.omega * t),
+                      p.centre[1] + p.radius * np.sin(p.omega * t), p.phi])
+        return (self.model.inverse_kinematics(x, p.elbow),)

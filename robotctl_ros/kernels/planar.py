@@ -1,0 +1,212 @@
+"""The planar RRR arm's kinematics (seed 001, eqs. 3.8-3.22; written out in
+``robotctl_ros.models.planar3``), the task-space circle reference through them, the Mamdani
+tuners and the integral sliding-mode laws (ISMC, AFISMC; ``robotctl_ros.control.ismc``).
+
+Links ``L`` = (L1, L2, L3) [m]; θ [rad].
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from robotctl_ros.kernels.rigid import planar3_inverse_dynamics
+
+
+@njit(cache=True)
+def solve3(A, b, out):
+    """out = A⁻¹ b for a regular 3×3 A (Gaussian elimination with partial pivoting)."""
+    M = np.empty((3, 4))
+    for i in range(3):
+        for j in range(3):
+            M[i, j] = A[i, j]
+        M[i, 3] = b[i]
+    for col in range(3):
+        piv = col
+        for r in range(col + 1, 3):
+            if abs(M[r, col]) > abs(M[piv, col]):
+                piv = r
+        if piv != col:
+            for j in range(4):
+                M[col, j], M[piv, j] = M[piv, j], M[col, j]
+        for r in range(col + 1, 3):
+            f = M[r, col] / M[col, col]
+            for j in range(col, 4):
+                M[r, j] -= f * M[col, j]
+    for i in range(2, -1, -1):
+        acc = M[i, 3]
+        for j in range(i + 1, 3):
+            acc -= M[i, j] * out[j]
+        out[i] = acc / M[i, i]
+
+
+@njit(cache=True)
+def inverse_kinematics(L, X, Y, phi, elbow, th):
+    """θ reaching (X, Y, φ) on the elbow branch (+1: θ2 in [0, π]), geometric method."""
+    L1, L2, L3 = L[0], L[1], L[2]
+    xw, yw = X - L3 * math.cos(phi), Y - L3 * math.sin(phi)
+    c2 = (xw * xw + yw * yw - L1 * L1 - L2 * L2) / (2.0 * L1 * L2)
+    t2 = math.atan2(elbow * math.sqrt(1.0 - c2 * c2), c2)
+    t1 = math.atan2(yw, xw) - math.atan2(L2 * math.sin(t2), L1 + L2 * math.cos(t2))
+    th[0], th[1], th[2] = t1, t2, phi - t1 - t2
+
+
+@njit(cache=True)
+def jacobian(L, th, J):
+    """J(θ) = ∂(X, Y, φ)/∂θ (eqs. 3.13-3.15)."""
+    a1, a12, a123 = th[0], th[0] + th[1], th[0] + th[1] + th[2]
+    s3, c3 = L[2] * math.sin(a123), L[2] * math.cos(a123)
+    s2, c2 = L[1] * math.sin(a12) + s3, L[1] * math.cos(a12) + c3
+    s1, c1 = L[0] * math.sin(a1) + s2, L[0] * math.cos(a1) + c2
+    J[0, 0], J[0, 1], J[0, 2] = -s1, -s2, -s3
+    J[1, 0], J[1, 1], J[1, 2] = c1, c2, c3
+    J[2, 0], J[2, 1], J[2, 2] = 1.0, 1.0, 1.0
+
+
+@njit(cache=True)
+def jacobian_dot_times(L, th, dth, v):
+    """J̇(θ, θ̇) θ̇ (the task acceleration's velocity term), as (x, y, φ) components."""
+    a0, w0 = th[0], dth[0]
+    a1, w1 = a0 + th[1], w0 + dth[1]
+    a2, w2 = a1 + th[2], w1 + dth[2]
+    cx0, cx1, cx2 = L[0] * math.cos(a0) * w0, L[1] * math.cos(a1) * w1, L[2] * math.cos(a2) * w2
+    sx0, sx1, sx2 = L[0] * math.sin(a0) * w0, L[1] * math.sin(a1) * w1, L[2] * math.sin(a2) * w2
+    rx2, ry2 = -cx2, -sx2
+    rx1, ry1 = -(cx2 + cx1), -(sx2 + sx1)
+    rx0, ry0 = -((cx2 + cx1) + cx0), -((sx2 + sx1) + sx0)
+    v[0] = rx0 * dth[0] + rx1 * dth[1] + rx2 * dth[2]
+    v[1] = ry0 * dth[0] + ry1 * dth[1] + ry2 * dth[2]
+    v[2] = 0.0
+
+
+@njit(cache=True)
+def circle_sample(t, p, qd, dqd, ddqd):
+    """θ_d = IK(x_d), θ̇_d = J⁻¹ ẋ_d, θ̈_d = J⁻¹ (ẍ_d - J̇ θ̇_d) on the circle
+    x_d = (cx + r cos ωt, cy + r sin ωt, φ0); p = [cx, cy, r, ω, φ0, elbow, L1, L2, L3]."""
+    cx, cy, r, w, phi, elbow = p[0], p[1], p[2], p[3], p[4], p[5]
+    L = p[6:9]
+    c, s = math.cos(w * t), math.sin(w * t)
+    inverse_kinematics(L, cx + r * c, cy + r * s, phi, elbow, qd)
+    J = np.empty((3, 3))
+    jacobian(L, qd, J)
+    dx = np.empty(3)
+    dx[0], dx[1], dx[2] = -r * w * s, r * w * c, 0.0
+    solve3(J, dx, dqd)
+    jacobian_dot_times(L, qd, dqd, dx)
+    ddx = np.empty(3)
+    ddx[0] = -r * w * w * c - dx[0]
+    ddx[1] = -r * w * w * s - dx[1]
+    ddx[2] = 0.0 - dx[2]
+    solve3(J, ddx, ddqd)
+
+
+@njit(cache=True)
+def triangles(x, c, hw, mu):
+    """Memberships of x, clipped to [c_0, c_-1], in triangles at c with feet hw away."""
+    xc = min(max(x, c[0]), c[c.size - 1])
+    for m in range(c.size):
+        mu[m] = max(0.0, 1.0 - abs(xc - c[m]) / hw)
+
+
+@njit(cache=True)
+def mamdani(x1, x2, p, work):
+    """One channel of a Mamdani system: rule strengths min(μ1, μ2) (one input: μ1), grouped by
+    output set (max), min implication, max aggregation over the sampled universe y, centroid.
+    p = [M1, M2 (0: one input), K, P, hw1, hw2, c1 (M1), c2 (M2), rules (M1·max(M2,1)), y (P),
+    output-set memberships (K × P), first and last set non-zero at each y (P each)]; work: at
+    least M1 + M2 + 2K + P entries. Skipping the sets that are zero at a point is exact: every
+    term of the max is ≥ 0."""
+    M1, M2, K, P = int(p[0]), int(p[1]), int(p[2]), int(p[3])
+    o = 6
+    c1, c2 = p[o:o + M1], p[o + M1:o + M1 + M2]
+    o += M1 + M2
+    R = M1 * max(M2, 1)
+    rules = p[o:o + R]
+    y = p[o + R:o + R + P]
+    sets = p[o + R + P:o + R + P + K * P]
+    lo, hi = p[o + R + P + K * P:o + R + 2 * P + K * P], p[o + R + 2 * P + K * P:]
+    mu1, mu2 = work[:M1], work[M1:M1 + M2]
+    strength, used = work[M1 + M2:M1 + M2 + K], work[M1 + M2 + K:M1 + M2 + 2 * K]
+    agg = work[M1 + M2 + 2 * K:M1 + M2 + 2 * K + P]
+    triangles(x1, c1, p[4], mu1)
+    if M2:
+        triangles(x2, c2, p[5], mu2)
+    for k in range(K):
+        strength[k] = 0.0
+        used[k] = 0.0
+    for i in range(M1):
+        for j in range(max(M2, 1)):
+            w = min(mu1[i], mu2[j]) if M2 else mu1[i]
+            k = int(rules[i * max(M2, 1) + j])
+            if used[k] == 0.0 or w > strength[k]:
+                strength[k] = w
+            used[k] = 1.0
+    num = 0.0
+    den = 0.0
+    for q in range(P):
+        a = 0.0
+        for k in range(int(lo[q]), int(hi[q]) + 1):
+            if used[k] != 0.0:
+                v = min(strength[k], sets[k * P + q])
+                if v > a:
+                    a = v
+        agg[q] = a
+        num += a * y[q]
+        den += a
+    return num / den
+
+
+@njit(cache=True)
+def ismc_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u, signals):
+    """τ = M0(θ)(θ̈_d - K_p ė - K_i e) + C0 θ̇ + G0 + τ_1 on s = ė + z, ż = K_p ė + K_i e,
+    z(0) = -ė(0) (seed 001, 3.46-3.60). ISMC: fixed K_p, K_i, τ_1 = -K_s sat(s/Φ); AFISMC:
+    K_p, K_i from Mamdani tuners on (ė, e) and τ_1 = -(K̄_s / y_max) y_Ks(s).
+
+    z = [z (n), started]; p = [n, adaptive, Ts, Φ, kp_offset, kp_scale, ki_offset, ki_scale,
+    sizes of the three tuners' blocks (3), nominal model (9), K_p (n), K_i (n), K_s or
+    K̄_s/y_max (n), the K_p, K_i and K_s tuners]; signals s, K_p, K_i, τ_eq, τ_1."""
+    n = q.size
+    adaptive = p[1] != 0.0
+    ts, phi = p[2], p[3]
+    kp_off, kp_scale, ki_off, ki_scale = p[4], p[5], p[6], p[7]
+    nb1, nb2, nb3 = int(p[8]), int(p[9]), int(p[10])
+    o = 11
+    mp = p[o:o + 9]
+    o += 9
+    kp0, ki0, ks = p[o:o + n], p[o + n:o + 2 * n], p[o + 2 * n:o + 3 * n]
+    o += 3 * n
+    tkp, tki, tks = p[o:o + nb1], p[o + nb1:o + nb1 + nb2], p[o + nb1 + nb2:o + nb1 + nb2 + nb3]
+    s, kp, ki = signals[:n], signals[n:2 * n], signals[2 * n:3 * n]
+    tau_eq, tau_1 = signals[3 * n:4 * n], signals[4 * n:5 * n]
+    e, de, acc = work[:n], work[n:2 * n], work[2 * n:3 * n]
+    scratch = work[3 * n:]
+    started = z[n] != 0.0
+    for i in range(n):
+        e[i] = q[i] - qd[i]
+        de[i] = dq[i] - dqd[i]
+        zi = z[i] if started else -de[i]
+        s[i] = de[i] + zi
+        if adaptive:
+            kp[i] = kp_off + kp_scale * mamdani(de[i], e[i], tkp, scratch)
+            ki[i] = ki_off + ki_scale * mamdani(de[i], e[i], tki, scratch)
+        else:
+            kp[i], ki[i] = kp0[i], ki0[i]
+        acc[i] = ddqd[i] - kp[i] * de[i] - ki[i] * e[i]
+        z_next[i] = zi + ts * (kp[i] * de[i] + ki[i] * e[i])
+    z_next[n] = 1.0
+    planar3_inverse_dynamics(mp, q, dq, acc, tau_eq)
+    for i in range(n):
+        if adaptive:
+            tau_1[i] = -ks[i] * mamdani(s[i], 0.0, tks, scratch)
+        else:
+            tau_1[i] = -ks[i] * min(max(s[i] / phi, -1.0), 1.0)
+        u[i] = tau_eq[i] + tau_1[i]
+    return 0
+
+
+@njit(cache=True)
+def mamdani_many(x1, x2, p, work, out):
+    """:func:`mamdani` on every channel of x1 (and x2)."""
+    for i in range(x1.size):
+        out[i] = mamdani(x1[i], x2[i], p, work)
