@@ -12,9 +12,9 @@ from rosbags.rosbag2 import Reader
 
 from conftest import CONFIG, REPO
 from plant_sim.simulator import CommandError, PlantDiverged
-from robotctl_ros.control.base import ControlLawError
 from robotctl_ros.bag.writer import BagWriter
 from robotctl_ros.compiled import CompiledLoop, unsupported
+from robotctl_ros.control.base import ControlLawError
 from robotctl_ros.runner import simulate
 from robotctl_ros.scenario import load_scenario, with_values
 
@@ -157,7 +157,7 @@ def test_flexible_bag_is_the_per_sample_bag_byte_for_byte(tmp_path):
 
 
 def test_unsupported_scenarios_name_the_missing_kernel():
-    why = unsupported(load_scenario(CONFIG / "planar_ismc.yaml"))
+    why = unsupported(load_scenario(CONFIG / "puma_fs_impedance.yaml"))
     assert why is not None and "has no compiled" in why
 
 

@@ -78,15 +78,15 @@ def _table(path):
 
 def test_failed_runs_are_rows_and_the_sweep_completes(tmp_path):
     """A non-finite command (the reference's rate overflows) fails its runs, not the sweep."""
-    p = plan("controller.reference.amplitude[0]=grid(0.1,1e308,2)", MASS, n=3)
-    table = run_sweep(p, tmp_path / "s", 0.5)
+    p = plan("controller.reference.amplitude[0]=grid(1e308,0.1,2)", MASS, n=3)
+    table = run_sweep(p, tmp_path / "s", 0.5, chunk=4)   # (a chunk starting with failures)
     rows = table.to_pylist()
     assert [r["run"] for r in rows] == list(range(6))
     errors = [r["error"] for r in rows]
-    assert errors[:3] == [None] * 3
-    assert all(e.startswith("CommandError: commands/effort: non-finite value") for e in errors[3:])
-    assert all(r["per_joint.rms_error[0]"] is None for r in rows[3:])
-    assert all(r["per_joint.rms_error[0]"] > 0 for r in rows[:3])
+    assert errors[3:] == [None] * 3
+    assert all(e.startswith("CommandError: commands/effort: non-finite value") for e in errors[:3])
+    assert all(r["per_joint.rms_error[0]"] is None for r in rows[:3])
+    assert all(r["per_joint.rms_error[0]"] > 0 for r in rows[3:])
 
 
 def test_an_interrupted_sweep_resumes_to_the_same_table(tmp_path):

@@ -48,7 +48,10 @@ class SweepDir:
     def write_part(self, chunk: int, rows: list[dict[str, Any]]) -> None:
         path = self.part(chunk)
         tmp = path.with_suffix(f".{os.getpid()}.tmp")
-        pq.write_table(pa.Table.from_pylist(rows), tmp)
+        columns = list(dict.fromkeys(k for row in rows for k in row))   # (a failed run has
+        # no metrics: every row gets every column, None where it has none)
+        pq.write_table(pa.Table.from_pylist([{k: row.get(k) for k in columns} for row in rows]),
+                       tmp)
         os.replace(tmp, path)
 
     def combine(self, chunks: int) -> pa.Table:
@@ -56,8 +59,7 @@ class SweepDir:
         tables = [pq.read_table(self.part(c)) for c in range(chunks)]
         table = pa.concat_tables(tables, promote_options="default").sort_by("run")
         rest = sorted(c for c in table.column_names if c not in LEADING)
-        sampled = [c for c in rest if c in self.spec["columns"]]
-        metrics = [c for c in rest if c not in sampled]
+        metrics = [c for c in rest if c not in self.spec["columns"]]
         table = table.select([*LEADING[:2], *self.spec["columns"], LEADING[2], *metrics])
         tmp = self.path / (RESULTS + ".tmp")
         pq.write_table(table, tmp)
