@@ -126,11 +126,11 @@ def test_dask_cluster_gives_the_local_table_bit_for_bit(tmp_path):
 
 
 def test_scenarios_without_a_compiled_loop_run_per_sample_in_processes(tmp_path):
-    scenario = load_scenario(CONFIG / "planar_ismc.yaml")
-    p = plan("plant_sim.plant.model.m[2]=uniform(0.4,0.6)", n=2, scenario=scenario)
-    table = run_sweep(p, tmp_path / "s", 0.2, workers=2)
+    scenario = load_scenario(CONFIG / "puma_voltage_impedance.yaml")
+    p = plan("plant_sim.plant.wall.k_e=uniform(4000,6000)", n=2, scenario=scenario)
+    table = run_sweep(p, tmp_path / "s", 0.05, workers=2)
     assert table.num_rows == 2 and table.column("error").to_pylist() == [None, None]
-    slow = run_sweep(p, tmp_path / "t", 0.2, workers=2, run_timeout_s=1e-6)
+    slow = run_sweep(p, tmp_path / "t", 0.05, workers=2, run_timeout_s=1e-6)
     assert all("RunTimeout: run" in e for e in slow.column("error").to_pylist())
 
 
