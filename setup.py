@@ -15,7 +15,13 @@ setup(
         (f"share/{PACKAGE}", ["package.xml"]),
         (f"share/{PACKAGE}/config", sorted(glob("config/*.yaml"))),
     ],
-    install_requires=["numpy", "PyYAML", "pin"],
+    # the ranges the tests cover: the oldest (requirements-oldest.txt, Python 3.12, as Ubuntu
+    # 24.04 + Jazzy) to the newest (requirements.lock); ROS installs take numpy, PyYAML,
+    # matplotlib, numba and Pinocchio from apt via rosdep (package.xml)
+    install_requires=["numpy>=1.26", "PyYAML>=6.0.1", "matplotlib>=3.8", "numba>=0.59.1",
+                      "pin>=2.7", "rosbags>=0.11.9", "mcap-ros2-support>=0.6"],
+    extras_require={"sweep": ["pyarrow>=21", "distributed>=2026.8"],
+                    "live": ["foxglove-sdk>=0.30"]},
     zip_safe=True,
     maintainer="robotctl_ros maintainers",
     maintainer_email="maintainers@robotctl.dev",

@@ -3,7 +3,9 @@
 #   bash scripts/dev.sh run [SCENARIO]   set up, run SCENARIO over ROS (lockstep), recorded to a
 #                                        bag, with metrics.json, report.md and figures
 #   bash scripts/dev.sh test [PYTEST ARGS]   set up, run the test suite
-# plus `bash scripts/dev.sh lock` to regenerate requirements.lock from requirements.txt.
+# plus `bash scripts/dev.sh lock` to regenerate requirements.lock from requirements.txt,
+# `bash scripts/dev.sh test-oldest [PYTEST ARGS]` (the suite on Python 3.12 with the oldest
+# supported versions, requirements-oldest.lock, in .venv-oldest) and `lock-oldest`.
 # Everything is installed into .venv (override with ROBOTCTL_VENV) from the pinned lock file.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -31,19 +33,53 @@ make_venv() {
   exit 1
 }
 
-setup() {
-  need_python
-  [ -x "$VENV/bin/python" ] || make_venv "$VENV"
-  touch "$VENV/COLCON_IGNORE"  # the venv holds ROS package.xml files colcon must not crawl
+install() {  # VENV LOCK: the venv from the lock file and the package (editable), once
+  [ -x "$1/bin/python" ] || make_venv "$1"
+  touch "$1/COLCON_IGNORE"  # the venv holds ROS package.xml files colcon must not crawl
   local stamp
-  stamp="$VENV/.installed-$(cat requirements.lock setup.py | sha256sum | cut -c1-16)"
+  stamp="$1/.installed-$(cat "$2" setup.py | sha256sum | cut -c1-16)"
   if [ ! -f "$stamp" ]; then
-    pip "$VENV/bin/python" install -q --disable-pip-version-check -r requirements.lock
-    pip "$VENV/bin/python" install -q --disable-pip-version-check --no-deps \
+    pip "$1/bin/python" install -q --disable-pip-version-check -r "$2"
+    pip "$1/bin/python" install -q --disable-pip-version-check --no-deps \
       --no-build-isolation --use-pep517 -e .
-    rm -f "$VENV"/.installed-* && touch "$stamp"
+    rm -f "$1"/.installed-* && touch "$stamp"
   fi
   export ROS_AUTOMATIC_DISCOVERY_RANGE=${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}
+}
+
+setup() {
+  need_python
+  install "$VENV" requirements.lock
+}
+
+python312() {  # the interpreter of the oldest-versions environment
+  local c
+  for c in "${PYTHON_OLDEST:-}" python3.12 "$HOME"/.pyenv/versions/3.12*/bin/python3.12; do
+    if [ -n "$c" ] && "$c" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 12))' \
+        2>/dev/null; then command -v "$c"; return; fi
+  done
+  echo "dev.sh: the oldest-versions environment needs CPython 3.12 (apt install python3.12" \
+    "python3.12-venv, or set PYTHON_OLDEST=...)" >&2
+  exit 1
+}
+
+lock_file() {  # REQUIREMENTS PYTHON OUT: resolve a requirements file into a pinned lock
+  local tmp
+  tmp=$(mktemp -d)
+  "$2" -m venv "$tmp/venv"
+  pip "$tmp/venv/bin/python" install -q --disable-pip-version-check --dry-run \
+    --ignore-installed -r "$1" --report "$tmp/report.json"
+  # index names from pip's resolution report (pip freeze would print the wheels' internal
+  # distribution names, which for the ROS wheels are not the names the index serves)
+  "$2" - "$tmp/report.json" "$("$2" -c 'import sys; print(*sys.version_info[:2], sep=".")')" \
+    > "$3" <<'PYEOF'
+import json, sys
+items = json.load(open(sys.argv[1]))["install"]
+print(f"# Full pinned closure, resolved by pip for CPython {sys.argv[2]} on Linux.")
+print("# Regenerate: bash scripts/dev.sh lock (lock-oldest for requirements-oldest.lock)")
+print("\n".join(sorted(f"{i['metadata']['name']}=={i['metadata']['version']}" for i in items)))
+PYEOF
+  rm -rf "$tmp"
 }
 
 case "${1:-}" in
@@ -57,25 +93,23 @@ case "${1:-}" in
     shift
     exec "$VENV/bin/python" -m pytest "$@"
     ;;
+  test-oldest)
+    py312=$(python312) || exit 1
+    PY=$py312 install "${ROBOTCTL_OLDEST_VENV:-.venv-oldest}" requirements-oldest.lock
+    shift
+    exec "${ROBOTCTL_OLDEST_VENV:-.venv-oldest}/bin/python" -m pytest "$@"
+    ;;
   lock)
     need_python
-    tmp=$(mktemp -d)
-    "$PY" -m venv "$tmp/venv"
-    pip "$tmp/venv/bin/python" install -q --disable-pip-version-check --dry-run \
-      --ignore-installed -r requirements.txt --report "$tmp/report.json"
-    # index names from pip's resolution report (pip freeze would print the wheels' internal
-    # distribution names, which for the ROS wheels are not the names the index serves)
-    "$PY" - "$tmp/report.json" > requirements.lock <<'PYEOF'
-import json, sys
-items = json.load(open(sys.argv[1]))["install"]
-print("# Full pinned closure of requirements.txt, resolved by pip for CPython 3.11 on Linux.")
-print("# Regenerate: bash scripts/dev.sh lock")
-print("\n".join(sorted(f"{i['metadata']['name']}=={i['metadata']['version']}" for i in items)))
-PYEOF
-    rm -rf "$tmp"
+    lock_file requirements.txt "$PY" requirements.lock
+    ;;
+  lock-oldest)
+    py312=$(python312) || exit 1
+    lock_file requirements-oldest.txt "$py312" requirements-oldest.lock
     ;;
   *)
-    echo "usage: bash scripts/dev.sh run [SCENARIO [robotctl args]] | test [pytest args] | lock" >&2
+    echo "usage: bash scripts/dev.sh run [SCENARIO [robotctl args]] | test [pytest args] |" \
+      "test-oldest [pytest args] | lock | lock-oldest" >&2
     exit 2
     ;;
 esac

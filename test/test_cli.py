@@ -70,6 +70,7 @@ def test_params_table(capsys):
     assert row in out
 
 
+@pytest.mark.slow
 def test_figures_runs_a_papers_scenarios_and_compares_them(tmp_path, capfd):
     """`robotctl figures flexible`: one run directory per scenario, then the comparison with
     the plant-output and observer overlays and tables."""
@@ -91,6 +92,7 @@ def test_figures_runs_a_papers_scenarios_and_compares_them(tmp_path, capfd):
     assert "parameter 'paper': unknown paper 'nosuch'" in capfd.readouterr().err
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name, seconds, nodes, recorded", [
     ("scara_smc", 2.0, {"plant_sim", "smc", "recorder"}, 1.0),
     ("flexible_absmc_qf_observer", 0.5, {"plant_sim", "absmc_qf", "flexible_observer",

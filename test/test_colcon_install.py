@@ -21,6 +21,8 @@ from robotctl_ros.bag.reader import read_topics
 from robotctl_ros.control import LAWS
 from ros_helpers import RosHarness
 
+pytestmark = pytest.mark.slow
+
 NODE_EXECUTABLES = ("plant_sim", "rbfnn_fuzzy_smc", "smc", "ismc", "afismc", "absmc_qf",
                     "absmc_blf", "pd", "flexible_observer", "fs_impedance", "voltage_impedance",
                     "flexible_impedance", "rigid_impedance", "recorder", "example_driver",

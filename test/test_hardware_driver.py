@@ -81,6 +81,7 @@ def bring_up(h: RosHarness, node: Node, transitions: list[str]) -> None:
             raise AssertionError(f"lifecycle transition {label} not confirmed")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("scenario, law", [("scara_rbfnn_fsmc", "rbfnn_fuzzy_smc"),
                                            ("scara_smc", "smc")])
 def test_example_driver_at_1khz_tracks_as_the_offline_run(tmp_path, scenario, law):

@@ -163,6 +163,7 @@ def fault_runs(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 def test_fault_table_no_crash_no_non_finite_complete_bag(fault_runs):
     for name, (plant, _, topics) in fault_runs.items():
         truth = topics["/ground_truth/joint_states"]
@@ -174,6 +175,7 @@ def test_fault_table_no_crash_no_non_finite_complete_bag(fault_runs):
         assert states == plant.sim.k + 1 - plant.dropped - len(plant._late_states), name
 
 
+@pytest.mark.slow
 def test_each_fault_did_what_it_models(fault_runs):
     runs = {name: r[0] for name, r in fault_runs.items()}
     assert runs["dropped states"].dropped > 0.1 * runs["dropped states"].sim.k

@@ -47,6 +47,7 @@ def publish(pub, i):
     pub.publish(msg)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 def test_signal_closes_bag_with_everything(tmp_path, publisher, sig):
     h, pub = publisher
@@ -70,6 +71,7 @@ def test_signal_closes_bag_with_everything(tmp_path, publisher, sig):
     assert data == [float(i) for i in range(3000)]
 
 
+@pytest.mark.slow
 def test_sigkill_then_recover(tmp_path, publisher, capfd):
     h, pub = publisher
     bag = tmp_path / "bag"

@@ -21,6 +21,9 @@ import pinocchio as pin
 from robotctl_ros.params import REQUIRED, spec
 
 JOINTS = 6
+#: Pinocchio 3 carries the armature in CRBA and ABA; 2.x (the last release for numpy 1.x)
+#: ignores it there, so the model adds it itself
+_ARMATURE_IN_DYNAMICS = int(pin.__version__.split(".")[0]) >= 3
 #: names of the task coordinates x = [p, φ] (ground truth, task-space references)
 TASK_COORDINATES = ("x", "y", "z", "phi_x", "phi_y", "phi_z")
 
@@ -93,8 +96,10 @@ class Puma560Model:
                                     pin.SE3.Identity())
             parent, placement = joint, fixed
         self.tool = model.addFrame(pin.Frame("tool", parent, 0, placement, pin.FrameType.OP_FRAME))
+        self._armature = np.zeros(JOINTS)
         if armature is not None:
             model.armature = np.asarray(armature, dtype=float)
+            self._armature = np.asarray(armature, dtype=float)
         self.model = model
         self.data = model.createData()
 
@@ -136,7 +141,8 @@ class Puma560Model:
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
         """D(q), symmetric (CRBA fills the upper triangle)."""
         M = pin.crba(self.model, self.data, q)
-        return np.triu(M) + np.triu(M, 1).T
+        M = np.triu(M) + np.triu(M, 1).T
+        return M if _ARMATURE_IN_DYNAMICS else M + np.diag(self._armature)
 
     def coriolis_matrix(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """C(q, q̇) of Pinocchio (Ḋ - 2C skew symmetric)."""
@@ -151,8 +157,13 @@ class Puma560Model:
         return pin.nonLinearEffects(self.model, self.data, q, dq).copy()
 
     def forward_dynamics(self, q: np.ndarray, dq: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """q̈ = (D + armature)⁻¹ (τ - C q̇ - g) by the articulated-body algorithm."""
-        return pin.aba(self.model, self.data, q, dq, tau).copy()
+        """q̈ = (D + armature)⁻¹ (τ - C q̇ - g) by the articulated-body algorithm (Pinocchio
+        2.x: by CRBA and a Cholesky solve, with the armature added)."""
+        if _ARMATURE_IN_DYNAMICS:
+            return pin.aba(self.model, self.data, q, dq, tau).copy()
+        L = np.linalg.cholesky(self.mass_matrix(q))
+        rhs = tau - self.bias(q, dq)
+        return np.linalg.solve(L.T, np.linalg.solve(L, rhs))
 
     def potential_energy(self, q: np.ndarray) -> float:
         return float(pin.computePotentialEnergy(self.model, self.data, q))
