@@ -11,7 +11,7 @@ For each scenario, µs per sample and real-time factor of ``simulate`` without a
 - ``compiled``: this tree's compiled closed loop where the scenario has one.
 Then the cold compile cost of each compiled scenario (empty kernel cache) and the cached
 start, and the batched SCARA runs (``--runs`` runs × ``--seconds``, one compiled call on all
-cores) in samples/s. Every figure is the best of three runs of a fresh subprocess; the machine
+cores) in samples/s. Every figure is the best of two runs in a fresh subprocess; the machine
 load (1-minute load average) is printed before and after.
 """
 from __future__ import annotations
@@ -32,17 +32,22 @@ SCENARIOS = ("scara_rbfnn_fsmc", "scara_smc", "planar_ismc_perturbed",
              "two_link_flexible_impedance")
 
 TIMING = r'''
-import json, sys, tempfile, time
+import json, os, sys, tempfile, time
 from pathlib import Path
+if os.environ.get("BENCH_BASELINE"):   # the exported revision, not this tree's editable install
+    sys.meta_path[:] = [f for f in sys.meta_path
+                        if not type(f).__module__.startswith("__editable__")]
 from robotctl_ros.bag.writer import BagWriter
 from robotctl_ros.runner import simulate
 from robotctl_ros.scenario import load_scenario
 path, seconds, per_sample = sys.argv[1], float(sys.argv[2]), sys.argv[3] == "1"
 kw = {"per_sample": True} if per_sample else {}
 s = load_scenario(path)
+import robotctl_ros  # (the tree measured is the working directory)
+assert robotctl_ros.__file__.startswith(str(Path.cwd())), robotctl_ros.__file__
 t = time.perf_counter(); simulate(s, 0.01, **kw); first = time.perf_counter() - t
 best_sim = best_bag = float("inf")
-for _ in range(3):
+for _ in range(2):
     t = time.perf_counter(); simulate(s, seconds, **kw)
     best_sim = min(best_sim, time.perf_counter() - t)
     with tempfile.TemporaryDirectory() as tmp:
@@ -80,9 +85,10 @@ def run(code: str, args: list[str], pythonpath: str | None = None,
     env = dict(os.environ)
     if pythonpath:
         env["PYTHONPATH"] = pythonpath
+        env["BENCH_BASELINE"] = "1"
     if cache:
         env["ROBOTCTL_KERNEL_CACHE"] = cache
-    out = subprocess.run([sys.executable, "-c", code, *args], cwd=REPO, env=env,
+    out = subprocess.run([sys.executable, "-c", code, *args], cwd=pythonpath or REPO, env=env,
                          capture_output=True, text=True, timeout=3600)
     if out.returncode:
         raise RuntimeError(out.stderr[-2000:])
@@ -106,7 +112,7 @@ def main() -> None:
         archive = subprocess.run(["git", "archive", args.baseline], cwd=REPO, check=True,
                                  capture_output=True).stdout
         subprocess.run(["tar", "x", "-C", str(base)], input=archive, check=True)
-        print(f"baseline: {args.baseline}; {args.seconds:g} s per run, best of 3\n")
+        print(f"baseline: {args.baseline}; {args.seconds:g} s per run, best of 2\n")
         print(f"{'scenario':<30} {'mode':<11} {'us/sample':>10} {'RTF':>8} {'with bag':>10} "
               f"{'RTF bag':>8} {'x baseline':>10} {'x bag':>7}")
         for name in args.only or SCENARIOS:

@@ -10,6 +10,7 @@
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 VENV=${ROBOTCTL_VENV:-.venv}
+VENV_OLDEST=${ROBOTCTL_OLDEST_VENV:-.venv-oldest}
 PY=${PYTHON:-python3}
 
 pip() {  # pip, minus the machine's warnings about absent local find-links folders
@@ -91,13 +92,35 @@ case "${1:-}" in
   test)
     setup
     shift
-    exec "$VENV/bin/python" -m pytest "$@"
+    if [ $# -gt 0 ]; then exec "$VENV/bin/python" -m pytest "$@"; fi
+    # the whole suite here, and beside it the quick subset on the oldest supported versions
+    # (its own venv, kernel cache and DDS domain; skipped where there is no Python 3.12)
+    log=$(mktemp)
+    if (python312) >/dev/null 2>&1; then
+      ( ROBOTCTL_TEST_DOMAIN_BASE=51 ROBOTCTL_KERNEL_CACHE=$PWD/$VENV_OLDEST/kernels \
+          bash "${BASH_SOURCE[0]}" test-oldest -q -p no:cacheprovider -m "not slow and not claims" \
+          > "$log" 2>&1; echo $? > "$log.rc" ) &
+      oldest=$!
+    else
+      echo "dev.sh: no CPython 3.12 here: the oldest-versions subset is skipped" >&2
+    fi
+    rc=0
+    "$VENV/bin/python" -m pytest || rc=$?
+    if [ -n "${oldest:-}" ]; then
+      wait "$oldest"
+      echo "== oldest supported versions (Python 3.12, requirements-oldest.lock):" \
+        "pytest -m 'not slow and not claims'"
+      tail -n 25 "$log"
+      [ "$(cat "$log.rc")" = 0 ] || rc=1
+      rm -f "$log" "$log.rc"
+    fi
+    exit $rc
     ;;
   test-oldest)
     py312=$(python312) || exit 1
-    PY=$py312 install "${ROBOTCTL_OLDEST_VENV:-.venv-oldest}" requirements-oldest.lock
+    PY=$py312 install "$VENV_OLDEST" requirements-oldest.lock
     shift
-    exec "${ROBOTCTL_OLDEST_VENV:-.venv-oldest}/bin/python" -m pytest "$@"
+    exec "$VENV_OLDEST/bin/python" -m pytest "$@"
     ;;
   lock)
     need_python

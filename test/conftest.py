@@ -16,7 +16,10 @@ REPO = Path(__file__).resolve().parents[1]
 CONFIG = REPO / "config"
 sys.path.insert(0, str(REPO))
 
-os.environ["ROS_DOMAIN_ID"] = str(1 + os.getpid() % 100)
+# (two sessions side by side, as `dev.sh test` runs the oldest-versions subset, use disjoint
+# ranges: 1-50 by default, ROBOTCTL_TEST_DOMAIN_BASE for the other)
+os.environ["ROS_DOMAIN_ID"] = str(int(os.environ.get("ROBOTCTL_TEST_DOMAIN_BASE", "1"))
+                                  + os.getpid() % 50)
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 os.environ.pop("ROS_LOCALHOST_ONLY", None)
 

@@ -19,6 +19,8 @@ from robotctl_ros.params import ParameterError
 from robotctl_ros.runner import simulate
 from robotctl_ros.scenario import load_scenario, with_overrides
 
+pytestmark = pytest.mark.claims
+
 LAWS = ("pd", "absmc_qf", "absmc_blf")
 KB = np.array([0.25, 0.05, 0.05])
 SIGMAS = (0.0, 0.01)  # the paper's law, and σ-modification (leak Γσ = 0.1 1/s)

@@ -13,6 +13,8 @@ from parallel import simulate_all
 from robotctl_ros.analysis.metrics import total_variation
 from robotctl_ros.scenario import load_scenario, with_overrides
 
+pytestmark = pytest.mark.claims
+
 OFFSET = np.array([0.05, -0.05, 0.05])
 CASES = [(law, plant, off) for law in ("ismc", "afismc", "ctc")
          for plant in ("nominal", "perturbed") for off in (False, True)]

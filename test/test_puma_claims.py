@@ -18,6 +18,8 @@ import pytest
 from parallel import simulate_all
 from robotctl_ros.scenario import load_scenario, with_overrides
 
+pytestmark = pytest.mark.claims
+
 REVOLUTION_S = 2.0
 
 

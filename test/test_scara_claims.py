@@ -19,6 +19,8 @@ from robotctl_ros.analysis.metrics import compute_metrics
 from robotctl_ros.runner import simulate
 from robotctl_ros.scenario import load_scenario, with_overrides
 
+pytestmark = pytest.mark.claims
+
 JOINTS = ("joint1", "joint2", "joint3")
 
 

@@ -21,6 +21,8 @@ from robotctl_ros.blocks.impedance import ImpedanceTrajectory, expm, spd_matrix
 from robotctl_ros.params import ParameterError
 from robotctl_ros.scenario import load_scenario, with_overrides
 
+pytestmark = pytest.mark.claims
+
 
 def test_expm_matches_the_closed_form_of_a_rotation_and_a_jordan_block():
     w = 3.0
