@@ -107,7 +107,7 @@ case "${1:-}" in
     rc=0
     "$VENV/bin/python" -m pytest || rc=$?
     if [ -n "${oldest:-}" ]; then
-      wait "$oldest"
+      wait "$oldest" || true     # (its status is in $log.rc)
       echo "== oldest supported versions (Python 3.12, requirements-oldest.lock):" \
         "pytest -m 'not slow and not claims'"
       tail -n 25 "$log"

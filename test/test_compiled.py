@@ -64,17 +64,22 @@ def test_compiled_run_equals_per_sample_run(name, seconds, overrides):
                          simulate(scenario, seconds, per_sample=True))
 
 
+def same_failure(scenario, seconds, error, bag=None) -> str:
+    """Both loops stop with ``error`` and the same message, which is returned."""
+    with pytest.raises(error) as per_sample:
+        simulate(scenario, seconds, per_sample=True)
+    with pytest.raises(error) as compiled:
+        simulate(scenario, seconds, bag=bag)
+    assert str(compiled.value) == str(per_sample.value)
+    return str(compiled.value)
+
+
 def test_a_barrier_violation_is_the_laws_error_in_both_loops():
     """BLF with a reference that runs away from the hub: |z1| reaches kb mid-run."""
     scenario = with_values(load_scenario(CONFIG / "flexible_absmc_blf.yaml"),
                            {"controller.reference.amplitude": [3.0, 0.0, 0.0],
                             "controller.reference.omega": [20.0, 1.0, 1.0]})
-    with pytest.raises(ControlLawError) as per_sample:
-        simulate(scenario, 1.0, per_sample=True)
-    with pytest.raises(ControlLawError) as compiled:
-        simulate(scenario, 1.0)
-    assert str(compiled.value) == str(per_sample.value)
-    assert "barrier violated" in str(compiled.value)
+    assert "barrier violated" in same_failure(scenario, 1.0, ControlLawError)
 
 
 def _messages(path):
@@ -85,17 +90,22 @@ def _messages(path):
     return out
 
 
-def test_compiled_bag_is_the_per_sample_bag_byte_for_byte(tmp_path):
-    scenario = with_values(SCARA, FAULTS)
+def same_bags(tmp_path, scenario, seconds) -> dict:
+    """Both loops write the same messages, byte for byte; the compiled run's messages."""
     for mode in (False, True):
         bag = BagWriter(tmp_path / str(mode))
-        simulate(scenario, 1.5, bag=bag, per_sample=mode)
+        simulate(scenario, seconds, bag=bag, per_sample=mode)
         bag.close()
     compiled, per_sample = _messages(tmp_path / "False"), _messages(tmp_path / "True")
     assert sorted(compiled) == sorted(per_sample)
-    assert "/robot_markers" in compiled and len(compiled["/joint_states"]) == 1500
     for topic, messages in per_sample.items():
         assert compiled[topic] == messages, topic
+    return compiled
+
+
+def test_compiled_bag_is_the_per_sample_bag_byte_for_byte(tmp_path):
+    compiled = same_bags(tmp_path, with_values(SCARA, FAULTS), 1.5)
+    assert "/robot_markers" in compiled and len(compiled["/joint_states"]) == 1500
 
 
 def test_batch_equals_single_runs():
@@ -120,24 +130,15 @@ def test_batch_equals_single_runs():
 def test_non_finite_command_is_the_plant_nodes_error():
     scenario = with_values(SCARA, {"controller.reference.amplitude": [1e308, 0.1, 0.1],
                                       "controller.reference.omega": [1e10, 3.0, 3.0]})
-    with pytest.raises(CommandError) as per_sample:
-        simulate(scenario, 0.5, per_sample=True)
-    with pytest.raises(CommandError) as compiled:
-        simulate(scenario, 0.5)
-    assert str(compiled.value) == str(per_sample.value)
-    assert "non-finite value" in str(compiled.value)
+    assert "non-finite value" in same_failure(scenario, 0.5, CommandError)
 
 
 def test_divergence_is_reported_and_the_bag_keeps_the_samples(tmp_path):
     scenario = with_values(SCARA, {"controller.law.k_max": [1e12, 1e12, 1e12],
                                       "plant_sim.plant.model.m": [1e-6, 1e-6, 1e-6]})
-    with pytest.raises(PlantDiverged) as per_sample:
-        simulate(scenario, 1.0, per_sample=True)
     bag = BagWriter(tmp_path / "bag")
-    with pytest.raises(PlantDiverged) as compiled:
-        simulate(scenario, 1.0, bag=bag)
+    assert "left the finite range" in same_failure(scenario, 1.0, PlantDiverged, bag)
     bag.close()
-    assert str(compiled.value) == str(per_sample.value)
     assert _messages(tmp_path / "bag")["/joint_states"]
 
 
@@ -145,15 +146,8 @@ def test_flexible_bag_is_the_per_sample_bag_byte_for_byte(tmp_path):
     """With the observer, the plant's outputs and no velocity sensors."""
     scenario = with_values(load_scenario(CONFIG / "flexible_absmc_qf_observer.yaml"),
                            FLEX_NOISE)
-    for mode in (False, True):
-        bag = BagWriter(tmp_path / str(mode))
-        simulate(scenario, 0.3, bag=bag, per_sample=mode)
-        bag.close()
-    compiled, per_sample = _messages(tmp_path / "False"), _messages(tmp_path / "True")
-    assert sorted(compiled) == sorted(per_sample)
+    compiled = same_bags(tmp_path, scenario, 0.3)
     assert {"/observer/joint_states", "/plant/outputs"} <= set(compiled)
-    for topic, messages in per_sample.items():
-        assert compiled[topic] == messages, topic
 
 
 def test_unsupported_scenarios_name_the_missing_kernel():

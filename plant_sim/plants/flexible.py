@@ -22,6 +22,7 @@ import numpy as np
 
 from plant_sim.plants.base import PLANTS, Plant, Skeleton, check_sizes
 from robotctl_ros.kernels import flexible as kernels
+from robotctl_ros.kernels.rigid import joint_sensors
 from robotctl_ros.models.flexible_link import (
     FlexibleLinkModel,
     FlexibleLinkParams,
@@ -46,7 +47,7 @@ class FlexibleLinkPlant(Plant):
     Params = FlexibleLinkPlantParams
     output_labels = ("tip_deflection", "tip_deflection_rate", "tip_x", "tip_y")
     derivative_kernel = staticmethod(kernels.derivative)
-    sensors_kernel = staticmethod(kernels.sensors)
+    sensors_kernel = staticmethod(joint_sensors)
     outputs_kernel = staticmethod(kernels.outputs)
 
     def __init__(self, params: FlexibleLinkPlantParams):

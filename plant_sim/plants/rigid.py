@@ -16,7 +16,7 @@ from typing import ClassVar
 import numpy as np
 
 from plant_sim.plants.base import PLANTS, Plant, Skeleton
-from robotctl_ros.kernels.rigid import planar3_derivative, rigid_sensors, scara_derivative
+from robotctl_ros.kernels.rigid import joint_sensors, planar3_derivative, scara_derivative
 from robotctl_ros.models.planar3 import Planar3Model, Planar3Params
 from robotctl_ros.models.scara import ScaraModel, ScaraModelParams
 from robotctl_ros.params import REQUIRED, ParameterError, spec
@@ -48,7 +48,7 @@ class RigidArmPlant(Plant):
     """True rigid-arm dynamics (model + friction + disturbance), effort input."""
 
     Model: ClassVar[type]
-    sensors_kernel = staticmethod(rigid_sensors)
+    sensors_kernel = staticmethod(joint_sensors)
 
     def __init__(self, params):
         super().__init__(params)

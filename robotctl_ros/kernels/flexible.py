@@ -55,18 +55,6 @@ def derivative(t, x, u, p, out):
 
 
 @njit(cache=True)
-def sensors(t, x, u_applied, p, q, dq, effort, wrench):
-    """Hub angle and modal coordinates (and their rates, published only with velocity
-    sensors), the torque applied over the last period; no contact."""
-    n = q.size
-    for i in range(n):
-        q[i] = x[i]
-        dq[i] = x[n + i]
-        effort[i] = u_applied[i]
-    wrench[:] = 0.0
-
-
-@njit(cache=True)
 def outputs(t, x, p, out):
     """Tip deflection w(L) = φ(L)ᵀq [m], its rate, the tip in the fixed frame (eq. 1) [m]."""
     n = x.size // 2

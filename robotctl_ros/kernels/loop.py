@@ -133,26 +133,15 @@ def run(x0, pp, z0, pl, pr, po, xh0, period_ns, substeps, n_samples, input_kind,
         x[:] = xn
         z[:] = zn
     return n_samples, 0
+'''
 
-
-@njit(cache=True, parallel=True)
-def run_batch(x0, pp, z0, pl, pr, po, xh0, period_ns, substeps, n_samples, input_kind, draws,
-              noise_q, noise_dq, q_step, quantised, limit, state_limit, n_signals, n_outputs,
-              rec, law_status, done, status):
-    for r in prange(x0.shape[0]):
-        d, s = run(x0[r], pp[r], z0[r], pl[r], pr[r], po[r], xh0[r], period_ns, substeps,
-                   n_samples, input_kind, draws[r], noise_q[r], noise_dq[r], q_step[r],
-                   quantised[r], limit[r], state_limit, n_signals, n_outputs, rec[r],
-                   law_status[r])
-        done[r] = d
-        status[r] = s
-
-
-@njit(cache=True, nogil=True)
-def run_serial(x0, pp, z0, pl, pr, po, xh0, period_ns, substeps, n_samples, input_kind, draws,
-               noise_q, noise_dq, q_step, quantised, limit, state_limit, n_signals, n_outputs,
-               rec, law_status, done, status):
-    for r in range(x0.shape[0]):
+#: R runs of ``run``; instantiated as ``run_batch`` (numba threads) and ``run_serial``
+BATCH = '''
+@njit(cache=True, {flags})
+def {name}(x0, pp, z0, pl, pr, po, xh0, period_ns, substeps, n_samples, input_kind, draws,
+        noise_q, noise_dq, q_step, quantised, limit, state_limit, n_signals, n_outputs, rec,
+        law_status, done, status):
+    for r in {loop}(x0.shape[0]):
         d, s = run(x0[r], pp[r], z0[r], pl[r], pr[r], po[r], xh0[r], period_ns, substeps,
                    n_samples, input_kind, draws[r], noise_q[r], noise_dq[r], q_step[r],
                    quantised[r], limit[r], state_limit, n_signals, n_outputs, rec[r],
@@ -160,3 +149,4 @@ def run_serial(x0, pp, z0, pl, pr, po, xh0, period_ns, substeps, n_samples, inpu
         done[r] = d
         status[r] = s
 '''
+

@@ -131,9 +131,10 @@ def planar3_derivative(t, x, u, p, out):
 
 
 @njit(cache=True)
-def rigid_sensors(t, x, u_applied, p, q, dq, effort, wrench):
-    """What a rigid arm's joint_states carry (before sensor faults): q = x[:n], q̇ = x[n:],
-    effort = the torque applied over the last period; no contact: wrench = 0."""
+def joint_sensors(t, x, u_applied, p, q, dq, effort, wrench):
+    """What joint_states carry (before sensor faults) for a plant with state [q, q̇] and no
+    contact (the rigid arms, the flexible link): q = x[:n], q̇ = x[n:2n], effort = the torque
+    applied over the last period; wrench = 0."""
     n = q.size
     for i in range(n):
         q[i] = x[i]
