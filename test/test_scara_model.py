@@ -25,7 +25,7 @@ def test_unit_vector_of_models_file():
     # the plant's input τ = u - f(q̇, t) - τ_d(t) at u = 0: friction f and disturbance τ_d
     tau = np.empty(3)
     rigid_input(0.1, np.concatenate([q, dq]), np.zeros(3), PLANT.pack(), SCARA_MODEL_SIZE, 3,
-                tau)
+                tau, 0)
     np.testing.assert_allclose(-tau, np.array([13.086561, 7.086561, -2.913439]) + 0.993347,
                                atol=1e-6)
 

@@ -41,6 +41,9 @@ class GaussianSingletonFuzzy:
     def __call__(self, x: np.ndarray) -> np.ndarray:
         """(n,) defuzzified outputs theta^T psi(x), psi = mu / sum(mu) (kernel
         ``singleton_fuzzy``, channel by channel)."""
-        return np.array([singleton_fuzzy(float(xi), a, s, th, lo, hi) for xi, a, s, th, lo, hi
-                         in zip(x, self.alpha, self.sigma, self.theta, self.lo, self.hi,
-                                strict=True)])
+        M = self.alpha.shape[1]
+        out = np.empty(len(x))
+        for k, xk in enumerate(x):
+            p = np.concatenate([self.alpha[k], self.sigma[k], self.theta[k]])
+            out[k] = singleton_fuzzy(float(xk), p, 0, M, 2 * M, M, self.lo[k], self.hi[k])
+        return out

@@ -27,6 +27,8 @@ class GaussianRBF:
 
     def hidden(self, s: np.ndarray) -> np.ndarray:
         """(J,) activations g_j(s) for an (n,) input s (kernel ``rbf_hidden``)."""
-        g = np.empty(self.c.size)
-        rbf_hidden(np.ascontiguousarray(s, dtype=float), self.c, self.inv_two_sigma2, g)
+        s = np.ascontiguousarray(s, dtype=float)
+        J = self.c.size
+        g = np.empty(J)
+        rbf_hidden(s, s.size, np.concatenate([self.c, self.inv_two_sigma2]), 0, J, J, g)
         return g

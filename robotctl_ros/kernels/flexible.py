@@ -21,37 +21,40 @@ def model_size(N):
 
 
 @njit(cache=True)
-def accelerations(mp, x1, x2, tau, out):
+def accelerations(mp, x1, a1, x2, a2, tau, out, at):
     """ẍ1 = [θ̈, q̈] of eq. (12) by the Schur complement of M's identity block, r = [τ, 0..] -
-    V x2 - F - K:  θ̈ = (τ - 2 θ̇ qᵀq̇ - b θ̇ - hᵀ r_q) / (J_t + qᵀq - hᵀh),  q̈ = r_q - h θ̈."""
+    V x2 - F - K:  θ̈ = (τ - 2 θ̇ qᵀq̇ - b θ̇ - hᵀ r_q) / (J_t + qᵀq - hᵀh),  q̈ = r_q - h θ̈;
+    x1, x2 read from offsets a1, a2, ẍ1 written to out[at:] (vectors as array + offset: a
+    view per call costs more than this equation)."""
     N = int(mp[0])
     J_t, b, hh = mp[1], mp[2], mp[3]
-    h, D, k = mp[4:4 + N], mp[4 + N:4 + N + N * N], mp[4 + N + N * N:4 + 2 * N + N * N]
-    dth = x2[0]
+    h, D, k = 4, 4 + N, 4 + N + N * N
+    dth = x2[a2]
     qq = 0.0
     qdq = 0.0
     hr = 0.0
     for i in range(N):
-        qi = x1[1 + i]
+        qi = x1[a1 + 1 + i]
         qq += qi * qi
-        qdq += qi * x2[1 + i]
-        r = (dth * dth - k[i]) * qi
+        qdq += qi * x2[a2 + 1 + i]
+        r = (dth * dth - mp[k + i]) * qi
         for j in range(N):
-            r -= D[i * N + j] * x2[1 + j]
-        out[1 + i] = r
-        hr += h[i] * r
+            r -= mp[D + i * N + j] * x2[a2 + 1 + j]
+        out[at + 1 + i] = r
+        hr += mp[h + i] * r
     ddth = (tau - 2.0 * dth * qdq - b * dth - hr) / (J_t + qq - hh)
-    out[0] = ddth
+    out[at] = ddth
     for i in range(N):
-        out[1 + i] = out[1 + i] - h[i] * ddth
+        out[at + 1 + i] = out[at + 1 + i] - mp[h + i] * ddth
 
 
 @njit(cache=True)
 def derivative(t, x, u, p, out):
     """ẋ = [ẋ1, ẍ1] of the plant; only the hub torque u[0] acts."""
     n = x.size // 2
-    out[:n] = x[n:]
-    accelerations(p, x[:n], x[n:], u[0], out[n:])
+    for i in range(n):
+        out[i] = x[n + i]
+    accelerations(p, x, 0, x, n, u[0], out, n)
 
 
 @njit(cache=True)
@@ -74,15 +77,14 @@ def outputs(t, x, p, out):
 
 
 @njit(cache=True)
-def observer_derivative(x_hat, x1, tau, p, out):
+def observer_derivative(x_hat, x1, tau, p, mp, out):
     """x̂̇ of eq. (38) at measured positions x1 and applied hub torque τ [N·m]."""
     n = x1.size
-    K01, K02, mp = p[2:2 + n], p[2 + n:2 + 2 * n], p[2 + 2 * n:]
-    accelerations(mp, x1, x_hat[n:], tau, out[n:])
+    accelerations(mp, x1, 0, x_hat, n, tau, out, n)
     for i in range(n):
         err = x1[i] - x_hat[i]
-        out[i] = x_hat[n + i] + K01[i] * err
-        out[n + i] = out[n + i] + K02[i] * err
+        out[i] = x_hat[n + i] + p[2 + i] * err
+        out[n + i] = out[n + i] + p[2 + n + i] * err
 
 
 @njit(cache=True)
@@ -94,6 +96,7 @@ def observer_advance(dt, x1_0, x1, tau, p, x_hat, work):
     h = dt / steps
     k1, k2, k3, k4, xs = work[0], work[1], work[2], work[3], work[4]
     a, m, b, slope = work[5, :n], work[6, :n], work[7, :n], work[5, n:]
+    mp = p[2 + 2 * n:]
     for i in range(n):
         slope[i] = (x1[i] - x1_0[i]) / dt
     for step in range(steps):
@@ -102,11 +105,11 @@ def observer_advance(dt, x1_0, x1, tau, p, x_hat, work):
             a[i] = x1_0[i] + slope[i] * t_a
             m[i] = x1_0[i] + slope[i] * (t_a + 0.5 * h)
             b[i] = x1_0[i] + slope[i] * (t_a + h)
-        observer_derivative(x_hat, a, tau, p, k1)
+        observer_derivative(x_hat, a, tau, p, mp, k1)
         axpy(x_hat, 0.5 * h, k1, xs)
-        observer_derivative(xs, m, tau, p, k2)
+        observer_derivative(xs, m, tau, p, mp, k2)
         axpy(x_hat, 0.5 * h, k2, xs)
-        observer_derivative(xs, m, tau, p, k3)
+        observer_derivative(xs, m, tau, p, mp, k3)
         axpy(x_hat, h, k3, xs)
-        observer_derivative(xs, b, tau, p, k4)
+        observer_derivative(xs, b, tau, p, mp, k4)
         rk4_combine(x_hat, k1, k2, k3, k4, h, x_hat)

@@ -6,6 +6,8 @@ Packed model parameters ``mp``:
     SCARA  (5):  a = (m1+m2+m3) l1² + (m2+m3) l2², b = (m2+m3) l1 l2, c = (m2+m3) l2², m3, m3 g
     planar (9):  a, b, c, β1, β2, β3, γ1, γ2, γ3 (eqs. 3.33-3.42 of seed 001)
 Packed plant parameters ``p`` = [mp, F_v (n), F_c (n), F_t (n), ω_f, D (n), ω_d].
+Vectors are passed as (array, offset) and read element by element: an array view per call
+costs more than these 3-joint equations.
 """
 from __future__ import annotations
 
@@ -19,25 +21,26 @@ PLANAR3_MODEL_SIZE = 9
 
 
 @njit(cache=True)
-def scara_forward_dynamics(mp, q, dq, tau, ddq):
-    """q̈ = M⁻¹ (τ - C q̇ - G) of the SCARA, using the block structure of M (2×2 block + m3);
-    ddq may be tau (all of τ is read first)."""
+def scara_forward_dynamics(mp, q, qo, dq, dqo, tau, to, ddq, do):
+    """q̈ = M⁻¹ (τ - C q̇ - G) of the SCARA, using the block structure of M (2×2 block + m3),
+    from q, q̇, τ at offsets qo, dqo, to into ddq at do (which may be τ's: τ is read first)."""
     a, b, c, m3, g3 = mp[0], mp[1], mp[2], mp[3], mp[4]
-    t0, t1, t2 = tau[0], tau[1], tau[2]
-    c2, s2 = math.cos(q[1]), math.sin(q[1])
+    t0, t1, t2 = tau[to], tau[to + 1], tau[to + 2]
+    dq0, dq1 = dq[dqo], dq[dqo + 1]
+    c2, s2 = math.cos(q[qo + 1]), math.sin(q[qo + 1])
     bc, h = b * c2, b * s2
     m11, m12, m22 = a + 2.0 * bc, c + bc, c
-    r0 = t0 + h * dq[1] * (2.0 * dq[0] + dq[1])
-    r1 = t1 - h * dq[0] * dq[0]
+    r0 = t0 + h * dq1 * (2.0 * dq0 + dq1)
+    r1 = t1 - h * dq0 * dq0
     det = m11 * m22 - m12 * m12
-    ddq[0] = (m22 * r0 - m12 * r1) / det
-    ddq[1] = (m11 * r1 - m12 * r0) / det
-    ddq[2] = (t2 - g3) / m3
+    ddq[do] = (m22 * r0 - m12 * r1) / det
+    ddq[do + 1] = (m11 * r1 - m12 * r0) / det
+    ddq[do + 2] = (t2 - g3) / m3
 
 
 @njit(cache=True)
-def solve3_sym(m11, m12, m13, m22, m23, m33, r0, r1, r2, out):
-    """out = M⁻¹ r for a symmetric positive definite 3×3 M (Cholesky, LDLᵀ form)."""
+def solve3_sym(m11, m12, m13, m22, m23, m33, r0, r1, r2, out, at):
+    """out[at:at+3] = M⁻¹ r for a symmetric positive definite 3×3 M (LDLᵀ)."""
     d1 = m11
     l21 = m12 / d1
     l31 = m13 / d1
@@ -50,18 +53,19 @@ def solve3_sym(m11, m12, m13, m22, m23, m33, r0, r1, r2, out):
     x2 = y2 / d3
     x1 = y1 / d2 - l32 * x2
     x0 = y0 / d1 - l21 * x1 - l31 * x2
-    out[0], out[1], out[2] = x0, x1, x2
+    out[at], out[at + 1], out[at + 2] = x0, x1, x2
 
 
 @njit(cache=True)
-def planar3_terms(mp, th, dth):
+def planar3_terms(mp, th, tho, dth, dtho):
     """M(θ) (upper triangle m11, m12, m13, m22, m23, m33), C(θ, θ̇) θ̇ and G(θ) of the planar
-    RRR arm (eqs. 3.33-3.42)."""
+    RRR arm (eqs. 3.33-3.42), θ and θ̇ at offsets tho, dtho."""
     a, b, c, b1, b2, b3, g1, g2, g3 = (mp[0], mp[1], mp[2], mp[3], mp[4], mp[5], mp[6],
                                        mp[7], mp[8])
-    d1, d2, d3 = dth[0], dth[1], dth[2]
-    c2, c3, c23 = math.cos(th[1]), math.cos(th[2]), math.cos(th[1] + th[2])
-    s2, s3, s23 = math.sin(th[1]), math.sin(th[2]), math.sin(th[1] + th[2])
+    q0, q1, q2 = th[tho], th[tho + 1], th[tho + 2]
+    d1, d2, d3 = dth[dtho], dth[dtho + 1], dth[dtho + 2]
+    c2, c3, c23 = math.cos(q1), math.cos(q2), math.cos(q1 + q2)
+    s2, s3, s23 = math.sin(q1), math.sin(q2), math.sin(q1 + q2)
     m12 = b2 + a * c2 + b * c23 + 2 * c * c3
     m13 = b3 + b * c23 + c * c3
     m23 = b3 + c * c3
@@ -74,8 +78,8 @@ def planar3_terms(mp, th, dth):
     cd0 = (-A * d2 - B * d3) * d1 + (-A * (d1 + d2) - B * d3) * d2 + (-B * (d1 + d2 + d3)) * d3
     cd1 = (A * d1 - S * d3) * d1 + (-S * d3) * d2 + (-S * (d1 + d2 + d3)) * d3
     cd2 = (B * d1 + S * d2) * d1 + (S * (d1 + d2)) * d2
-    k1, k12 = math.cos(th[0]), math.cos(th[0] + th[1])
-    k123 = math.cos(th[0] + th[1] + th[2])
+    k1, k12 = math.cos(q0), math.cos(q0 + q1)
+    k123 = math.cos(q0 + q1 + q2)
     G0 = g1 * k1 + g2 * k12 + g3 * k123
     G1 = g2 * k12 + g3 * k123
     G2 = g3 * k123
@@ -83,17 +87,19 @@ def planar3_terms(mp, th, dth):
 
 
 @njit(cache=True)
-def planar3_forward_dynamics(mp, th, dth, tau, ddth):
-    """θ̈ = M⁻¹ (τ - C θ̇ - G) of the planar RRR arm; ddth may be tau."""
-    t0, t1, t2 = tau[0], tau[1], tau[2]
-    m11, m12, m13, m22, m23, m33, cd0, cd1, cd2, G0, G1, G2 = planar3_terms(mp, th, dth)
-    solve3_sym(m11, m12, m13, m22, m23, m33, t0 - cd0 - G0, t1 - cd1 - G1, t2 - cd2 - G2, ddth)
+def planar3_forward_dynamics(mp, th, tho, dth, dtho, tau, to, ddth, do):
+    """θ̈ = M⁻¹ (τ - C θ̇ - G) of the planar RRR arm (offsets as the SCARA's)."""
+    t0, t1, t2 = tau[to], tau[to + 1], tau[to + 2]
+    m11, m12, m13, m22, m23, m33, cd0, cd1, cd2, G0, G1, G2 = planar3_terms(mp, th, tho, dth,
+                                                                            dtho)
+    solve3_sym(m11, m12, m13, m22, m23, m33, t0 - cd0 - G0, t1 - cd1 - G1, t2 - cd2 - G2, ddth,
+               do)
 
 
 @njit(cache=True)
 def planar3_inverse_dynamics(mp, th, dth, acc, tau):
     """τ = M(θ) a + C(θ, θ̇) θ̇ + G(θ) of the planar RRR arm."""
-    m11, m12, m13, m22, m23, m33, cd0, cd1, cd2, G0, G1, G2 = planar3_terms(mp, th, dth)
+    m11, m12, m13, m22, m23, m33, cd0, cd1, cd2, G0, G1, G2 = planar3_terms(mp, th, 0, dth, 0)
     a0, a1, a2 = acc[0], acc[1], acc[2]
     tau[0] = (m11 * a0 + m12 * a1 + m13 * a2) + cd0 + G0
     tau[1] = (m12 * a0 + m22 * a1 + m23 * a2) + cd1 + G1
@@ -101,33 +107,35 @@ def planar3_inverse_dynamics(mp, th, dth, acc, tau):
 
 
 @njit(cache=True)
-def rigid_input(t, x, u, p, off, n, tau):
-    """τ = u - f(q̇, t) - τ_d(t) with f_i = F_v,i q̇_i + F_c,i sgn(q̇_i) + F_t,i sin(ω_f t),
-    τ_d,i = D_i sin(ω_d t); friction and disturbance parameters at p[off:]."""
+def rigid_input(t, x, u, p, off, n, tau, at):
+    """τ = u - f(q̇, t) - τ_d(t) into tau[at:at+n], f_i = F_v,i q̇_i + F_c,i sgn(q̇_i) +
+    F_t,i sin(ω_f t), τ_d,i = D_i sin(ω_d t); friction and disturbance parameters at p[off:]."""
     sf = math.sin(p[off + 3 * n] * t)
     sd = math.sin(p[off + 4 * n + 1] * t)
     for i in range(n):
         dq = x[n + i]
         f = p[off + i] * dq + p[off + n + i] * np.sign(dq) + p[off + 2 * n + i] * sf
-        tau[i] = u[i] - f - p[off + 3 * n + 1 + i] * sd
+        tau[at + i] = u[i] - f - p[off + 3 * n + 1 + i] * sd
 
 
 @njit(cache=True)
 def scara_derivative(t, x, u, p, out):
     """ẋ = [q̇, q̈] of the SCARA plant (seed 000)."""
     n = 3
-    rigid_input(t, x, u, p, SCARA_MODEL_SIZE, n, out[n:])
-    scara_forward_dynamics(p, x[:n], x[n:], out[n:], out[n:])
-    out[:n] = x[n:]
+    rigid_input(t, x, u, p, SCARA_MODEL_SIZE, n, out, n)
+    scara_forward_dynamics(p, x, 0, x, n, out, n, out, n)
+    for i in range(n):
+        out[i] = x[n + i]
 
 
 @njit(cache=True)
 def planar3_derivative(t, x, u, p, out):
     """ẋ = [θ̇, θ̈] of the planar RRR plant (seed 001)."""
     n = 3
-    rigid_input(t, x, u, p, PLANAR3_MODEL_SIZE, n, out[n:])
-    planar3_forward_dynamics(p, x[:n], x[n:], out[n:], out[n:])
-    out[:n] = x[n:]
+    rigid_input(t, x, u, p, PLANAR3_MODEL_SIZE, n, out, n)
+    planar3_forward_dynamics(p, x, 0, x, n, out, n, out, n)
+    for i in range(n):
+        out[i] = x[n + i]
 
 
 @njit(cache=True)

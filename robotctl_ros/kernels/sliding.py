@@ -19,18 +19,12 @@ from robotctl_ros.kernels.blocks import rbf_hidden, singleton_fuzzy
 
 
 @njit(cache=True)
-def surface(q, dq, qd, dqd, lam, s):
-    """s = (q̇ - q̇_d) + λ (q - q_d)."""
-    for i in range(q.size):
-        s[i] = (dq[i] - dqd[i]) + lam[i] * (q[i] - qd[i])
-
-
-@njit(cache=True)
 def smc_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u, signals):
-    """u = -K sgn(s) (seed 000, eq. (5)); p = [λ (n), K (n)]; signals: s."""
+    """u = -K sgn(s), s = (q̇ - q̇_d) + λ (q - q_d) (seed 000, eq. (5)); p = [λ (n), K (n)];
+    signals: s."""
     n = q.size
-    surface(q, dq, qd, dqd, p[:n], signals)
     for i in range(n):
+        signals[i] = (dq[i] - dqd[i]) + p[i] * (q[i] - qd[i])
         u[i] = -p[n + i] * np.sign(signals[i])
     return 0
 
@@ -45,22 +39,21 @@ def rbfnn_fsmc_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next,
     """
     n, J, M = int(p[0]), int(p[1]), int(p[2])
     a, ts_eta = p[3], p[4]
-    o = 5
-    lam = p[o:o + n]
-    o += n
-    nm = n * M
-    alpha, sigma, theta = p[o:o + nm], p[o + nm:o + 2 * nm], p[o + 2 * nm:o + 3 * nm]
-    o += 3 * n * M
-    lo, hi = p[o:o + n], p[o + n:o + 2 * n]
-    o += 2 * n
-    c, inv2s2, g = p[o:o + J], p[o + J:o + 2 * J], work[:J]
-    s = signals[:n]
-    surface(q, dq, qd, dqd, lam, s)
-    rbf_hidden(s, c, inv2s2, g)
+    lam = 5
+    alpha = lam + n
+    sigma, theta = alpha + n * M, alpha + 2 * n * M
+    lo = alpha + 3 * n * M
+    hi = lo + n
+    c = hi + n
+    inv2s2 = c + J
+    s, g = signals, work
+    for i in range(n):
+        s[i] = (dq[i] - dqd[i]) + p[lam + i] * (q[i] - qd[i])
+    rbf_hidden(s, n, p, c, inv2s2, J, g)
     w2 = 0.0
     for k in range(n):
-        K = singleton_fuzzy(s[k], alpha[k * M:(k + 1) * M], sigma[k * M:(k + 1) * M],
-                            theta[k * M:(k + 1) * M], lo[k], hi[k])
+        K = singleton_fuzzy(s[k], p, alpha + k * M, sigma + k * M, theta + k * M, M,
+                            p[lo + k], p[hi + k])
         u_c = -K * math.tanh(0.5 * a * s[k])
         u_eq = 0.0
         for j in range(J):

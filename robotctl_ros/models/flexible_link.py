@@ -113,8 +113,8 @@ class FlexibleLinkModel:
         for every q, so M is positive definite everywhere, models file A.5.2); kernel
         ``accelerations``."""
         out = np.empty(self.n)
-        accelerations(self._packed, np.asarray(x1, float), np.asarray(x2, float), float(tau),
-                      out)
+        accelerations(self._packed, np.asarray(x1, float), 0, np.asarray(x2, float), 0,
+                      float(tau), out, 0)
         return out
 
     def parameters(self) -> np.ndarray:

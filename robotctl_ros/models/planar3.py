@@ -179,8 +179,8 @@ class Planar3Model:
     def forward_dynamics(self, th: np.ndarray, dth: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """θ̈ = M⁻¹ (τ - C θ̇ - G) (kernel ``planar3_forward_dynamics``)."""
         ddth = np.empty(3)
-        planar3_forward_dynamics(self.pack(), np.asarray(th, float), np.asarray(dth, float),
-                                 np.asarray(tau, float), ddth)
+        planar3_forward_dynamics(self.pack(), np.asarray(th, float), 0, np.asarray(dth, float),
+                                 0, np.asarray(tau, float), 0, ddth, 0)
         return ddth
 
     def energy(self, th: np.ndarray, dth: np.ndarray) -> float:

@@ -74,8 +74,8 @@ class ScaraModel:
     def forward_dynamics(self, q: np.ndarray, dq: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """q̈ = M⁻¹ (τ - C q̇ - G) (kernel ``scara_forward_dynamics``)."""
         ddq = np.empty(3)
-        scara_forward_dynamics(self.pack(), np.asarray(q, float), np.asarray(dq, float),
-                               np.asarray(tau, float), ddq)
+        scara_forward_dynamics(self.pack(), np.asarray(q, float), 0, np.asarray(dq, float), 0,
+                               np.asarray(tau, float), 0, ddq, 0)
         return ddq
 
     def joint_points(self, q: np.ndarray) -> np.ndarray:
