@@ -42,6 +42,13 @@ from robotctl_ros.runner import simulate
 from robotctl_ros.scenario import load_scenario
 path, seconds, per_sample = sys.argv[1], float(sys.argv[2]), sys.argv[3] == "1"
 kw = {"per_sample": True} if per_sample else {}
+
+
+def _timed(fn):
+    t = time.perf_counter()
+    fn()
+    return time.perf_counter() - t
+
 s = load_scenario(path)
 import robotctl_ros  # (the tree measured is the working directory)
 assert robotctl_ros.__file__.startswith(str(Path.cwd())), robotctl_ros.__file__
@@ -54,7 +61,15 @@ for _ in range(2):
         bag = BagWriter(Path(tmp) / "bag")
         t = time.perf_counter(); simulate(s, seconds, bag=bag, **kw); bag.close()
         best_bag = min(best_bag, time.perf_counter() - t)
-print(json.dumps({"first": first, "sim": best_sim, "bag": best_bag}))
+loop = float("nan")
+if not per_sample and not os.environ.get("BENCH_BASELINE"):
+    from robotctl_ros.compiled import CompiledLoop, unsupported
+    if unsupported(s) is None:        # the compiled loop alone, without building the scenario
+        c = CompiledLoop(s)
+        n = s.samples(seconds)
+        packed = c.pack(n)
+        loop = min(_timed(lambda: c.run_rows(n, packed)) for _ in range(3))
+print(json.dumps({"first": first, "sim": best_sim, "bag": best_bag, "loop": loop}))
 '''
 
 BATCH = r'''
@@ -130,6 +145,9 @@ def main() -> None:
                       f"{args.seconds / r['bag']:>8.1f} {ref['sim'] / r['sim']:>10.1f} "
                       f"{ref['bag'] / r['bag']:>7.1f}")
             if "compiled" in rows:
+                loop = rows["compiled"]["loop"]
+                print(f"{'':<30} the compiled loop alone: {loop / n * 1e6:.2f} us/sample, "
+                      f"{args.seconds / loop:.0f}x real time")
                 with tempfile.TemporaryDirectory() as cache:
                     cold = run(TIMING, [path, "0.01", "0"], cache=cache)
                     warm = run(TIMING, [path, "0.01", "0"], cache=cache)
