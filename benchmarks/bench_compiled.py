@@ -29,6 +29,7 @@ from common import REPO
 
 SCENARIOS = ("scara_rbfnn_fsmc", "scara_smc", "planar_ismc_perturbed",
              "planar_afismc_perturbed", "flexible_absmc_blf_observer", "puma_fs_impedance",
+             "puma_voltage_impedance",
              "two_link_flexible_impedance")
 
 TIMING = r'''

@@ -45,14 +45,16 @@ def unsupported(scenario: Scenario) -> str | None:
         return f"plant '{plant.kind}' has no compiled sensors and derivative"
     if plant.output_labels and plant.outputs_kernel is None:
         return f"plant '{plant.kind}' has no compiled outputs"
+    if plant.truth_labels and plant.truth_kernel is None:
+        return f"plant '{plant.kind}' has no compiled ground truth"
     if loop.law.step_kernel is None:
         return f"law '{loop.law.kind}' has no compiled step"
+    if loop.law.compiled_unsupported() is not None:
+        return loop.law.compiled_unsupported()
     if loop.reference.sample_kernel is None:
         return f"reference '{loop.reference.kind}' has no compiled sample"
     if observer is not None and observer.joint_names != plant.joint_names:
         return "an observer of other joints than the plant's"
-    if tuple(loop.reference_names) != plant.joint_names:
-        return "a task-space reference"
     if any(getattr(sim.faults, key) for key in REALTIME_ONLY):
         return "message faults (realtime only)"
     return None
@@ -113,15 +115,23 @@ class CompiledLoop:
         self.module = loop_module(tag, type(plant).derivative_kernel,
                                   type(plant).sensors_kernel,
                                   type(plant).outputs_kernel if plant.output_labels else None,
-                                  type(law).step_kernel, law.work_size,
+                                  type(plant).truth_kernel if plant.truth_labels else None,
+                                  plant.work_size, type(law).step_kernel, law.work_size,
                                   type(ref).sample_kernel,
                                   observer_advance if self.observer is not None else None)
         self.period_ns = period_ns(self.sim_params.period_s)
         self.input_kind = INPUTS[scenario.run.controller_input]
         n = plant.n
         self.n_signals, self.n_outputs = len(self.loop.signal_labels), len(plant.output_labels)
-        widths = {"nx": plant.initial_state().size, "n": n, "6": 6, "m": self.n_signals,
-                  "o": self.n_outputs, "e": n if self.observer is not None else 0}
+        self.n_truth = len(plant.truth_labels)
+        self.n_ref = len(self.loop.reference_names)
+        widths = {"nx": plant.initial_state().size, "n": n, "r": self.n_ref, "6": 6,
+                  "m": self.n_signals,
+                  "o": self.n_outputs, "g": self.n_truth,
+                  "e": n if self.observer is not None else 0}
+        # the ground-truth coordinates the record tracks: the reference's (joints or a pose)
+        self.truth_names = plant.joint_names + plant.truth_labels
+        self.tracked = [self.truth_names.index(c) for c in self.loop.reference_names]
         self.columns: dict[str, slice] = {}
         c = 0
         for name, width in COLUMNS:
@@ -134,10 +144,11 @@ class CompiledLoop:
         return pack(scenario or self.scenario, n_samples)
 
     def _args(self, n_samples: int) -> tuple:
-        return (self.period_ns, self.sim_params.substeps, n_samples, self.input_kind)
+        return (self.period_ns, self.sim_params.substeps, n_samples, self.input_kind,
+                self.n_ref)
 
     def _rest(self) -> tuple:
-        return (STATE_LIMIT, self.n_signals, self.n_outputs)
+        return (STATE_LIMIT, self.n_signals, self.n_outputs, self.n_truth)
 
     def run_rows(self, n_samples: int, packed: Packed | None = None
                  ) -> tuple[np.ndarray, int, int]:
@@ -207,13 +218,20 @@ class CompiledLoop:
         """The RunRecord of (complete) record rows, as the per-sample runner builds it."""
         c, n = self.columns, len(rec)
         t = (np.arange(n, dtype=np.int64) * self.period_ns) * 1e-9
+        q_true, dq_true = self.truth(rec)
         return RunRecord(self.loop.reference_names, self.sim_params.period_s, t,
-                         rec[:, c["q_true"]].copy(), rec[:, c["dq_true"]].copy(),
+                         q_true[:, self.tracked], dq_true[:, self.tracked],
                          rec[:, c["u"]].copy(), rec[:, c["qd"]].copy(), rec[:, c["dqd"]].copy(),
                          self.loop.signal_labels, rec[:, c["signals"]].copy(),
                          self.plant.output_labels, rec[:, c["outputs"]].copy(),
                          rec[:, c["dq_est"]].copy() if self.observer is not None else None,
                          self.plant.joint_names)
+
+    def truth(self, rec: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The ground truth of the rows: positions and rates of ``truth_names``."""
+        c = self.columns
+        return (np.hstack([rec[:, c["q_true"]], rec[:, c["truth_q"]]]),
+                np.hstack([rec[:, c["dq_true"]], rec[:, c["truth_dq"]]]))
 
     def write_bag(self, bag: BagWriter, rec: np.ndarray) -> None:
         """The run's contract messages from its record rows, as the per-sample runner writes
@@ -224,12 +242,11 @@ class CompiledLoop:
         sink = OfflineBag(bag, topic, [t for t in self.scenario.topics() if t != "/diagnostics"])
         n = len(rec)
         stamps = np.arange(n, dtype=np.int64) * self.period_ns
-        truth_names = plant.ground_truth(plant.initial_state())[0]
         js = cdr.joint_state_block
         messages = [
             ("/clock", cdr.clock_block(stamps)),
-            ("/ground_truth/joint_states", js(stamps, truth_names, rec[:, c["q_true"]],
-                                              rec[:, c["dq_true"]], rec[:, c["u_applied"]])),
+            ("/ground_truth/joint_states", js(stamps, self.truth_names, *self.truth(rec),
+                                              rec[:, c["u_applied"]])),
             ("/wrench", cdr.wrench_stamped_block(stamps, rec[:, c["wrench"]],
                                                  plant.wrench_frame))]
         if plant.output_labels:

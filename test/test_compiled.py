@@ -56,6 +56,15 @@ FLEX_NOISE = {"plant_sim.faults.seed": 3, "plant_sim.faults.sensor_noise_std": [
     ("flexible_absmc_qf", 0.5, {"plant_sim.substeps": 2}),
     ("flexible_absmc_blf", 0.5, {"controller.law.cancel_coupling": True,
                                  "controller.law.sigma": 0.1}),
+    ("puma_fs_impedance", 0.4, {}),            # (the wall is touched at 0.27 s)
+    ("puma_voltage_impedance", 0.4, {"plant_sim.faults.seed": 2,
+                                     "plant_sim.faults.sensor_noise_std": [1e-4]}),
+    ("two_link_flexible_impedance", 2.5, {}),   # (the force acts from 1 s)
+    ("two_link_flexible_impedance", 1.5, {"controller.law.tau2": "scalar",
+                                          "controller.law.K_v": [0.5] * 4,
+                                          "plant_sim.faults.seed": 4,
+                                          "plant_sim.faults.sensor_noise_std": [1e-5]}),
+    ("two_link_rigid_impedance", 2.5, {}),
 ])
 def test_compiled_run_equals_per_sample_run(name, seconds, overrides):
     scenario = with_values(load_scenario(CONFIG / f"{name}.yaml"), overrides)
@@ -150,9 +159,23 @@ def test_flexible_bag_is_the_per_sample_bag_byte_for_byte(tmp_path):
     assert {"/observer/joint_states", "/plant/outputs"} <= set(compiled)
 
 
-def test_unsupported_scenarios_name_the_missing_kernel():
-    why = unsupported(load_scenario(CONFIG / "puma_fs_impedance.yaml"))
-    assert why is not None and "has no compiled" in why
+def test_puma_bag_is_the_per_sample_bag_byte_for_byte(tmp_path):
+    """Voltages, currents as effort, the wall's wrench, the task pose in the ground truth."""
+    scenario = load_scenario(CONFIG / "puma_fs_impedance.yaml")
+    compiled = same_bags(tmp_path, scenario, 0.3)
+    assert {"/ground_truth/joint_states", "/wrench", "/plant/outputs"} <= set(compiled)
+
+
+def test_unsupported_scenarios_say_why_and_run_per_sample():
+    """τ2 = lqr designed at the first sample's posture is a Python step of the law: such a run
+    goes through the per-sample loop, with the same result as the design posture given."""
+    given = load_scenario(CONFIG / "two_link_flexible_impedance.yaml")
+    lazy = with_values(given, {"controller.law.design_posture": []})
+    assert "law.design_posture" in unsupported(lazy)
+    assert_records_equal(simulate(lazy, 0.3), simulate(given, 0.3))
+    realtime_only = with_values(SCARA, {"plant_sim.faults.drop_probability": 0.1,
+                                        "plant_sim.mode": "realtime"})
+    assert "realtime only" in unsupported(realtime_only)
 
 
 def test_kernel_cache_is_reused_and_keyed_by_the_sources(tmp_path):

@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 
 from plant_sim.integrators import rk4_zoh
-from robotctl_ros.models.pmdc import PmdcDrives
 from robotctl_ros.scenario import load_scenario
 
 Q0 = np.array([2.3358, 1.5480, 0.1431, -1.6952, 0.7725, -0.6125])
@@ -86,33 +85,66 @@ def test_gravity_is_the_gradient_of_the_potential_energy(model):
 
 
 def test_motor_locked_rotor_and_free_running_steady_states(plant):
-    """Locked rotor (q̇ = 0): I_a → V/R, joint torque K_m V/(R r). Free running (the motor and
-    its rotor alone, no link): θ̇_m → K_m V / (R B_m + K_m K_b), I_a → B_m θ̇_m / K_m."""
-    drives = PmdcDrives(plant.params.motors, 6)
+    """The plant's motor equations (its derivative kernel) against the Pinocchio model with the
+    rotor armature. Locked rotor (q̇ = 0): I_a → V/R and the joint torque K_m V/(R r) drives
+    the links. Free running (θ̇_m = K_m V / (R B_m + K_m K_b), I_a = B_m θ̇_m / K_m): İ_a = 0
+    and the motors give the links no torque. The amplifier clamps at ±v_max."""
     p = plant.params.motors
     V = np.full(6, 12.0)
     R, Km, Kb, Bm, r = (np.array(getattr(p, k)) for k in ("R", "K_m", "K_b", "B_m", "r"))
+    q0 = np.array(plant.params.q0)
 
     def locked(t, I, u):
-        return drives.current_rate(drives.applied(u), I, np.zeros(6))
+        return plant.derivative(t, np.concatenate([q0, np.zeros(6), I]), u)[12:]
     I = np.zeros(6)
     for _ in range(200):  # 20 ms = 25 electrical time constants
         I = rk4_zoh(locked, 0.0, I, V, 1e-4, 1)
     np.testing.assert_allclose(I, V / R, rtol=1e-9)
-    np.testing.assert_allclose(drives.joint_torque(I, np.zeros(6)), Km * V / (R * r), rtol=1e-9)
+    x = np.concatenate([q0, np.zeros(6), V / R])
+    np.testing.assert_allclose(plant.derivative(0.0, x, V)[6:12], plant.model.forward_dynamics(
+        q0, np.zeros(6), Km * V / (R * r)), rtol=1e-12, atol=1e-12)
 
-    def free(t, x, u):  # x = [q, q̇, I]; reflected rotor inertia J_m r⁻² is the only load
-        dq, I = x[6:12], x[12:]
-        return np.concatenate([dq, drives.joint_torque(I, dq) / drives.armature,
-                               drives.current_rate(drives.applied(u), I, dq)])
-    x = np.zeros(18)
-    for _ in range(3000):  # 3 s, > 10 mechanical time constants
-        x = rk4_zoh(free, 0.0, x, V, 1e-3, 4)
     speed = Km * V / (R * Bm + Km * Kb)
-    np.testing.assert_allclose(x[6:12] / r, speed, rtol=1e-6)
-    np.testing.assert_allclose(x[12:], Bm * speed / Km, rtol=1e-6)
-    np.testing.assert_allclose(drives.applied(np.array([-80.0, -60, 0, 59, 60, 90])),
-                               [-60, -60, 0, 59, 60, 60])
+    x = np.concatenate([q0, r * speed, Bm * speed / Km])
+    d = plant.derivative(0.0, x, V)
+    np.testing.assert_allclose(d[12:], 0.0, atol=1e-12)
+    np.testing.assert_allclose(d[6:12], plant.model.forward_dynamics(q0, r * speed, np.zeros(6)),
+                               rtol=1e-12, atol=1e-12)
+    u = np.array([-80.0, -60, 0, 59, 60, 90])
+    np.testing.assert_array_equal(plant.derivative(0.0, x, u),
+                                  plant.derivative(0.0, x, np.clip(u, -60, 60)))
+
+
+def test_compiled_dynamics_equal_pinocchio_at_random_states(plant):
+    """The kernels' D(q) + J_m r⁻², C q̇ + g, q̈ (composite bodies, Newton-Euler, Cholesky),
+    pose and J_a equal Pinocchio's CRBA, RNEA, ABA and frame Jacobian to <= 1e-10 relative."""
+    from robotctl_ros.kernels import puma as kernels
+    ref = plant.model
+    mp, w = ref.pack(), np.zeros(kernels.PLANT_WORK)
+    arm = plant.drives.armature
+    rng = np.random.default_rng(4)
+    for _ in range(200):
+        q, dq, tau = rng.uniform(-np.pi, np.pi, 6), rng.normal(scale=3.0, size=6), \
+            rng.normal(scale=20.0, size=6)
+        D, b = np.empty(36), np.empty(6)
+        kernels.mass_and_bias(mp, q, dq, arm, w, D, b)
+        D_ref = ref.mass_matrix(q)
+        np.testing.assert_allclose(D.reshape(6, 6), D_ref, rtol=0,
+                                   atol=1e-10 * np.abs(D_ref).max())
+        b_ref = ref.bias(q, dq)
+        np.testing.assert_allclose(b, b_ref, rtol=0, atol=1e-10 * np.abs(b_ref).max())
+        ddq = tau.copy()
+        kernels.frames(mp, q, 0, w, 0)
+        kernels.forward_dynamics(mp, dq, 0, arm, 0, w, ddq, 0)
+        ddq_ref = ref.forward_dynamics(q, dq, tau)
+        np.testing.assert_allclose(ddq, ddq_ref, rtol=0, atol=1e-10 * np.abs(ddq_ref).max())
+        pose_ref, J_ref = ref.analytical_jacobian(q)
+        x, J = np.empty(6), np.empty(36)
+        kernels.pose(w, 0, x, 0)
+        kernels.analytical_jacobian(w, 0, x, 0, J, 0)
+        np.testing.assert_allclose(x, pose_ref, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(J.reshape(6, 6), J_ref, rtol=0,
+                                   atol=1e-10 * np.abs(J_ref).max())
 
 
 def test_euler_rate_matrix_inverse_in_closed_form():

@@ -10,6 +10,7 @@ import pytest
 
 from conftest import CONFIG
 from robotctl_ros.cli import main
+from robotctl_ros.compiled import unsupported
 from robotctl_ros.params import ParameterError
 from robotctl_ros.scenario import load_scenario, with_values
 from robotctl_ros.sweep.engine import Progress, run_sweep
@@ -126,8 +127,10 @@ def test_dask_cluster_gives_the_local_table_bit_for_bit(tmp_path):
 
 
 def test_scenarios_without_a_compiled_loop_run_per_sample_in_processes(tmp_path):
-    scenario = load_scenario(CONFIG / "puma_voltage_impedance.yaml")
-    p = plan("plant_sim.plant.wall.k_e=uniform(4000,6000)", n=2, scenario=scenario)
+    scenario = with_values(load_scenario(CONFIG / "two_link_flexible_impedance.yaml"),
+                           {"controller.law.design_posture": []})   # (designed at sample 0)
+    assert unsupported(scenario) is not None
+    p = plan("plant_sim.plant.model.m_p=scale(0.9,1.1)", n=2, scenario=scenario)
     table = run_sweep(p, tmp_path / "s", 0.05, workers=2)
     assert table.num_rows == 2 and table.column("error").to_pylist() == [None, None]
     slow = run_sweep(p, tmp_path / "t", 0.05, workers=2, run_timeout_s=1e-6)

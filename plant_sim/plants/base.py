@@ -55,11 +55,17 @@ class Plant:
 
     #: the compiled derivative kernel ẋ = f(t, x, u, p, out), or None
     derivative_kernel: ClassVar = None
-    #: compiled ``sensors(t, x, u_applied, p, q, dq, effort, wrench)``: what joint_states and
-    #: the wrench carry before sensor faults, where the ground truth is (x[:n], x[n:]); and
-    #: ``outputs(t, x, p, out)`` of ``output_labels``; None: the compiled loop cannot run it
+    #: compiled ``sensors(t, x, u_applied, p, w, q, dq, effort, wrench)``: what joint_states
+    #: and the wrench carry before sensor faults, where the ground truth is (x[:n], x[n:]);
+    #: ``outputs(t, x, p, w, out)`` of ``output_labels``; ``truth(x, p, w, pos, vel)`` of
+    #: ``truth_labels``, ground-truth coordinates besides the joints (a task pose and its
+    #: rates); None: the compiled loop cannot run it
     sensors_kernel: ClassVar = None
     outputs_kernel: ClassVar = None
+    truth_kernel: ClassVar = None
+    truth_labels: ClassVar[tuple[str, ...]] = ()
+    #: entries of the scratch array ``w`` the plant's kernels write their intermediates to
+    work_size: ClassVar[int] = 0
     #: whether joint_states carries velocities
     velocity_sensors: bool = True
 
@@ -74,8 +80,16 @@ class Plant:
         """ẋ = f(t, x, u) (the kernel's, where the plant has one)."""
         out = np.empty(len(x))
         self.derivative_kernel(float(t), np.asarray(x, float), np.asarray(u, float),
-                               self.pack(), out)
+                               self.pack(), self._scratch, out)
         return out
+
+    @property
+    def _scratch(self) -> np.ndarray:
+        """The kernels' scratch ``w`` (``work_size`` entries), one per plant object."""
+        w = self.__dict__.get("_scratch_array")
+        if w is None:
+            w = self.__dict__["_scratch_array"] = np.zeros(self.work_size)
+        return w
 
     def integrate(self, t: float, x: np.ndarray, u: np.ndarray, period_s: float,
                   substeps: int) -> np.ndarray:
@@ -91,7 +105,7 @@ class Plant:
             self._work = work_array(len(x))
         out = np.empty(len(x))
         self._advance(float(t), np.asarray(x, float), np.asarray(u, float), self.pack(),
-                      float(period_s), int(substeps), self._work, out)
+                      float(period_s), int(substeps), self._work, self._scratch, out)
         return out
 
     _advance = None
@@ -114,9 +128,15 @@ class Plant:
         return np.zeros(0)
 
     def ground_truth(self, x: np.ndarray) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
-        """The full true state as (names, positions, velocities), for evaluation only."""
+        """The full true state as (names, positions, velocities), for evaluation only: the
+        joints, then the ``truth_labels`` coordinates."""
         q, dq = self.measure(x)
-        return self.joint_names, q, dq
+        if not self.truth_labels:
+            return self.joint_names, q, dq
+        pos, vel = np.empty(len(self.truth_labels)), np.empty(len(self.truth_labels))
+        self.truth_kernel(np.asarray(x, float), self.pack(), self._scratch, pos, vel)
+        return (self.joint_names + self.truth_labels, np.concatenate([q, pos]),
+                np.concatenate([dq, vel]))
 
     def wrench(self, t: float, x: np.ndarray) -> np.ndarray:
         """External force and torque at the end effector, (fx, fy, fz, tx, ty, tz) [N, N·m]."""

@@ -83,5 +83,5 @@ class FlexibleLinkPlant(Plant):
 
     def outputs(self, t: float, x: np.ndarray) -> np.ndarray:
         out = np.empty(len(self.output_labels))
-        kernels.outputs(float(t), np.asarray(x, float), self._packed, out)
+        kernels.outputs(float(t), np.asarray(x, float), self._packed, self._scratch, out)
         return out

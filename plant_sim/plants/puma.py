@@ -8,7 +8,9 @@
 F_e is the force the end effector exerts on the wall (+x while penetrating; the robot feels
 -F_e), published on ``wrench`` in the base frame. ``joint_states``: q, q̇ and, in ``effort``,
 the measured armature currents I_a [A]. ``plant/outputs``: the contact force f_e [N] and the
-end-effector pose x = [p, φ] [m, rad].
+end-effector pose x = [p, φ] [m, rad]. The equations run as the kernels of
+:mod:`robotctl_ros.kernels.puma`; the Pinocchio model (``self.model``) draws the arm and is the
+reference the kernels are tested against.
 """
 from __future__ import annotations
 
@@ -17,14 +19,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from plant_sim.plants.base import PLANTS, Box, Plant, Skeleton
+from robotctl_ros.kernels import puma as kernels
 from robotctl_ros.models.pmdc import PmdcDrives, PmdcParams
-from robotctl_ros.models.puma560 import (
-    JOINTS,
-    TASK_COORDINATES,
-    Puma560Model,
-    Puma560Params,
-    rpy_zyx,
-)
+from robotctl_ros.models.puma560 import JOINTS, TASK_COORDINATES, Puma560Model, Puma560Params
 from robotctl_ros.params import REQUIRED, ParameterError, spec
 
 
@@ -53,6 +50,14 @@ class PumaPmdcPlant(Plant):
     wrench_frame = "base"
     output_labels = ("contact_force", "tip_x", "tip_y", "tip_z", "tip_phi_x", "tip_phi_y",
                      "tip_phi_z")
+    #: the ground truth carries the task coordinates x = [p, φ] and ẋ = J_a q̇ after the joints
+    #: (what a task-space reference is compared with)
+    truth_labels = TASK_COORDINATES
+    derivative_kernel = staticmethod(kernels.pmdc_derivative)
+    sensors_kernel = staticmethod(kernels.pmdc_sensors)
+    outputs_kernel = staticmethod(kernels.pmdc_outputs)
+    truth_kernel = staticmethod(kernels.pmdc_truth)
+    work_size = kernels.PLANT_WORK
 
     def __init__(self, params: PumaPmdcPlantParams):
         super().__init__(params)
@@ -63,32 +68,25 @@ class PumaPmdcPlant(Plant):
         if p0[0] >= wall.x_e:
             raise ParameterError("plant.q0", f"puts the end effector at x = {p0[0]:.4f} m, "
                                  f"inside the wall (x_e = {wall.x_e} m): start in free space")
+        d = self.drives
+        self._packed = np.concatenate([self.model.pack(), d.R, d.L, d.emf_per_rate,
+                                       d.torque_per_amp, d.viscous, d.armature,
+                                       [params.motors.v_max, wall.x_e, wall.k_e]])
 
-    def wall_force(self, p_x: float) -> float:
-        """f_e = k_e (p_x - x_e) while touching, else 0 [N]."""
-        return self.params.wall.k_e * max(p_x - self.params.wall.x_e, 0.0)
+    def pack(self) -> np.ndarray:
+        """[model, R, L, K_b r⁻¹, K_m r⁻¹, B_m r⁻², J_m r⁻², v_max, x_e, k_e]
+        (:mod:`robotctl_ros.kernels.puma`)."""
+        return self._packed
 
     def contact(self, q: np.ndarray) -> tuple[float, np.ndarray]:
-        """(f_e [N], the joint torques J_vᵀ [f_e, 0, 0] it causes [N·m]); the Jacobian only
-        while touching."""
-        f = self.wall_force(self.model.fk(q)[0][0])
-        if f == 0.0:
-            return 0.0, np.zeros(JOINTS)
-        return f, f * self.model.jacobian(q)[0]
+        """(f_e [N], the joint torques J_vᵀ [f_e, 0, 0] it causes [N·m])."""
+        tau = np.empty(JOINTS)
+        f = kernels.pmdc_contact(self._packed, np.asarray(q, float), self._scratch, tau, 0)
+        return f, tau
 
     def initial_state(self) -> np.ndarray:
         p = self.params
         return np.concatenate([p.q0, p.dq0, p.I0]).astype(float)
-
-    def derivative(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        n, d = JOINTS, self.drives
-        q, dq, I = x[:n], x[n:2 * n], x[2 * n:]
-        _, tau_contact = self.contact(q)
-        out = np.empty(3 * n)
-        out[:n] = dq
-        out[n:2 * n] = self.model.forward_dynamics(q, dq, d.joint_torque(I, dq) - tau_contact)
-        out[2 * n:] = d.current_rate(d.applied(u), I, dq)
-        return out
 
     def measure(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return x[:JOINTS].copy(), x[JOINTS:2 * JOINTS].copy()
@@ -96,17 +94,12 @@ class PumaPmdcPlant(Plant):
     def measured_effort(self, x: np.ndarray, u_applied: np.ndarray) -> np.ndarray:
         return x[2 * JOINTS:].copy()
 
-    def ground_truth(self, x: np.ndarray) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
-        """Joints, then the task coordinates x = [p, φ] and ẋ = J_a q̇ (what a task-space
-        reference is compared with)."""
-        q, dq = x[:JOINTS], x[JOINTS:2 * JOINTS]
-        pose, J_a = self.model.analytical_jacobian(q)
-        return (self.joint_names + TASK_COORDINATES, np.concatenate([q, pose]),
-                np.concatenate([dq, J_a @ dq]))
-
     def wrench(self, t: float, x: np.ndarray) -> np.ndarray:
-        return np.array([self.wall_force(self.model.fk(x[:JOINTS])[0][0]), 0, 0, 0, 0, 0],
-                        dtype=float)
+        q, dq, effort = (np.empty(JOINTS) for _ in range(3))
+        wrench = np.empty(6)
+        kernels.pmdc_sensors(float(t), np.asarray(x, float), np.zeros(JOINTS), self._packed,
+                             self._scratch, q, dq, effort, wrench)
+        return wrench
 
     #: a 20 N contact drawn 10 cm long
     force_display_scale = 0.005
@@ -121,5 +114,6 @@ class PumaPmdcPlant(Plant):
         return (Box((self.params.wall.x_e + 0.005, p0[1], p0[2]), (0.01, 1.0, 1.0)),)
 
     def outputs(self, t: float, x: np.ndarray) -> np.ndarray:
-        p, R = self.model.fk(x[:JOINTS])   # one kinematics pass for force and pose
-        return np.concatenate([[self.wall_force(p[0])], p, rpy_zyx(R)])
+        out = np.empty(len(self.output_labels))
+        kernels.pmdc_outputs(float(t), np.asarray(x, float), self._packed, self._scratch, out)
+        return out

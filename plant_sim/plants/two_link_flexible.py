@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from plant_sim.plants.base import PLANTS, Plant, Skeleton, check_sizes
+from robotctl_ros.kernels import two_link as kernels
 from robotctl_ros.models.two_link_flexible import TwoLinkFlexibleModel, TwoLinkFlexibleParams
 from robotctl_ros.params import REQUIRED, ParameterError, spec
 
@@ -51,6 +52,11 @@ class TwoLinkFlexiblePlant(Plant):
     Params = TwoLinkFlexiblePlantParams
     wrench_frame = "base"
     output_labels = ("tip_deflection_1", "tip_deflection_2", "force_x", "force_y")
+    truth_labels = TwoLinkFlexibleModel.TASK       # the end effector, after φ
+    derivative_kernel = staticmethod(kernels.plant_derivative)
+    sensors_kernel = staticmethod(kernels.plant_sensors)
+    outputs_kernel = staticmethod(kernels.plant_outputs)
+    truth_kernel = staticmethod(kernels.plant_truth)
 
     def __init__(self, params: TwoLinkFlexiblePlantParams):
         super().__init__(params)
@@ -62,17 +68,17 @@ class TwoLinkFlexiblePlant(Plant):
             raise ParameterError("plant.external.off_s", f"{ext.off_s} s is before on_s + 2 "
                                  f"ramp_s = {ext.on_s + 2 * ext.ramp_s} s")
         self.actuated = (True, True) + (False,) * self.model.n_modes
-        self._F = np.array(ext.force, dtype=float)
+        self._packed = np.concatenate([self.model.pack(), ext.force,
+                                       [ext.on_s, ext.off_s, ext.ramp_s]]).astype(float)
+        self.work_size = kernels.scratch_size(params.model.modes, self.model.n_points)
+
+    def pack(self) -> np.ndarray:
+        """[model, F, on_s, off_s, ramp_s] (:mod:`robotctl_ros.kernels.two_link`)."""
+        return self._packed
 
     def force(self, t: float) -> np.ndarray:
         """F(t) [N], the force on the end effector."""
-        ext = self.params.external
-        if not ext.on_s <= t < ext.off_s:
-            return np.zeros(2)
-        edge = min(t - ext.on_s, ext.off_s - t)
-        if ext.ramp_s > 0 and edge < ext.ramp_s:
-            return self._F * 0.5 * (1.0 - math.cos(math.pi * edge / ext.ramp_s))
-        return self._F.copy()
+        return np.array(kernels.external_force(self._packed, float(t)))
 
     def check_step(self, step_s: float, key: str) -> None:
         # stiffest free-joint mode at the start configuration (RK4: h·|λ| <= 2)
@@ -85,26 +91,8 @@ class TwoLinkFlexiblePlant(Plant):
     def initial_state(self) -> np.ndarray:
         return np.concatenate([self.params.q0, self.params.dq0]).astype(float)
 
-    def derivative(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        n = self.n
-        out = np.empty(2 * n)
-        out[:n] = x[n:]
-        out[n:] = self.model.forward_dynamics(x[:n], x[n:], u[:2], self.force(t))
-        return out
-
     def measure(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
         return x[:self.n].copy(), (x[self.n:].copy() if self.params.velocity_sensors else None)
-
-    def ground_truth(self, x: np.ndarray) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
-        phi, dphi = x[:self.n], x[self.n:]
-        p, J, _ = self.model.end_effector(phi, dphi)
-        return (self.joint_names + self.model.TASK, np.concatenate([phi, p]),
-                np.concatenate([dphi, J @ dphi]))
-
-    def wrench(self, t: float, x: np.ndarray) -> np.ndarray:
-        out = np.zeros(6)
-        out[:2] = -self.force(t)
-        return out
 
     #: 0.5 N drawn 5 cm long
     force_display_scale = 0.1
@@ -118,4 +106,13 @@ class TwoLinkFlexiblePlant(Plant):
                         (0, self.model.elbow_index + 1))
 
     def outputs(self, t: float, x: np.ndarray) -> np.ndarray:
-        return np.concatenate([self.model.link_deflections(x[:self.n]), self.force(t)])
+        out = np.empty(len(self.output_labels))
+        kernels.plant_outputs(float(t), _f64(x), self._packed, self._scratch, out)
+        return out
+
+    def wrench(self, t: float, x: np.ndarray) -> np.ndarray:
+        return np.array([*(-self.force(t)), 0.0, 0.0, 0.0, 0.0])
+
+
+def _f64(a) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=float)

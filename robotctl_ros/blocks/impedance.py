@@ -53,27 +53,29 @@ def spd_matrix(key: str, values: tuple[float, ...], n: int) -> np.ndarray:
 
 
 class ImpedanceTrajectory:
-    """Eq. (7) for desired M_d, D_d, K_d (n×n, symmetric positive definite) at period Ts [s]."""
+    """Eq. (7) for desired M_d, D_d, K_d (n×n, symmetric positive definite) at period Ts [s]:
+    the exact discretisation Φ, Γ the impedance laws' kernel advances ε with, and ε̈ for the
+    lqr design's linearisation."""
 
     def __init__(self, M_d: np.ndarray, D_d: np.ndarray, K_d: np.ndarray, Ts: float):
         n = len(M_d)
         self.n = n
         self.M_d, self.D_d, self.K_d = M_d, D_d, K_d
-        self._Minv = np.linalg.inv(M_d)
+        self.M_inv = np.linalg.inv(M_d)
         Z = np.zeros((3 * n, 3 * n))
         Z[:n, n:2 * n] = np.eye(n)
-        Z[n:2 * n, :n] = -self._Minv @ K_d
-        Z[n:2 * n, n:2 * n] = -self._Minv @ D_d
-        Z[n:2 * n, 2 * n:] = self._Minv
+        Z[n:2 * n, :n] = -self.M_inv @ K_d
+        Z[n:2 * n, n:2 * n] = -self.M_inv @ D_d
+        Z[n:2 * n, 2 * n:] = self.M_inv
         E = expm(Z * Ts)
-        self._Phi, self._Gamma = E[:2 * n, :2 * n], E[:2 * n, 2 * n:]
+        self.Phi, self.Gamma = E[:2 * n, :2 * n], E[:2 * n, 2 * n:]
 
     def acceleration(self, eps: np.ndarray, deps: np.ndarray, F: np.ndarray) -> np.ndarray:
         """ε̈ = ẍ_d - ẍ_c = M_d⁻¹ (F - D_d ε̇ - K_d ε)."""
-        return self._Minv @ (F - self.D_d @ deps - self.K_d @ eps)
+        return self.M_inv @ (F - self.D_d @ deps - self.K_d @ eps)
 
     def advance(self, eps: np.ndarray, deps: np.ndarray,
                 F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """[ε, ε̇] one sample later, F held."""
-        z = self._Phi @ np.concatenate([eps, deps]) + self._Gamma @ F
+        z = self.Phi @ np.concatenate([eps, deps]) + self.Gamma @ F
         return z[:self.n], z[self.n:]

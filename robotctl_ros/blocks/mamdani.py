@@ -59,8 +59,8 @@ class Mamdani:
              output.centres.size, points, inputs[0].half_width,
              1.0 if second is None else second.half_width], inputs[0].centres,
             [] if second is None else second.centres, self.rules.ravel(), self.y,
-            sets.ravel(), np.argmax(sets > 0, axis=0),
-            len(sets) - 1 - np.argmax(sets[::-1] > 0, axis=0)])
+            sets.ravel(), np.argmax(sets > 0, axis=1),
+            points - 1 - np.argmax(sets[:, ::-1] > 0, axis=1)])
         self.work_size = sum(s.centres.size for s in inputs) + 2 * output.centres.size + points
 
     def pack(self) -> np.ndarray:

@@ -82,6 +82,20 @@ class ControlLaw:
         """z(0) of a kernel law: zeros."""
         return np.zeros(self.state_size)
 
+    def warm_up(self, desired: Desired) -> None:
+        """Load (or compile) the kernel now rather than at the first sample: one call on a zero
+        state, its result dropped (a law undefined there is no error)."""
+        z = np.zeros(self.n)
+        self.step_kernel(0.0, np.array(self.initial_state(), dtype=float), z, z, z, np.zeros(6),
+                         _f64(desired.q), _f64(desired.dq), _f64(desired.ddq), self.pack(),
+                         self._work, np.empty(self.state_size), np.empty(self.n),
+                         np.empty(len(self.signal_labels)))
+
+    def compiled_unsupported(self) -> str | None:
+        """Why this configured law cannot run in the compiled loop (its kernel alone does not
+        make the whole sample), or None."""
+        return None
+
     def safe_command(self) -> np.ndarray:
         """What a controller sends once when it stops commanding (deactivation): zero effort
         or zero voltage, (n,)."""

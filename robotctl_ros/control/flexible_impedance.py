@@ -26,18 +26,21 @@ under a constant force; README). The vibration-suppression term τ2 (33) has two
 V = ½ wᵀ M* w = ½ [y; w2]ᵀ M [y; w2] (36) obeys V̇ = -yᵀK_p y - w2ᵀK_v w2 under the exact (33)
 only. T⁻¹ needs rank J_θ = 2 (compensability, eq. 22): |det J_θ| below ``det_min`` is refused.
 The rigid baseline is the same law with e ≡ 0 and ė ≡ 0 in the model (the joint block of M, C,
-D and the rigid kinematics f(θ, 0)): w = w1 only, τ = τ1.
+D and the rigid kinematics f(θ, 0)): w = w1 only, τ = τ1. The sample is the kernel
+``robotctl_ros.kernels.flexible_impedance.impedance_step``; the lqr design (once) linearises
+the same kernel's τ1.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import NamedTuple
 
 import numpy as np
 
 from robotctl_ros.blocks.impedance import ImpedanceTrajectory, spd_matrix
 from robotctl_ros.blocks.lqr import LqrError, sampled_lqr_gain
-from robotctl_ros.control.base import LAWS, ControlLaw, ControlLawError
+from robotctl_ros.control.base import LAWS, ControlLaw, ControlLawError, Measured
+from robotctl_ros.kernels.flexible_impedance import impedance_step, tracking_torque, work_size
+from robotctl_ros.models.two_link_flexible import TwoLinkFlexibleModel
 from robotctl_ros.params import REQUIRED, ParameterError, require_size, spec
 
 TASK = 2  # planar end-effector position
@@ -81,22 +84,6 @@ class FlexibleImpedanceParams(RigidImpedanceParams):
                                              unit="rad, m")
 
 
-class Tracking(NamedTuple):
-    """τ1 (32) and the quantities τ2 and the signals are built from."""
-    tau1: np.ndarray
-    y: np.ndarray
-    w1: np.ndarray
-    w2: np.ndarray
-    H: np.ndarray
-    M: np.ndarray
-    J_e: np.ndarray
-    J_inv: np.ndarray
-    x_tilde: np.ndarray
-    dx_tilde: np.ndarray
-    e_t: np.ndarray         # e - e_d
-    det: float
-
-
 @LAWS.register("rigid_impedance")
 class RigidImpedance(ControlLaw):
     """Impedance-trajectory tracking on the rigid model (the baseline): ignores e and ė."""
@@ -105,83 +92,64 @@ class RigidImpedance(ControlLaw):
     needs_model = True
     needs_wrench = True
     flexible = False
+    step_kernel = staticmethod(impedance_step)
+    state_size = 2 * TASK            # [ε, ε̇] = [x_d - x_c, ẋ_d - ẋ_c], zero at the start
     scalar_signal_names = ("x_d.tip_x", "x_d.tip_y", "w1_norm", "w2_norm", "V", "det_J_theta",
                            "tau_saturated")
+    #: τ2: 0 none, 1 scalar, 2 lqr (the kernel's switch)
+    tau2_mode = 0
 
     def __init__(self, params, joint_names, period_s, section="law", model=None):
         super().__init__(params, joint_names, period_s, section, model)
-        if not hasattr(self.model, "end_effector") or getattr(self.model, "n", None) != self.n:
+        if not isinstance(self.model, TwoLinkFlexibleModel) or self.model.n != self.n:
             raise ParameterError("nominal.kind", f"law '{self.kind}' needs the two_link_flexible "
                                  f"model over the {self.n} joints it reads")
         self.m = self.n - TASK
         M_d, D_d, K_d = (spd_matrix(f"{section}.{k}", getattr(params, k), TASK)
                          for k in ("M_d", "D_d", "K_d"))
         self.impedance = ImpedanceTrajectory(M_d, D_d, K_d, period_s)
-        self._L1, self._Kp = np.diag(params.Lambda1), np.diag(params.K_p)
+        self.work_size = work_size(self.model.p.modes, self.model.n_points)
         self._section = section
-        self._G0: np.ndarray | None = np.zeros((TASK, 0))   # no τ2 on the rigid model
+        self._gain = np.zeros((TASK, 2 * self.n + 2 * TASK))
+        self._packed = self._pack()
 
-    def initial_state(self):
-        # ε = x_d - x_c, ε̇, τ2's gain (None: designed at the first sample)
-        return np.zeros(TASK), np.zeros(TASK), self._G0
+    def _law_values(self) -> list:
+        """Λ2, K_v, K_ee⁻¹ of the flexible law (zeros here: no link rows)."""
+        e = self.m
+        return [np.zeros(e), np.zeros(e), np.zeros(e * e)]
 
-    def tracking(self, phi, dphi, x_d, dx_d, ddx_d, F) -> Tracking:
+    def _pack(self) -> np.ndarray:
+        p, imp = self.params, self.impedance
+        return np.concatenate([
+            self.model.pack(),
+            [float(self.flexible), self.tau2_mode, p.det_min, p.tau_max,
+             getattr(p, "epsilon", 0.0)], p.Lambda1, p.K_p, imp.M_inv.ravel(), imp.D_d.ravel(),
+            imp.K_d.ravel(), imp.Phi.ravel(), imp.Gamma.ravel(), np.linalg.inv(imp.K_d).ravel(),
+            *self._law_values(), self._gain.ravel()]).astype(float)
+
+    def pack(self) -> np.ndarray:
+        """[nominal model, the law's values] (``kernels.flexible_impedance.offsets``)."""
+        return self._packed
+
+    def tau1(self, phi, dphi, x_d, dx_d, ddx_d, F) -> np.ndarray:
         """τ1 of eq. (32) for the impedance trajectory (x_d, ẋ_d, ẍ_d) and the force F."""
+        out = np.empty(TASK)
+        status = tracking_torque(self._packed, *(_f64(a) for a in (phi, dphi, x_d, dx_d, ddx_d,
+                                                                   F)), self._work, out)
+        if status:
+            raise ControlLawError(self.failure(status, Measured(phi, dphi), None))
+        return out
+
+    def failure(self, status, measured, desired) -> str:
+        if status == 2:
+            return f"law '{self.kind}': non-finite torque τ1 + τ2 at this sample"
+        phi = np.array(measured.q, dtype=float)
         if not self.flexible:
-            phi, dphi = phi.copy(), dphi.copy()
             phi[TASK:] = 0.0
-            dphi[TASK:] = 0.0
-        M, C, k = self.model.dynamics(phi, dphi)
-        J, Jdot = k.J[-1], k.Jdot[-1]
-        J_th, J_e = J[:, :TASK], J[:, TASK:]
-        det = float(np.linalg.det(J_th))
-        if abs(det) < self.params.det_min:
-            raise ControlLawError(f"|det J_θ| = {abs(det):.4g} m² < det_min = "
-                                  f"{self.params.det_min}: the arm is near the straight "
-                                  f"(non-compensable) configuration, eq. (22)")
-        J_inv = np.linalg.inv(J_th)                     # T⁻¹ = [[J_θ⁻¹, -J_θ⁻¹ J_e], [0, I]]
-        xt = k.p[-1] - x_d
-        dxt = J @ dphi - dx_d
-        r1, dr1 = dx_d - self._L1 @ xt, ddx_d - self._L1 @ dxt
-        w1 = dxt + self._L1 @ xt
-        if self.flexible:
-            e_t = phi[TASK:] - self._K_ee_inv @ (J_e.T @ F)
-            r2, dr2 = -self._L2 @ e_t, -self._L2 @ dphi[TASK:]
-            w2 = dphi[TASK:] + self._L2 @ e_t
-        else:                      # the rigid model: no flexure, so no link rows in r and w
-            e_t = r2 = dr2 = w2 = np.zeros(self.m)
-        dphi_r = np.concatenate([J_inv @ (r1 - J_e @ r2), r2])                 # T⁻¹ r
-        ddphi_r = np.concatenate([J_inv @ (dr1 - Jdot @ dphi_r - J_e @ dr2), dr2])
-        H = M @ ddphi_r + (C + self.model.D) @ dphi_r + self.model.K @ phi
-        y = J_inv @ (w1 - J_e @ w2)
-        tau1 = H[:TASK] - J_th.T @ F - self._Kp @ y
-        return Tracking(tau1, y, w1, w2, H, M, J_e, J_inv, xt, dxt, e_t, det)
-
-    def tau2(self, tr: Tracking, dphi, F, eps, deps, G) -> np.ndarray | float:
-        """τ2 [N·m]: none on the rigid model."""
-        return 0.0
-
-    def step(self, t, state, measured, desired):
-        p = self.params
-        eps, deps, G = state
-        F = -np.asarray(measured.wrench[:TASK], dtype=float)   # on the arm, eq. (4)-(6)
-        x_d, dx_d = desired.q + eps, desired.dq + deps
-        ddx_d = desired.ddq + self.impedance.acceleration(eps, deps, F)
-        phi, dphi = measured.q, measured.dq
-        if G is None:          # τ2 = lqr without a design posture: designed here, once
-            G = self.design(phi)
-        tr = self.tracking(phi, dphi, x_d, dx_d, ddx_d, F)
-        tau = tr.tau1 + self.tau2(tr, dphi, F, eps, deps, G)
-        if not np.all(np.isfinite(tau)):
-            raise ControlLawError(f"non-finite torque {tau.tolist()}")
-        saturated = float(np.any(np.abs(tau) > p.tau_max))
-        u = np.zeros(self.n)
-        u[:TASK] = np.clip(tau, -p.tau_max, p.tau_max)
-        z = np.concatenate([tr.y, tr.w2])
-        signals = np.array([x_d[0], x_d[1], np.linalg.norm(tr.w1), np.linalg.norm(tr.w2),
-                            0.5 * z @ tr.M @ z, tr.det, saturated])
-        eps, deps = self.impedance.advance(eps, deps, F)
-        return (eps, deps, G), u, signals
+        J = self.model.end_effector(phi, np.zeros(self.n))[1]
+        det = abs(J[0, 0] * J[1, 1] - J[0, 1] * J[1, 0])
+        return (f"|det J_θ| = {det:.4g} m² < det_min = {self.params.det_min}: the arm is near "
+                f"the straight (non-compensable) configuration, eq. (22)")
 
 
 @LAWS.register("flexible_impedance")
@@ -193,35 +161,42 @@ class FlexibleImpedance(RigidImpedance):
     flexible = True
 
     def __init__(self, params, joint_names, period_s, section="law", model=None):
-        super().__init__(params, joint_names, period_s, section, model)
         names = ("Lambda2", "K_v") if params.tau2 == "scalar" else ("Lambda2",)
         for name in names:
-            require_size(f"{section}.{name}", getattr(params, name), self.m, "mode")
-        self._L2 = np.diag(params.Lambda2)
-        if params.tau2 == "scalar":
-            self._Kv = np.diag(params.K_v)
-        self._K_ee_inv = np.linalg.inv(self.model.K[TASK:, TASK:])
-        self._K_d_inv = np.linalg.inv(self.impedance.K_d)
-        self.tau2 = self._tau2_scalar if params.tau2 == "scalar" else self._tau2_lqr
-        if params.tau2 == "lqr":
-            self._G0 = None
-            if params.design_posture:
-                require_size(f"{section}.design_posture", params.design_posture, self.n,
-                             "joint")
-                self._G0 = self.design(np.array(params.design_posture, dtype=float))
+            require_size(f"{section}.{name}", getattr(params, name), len(joint_names) - TASK,
+                         "mode")
+        self.tau2_mode = 1 if params.tau2 == "scalar" else 2
+        super().__init__(params, joint_names, period_s, section, model)
+        self._design_pending = False
+        if params.tau2 == "lqr" and params.design_posture:
+            require_size(f"{section}.design_posture", params.design_posture, self.n, "joint")
+            self._set_gain(self.design(np.array(params.design_posture, dtype=float)))
 
-    def _tau2_scalar(self, tr, dphi, F, eps, deps, G):
-        """τ2 = β y / (yᵀy + ε), β = w2ᵀ (H_e - J_eᵀ F - K_v w2) (eq. 33, scalar reading)."""
-        beta = tr.w2 @ (tr.H[TASK:] - tr.J_e.T @ F - self._Kv @ tr.w2)
-        return beta * tr.y / (tr.y @ tr.y + self.params.epsilon)
+    def _law_values(self) -> list:
+        p, e = self.params, self.m
+        K_v = p.K_v if p.tau2 == "scalar" else np.zeros(e)
+        return [p.Lambda2, K_v, np.linalg.inv(self.model.K[TASK:, TASK:]).ravel()]
 
-    def _tau2_lqr(self, tr, dphi, F, eps, deps, G):
-        """τ2 = -G [δφ; δφ̇; ξ] (the lqr reading, gain from :meth:`design`)."""
-        de = dphi[TASK:]
-        xi = np.concatenate([eps - self._K_d_inv @ F, deps])
-        delta = np.concatenate([tr.J_inv @ (tr.x_tilde - tr.J_e @ tr.e_t), tr.e_t,
-                                tr.J_inv @ (tr.dx_tilde - tr.J_e @ de), de, xi])
-        return -G @ delta
+    def _set_gain(self, G: np.ndarray) -> None:
+        self._gain = G
+        self._packed = self._pack()
+
+    def initial_state(self) -> np.ndarray:
+        """[ε, ε̇] = 0; τ2 = lqr without a design posture is designed again at the first
+        sample of every run."""
+        self._design_pending = self.params.tau2 == "lqr" and not self.params.design_posture
+        return np.zeros(self.state_size)
+
+    def compiled_unsupported(self) -> str | None:
+        if self.params.tau2 == "lqr" and not self.params.design_posture:
+            return "law.tau2 = lqr is designed at the first sample (set law.design_posture)"
+        return None
+
+    def step(self, t, state, measured, desired):
+        if self._design_pending:       # designed here, once per run
+            self._set_gain(self.design(measured.q))
+            self._design_pending = False
+        return super().step(t, state, measured, desired)
 
     def design(self, phi):
         """G of τ2 = lqr: the arm closed by τ1, linearised by central differences at rest at
@@ -240,7 +215,7 @@ class FlexibleImpedance(RigidImpedance):
             dref = np.concatenate([J_inv @ deps, np.zeros(m)])
             ddref = np.concatenate([J_inv @ ddeps, np.zeros(m)])
             q, dq = phi0 + ref + d, dref + dd
-            tau = self.tracking(q, dq, x0 + eps, deps, ddeps, zero).tau1 + tau2
+            tau = self.tau1(q, dq, x0 + eps, deps, ddeps, zero) + tau2
             ddq = self.model.forward_dynamics(q, dq, tau, zero)
             return np.concatenate([dd, ddq - ddref, deps, ddeps])
 
@@ -257,3 +232,7 @@ class FlexibleImpedance(RigidImpedance):
             return sampled_lqr_gain(A, B, Q + 1e-9 * np.eye(N), np.eye(TASK), self.Ts)
         except LqrError as err:
             raise ControlLawError(f"{self._section}.tau2 = lqr: {err}") from err
+
+
+def _f64(a) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=float)

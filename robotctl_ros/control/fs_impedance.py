@@ -12,7 +12,8 @@ uncertainty d_i of the disturbed double integrator ẍ_i = u_i + d_i (seed eq. 1
 measured wrench (the force the end effector exerts on the environment). The controller needs
 only the kinematics (φ(q), J_a(q) from the nominal model): no dynamics, no motor values.
 Discrete form at the sample period T_s: u from the state at t_k; Ŵ, ẋ_r, x_r advanced by
-semi-implicit Euler (x_r(0) = x_d(0), seed 003).
+semi-implicit Euler (x_r(0) = x_d(0), seed 003). The sample is the kernel
+``robotctl_ros.kernels.task_impedance.fs_impedance_step``.
 """
 from __future__ import annotations
 
@@ -21,7 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from robotctl_ros.control.base import LAWS, ControlLaw
-from robotctl_ros.models.puma560 import TASK_COORDINATES
+from robotctl_ros.kernels.task_impedance import KINEMATICS_WORK, fs_impedance_step
+from robotctl_ros.models.puma560 import TASK_COORDINATES, require_puma_kinematics
 from robotctl_ros.params import REQUIRED, require_size, spec
 
 AXES = 6
@@ -34,12 +36,6 @@ def lyapunov_2x2(k_p: float, k_d: float, q_diag: tuple[float, float]) -> np.ndar
     lhs = np.kron(eye, A.T) + np.kron(A.T, eye)       # acts on vec(P), column-major
     P = np.linalg.solve(lhs, -np.diag(q_diag).flatten(order="F")).reshape(2, 2, order="F")
     return 0.5 * (P + P.T)
-
-
-def fourier_basis(t: float, omega: float, harmonics: int) -> np.ndarray:
-    """Z(t) = [1, cos ωt, sin ωt, .., cos Nωt, sin Nωt]."""
-    k = np.arange(1, harmonics + 1) * omega * t
-    return np.concatenate([[1.0], np.column_stack([np.cos(k), np.sin(k)]).ravel()])
 
 
 @dataclass(frozen=True)
@@ -71,43 +67,34 @@ class FsImpedance(ControlLaw):
     output = "voltage"
     needs_model = True
     needs_wrench = True
+    step_kernel = staticmethod(fs_impedance_step)
 
     def __init__(self, params: FsImpedanceParams, joint_names, period_s, section="law",
                  model=None):
         super().__init__(params, joint_names, period_s, section, model)
         require_size("joint_names", self.joint_names, AXES, "task axis")
+        require_puma_kinematics(self)
         p = params
-        self._Mr, self._Br, self._Kr = np.array(p.M_r), np.array(p.B_r), np.array(p.K_r)
         P = lyapunov_2x2(p.k_p, p.k_d, tuple(p.Q))
-        self._P12, self._P22 = P[0, 1], P[1, 1]
         self.terms = 1 + 2 * p.harmonics
+        self.state_size = 1 + 2 * AXES + AXES * self.terms
+        self.work_size = KINEMATICS_WORK + 2 * AXES + self.terms
+        self._packed = np.concatenate([
+            model.pack(), [period_s, p.k_p, p.k_d, p.harmonics, p.omega_f, p.gamma, P[0, 1],
+                           P[1, 1], p.sigma], p.M_r, p.B_r, p.K_r]).astype(float)
         self.scalar_signal_names = (
             tuple(f"{s}.{a}" for s in ("x_r", "x_err") for a in TASK_COORDINATES)
             + tuple(f"W.{a}.{k}" for a in TASK_COORDINATES for k in range(self.terms))
             + ("W_norm",))
 
-    def initial_state(self):
-        """(x_r, ẋ_r, Ŵ (6, terms)); x_r is set to x_d(0) at the first sample."""
-        return (None, np.array(self.params.dx_r0, dtype=float),
-                np.full((AXES, self.terms), float(self.params.W0)))
+    def pack(self) -> np.ndarray:
+        """[nominal kinematics, T_s, k_p, k_d, N, ω_f, Γ, P12, P22, σ, M_r, B_r, K_r]
+        (``fs_impedance_step``)."""
+        return self._packed
 
-    def step(self, t, state, measured, desired):
-        p, Ts = self.params, self.Ts
-        x_r, dx_r, W = state
-        if x_r is None:
-            x_r = desired.q.copy()
-        x, J_a = self.model.analytical_jacobian(measured.q)
-        dx = J_a @ measured.dq
-        F_e = measured.wrench
-        ddx_r = desired.ddq + (-F_e - self._Br * (dx_r - desired.dq)
-                               - self._Kr * (x_r - desired.q)) / self._Mr      # (17)
-        Z = fourier_basis(t, p.omega_f, p.harmonics)
-        u = ddx_r + p.k_d * (dx_r - dx) + p.k_p * (x_r - x) - W @ Z          # (20), (28)-(29)
-        v = J_a.T @ u                                                        # (16)
-        bph = self._P12 * (x - x_r) + self._P22 * (dx - dx_r)                # Bᵀ P h_i
-        W_next = W + Ts * p.gamma * (np.outer(bph, Z) - p.sigma * W)         # (31)
-        dx_r_next = dx_r + Ts * ddx_r
-        x_r_next = x_r + Ts * dx_r_next
-        signals = np.concatenate([x_r, x - x_r, W.ravel(), [np.linalg.norm(W)]])
-        return (x_r_next, dx_r_next, W_next), v, signals
-
+    def initial_state(self) -> np.ndarray:
+        """[started = 0, x_r (set to x_d(0) at the first sample), ẋ_r(0), Ŵ(0) (6 × terms)]."""
+        z = np.full(self.state_size, float(self.params.W0))
+        z[0] = 0.0
+        z[1:1 + 2 * AXES] = np.concatenate([np.zeros(AXES), self.params.dx_r0])
+        return z

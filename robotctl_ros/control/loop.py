@@ -67,9 +67,7 @@ class ControlLoop:
         self.state: Any = law.initial_state()
         self.reference_names = reference.names(self.joint_names)
         if law.step_kernel is not None:   # load (or compile) the kernels now, not at sample 0
-            d = reference.sample(0.0)
-            self.step(0.0, d.q, d.dq, np.zeros(self.law.n), np.zeros(6))
-            self.reset()
+            law.warm_up(reference.sample(0.0))
 
     def reset(self) -> None:
         """The law state of a new run (a controller activated again starts afresh)."""

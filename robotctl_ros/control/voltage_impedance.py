@@ -8,7 +8,8 @@ Substituted into the armature equation it cancels v (seed eq. 11-12: the "infini
 loop"), so it cannot be evaluated as written: İ_a must come from somewhere. Here, as the models
 file proposes, from the backward difference of the measured currents over the sample period,
 İ_a ≈ (I_a(t_k) - I_a(t_k-1)) / T_s (I_a(t_-1) = I_a(0)), with the nominal R, L, K_b, r equal
-to the true ones. The amplifier clamps the result at v_max.
+to the true ones. The amplifier clamps the result at v_max. The sample is the kernel
+``robotctl_ros.kernels.task_impedance.voltage_impedance_step``.
 """
 from __future__ import annotations
 
@@ -17,7 +18,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from robotctl_ros.control.base import LAWS, ControlLaw
+from robotctl_ros.kernels.task_impedance import KINEMATICS_WORK, voltage_impedance_step
 from robotctl_ros.models.pmdc import PmdcDrives, PmdcParams
+from robotctl_ros.models.puma560 import require_puma_kinematics
 from robotctl_ros.params import REQUIRED, require_size, spec
 
 
@@ -39,22 +42,23 @@ class VoltageImpedance(ControlLaw):
     needs_effort = True       # the armature currents I_a [A]
     needs_wrench = True
     scalar_signal_names = ("dI_est_norm",)
+    step_kernel = staticmethod(voltage_impedance_step)
+    state_size = 7            # [started, I_a of the sample before]; I_a(t_-1) = I_a(0)
+    work_size = KINEMATICS_WORK + 6
 
     def __init__(self, params: VoltageImpedanceParams, joint_names, period_s, section="law",
                  model=None):
         super().__init__(params, joint_names, period_s, section, model)
         require_size("joint_names", self.joint_names, 6, "task axis")
-        self.drives = PmdcDrives(params.motors, self.n, f"{section}.motors")
-        self._Br, self._Kr = np.array(params.B_r), np.array(params.K_r)
+        require_puma_kinematics(self)
+        d = PmdcDrives(params.motors, self.n, f"{section}.motors")
+        self._packed = np.concatenate([model.pack(), [period_s], params.B_r, params.K_r, d.R,
+                                       d.L, d.emf_per_rate]).astype(float)
 
-    def initial_state(self):
-        return None  # the previous current sample; I_a(t_-1) = I_a(0)
+    def pack(self) -> np.ndarray:
+        """[nominal kinematics, T_s, B_r, K_r, R, L, K_b r⁻¹] (``voltage_impedance_step``)."""
+        return self._packed
 
-    def step(self, t, state, measured, desired):
-        d = self.drives
-        I = measured.effort
-        dI = (I - (I if state is None else state)) / self.Ts
-        x, J_a = self.model.analytical_jacobian(measured.q)
-        w = desired.dq + (-measured.wrench + self._Kr * (desired.q - x)) / self._Br
-        v = d.R * I + d.L * dI + d.emf_per_rate * np.linalg.solve(J_a, w)
-        return I.copy(), v, np.array([np.linalg.norm(dI)])
+    def failure(self, status, measured, desired) -> str:
+        return (f"law 'voltage_impedance': J_a(q) is singular at q = "
+                f"{np.round(measured.q, 6).tolist()} rad (a kinematic singularity)")

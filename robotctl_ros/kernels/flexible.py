@@ -49,7 +49,7 @@ def accelerations(mp, x1, a1, x2, a2, tau, out, at):
 
 
 @njit(cache=True)
-def derivative(t, x, u, p, out):
+def derivative(t, x, u, p, w, out):
     """ẋ = [ẋ1, ẍ1] of the plant; only the hub torque u[0] acts."""
     n = x.size // 2
     for i in range(n):
@@ -58,7 +58,7 @@ def derivative(t, x, u, p, out):
 
 
 @njit(cache=True)
-def outputs(t, x, p, out):
+def outputs(t, x, p, w, out):
     """Tip deflection w(L) = φ(L)ᵀq [m], its rate, the tip in the fixed frame (eq. 1) [m]."""
     n = x.size // 2
     N = n - 1

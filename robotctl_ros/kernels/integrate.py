@@ -2,8 +2,10 @@
 
 numba cannot cache a function that receives another compiled function as an argument, so each
 plant's ``advance`` is generated from :data:`ADVANCE` with the plant's derivative kernel
-``derivative(t, x, u, p, out)`` bound by name (:func:`robotctl_ros.kernels.codegen.plant_module`).
-``advance(t, x, u, p, period, substeps, work, out)`` integrates ẋ = f(t, x, u) over
+``derivative(t, x, u, p, w, out)`` bound by name
+(:func:`robotctl_ros.kernels.codegen.plant_module`; ``w``: the plant's own scratch, its
+``work_size`` entries).
+``advance(t, x, u, p, period, substeps, work, w, out)`` integrates ẋ = f(t, x, u) over
 [t, t + period] in ``substeps`` equal steps with u held (a sampled controller's zero-order
 hold) and writes x(t + period) to ``out``; ``work`` is the (5, len(x)) scratch of
 :func:`work_array`.
@@ -30,8 +32,13 @@ def axpy(x, a, k, out):
 
 
 @njit(cache=True)
-def no_outputs(t, x, p, out):
+def no_outputs(t, x, p, w, out):
     """The outputs kernel of a plant without outputs."""
+
+
+@njit(cache=True)
+def no_truth(x, p, w, pos, vel):
+    """The truth kernel of a plant whose ground truth is its joint state alone."""
 
 
 def work_array(nx: int) -> np.ndarray:
@@ -41,18 +48,18 @@ def work_array(nx: int) -> np.ndarray:
 
 ADVANCE = '''
 @njit(cache=True)
-def advance(t, x, u, p, period, substeps, work, out):
+def advance(t, x, u, p, period, substeps, work, w, out):
     h = period / substeps
     k1, k2, k3, k4, xs = work[0], work[1], work[2], work[3], work[4]
     out[:] = x
     for i in range(substeps):
         ti = t + i * h
-        derivative(ti, out, u, p, k1)
+        derivative(ti, out, u, p, w, k1)
         axpy(out, 0.5 * h, k1, xs)
-        derivative(ti + 0.5 * h, xs, u, p, k2)
+        derivative(ti + 0.5 * h, xs, u, p, w, k2)
         axpy(out, 0.5 * h, k2, xs)
-        derivative(ti + 0.5 * h, xs, u, p, k3)
+        derivative(ti + 0.5 * h, xs, u, p, w, k3)
         axpy(out, h, k3, xs)
-        derivative(ti + h, xs, u, p, k4)
+        derivative(ti + h, xs, u, p, w, k4)
         rk4_combine(out, k1, k2, k3, k4, h, out)
 '''

@@ -12,10 +12,11 @@ checked finite, actuator saturation to ±``limit``, RK4 to x_{k+1}, the state ch
 
 Row k of ``rec`` receives, in :data:`COLUMNS` order: x_k, the input applied over the last
 period, the true and the measured q and q̇, effort, wrench (6), command u, q_d, q̇_d, the law's
-signals, the plant's outputs, the observer's rate estimate. ``run`` returns (samples done,
-status): 0 ok; 1 the command of sample ``done`` is not finite; 2 the state left the bound
-integrating from sample ``done``; 3 the law refused sample ``done`` (its status in ``law``);
-the row of sample ``done`` is recorded in every case.
+signals, the plant's outputs, the plant's further ground-truth coordinates and their rates (a
+task pose, where the plant's ground truth has one), the observer's rate estimate. ``run``
+returns (samples done, status): 0 ok; 1 the command of sample ``done`` is not finite; 2 the
+state left the bound integrating from sample ``done``; 3 the law refused sample ``done`` (its
+status in ``law``); the row of sample ``done`` is recorded in every case.
 
 ``run_batch`` runs R loops in parallel threads (``prange``), one per leading index of every
 per-run argument; each is the same ``run`` call, so a batch equals R single runs bit for bit.
@@ -25,11 +26,13 @@ at once).
 """
 from __future__ import annotations
 
-#: the blocks of a record row, with their widths by (nx: state, n: joints, m: signals,
-#: o: plant outputs, e: observer estimates)
+#: the blocks of a record row, with their widths by (nx: state, n: joints, r: reference
+#: coordinates (the joints, or a task's), m: signals,
+#: o: plant outputs, g: further ground-truth coordinates, e: observer estimates)
 COLUMNS = (("x", "nx"), ("u_applied", "n"), ("q_true", "n"), ("dq_true", "n"),
            ("q", "n"), ("dq", "n"), ("effort", "n"), ("wrench", "6"), ("u", "n"),
-           ("qd", "n"), ("dqd", "n"), ("signals", "m"), ("outputs", "o"), ("dq_est", "e"))
+           ("qd", "r"), ("dqd", "r"), ("signals", "m"), ("outputs", "o"), ("truth_q", "g"),
+           ("truth_dq", "g"), ("dq_est", "e"))
 
 #: the observer's lines of the loop (``{OBSERVE}``), where the scenario has one
 OBSERVE = '''
@@ -42,9 +45,9 @@ OBSERVE = '''
 
 LOOP = '''
 @njit(cache=True, nogil=True)
-def run(x0, pp, z0, pl, pr, po, xh0, period_ns, substeps, n_samples, input_kind, draws,
-        noise_q, noise_dq, q_step, quantised, limit, state_limit, n_signals, n_outputs, rec,
-        law_status):
+def run(x0, pp, z0, pl, pr, po, xh0, period_ns, substeps, n_samples, input_kind, n_ref, draws,
+        noise_q, noise_dq, q_step, quantised, limit, state_limit, n_signals, n_outputs, n_truth,
+        rec, law_status):
     n = limit.size
     nx = x0.size
     period = period_ns * 1e-9
@@ -55,18 +58,20 @@ def run(x0, pp, z0, pl, pr, po, xh0, period_ns, substeps, n_samples, input_kind,
     ua = np.zeros(n)
     qs, dqs, qm, dqm = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     eff, wr = np.empty(n), np.empty(6)
-    qd, dqd, ddqd = np.empty(n), np.empty(n), np.empty(n)
+    qd, dqd, ddqd = np.empty(n_ref), np.empty(n_ref), np.empty(n_ref)
     u, sig, outv = np.empty(n), np.empty(n_signals), np.empty(n_outputs)
+    tq, tdq = np.empty(n_truth), np.empty(n_truth)
     xh, x1_prev, dqe = xh0.copy(), np.empty(n), np.zeros(n)
     work_obs = np.zeros((8, 2 * n))
     work_plant = np.zeros((5, nx))
     work_law = np.zeros(LAW_WORK)
+    wp = np.zeros(PLANT_WORK)
     nq = noise_q.max() > 0.0
     ndq = noise_dq.max() > 0.0
     ndq_at = n if nq else 0
     for k in range(n_samples):
         t = (k * period_ns) * 1e-9
-        sensors(t, x, ua, pp, qs, dqs, eff, wr)
+        sensors(t, x, ua, pp, wp, qs, dqs, eff, wr)
         for i in range(n):
             v = qs[i]
             if nq:
@@ -87,7 +92,9 @@ def run(x0, pp, z0, pl, pr, po, xh0, period_ns, substeps, n_samples, input_kind,
         else:
             st = law_step(t, z, qm, dqm, eff, wr, qd, dqd, ddqd, pl, work_law, zn, u, sig)
         if n_outputs:
-            plant_outputs(t, x, pp, outv)
+            plant_outputs(t, x, pp, wp, outv)
+        if n_truth:
+            plant_truth(x, pp, wp, tq, tdq)
         row = rec[k]
         c = 0
         for i in range(nx):
@@ -106,15 +113,21 @@ def run(x0, pp, z0, pl, pr, po, xh0, period_ns, substeps, n_samples, input_kind,
         c += 6
         for i in range(n):
             row[c + i] = u[i]
-            row[c + n + i] = qd[i]
-            row[c + 2 * n + i] = dqd[i]
-        c += 3 * n
+        c += n
+        for i in range(n_ref):
+            row[c + i] = qd[i]
+            row[c + n_ref + i] = dqd[i]
+        c += 2 * n_ref
         for i in range(n_signals):
             row[c + i] = sig[i]
         c += n_signals
         for i in range(n_outputs):
             row[c + i] = outv[i]
         c += n_outputs
+        for i in range(n_truth):
+            row[c + i] = tq[i]
+            row[c + n_truth + i] = tdq[i]
+        c += 2 * n_truth
         if c < row.size:
             for i in range(n):
                 row[c + i] = dqe[i]
@@ -126,7 +139,7 @@ def run(x0, pp, z0, pl, pr, po, xh0, period_ns, substeps, n_samples, input_kind,
                 return k, 1
         for i in range(n):
             ua[i] = min(max(u[i], -limit[i]), limit[i])
-        advance(t, x, ua, pp, period, substeps, work_plant, xn)
+        advance(t, x, ua, pp, period, substeps, work_plant, wp, xn)
         for i in range(nx):
             if not -state_limit <= xn[i] <= state_limit:
                 return k, 2
@@ -138,13 +151,14 @@ def run(x0, pp, z0, pl, pr, po, xh0, period_ns, substeps, n_samples, input_kind,
 #: R runs of ``run``; instantiated as ``run_batch`` (numba threads) and ``run_serial``
 BATCH = '''
 @njit(cache=True, {flags})
-def {name}(x0, pp, z0, pl, pr, po, xh0, period_ns, substeps, n_samples, input_kind, draws,
-        noise_q, noise_dq, q_step, quantised, limit, state_limit, n_signals, n_outputs, rec,
-        law_status, done, status):
+def {name}(x0, pp, z0, pl, pr, po, xh0, period_ns, substeps, n_samples, input_kind, n_ref,
+        draws,
+        noise_q, noise_dq, q_step, quantised, limit, state_limit, n_signals, n_outputs, n_truth,
+        rec, law_status, done, status):
     for r in {loop}(x0.shape[0]):
         d, s = run(x0[r], pp[r], z0[r], pl[r], pr[r], po[r], xh0[r], period_ns, substeps,
-                   n_samples, input_kind, draws[r], noise_q[r], noise_dq[r], q_step[r],
-                   quantised[r], limit[r], state_limit, n_signals, n_outputs, rec[r],
+                   n_samples, input_kind, n_ref, draws[r], noise_q[r], noise_dq[r], q_step[r],
+                   quantised[r], limit[r], state_limit, n_signals, n_outputs, n_truth, rec[r],
                    law_status[r])
         done[r] = d
         status[r] = s

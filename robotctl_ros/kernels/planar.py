@@ -102,57 +102,66 @@ def circle_sample(t, p, qd, dqd, ddqd):
 
 
 @njit(cache=True)
-def triangles(x, c, hw, mu):
-    """Memberships of x, clipped to [c_0, c_-1], in triangles at c with feet hw away."""
-    xc = min(max(x, c[0]), c[c.size - 1])
-    for m in range(c.size):
-        mu[m] = max(0.0, 1.0 - abs(xc - c[m]) / hw)
+def triangles(x, p, co, M, hw, mu, mo):
+    """Memberships of x, clipped to [c_0, c_M-1], in the M triangles at c = p[co:co + M] with
+    feet hw away, into mu[mo:mo + M]."""
+    xc = min(max(x, p[co]), p[co + M - 1])
+    for m in range(M):
+        mu[mo + m] = max(0.0, 1.0 - abs(xc - p[co + m]) / hw)
 
 
 @njit(cache=True)
-def mamdani(x1, x2, p, work):
+def mamdani(x1, x2, p, po, work, wo):
     """One channel of a Mamdani system: rule strengths min(μ1, μ2) (one input: μ1), grouped by
     output set (max), min implication, max aggregation over the sampled universe y, centroid.
-    p = [M1, M2 (0: one input), K, P, hw1, hw2, c1 (M1), c2 (M2), rules (M1·max(M2,1)), y (P),
-    output-set memberships (K × P), first and last set non-zero at each y (P each)]; work: at
-    least M1 + M2 + 2K + P entries. Skipping the sets that are zero at a point is exact: every
-    term of the max is ≥ 0."""
-    M1, M2, K, P = int(p[0]), int(p[1]), int(p[2]), int(p[3])
-    o = 6
-    c1, c2 = p[o:o + M1], p[o + M1:o + M1 + M2]
-    o += M1 + M2
+    p[po:] = [M1, M2 (0: one input), K, P, hw1, hw2, c1 (M1), c2 (M2), rules (M1·max(M2,1)),
+    y (P), output-set memberships (K × P), first and last point where each set is non-zero
+    (K each)]; work[wo:]: at least M1 + M2 + 2K + P entries. Skipping what is zero is exact
+    (every term of the max is ≥ 0, and a zero adds nothing to the centroid's sums): the sets
+    that do not fire, and the points outside the supports of those that do."""
+    M1, M2, K, P = int(p[po]), int(p[po + 1]), int(p[po + 2]), int(p[po + 3])
+    c1 = po + 6
+    c2 = c1 + M1
     R = M1 * max(M2, 1)
-    rules = p[o:o + R]
-    y = p[o + R:o + R + P]
-    sets = p[o + R + P:o + R + P + K * P]
-    lo, hi = p[o + R + P + K * P:o + R + 2 * P + K * P], p[o + R + 2 * P + K * P:]
-    mu1, mu2 = work[:M1], work[M1:M1 + M2]
-    strength, used = work[M1 + M2:M1 + M2 + K], work[M1 + M2 + K:M1 + M2 + 2 * K]
-    agg = work[M1 + M2 + 2 * K:M1 + M2 + 2 * K + P]
-    triangles(x1, c1, p[4], mu1)
+    ro = c2 + M2
+    yo = ro + R
+    so = yo + P
+    fo = so + K * P
+    la = fo + K
+    mu1, mu2 = wo, wo + M1
+    strength, used = wo + M1 + M2, wo + M1 + M2 + K
+    triangles(x1, p, c1, M1, p[po + 4], work, mu1)
     if M2:
-        triangles(x2, c2, p[5], mu2)
+        triangles(x2, p, c2, M2, p[po + 5], work, mu2)
     for k in range(K):
-        strength[k] = 0.0
-        used[k] = 0.0
+        work[strength + k] = 0.0
+        work[used + k] = 0.0
     for i in range(M1):
         for j in range(max(M2, 1)):
-            w = min(mu1[i], mu2[j]) if M2 else mu1[i]
-            k = int(rules[i * max(M2, 1) + j])
-            if used[k] == 0.0 or w > strength[k]:
-                strength[k] = w
-            used[k] = 1.0
+            w = min(work[mu1 + i], work[mu2 + j]) if M2 else work[mu1 + i]
+            k = int(p[ro + i * max(M2, 1) + j])
+            if work[used + k] == 0.0 or w > work[strength + k]:
+                work[strength + k] = w
+            work[used + k] = 1.0
+    qa, qb = P, -1                  # the points where a fired set is non-zero
+    for k in range(K):
+        if work[used + k] != 0.0 and work[strength + k] > 0.0:
+            qa = min(qa, int(p[fo + k]))
+            qb = max(qb, int(p[la + k]))
+    agg = strength + 2 * K - qa     # aggregated membership at point q: work[agg + q]
+    for q in range(qa, qb + 1):
+        work[agg + q] = 0.0
+    for k in range(K):              # max over the fired sets of min(strength, μ_k(y))
+        sk = work[strength + k]
+        if work[used + k] != 0.0 and sk > 0.0:
+            row = so + k * P
+            for q in range(int(p[fo + k]), int(p[la + k]) + 1):
+                work[agg + q] = max(work[agg + q], min(sk, p[row + q]))
     num = 0.0
     den = 0.0
-    for q in range(P):
-        a = 0.0
-        for k in range(int(lo[q]), int(hi[q]) + 1):
-            if used[k] != 0.0:
-                v = min(strength[k], sets[k * P + q])
-                if v > a:
-                    a = v
-        agg[q] = a
-        num += a * y[q]
+    for q in range(qa, qb + 1):
+        a = work[agg + q]
+        num += a * p[yo + q]
         den += a
     return num / den
 
@@ -170,17 +179,16 @@ def ismc_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u, si
     adaptive = p[1] != 0.0
     ts, phi = p[2], p[3]
     kp_off, kp_scale, ki_off, ki_scale = p[4], p[5], p[6], p[7]
-    nb1, nb2, nb3 = int(p[8]), int(p[9]), int(p[10])
+    nb1, nb2 = int(p[8]), int(p[9])                 # (p[10]: the K_s tuner's size)
     o = 11
     mp = p[o:o + 9]
     o += 9
     kp0, ki0, ks = p[o:o + n], p[o + n:o + 2 * n], p[o + 2 * n:o + 3 * n]
     o += 3 * n
-    tkp, tki, tks = p[o:o + nb1], p[o + nb1:o + nb1 + nb2], p[o + nb1 + nb2:o + nb1 + nb2 + nb3]
+    tkp, tki, tks = o, o + nb1, o + nb1 + nb2     # the tuners' blocks in p
     s, kp, ki = signals[:n], signals[n:2 * n], signals[2 * n:3 * n]
     tau_eq, tau_1 = signals[3 * n:4 * n], signals[4 * n:5 * n]
     e, de, acc = work[:n], work[n:2 * n], work[2 * n:3 * n]
-    scratch = work[3 * n:]
     started = z[n] != 0.0
     for i in range(n):
         e[i] = q[i] - qd[i]
@@ -188,8 +196,8 @@ def ismc_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u, si
         zi = z[i] if started else -de[i]
         s[i] = de[i] + zi
         if adaptive:
-            kp[i] = kp_off + kp_scale * mamdani(de[i], e[i], tkp, scratch)
-            ki[i] = ki_off + ki_scale * mamdani(de[i], e[i], tki, scratch)
+            kp[i] = kp_off + kp_scale * mamdani(de[i], e[i], p, tkp, work, 3 * n)
+            ki[i] = ki_off + ki_scale * mamdani(de[i], e[i], p, tki, work, 3 * n)
         else:
             kp[i], ki[i] = kp0[i], ki0[i]
         acc[i] = ddqd[i] - kp[i] * de[i] - ki[i] * e[i]
@@ -198,7 +206,7 @@ def ismc_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u, si
     planar3_inverse_dynamics(mp, q, dq, acc, tau_eq)
     for i in range(n):
         if adaptive:
-            tau_1[i] = -ks[i] * mamdani(s[i], 0.0, tks, scratch)
+            tau_1[i] = -ks[i] * mamdani(s[i], 0.0, p, tks, work, 3 * n)
         else:
             tau_1[i] = -ks[i] * min(max(s[i] / phi, -1.0), 1.0)
         u[i] = tau_eq[i] + tau_1[i]
@@ -209,4 +217,4 @@ def ismc_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u, si
 def mamdani_many(x1, x2, p, work, out):
     """:func:`mamdani` on every channel of x1 (and x2)."""
     for i in range(x1.size):
-        out[i] = mamdani(x1[i], x2[i], p, work)
+        out[i] = mamdani(x1[i], x2[i], p, 0, work, 0)

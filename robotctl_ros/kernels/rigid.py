@@ -119,7 +119,7 @@ def rigid_input(t, x, u, p, off, n, tau, at):
 
 
 @njit(cache=True)
-def scara_derivative(t, x, u, p, out):
+def scara_derivative(t, x, u, p, w, out):
     """ẋ = [q̇, q̈] of the SCARA plant (seed 000)."""
     n = 3
     rigid_input(t, x, u, p, SCARA_MODEL_SIZE, n, out, n)
@@ -129,7 +129,7 @@ def scara_derivative(t, x, u, p, out):
 
 
 @njit(cache=True)
-def planar3_derivative(t, x, u, p, out):
+def planar3_derivative(t, x, u, p, w, out):
     """ẋ = [θ̇, θ̈] of the planar RRR plant (seed 001)."""
     n = 3
     rigid_input(t, x, u, p, PLANAR3_MODEL_SIZE, n, out, n)
@@ -139,7 +139,7 @@ def planar3_derivative(t, x, u, p, out):
 
 
 @njit(cache=True)
-def joint_sensors(t, x, u_applied, p, q, dq, effort, wrench):
+def joint_sensors(t, x, u_applied, p, w, q, dq, effort, wrench):
     """What joint_states carry (before sensor faults) for a plant with state [q, q̇] and no
     contact (the rigid arms, the flexible link): q = x[:n], q̇ = x[n:2n], effort = the torque
     applied over the last period; wrench = 0."""

@@ -39,7 +39,8 @@ class PmdcParams:
 
 
 class PmdcDrives:
-    """The motors of all joints as arrays (pure numpy)."""
+    """The motors of all joints as arrays, with the joint-side values the equations use (the
+    equations themselves run in the kernels of :mod:`robotctl_ros.kernels.puma`)."""
 
     def __init__(self, p: PmdcParams, n: int, section: str = "motors"):
         for name in ("R", "L", "K_b", "K_m", "J_m", "B_m", "r"):
@@ -51,17 +52,3 @@ class PmdcDrives:
         self.viscous = np.array(p.B_m) / self.r**2              # B_m r⁻² [N·m·s/rad]
         self.torque_per_amp = self.K_m / self.r                 # K_m r⁻¹ [N·m/A]
         self.emf_per_rate = self.K_b / self.r                   # K_b r⁻¹ [V·s/rad]
-
-    def applied(self, v: np.ndarray) -> np.ndarray:
-        """u_a = sat(v) [V] (seed eq. 4)."""
-        vm = self.p.v_max
-        return np.minimum(np.maximum(v, -vm), vm)
-
-    def current_rate(self, u_a: np.ndarray, I: np.ndarray, dq: np.ndarray) -> np.ndarray:
-        """İ_a = (u_a - R I_a - K_b r⁻¹ q̇) / L [A/s] (seed eq. 3)."""
-        return (u_a - self.R * I - self.emf_per_rate * dq) / self.L
-
-    def joint_torque(self, I: np.ndarray, dq: np.ndarray) -> np.ndarray:
-        """K_m r⁻¹ I_a - B_m r⁻² q̇ [N·m]: what the gear gives the link besides the reflected
-        rotor inertia (which the dynamics carry as armature)."""
-        return self.torque_per_amp * I - self.viscous * dq

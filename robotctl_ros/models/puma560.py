@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from robotctl_ros.params import REQUIRED, spec
+from robotctl_ros.params import REQUIRED, ParameterError, spec
 
 JOINTS = 6
 #: Pinocchio 3 carries the armature in CRBA and ABA; 2.x (the last release for numpy 1.x)
@@ -103,6 +103,13 @@ class Puma560Model:
         self.model = model
         self.data = model.createData()
 
+    def pack(self) -> np.ndarray:
+        """The packed model ``mp`` of :mod:`robotctl_ros.kernels.puma` (link values only)."""
+        p = self.p
+        return np.concatenate([p.a, p.d, [math.cos(a) for a in p.alpha],
+                               [math.sin(a) for a in p.alpha], p.m, p.r_c, p.inertia,
+                               [p.g]]).astype(float)
+
     # -- kinematics -------------------------------------------------------------------------
     def fk(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """End-effector position [m] and rotation matrix in the base frame."""
@@ -170,3 +177,10 @@ class Puma560Model:
 
     def kinetic_energy(self, q: np.ndarray, dq: np.ndarray) -> float:
         return float(pin.computeKineticEnergy(self.model, self.data, q, dq))
+
+
+def require_puma_kinematics(law) -> None:
+    """A task-space law of the PUMA reads its kinematics: its nominal model must be one."""
+    if not isinstance(law.model, Puma560Model):
+        raise ParameterError("nominal.kind", f"law '{law.kind}' needs the PUMA 560 kinematics "
+                             f"(nominal.kind: puma560)")

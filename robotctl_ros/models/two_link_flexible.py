@@ -18,12 +18,12 @@ D = diag(b1, b2, 2 ζ m_i ω_ij). Units: m, kg, kg·m², N·m², N·m, N.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
+from robotctl_ros.kernels import two_link as kernels
 from robotctl_ros.models.beam_modes import ClampedBeamModes
 from robotctl_ros.params import REQUIRED, spec
 
@@ -61,11 +61,9 @@ class Kinematics(NamedTuple):
     Jdot: np.ndarray
 
 
-_S = np.array([[0.0, -1.0], [1.0, 0.0]])  # rotation by +90°
-
-
 class TwoLinkFlexibleModel:
-    """Kinematics and dynamics of the two-link flexible arm (pure numpy), N = 2 + 2m."""
+    """Kinematics and dynamics of the two-link flexible arm, N = 2 + 2m: the mode shapes and
+    mass points are set up here, the equations run as kernels."""
 
     Params = TwoLinkFlexibleParams
     TASK = ("tip_x", "tip_y")
@@ -106,48 +104,25 @@ class TwoLinkFlexibleModel:
                        + p.J_p * np.outer(a_p, a_p))
         self._M_rot[0, 0] += p.J_m[0]
         self._M_rot[1, 1] += p.J_m[1]
-        self._sl1, self._sl2 = slice(2, 2 + m), slice(2 + m, N)
+        self.n_points = len(self._mass)
+        self._packed = np.concatenate([
+            [m, len(self._x1), len(self._x2)], self._x1, self._x2, self._phi1.ravel(),
+            self._phi2.ravel(), self._mass, self._a2, self._M_rot.ravel(), np.diag(self.D),
+            np.diag(self.K), self.link1.phi_tip, self.link2.phi_tip]).astype(float)
+        self._w = np.zeros(kernels.scratch_size(m, self.n_points))
 
-    # -- kinematics ------------------------------------------------------------------------
+    def pack(self) -> np.ndarray:
+        """The packed model ``mp`` of :mod:`robotctl_ros.kernels.two_link`."""
+        return self._packed
+
+    # -- kinematics (kernels of robotctl_ros.kernels.two_link) -----------------------------
     def kinematics(self, phi: np.ndarray, dphi: np.ndarray) -> Kinematics:
         """Positions, J and J̇ of every mass point (link-1 nodes, elbow, link-2 nodes, tip)."""
-        N, sl1, sl2 = self.n, self._sl1, self._sl2
-        th1 = phi[0]
-        alpha2 = float(self._a2 @ phi)
-        dalpha2 = float(self._a2 @ dphi)
-        # link 1: p = R(θ1) s, ∂p/∂θ1 = S p, ∂p/∂δ1j = n1 φ1j; J̇: S ṗ and -θ̇1 t1 φ1j
-        p1, J1, Jd1 = self._link(th1, dphi[0], self._x1, self._phi1, phi[sl1], dphi[sl1], sl1,
-                                 0, N)
-        # link 2 relative to the elbow: q = R(α2) s2
-        q2, Jq, Jdq = self._link(alpha2, dalpha2, self._x2, self._phi2, phi[sl2], dphi[sl2],
-                                 sl2, None, N)
-        Jq += (_S @ q2.T).T[:, :, None] * self._a2            # rotation by α2
-        qdot = (_S @ q2.T).T * dalpha2 + np.einsum("kaj,j->ka", Jq[:, :, sl2], dphi[sl2])
-        Jdq += (_S @ qdot.T).T[:, :, None] * self._a2
-        p = np.concatenate([p1, p1[-1] + q2])
-        J = np.concatenate([J1, J1[-1] + Jq])
-        Jdot = np.concatenate([Jd1, Jd1[-1] + Jdq])
-        return Kinematics(p, J, Jdot)
-
-    @staticmethod
-    def _link(angle, rate, xs, phi_at, delta, ddelta, sl, angle_column, N):
-        """Points of one link in a frame turned by ``angle``: positions R(angle)[x, w(x)],
-        their δ columns n φ(x) (and the angle column S p when ``angle_column`` is given) and
-        the matching J̇ columns."""
-        c, s = math.cos(angle), math.sin(angle)
-        t, nrm = np.array([c, s]), np.array([-s, c])
-        x = phi_at.shape[1]
-        w, dw = delta @ phi_at, ddelta @ phi_at
-        p = np.outer(xs, t) + np.outer(w, nrm)
-        J = np.zeros((x, 2, N))
-        Jd = np.zeros((x, 2, N))
-        J[:, :, sl] = nrm[None, :, None] * phi_at.T[:, None, :]
-        Jd[:, :, sl] = -rate * t[None, :, None] * phi_at.T[:, None, :]
-        if angle_column is not None:
-            pdot = (_S @ p.T).T * rate + np.outer(dw, nrm)
-            J[:, :, angle_column] = (_S @ p.T).T
-            Jd[:, :, angle_column] = (_S @ pdot.T).T
-        return p, J, Jd
+        w, K, N = self._w, self.n_points, self.n
+        kernels.kinematics(self._packed, _f64(phi), 0, _f64(dphi), 0, w)
+        return Kinematics(w[:2 * K].reshape(K, 2).copy(),
+                          w[2 * K:2 * K * (1 + N)].reshape(K, 2, N).copy(),
+                          w[2 * K * (1 + N):2 * K * (1 + 2 * N)].reshape(K, 2, N).copy())
 
     def end_effector(self, phi: np.ndarray, dphi: np.ndarray) -> tuple[np.ndarray, ...]:
         """x_ee [m], J = [J_θ J_e] (2, N) and J̇ (2, N) of the payload point, eq. (1)-(3)."""
@@ -162,27 +137,32 @@ class TwoLinkFlexibleModel:
         return self.dynamics(phi, dphi)[1]
 
     def dynamics(self, phi: np.ndarray, dphi: np.ndarray) -> tuple[np.ndarray, ...]:
-        """(M, C, kinematics) at (φ, φ̇), from one kinematics pass."""
+        """(M, C, kinematics) at (φ, φ̇), from one kinematics pass (C column by column from
+        the kernel's C v)."""
         k = self.kinematics(phi, dphi)
-        mJ = self._mass[:, None, None] * k.J
-        M = np.einsum("kai,kaj->ij", mJ, k.J) + self._M_rot
-        C = np.einsum("kai,kaj->ij", mJ, k.Jdot)
+        kernels.mass_matrix(self._packed, self._w)
+        N, o = self.n, 2 * self.n_points * (1 + 2 * self.n)
+        M = self._w[o:o + N * N].reshape(N, N).copy()
+        C = np.empty((N, N))
+        column = np.empty(N)
+        for j, e in enumerate(np.eye(N)):
+            kernels.coriolis_times(self._packed, self._w, e, 0, column, 0)
+            C[:, j] = column
         return M, C, k
 
     def forward_dynamics(self, phi: np.ndarray, dphi: np.ndarray, tau: np.ndarray,
                          force: np.ndarray) -> np.ndarray:
         """φ̈ of eq. (6) for joint torques τ (2,) [N·m] and the force F (2,) [N] acting on the
         end effector (exerted by the environment on the arm)."""
-        M, C, k = self.dynamics(phi, dphi)
-        rhs = k.J[-1].T @ force - (C + self.D) @ dphi - self.K @ phi
-        rhs[:2] += tau
-        return np.linalg.solve(M, rhs)
+        out = np.empty(self.n)
+        kernels.forward_dynamics(self._packed, _f64(phi), 0, _f64(dphi), 0, _f64(tau),
+                                 float(force[0]), float(force[1]), self._w, out, 0)
+        return out
 
     def energy(self, phi: np.ndarray, dphi: np.ndarray) -> float:
         """½ φ̇ᵀ M φ̇ + ½ φᵀ K φ [J]."""
         return float(0.5 * dphi @ self.mass_matrix(phi) @ dphi + 0.5 * phi @ self.K @ phi)
 
-    def link_deflections(self, phi: np.ndarray) -> np.ndarray:
-        """Tip deflections w1(l1), w2(l2) [m]."""
-        return np.array([self.link1.phi_tip @ phi[self._sl1], self.link2.phi_tip @ phi[self._sl2]])
 
+def _f64(a) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=float)

@@ -35,13 +35,18 @@ class Reference:
         references) or task coordinates (task-space references override this)."""
         return tuple(joint_names)
 
+    @property
+    def size(self) -> int:
+        """Entries of a sample: n, or the task coordinates of a task-space reference."""
+        return self.n
+
     def pack(self) -> np.ndarray:
         """The packed parameters ``p`` of ``sample_kernel``."""
         raise NotImplementedError
 
     def sample(self, t: float) -> Desired:
         """q_d, q̇_d, q̈_d at t [s] (the kernel's, where the reference has one)."""
-        out = np.empty((3, self.n))
+        out = np.empty((3, self.size))
         self.sample_kernel(float(t), self.pack(), out[0], out[1], out[2])
         return Desired(out[0], out[1], out[2])
 

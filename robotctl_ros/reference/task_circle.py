@@ -8,14 +8,14 @@ x = [p, φ] with R = Rz(φ_z) Ry(φ_y) Rx(φ_x) [m, rad]; seed 003: ρ = 0.2 m, 
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from robotctl_ros.kernels.references import task_circle_sample
 from robotctl_ros.models.puma560 import TASK_COORDINATES
 from robotctl_ros.params import REQUIRED, ParameterError, spec
-from robotctl_ros.reference.base import REFERENCES, Desired, Reference
+from robotctl_ros.reference.base import REFERENCES, Reference
 
 
 @dataclass(frozen=True)
@@ -30,24 +30,19 @@ class TaskCircleParams:
 @REFERENCES.register("task_circle")
 class TaskCircle(Reference):
     Params = TaskCircleParams
+    sample_kernel = staticmethod(task_circle_sample)
 
     def __init__(self, params: TaskCircleParams, n: int, section: str = "reference",
                  model=None):
         super().__init__(params, n, section, model)
         if n != len(TASK_COORDINATES):
             raise ParameterError(f"{section}.kind", f"a 6-D task reference for {n} joints")
-        self._c = np.array(params.centre)
-        self._phi = np.array(params.orientation)
+        self._packed = np.concatenate([params.centre, [params.radius, params.omega],
+                                       params.orientation]).astype(float)
 
     def names(self, joint_names: tuple[str, ...]) -> tuple[str, ...]:
         return TASK_COORDINATES
 
-    def sample(self, t: float) -> Desired:
-        rho, w = self.params.radius, self.params.omega
-        s, c = math.sin(w * t), math.cos(w * t)
-        q = np.concatenate([self._c + [rho * s, -rho * c, 0.0], self._phi])
-        dq = np.zeros(6)
-        ddq = np.zeros(6)
-        dq[:2] = rho * w * c, rho * w * s
-        ddq[:2] = -rho * w * w * s, rho * w * w * c
-        return Desired(q, dq, ddq)
+    def pack(self) -> np.ndarray:
+        """[c, ρ, ω, φ] (kernel ``task_circle_sample``)."""
+        return self._packed

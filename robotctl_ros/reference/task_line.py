@@ -12,8 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robotctl_ros.kernels.references import task_line_sample
 from robotctl_ros.params import REQUIRED, ParameterError, spec
-from robotctl_ros.reference.base import REFERENCES, Desired, Reference
+from robotctl_ros.reference.base import REFERENCES, Reference
 
 
 @dataclass(frozen=True)
@@ -29,6 +30,7 @@ class TaskLineParams:
 @REFERENCES.register("task_line")
 class TaskLine(Reference):
     Params = TaskLineParams
+    sample_kernel = staticmethod(task_line_sample)
 
     def __init__(self, params: TaskLineParams, n: int, section: str = "reference",
                  model=None):
@@ -37,16 +39,17 @@ class TaskLine(Reference):
             if len(getattr(params, name)) != len(params.coordinates):
                 raise ParameterError(f"{section}.{name}", f"expected "
                                      f"{len(params.coordinates)} values (one per coordinate)")
-        self._a = np.array(params.start, dtype=float)
-        self._d = np.array(params.end, dtype=float) - self._a
+        start = np.array(params.start, dtype=float)
+        self._packed = np.concatenate([[params.t0, params.T], start,
+                                       np.array(params.end, dtype=float) - start])
 
     def names(self, joint_names: tuple[str, ...]) -> tuple[str, ...]:
         return tuple(self.params.coordinates)
 
-    def sample(self, t: float) -> Desired:
-        T = self.params.T
-        tau = min(max((t - self.params.t0) / T, 0.0), 1.0)
-        s = tau**3 * (10 - 15 * tau + 6 * tau**2)
-        ds = 30 * tau**2 * (1 - tau) ** 2 / T
-        dds = 60 * tau * (1 - tau) * (1 - 2 * tau) / T**2
-        return Desired(self._a + self._d * s, self._d * ds, self._d * dds)
+    @property
+    def size(self) -> int:
+        return len(self.params.coordinates)
+
+    def pack(self) -> np.ndarray:
+        """[t0, T, start, end - start] (kernel ``task_line_sample``)."""
+        return self._packed
