@@ -94,11 +94,13 @@ case "${1:-}" in
     shift
     if [ $# -gt 0 ]; then exec "$VENV/bin/python" -m pytest "$@"; fi
     # the whole suite here, and beside it the quick subset on the oldest supported versions
-    # (its own venv, kernel cache and DDS domain; skipped where there is no Python 3.12)
+    # (its own venv, kernel cache and DDS domain; skipped where there is no Python 3.12), at the
+    # lowest CPU priority: the suite's wall-clock tests (1 kHz loops) must not compete with it
     log=$(mktemp)
     if (python312) >/dev/null 2>&1; then
       ( ROBOTCTL_TEST_DOMAIN_BASE=51 ROBOTCTL_KERNEL_CACHE=$PWD/$VENV_OLDEST/kernels \
-          bash "${BASH_SOURCE[0]}" test-oldest -q -p no:cacheprovider -m "not slow and not claims" \
+          nice -n 19 bash "${BASH_SOURCE[0]}" test-oldest -q -p no:cacheprovider \
+          -m "not slow and not claims" \
           > "$log" 2>&1; echo $? > "$log.rc" ) &
       oldest=$!
     else
