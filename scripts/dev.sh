@@ -90,10 +90,10 @@ case "${1:-}" in
     exec "$VENV/bin/robotctl" run "$scenario" "${@:3}"
     ;;
   test)
-    setup
     shift
-    if [ $# -gt 0 ]; then exec "$VENV/bin/python" -m pytest "$@"; fi
-    # the whole suite here, and beside it the quick subset on the oldest supported versions
+    if [ $# -gt 0 ]; then setup; exec "$VENV/bin/python" -m pytest "$@"; fi
+    # the whole suite here, and beside it (set up at the same time) the quick subset on the
+    # oldest supported versions
     # (its own venv, kernel cache and DDS domain; skipped where there is no Python 3.12), at the
     # lowest CPU priority: the suite's wall-clock tests (1 kHz loops) must not compete with it
     log=$(mktemp)
@@ -103,9 +103,11 @@ case "${1:-}" in
           -m "not slow and not claims" \
           > "$log" 2>&1; echo $? > "$log.rc" ) &
       oldest=$!
+      trap 'kill "$oldest" 2>/dev/null || true' EXIT   # (a failed setup stops it too)
     else
       echo "dev.sh: no CPython 3.12 here: the oldest-versions subset is skipped" >&2
     fi
+    setup
     rc=0
     "$VENV/bin/python" -m pytest || rc=$?
     if [ -n "${oldest:-}" ]; then

@@ -57,14 +57,16 @@ FLEX_NOISE = {"plant_sim.faults.seed": 3, "plant_sim.faults.sensor_noise_std": [
     ("flexible_absmc_blf", 0.5, {"controller.law.cancel_coupling": True,
                                  "controller.law.sigma": 0.1}),
     ("puma_fs_impedance", 0.4, {}),            # (the wall is touched at 0.27 s)
-    ("puma_voltage_impedance", 0.4, {"plant_sim.faults.seed": 2,
-                                     "plant_sim.faults.sensor_noise_std": [1e-4]}),
     ("two_link_flexible_impedance", 2.5, {}),   # (the force acts from 1 s)
-    ("two_link_flexible_impedance", 1.5, {"controller.law.tau2": "scalar",
-                                          "controller.law.K_v": [0.5] * 4,
-                                          "plant_sim.faults.seed": 4,
-                                          "plant_sim.faults.sensor_noise_std": [1e-5]}),
-    ("two_link_rigid_impedance", 2.5, {}),
+    # (slow: each compiles one more closed loop, which the oldest-versions subset skips)
+    pytest.param("puma_voltage_impedance", 0.4, {"plant_sim.faults.seed": 2,
+                                                 "plant_sim.faults.sensor_noise_std": [1e-4]},
+                 marks=pytest.mark.slow),
+    pytest.param("two_link_flexible_impedance", 1.5, {
+        "controller.law.tau2": "scalar", "controller.law.K_v": [0.5] * 4,
+        "plant_sim.faults.seed": 4, "plant_sim.faults.sensor_noise_std": [1e-5]},
+        marks=pytest.mark.slow),
+    pytest.param("two_link_rigid_impedance", 2.5, {}, marks=pytest.mark.slow),
 ])
 def test_compiled_run_equals_per_sample_run(name, seconds, overrides):
     scenario = with_values(load_scenario(CONFIG / f"{name}.yaml"), overrides)
@@ -159,6 +161,7 @@ def test_flexible_bag_is_the_per_sample_bag_byte_for_byte(tmp_path):
     assert {"/observer/joint_states", "/plant/outputs"} <= set(compiled)
 
 
+@pytest.mark.slow
 def test_puma_bag_is_the_per_sample_bag_byte_for_byte(tmp_path):
     """Voltages, currents as effort, the wall's wrench, the task pose in the ground truth."""
     scenario = load_scenario(CONFIG / "puma_fs_impedance.yaml")

@@ -18,7 +18,8 @@ FIELDS = ("q", "dq", "u", "signals", "outputs")
     ("flexible_absmc_blf_observer", 0.3, 3000), ("flexible_absmc_qf_observer", 0.1, 1000),
     ("flexible_pd", 0.3, 3000),  # controller remapped to ground_truth/joint_states
     # voltage commands; the laws read the wrench topic (and the baseline the currents)
-    ("puma_fs_impedance", 0.1, 1000), ("puma_voltage_impedance", 0.1, 1000),
+    pytest.param("puma_fs_impedance", 0.1, 1000, marks=pytest.mark.slow),
+    pytest.param("puma_voltage_impedance", 0.1, 1000, marks=pytest.mark.slow),
 ])
 def test_lockstep_equals_offline(scenario_file, tmp_path, name, duration, samples):
     """max |Δ| ≤ 1e-9 over every recorded array (in practice the runs are bit-identical)."""
@@ -26,6 +27,7 @@ def test_lockstep_equals_offline(scenario_file, tmp_path, name, duration, sample
                                    samples)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["two_link_flexible_impedance", "two_link_rigid_impedance"])
 def test_lockstep_equals_offline_with_the_wrench_in_the_loop(scenario_file, tmp_path, name):
     """The two-link arm's laws read the wrench: the force is switched on from the start so the

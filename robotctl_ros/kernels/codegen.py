@@ -75,7 +75,7 @@ def loop_module(tag: str, derivative, sensors, outputs, truth, plant_work: int, 
     if observer is not None:
         names["observer_advance"] = observer
     return load(f"loop_{tag}", "import numpy as np\n" + imports(**names) +
-                "from robotctl_ros.kernels.integrate import axpy, rk4_combine\n" +
+                "from robotctl_ros.kernels.integrate import axpy, put, rk4_combine\n" +
                 f"LAW_WORK = {int(law_work)}\nPLANT_WORK = {int(plant_work)}\n" + ADVANCE +
                 LOOP.replace("{OBSERVE}", OBSERVE if observer is not None else "") +
                 BATCH.format(flags="parallel=True", name="run_batch", loop="prange") +

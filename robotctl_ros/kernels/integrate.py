@@ -32,6 +32,14 @@ def axpy(x, a, k, out):
 
 
 @njit(cache=True)
+def put(row, at, v, count):
+    """row[at:at + count] = v[:count]; the offset after them."""
+    for i in range(count):
+        row[at + i] = v[i]
+    return at + count
+
+
+@njit(cache=True)
 def no_outputs(t, x, p, w, out):
     """The outputs kernel of a plant without outputs."""
 

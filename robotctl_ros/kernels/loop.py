@@ -96,41 +96,19 @@ def run(x0, pp, z0, pl, pr, po, xh0, period_ns, substeps, n_samples, input_kind,
         if n_truth:
             plant_truth(x, pp, wp, tq, tdq)
         row = rec[k]
-        c = 0
-        for i in range(nx):
-            row[c + i] = x[i]
-        c += nx
-        for i in range(n):
-            row[c + i] = ua[i]
-            row[c + n + i] = qs[i]
-            row[c + 2 * n + i] = dqs[i]
-            row[c + 3 * n + i] = qm[i]
-            row[c + 4 * n + i] = dqm[i]
-            row[c + 5 * n + i] = eff[i]
-        c += 6 * n
-        for i in range(6):
-            row[c + i] = wr[i]
-        c += 6
-        for i in range(n):
-            row[c + i] = u[i]
-        c += n
-        for i in range(n_ref):
-            row[c + i] = qd[i]
-            row[c + n_ref + i] = dqd[i]
-        c += 2 * n_ref
-        for i in range(n_signals):
-            row[c + i] = sig[i]
-        c += n_signals
-        for i in range(n_outputs):
-            row[c + i] = outv[i]
-        c += n_outputs
-        for i in range(n_truth):
-            row[c + i] = tq[i]
-            row[c + n_truth + i] = tdq[i]
-        c += 2 * n_truth
+        c = put(row, 0, x, nx)
+        for v in (ua, qs, dqs, qm, dqm, eff):
+            c = put(row, c, v, n)
+        c = put(row, c, wr, 6)
+        c = put(row, c, u, n)
+        c = put(row, c, qd, n_ref)
+        c = put(row, c, dqd, n_ref)
+        c = put(row, c, sig, n_signals)
+        c = put(row, c, outv, n_outputs)
+        c = put(row, c, tq, n_truth)
+        c = put(row, c, tdq, n_truth)
         if c < row.size:
-            for i in range(n):
-                row[c + i] = dqe[i]
+            put(row, c, dqe, n)
         if st != 0:
             law_status[0] = st
             return k, 3
