@@ -49,8 +49,8 @@ def unsupported(scenario: Scenario) -> str | None:
         return f"plant '{plant.kind}' has no compiled ground truth"
     if loop.law.step_kernel is None:
         return f"law '{loop.law.kind}' has no compiled step"
-    if loop.law.compiled_unsupported() is not None:
-        return loop.law.compiled_unsupported()
+    if (why := loop.law.compiled_unsupported()) is not None:
+        return why
     if loop.reference.sample_kernel is None:
         return f"reference '{loop.reference.kind}' has no compiled sample"
     if observer is not None and observer.joint_names != plant.joint_names:

@@ -6,6 +6,7 @@ from typing import ClassVar, NamedTuple
 import numpy as np
 
 from plant_sim.integrators import rk4_zoh
+from robotctl_ros.kernels import as_f64
 from robotctl_ros.kernels.integrate import work_array
 from robotctl_ros.params import ParameterError
 from robotctl_ros.registry import Registry
@@ -139,8 +140,14 @@ class Plant:
                 np.concatenate([dq, vel]))
 
     def wrench(self, t: float, x: np.ndarray) -> np.ndarray:
-        """External force and torque at the end effector, (fx, fy, fz, tx, ty, tz) [N, N·m]."""
-        return np.zeros(6)
+        """External force and torque at the end effector, (fx, fy, fz, tx, ty, tz) [N, N·m]:
+        the sensors kernel's, where the plant has one; else none."""
+        wrench = np.zeros(6)
+        if self.sensors_kernel is not None:
+            q = np.empty(self.n)
+            self.sensors_kernel(float(t), as_f64(x), np.zeros(self.n), self.pack(),
+                                self._scratch, q, np.empty(self.n), np.empty(self.n), wrench)
+        return wrench
 
     #: length of the drawn force arrow per newton [m/N]
     force_display_scale: ClassVar[float] = 0.01

@@ -94,13 +94,6 @@ class PumaPmdcPlant(Plant):
     def measured_effort(self, x: np.ndarray, u_applied: np.ndarray) -> np.ndarray:
         return x[2 * JOINTS:].copy()
 
-    def wrench(self, t: float, x: np.ndarray) -> np.ndarray:
-        q, dq, effort = (np.empty(JOINTS) for _ in range(3))
-        wrench = np.empty(6)
-        kernels.pmdc_sensors(float(t), np.asarray(x, float), np.zeros(JOINTS), self._packed,
-                             self._scratch, q, dq, effort, wrench)
-        return wrench
-
     #: a 20 N contact drawn 10 cm long
     force_display_scale = 0.005
 

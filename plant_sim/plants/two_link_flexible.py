@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from plant_sim.plants.base import PLANTS, Plant, Skeleton, check_sizes
+from robotctl_ros.kernels import as_f64
 from robotctl_ros.kernels import two_link as kernels
 from robotctl_ros.models.two_link_flexible import TwoLinkFlexibleModel, TwoLinkFlexibleParams
 from robotctl_ros.params import REQUIRED, ParameterError, spec
@@ -107,12 +108,5 @@ class TwoLinkFlexiblePlant(Plant):
 
     def outputs(self, t: float, x: np.ndarray) -> np.ndarray:
         out = np.empty(len(self.output_labels))
-        kernels.plant_outputs(float(t), _f64(x), self._packed, self._scratch, out)
+        kernels.plant_outputs(float(t), as_f64(x), self._packed, self._scratch, out)
         return out
-
-    def wrench(self, t: float, x: np.ndarray) -> np.ndarray:
-        return np.array([*(-self.force(t)), 0.0, 0.0, 0.0, 0.0])
-
-
-def _f64(a) -> np.ndarray:
-    return np.ascontiguousarray(a, dtype=float)

@@ -10,6 +10,7 @@ from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 
+from robotctl_ros.kernels import as_f64
 from robotctl_ros.params import ParameterError
 from robotctl_ros.reference import Desired
 from robotctl_ros.registry import Registry
@@ -87,7 +88,7 @@ class ControlLaw:
         state, its result dropped (a law undefined there is no error)."""
         z = np.zeros(self.n)
         self.step_kernel(0.0, np.array(self.initial_state(), dtype=float), z, z, z, np.zeros(6),
-                         _f64(desired.q), _f64(desired.dq), _f64(desired.ddq), self.pack(),
+                         as_f64(desired.q), as_f64(desired.dq), as_f64(desired.ddq), self.pack(),
                          self._work, np.empty(self.state_size), np.empty(self.n),
                          np.empty(len(self.signal_labels)))
 
@@ -110,9 +111,9 @@ class ControlLaw:
         signals = np.empty(len(self.signal_labels))
         effort = measured.effort if measured.effort is not None else np.zeros(self.n)
         wrench = measured.wrench if measured.wrench is not None else np.zeros(6)
-        status = self.step_kernel(float(t), state, _f64(measured.q), _f64(measured.dq),
-                                  _f64(effort), _f64(wrench), _f64(desired.q),
-                                  _f64(desired.dq), _f64(desired.ddq), self.pack(), self._work,
+        status = self.step_kernel(float(t), state, as_f64(measured.q), as_f64(measured.dq),
+                                  as_f64(effort), as_f64(wrench), as_f64(desired.q),
+                                  as_f64(desired.dq), as_f64(desired.ddq), self.pack(), self._work,
                                   z_next, u, signals)
         if status:
             raise ControlLawError(self.failure(status, measured, desired))
@@ -128,10 +129,6 @@ class ControlLaw:
         if work is None:
             work = self.__dict__["_work_array"] = np.zeros(self.work_size)
         return work
-
-
-def _f64(a) -> np.ndarray:
-    return np.ascontiguousarray(a, dtype=float)
 
 
 LAWS: Registry[ControlLaw] = Registry("control law")

@@ -39,6 +39,7 @@ import numpy as np
 from robotctl_ros.blocks.impedance import ImpedanceTrajectory, spd_matrix
 from robotctl_ros.blocks.lqr import LqrError, sampled_lqr_gain
 from robotctl_ros.control.base import LAWS, ControlLaw, ControlLawError, Measured
+from robotctl_ros.kernels import as_f64
 from robotctl_ros.kernels.flexible_impedance import impedance_step, tracking_torque, work_size
 from robotctl_ros.models.two_link_flexible import TwoLinkFlexibleModel
 from robotctl_ros.params import REQUIRED, ParameterError, require_size, spec
@@ -113,19 +114,21 @@ class RigidImpedance(ControlLaw):
         self._gain = np.zeros((TASK, 2 * self.n + 2 * TASK))
         self._packed = self._pack()
 
-    def _law_values(self) -> list:
-        """Λ2, K_v, K_ee⁻¹ of the flexible law (zeros here: no link rows)."""
+    def _law_values(self) -> tuple[float, list]:
+        """ε of τ2 scalar, and Λ2, K_v, K_ee⁻¹ of the flexible law (zeros here: no link
+        rows)."""
         e = self.m
-        return [np.zeros(e), np.zeros(e), np.zeros(e * e)]
+        return 0.0, [np.zeros(e), np.zeros(e), np.zeros(e * e)]
 
     def _pack(self) -> np.ndarray:
         p, imp = self.params, self.impedance
+        epsilon, link_rows = self._law_values()
         return np.concatenate([
             self.model.pack(),
-            [float(self.flexible), self.tau2_mode, p.det_min, p.tau_max,
-             getattr(p, "epsilon", 0.0)], p.Lambda1, p.K_p, imp.M_inv.ravel(), imp.D_d.ravel(),
-            imp.K_d.ravel(), imp.Phi.ravel(), imp.Gamma.ravel(), np.linalg.inv(imp.K_d).ravel(),
-            *self._law_values(), self._gain.ravel()]).astype(float)
+            [float(self.flexible), self.tau2_mode, p.det_min, p.tau_max, epsilon], p.Lambda1,
+            p.K_p, imp.M_inv.ravel(), imp.D_d.ravel(), imp.K_d.ravel(), imp.Phi.ravel(),
+            imp.Gamma.ravel(), np.linalg.inv(imp.K_d).ravel(), *link_rows,
+            self._gain.ravel()]).astype(float)
 
     def pack(self) -> np.ndarray:
         """[nominal model, the law's values] (``kernels.flexible_impedance.offsets``)."""
@@ -134,7 +137,7 @@ class RigidImpedance(ControlLaw):
     def tau1(self, phi, dphi, x_d, dx_d, ddx_d, F) -> np.ndarray:
         """τ1 of eq. (32) for the impedance trajectory (x_d, ẋ_d, ẍ_d) and the force F."""
         out = np.empty(TASK)
-        status = tracking_torque(self._packed, *(_f64(a) for a in (phi, dphi, x_d, dx_d, ddx_d,
+        status = tracking_torque(self._packed, *(as_f64(a) for a in (phi, dphi, x_d, dx_d, ddx_d,
                                                                    F)), self._work, out)
         if status:
             raise ControlLawError(self.failure(status, Measured(phi, dphi), None))
@@ -172,10 +175,10 @@ class FlexibleImpedance(RigidImpedance):
             require_size(f"{section}.design_posture", params.design_posture, self.n, "joint")
             self._set_gain(self.design(np.array(params.design_posture, dtype=float)))
 
-    def _law_values(self) -> list:
+    def _law_values(self) -> tuple[float, list]:
         p, e = self.params, self.m
         K_v = p.K_v if p.tau2 == "scalar" else np.zeros(e)
-        return [p.Lambda2, K_v, np.linalg.inv(self.model.K[TASK:, TASK:]).ravel()]
+        return p.epsilon, [p.Lambda2, K_v, np.linalg.inv(self.model.K[TASK:, TASK:]).ravel()]
 
     def _set_gain(self, G: np.ndarray) -> None:
         self._gain = G
@@ -232,7 +235,3 @@ class FlexibleImpedance(RigidImpedance):
             return sampled_lqr_gain(A, B, Q + 1e-9 * np.eye(N), np.eye(TASK), self.Ts)
         except LqrError as err:
             raise ControlLawError(f"{self._section}.tau2 = lqr: {err}") from err
-
-
-def _f64(a) -> np.ndarray:
-    return np.ascontiguousarray(a, dtype=float)

@@ -25,6 +25,7 @@ import sys
 from pathlib import Path
 
 import numba
+import numpy as np
 
 _SOURCES = Path(__file__).resolve().parent
 
@@ -46,6 +47,11 @@ def cache_dir() -> Path:
         xdg = os.environ.get("XDG_CACHE_HOME")
         base = (Path(xdg) if xdg else Path.home() / ".cache") / "robotctl_ros" / "kernels"
     return base / _source_hash()
+
+
+def as_f64(a) -> np.ndarray:
+    """A kernel argument: contiguous float64 (no copy where it already is)."""
+    return np.ascontiguousarray(a, dtype=float)
 
 
 CACHE_DIR = cache_dir()

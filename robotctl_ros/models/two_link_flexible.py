@@ -23,6 +23,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from robotctl_ros.kernels import as_f64
 from robotctl_ros.kernels import two_link as kernels
 from robotctl_ros.models.beam_modes import ClampedBeamModes
 from robotctl_ros.params import REQUIRED, spec
@@ -119,7 +120,7 @@ class TwoLinkFlexibleModel:
     def kinematics(self, phi: np.ndarray, dphi: np.ndarray) -> Kinematics:
         """Positions, J and J̇ of every mass point (link-1 nodes, elbow, link-2 nodes, tip)."""
         w, K, N = self._w, self.n_points, self.n
-        kernels.kinematics(self._packed, _f64(phi), 0, _f64(dphi), 0, w)
+        kernels.kinematics(self._packed, as_f64(phi), 0, as_f64(dphi), 0, w)
         return Kinematics(w[:2 * K].reshape(K, 2).copy(),
                           w[2 * K:2 * K * (1 + N)].reshape(K, 2, N).copy(),
                           w[2 * K * (1 + N):2 * K * (1 + 2 * N)].reshape(K, 2, N).copy())
@@ -131,7 +132,9 @@ class TwoLinkFlexibleModel:
 
     # -- dynamics --------------------------------------------------------------------------
     def mass_matrix(self, phi: np.ndarray) -> np.ndarray:
-        return self.dynamics(phi, np.zeros(self.n))[0]
+        zero = np.zeros(self.n)
+        kernels.kinematics(self._packed, as_f64(phi), 0, zero, 0, self._w)
+        return self._mass_matrix()
 
     def coriolis_matrix(self, phi: np.ndarray, dphi: np.ndarray) -> np.ndarray:
         return self.dynamics(phi, dphi)[1]
@@ -140,9 +143,7 @@ class TwoLinkFlexibleModel:
         """(M, C, kinematics) at (φ, φ̇), from one kinematics pass (C column by column from
         the kernel's C v)."""
         k = self.kinematics(phi, dphi)
-        kernels.mass_matrix(self._packed, self._w)
-        N, o = self.n, 2 * self.n_points * (1 + 2 * self.n)
-        M = self._w[o:o + N * N].reshape(N, N).copy()
+        M, N = self._mass_matrix(), self.n
         C = np.empty((N, N))
         column = np.empty(N)
         for j, e in enumerate(np.eye(N)):
@@ -150,19 +151,21 @@ class TwoLinkFlexibleModel:
             C[:, j] = column
         return M, C, k
 
+    def _mass_matrix(self) -> np.ndarray:
+        """M of the kinematics last written to the scratch."""
+        kernels.mass_matrix(self._packed, self._w)
+        N, o = self.n, 2 * self.n_points * (1 + 2 * self.n)
+        return self._w[o:o + N * N].reshape(N, N).copy()
+
     def forward_dynamics(self, phi: np.ndarray, dphi: np.ndarray, tau: np.ndarray,
                          force: np.ndarray) -> np.ndarray:
         """φ̈ of eq. (6) for joint torques τ (2,) [N·m] and the force F (2,) [N] acting on the
         end effector (exerted by the environment on the arm)."""
         out = np.empty(self.n)
-        kernels.forward_dynamics(self._packed, _f64(phi), 0, _f64(dphi), 0, _f64(tau),
+        kernels.forward_dynamics(self._packed, as_f64(phi), 0, as_f64(dphi), 0, as_f64(tau),
                                  float(force[0]), float(force[1]), self._w, out, 0)
         return out
 
     def energy(self, phi: np.ndarray, dphi: np.ndarray) -> float:
         """½ φ̇ᵀ M φ̇ + ½ φᵀ K φ [J]."""
         return float(0.5 * dphi @ self.mass_matrix(phi) @ dphi + 0.5 * phi @ self.K @ phi)
-
-
-def _f64(a) -> np.ndarray:
-    return np.ascontiguousarray(a, dtype=float)
