@@ -44,6 +44,7 @@ setup(
             "rigid_impedance = robotctl_ros.nodes.executables:rigid_impedance",
             "flexible_observer = robotctl_ros.nodes.observer_node:main",
             "example_driver = robotctl_ros.nodes.driver_node:main",
+            "control_loop = robotctl_ros.nodes.loop_node:main",
             "live_view = robotctl_ros.nodes.live_node:main",
             "recorder = robotctl_ros.nodes.executables:recorder",
             "robotctl = robotctl_ros.cli:main",

@@ -40,6 +40,7 @@ saturation in the simulator; dropped and delayed ``joint_states`` and lost comma
 """
 from __future__ import annotations
 
+import gc
 import time
 from collections import deque
 from functools import partial
@@ -68,7 +69,7 @@ from robotctl_ros.nodes.conversions import QOS_DEPTH, Outbox, fill_joint_state
 from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns
 from robotctl_ros.nodes.ros_params import declare_section, declare_validated, override_values
 from robotctl_ros.nodes.spin import run_node
-from robotctl_ros.realtime import DeadlineLoop, setup_realtime
+from robotctl_ros.realtime import DeadlineLoop, OverloadGuard, setup_realtime
 from robotctl_ros.scenario import PLANT_NODE, ROS_BUILTIN
 from robotctl_ros.visual.markers import RobotScene
 
@@ -96,7 +97,16 @@ class PlantNode(Node):
         self.pub_truth = self.create_publisher(JointState, "ground_truth/joint_states",
                                                QOS_DEPTH)
         self.pub_wrench = self.create_publisher(WrenchStamped, "wrench", QOS_DEPTH)
-        self.pub_clock = self.create_publisher(ClockMsg, "/clock", QOS_DEPTH)
+        realtime = self.params.mode == "realtime"
+        tele = self.params.telemetry
+        self._truth_every = tele.truth_every if realtime else 1
+        self._wrench_every = tele.wrench_every if realtime else 1
+        #: the stamp of sample 0: 0 on the simulated clock (/clock published), else the wall
+        #: clock at the first realtime tick, as a hardware driver stamps its samples
+        self._epoch_ns = 0
+        self._wall_stamps = realtime and not tele.sim_clock
+        self.pub_clock = (None if self._wall_stamps else
+                          self.create_publisher(ClockMsg, "/clock", QOS_DEPTH))
         self.pub_outputs = (self.create_publisher(JointState, "plant/outputs", QOS_DEPTH)
                             if plant.output_labels else None)
         self._sub_command = self.create_subscription(Float64MultiArray, self.command_topic,
@@ -132,6 +142,7 @@ class PlantNode(Node):
         self._late_states: deque = deque()   # (due sample index, JointState) of delayed states
         rt = self.params.realtime
         self.deadline = DeadlineLoop(self.sim.period_ns, round(rt.spin_us * 1000))
+        self.guard = OverloadGuard(f"{self.get_name()}: realtime loop", self.sim.period_ns, rt)
         self.deadline_driven = deadline_driven and self.params.mode == "realtime"
         for line in setup_realtime(rt):
             self.get_logger().warning(line) if "refused" in line else self.get_logger().info(line)
@@ -149,19 +160,36 @@ class PlantNode(Node):
 
     # -- publishing -----------------------------------------------------------------------
     def _publish_sample(self) -> None:
+        """Sample k: the controller's inputs first (joint_states, then the wrench), then the
+        telemetry (ground truth, outputs, /clock), each at its rate in realtime."""
         sim, plant, box = self.sim, self.plant, self._outbox
-        t_ns = sim.t_ns
-        q, dq = sim.measure()
-        self.pub_clock.publish(box.clock(t_ns))
-        names, q_true, dq_true = plant.ground_truth(sim.x)
-        self.pub_truth.publish(fill_joint_state(box.joint_state("truth", names), t_ns, q_true,
-                                                dq_true, sim.u_applied))
-        wrench = plant.wrench(seconds(t_ns), sim.x)
-        self.pub_wrench.publish(box.wrench(t_ns, wrench, plant.wrench_frame))
-        if self.pub_outputs is not None:
-            self.pub_outputs.publish(fill_joint_state(
-                box.joint_state("outputs", plant.output_labels), t_ns,
-                plant.outputs(seconds(t_ns), sim.x)))
+        t_ns, k = sim.t_ns, sim.k
+        stamp = self._epoch_ns + t_ns
+        self._publish_state(stamp, *sim.measure())
+        wrench = None
+        if self._wrench_every and k % self._wrench_every == 0:
+            wrench = plant.wrench(seconds(t_ns), sim.x)
+            self.pub_wrench.publish(box.wrench(stamp, wrench, plant.wrench_frame))
+        if self._truth_every and k % self._truth_every == 0:
+            names, q_true, dq_true = plant.ground_truth(sim.x)
+            self.pub_truth.publish(fill_joint_state(box.joint_state("truth", names), stamp,
+                                                    q_true, dq_true, sim.u_applied))
+            if self.pub_outputs is not None:
+                self.pub_outputs.publish(fill_joint_state(
+                    box.joint_state("outputs", plant.output_labels), stamp,
+                    plant.outputs(seconds(t_ns), sim.x)))
+        if self.pub_clock is not None:
+            self.pub_clock.publish(box.clock(t_ns))
+        if self.scene.due(k):
+            if self._frame is not None:      # the last one's reference never came
+                self._publish_frame(None)
+            if wrench is None:
+                wrench = plant.wrench(seconds(t_ns), sim.x)
+            self._frame = (stamp, sim.x[:plant.n].copy(), wrench)
+
+    def _publish_state(self, stamp: int, q: np.ndarray, dq: np.ndarray | None) -> None:
+        """joint_states of the sample (or of a delayed one), message faults applied."""
+        sim, plant = self.sim, self.plant
         effort = plant.measured_effort(sim.x, sim.u_applied)
         faults = self.faults
         if faults.drop_state():
@@ -171,22 +199,18 @@ class PlantNode(Node):
             msg = JointState()
             msg.name = list(plant.joint_names)
             self._late_states.append((sim.k + faults.p.delay_samples,
-                                      fill_joint_state(msg, t_ns, q, dq, effort)))
+                                      fill_joint_state(msg, stamp, q, dq, effort)))
             self.delayed += 1
             self._say_fault("delayed", f"joint_states published {faults.p.delay_samples} "
                             f"samples late")
         else:
-            self.pub_state.publish(fill_joint_state(box.joint_state("state", plant.joint_names),
-                                                    t_ns, q, dq, effort))
+            self.pub_state.publish(fill_joint_state(
+                self._outbox.joint_state("state", plant.joint_names), stamp, q, dq, effort))
             self._states_out += 1
         while self._late_states and self._late_states[0][0] <= sim.k:
             self.pub_state.publish(self._late_states.popleft()[1])
             self._states_out += 1
         self._sent_at_ns = now_ns()
-        if self.scene.due(sim.k):
-            if self._frame is not None:      # the last one's reference never came
-                self._publish_frame(None)
-            self._frame = (t_ns, sim.x[:plant.n].copy(), wrench)
 
     # -- robot markers ----------------------------------------------------------------------
     def _on_reference(self, raw: bytes) -> None:
@@ -196,6 +220,12 @@ class PlantNode(Node):
         if self._frame is not None and cdr.stamp_ns(raw) == self._frame[0]:
             msg = deserialize_message(raw, JointState)
             self._publish_frame((msg.name, msg.position))
+
+    def flush_frame(self) -> None:
+        """Publish the frame still waiting for its reference without it (a run's end, once
+        every reference the controller publishes has arrived: a decimated one never will)."""
+        if self._frame is not None:
+            self._publish_frame(None)
 
     def _publish_frame(self, reference) -> None:
         t_ns, q, wrench = self._frame
@@ -349,15 +379,22 @@ class PlantNode(Node):
 
     def realtime_tick(self, lateness_ns: int | None = None) -> None:
         """One realtime sample: advance with the held command, publish; ``lateness_ns``: how
-        late this tick is behind its absolute deadline."""
+        late this tick is behind its absolute deadline (a skipped deadline delays the simulated
+        time, and is counted). Sustained misses (:class:`OverloadGuard`) stop the run with the
+        safe command applied."""
         start = now_ns()
         if self.done:
+            return
+        if lateness_ns is not None and self.started and self._overloaded(lateness_ns):
             return
         self._watchdog()
         if not self.started:
             if not self.params.autostart or not self._readers_settled():
                 return
             self.started = True
+            if self._wall_stamps:
+                self._epoch_ns = time.time_ns()
+            gc.freeze()          # what exists now is never collected: short gen-2 pauses
         elif not self._advance(self._u_hold):
             return
         if self._finished():
@@ -368,6 +405,21 @@ class PlantNode(Node):
         stats.sample(start, now_ns(), self._latency_ns, lateness_ns)
         stats.deadlines_skipped = self.deadline.skipped
         self._latency_ns = None
+
+    def _overloaded(self, lateness_ns: int) -> bool:
+        """The guard's verdict on this tick; tripped: the safe command, the failure said."""
+        why = self.guard.update(lateness_ns)
+        if not why:
+            return False
+        if self.params.safe_command == "zero":
+            self._u_hold = np.zeros(self.plant.n)
+        self.failure = (f"{why}; the safe command '{self.params.safe_command}' "
+                        f"{self._u_hold.tolist()} applied and the run stopped at sample "
+                        f"{self.sim.k} (a failed run: lower the rate, or give the loop a core "
+                        f"and SCHED_FIFO, docs/realtime.md)")
+        self.done = True
+        self.get_logger().error(self.failure)
+        return True
 
 
 def main(args=None) -> None:

@@ -49,6 +49,20 @@ def n_samples(duration_s: float, period_s: float) -> int:
 
 
 @dataclass(frozen=True)
+class PlantTelemetry:
+    """What the plant publishes in realtime beside ``joint_states`` (which a hardware driver
+    publishes too); lockstep publishes everything every sample, and /clock."""
+
+    sim_clock: bool = spec(False, "realtime: publish /clock and stamp with the simulated time "
+                           "(nodes on use_sim_time); false: stamp with the wall clock, no "
+                           "/clock, as a hardware driver")
+    truth_every: int = spec(1, "realtime: ground_truth/joint_states and plant/outputs every "
+                            "this many samples (1: every sample; 0: never)", low=0)
+    wrench_every: int = spec(1, "realtime: wrench every this many samples (1: every sample; "
+                             "0: never; a law that reads the wrench needs 1)", low=0)
+
+
+@dataclass(frozen=True)
 class SimulatorParams:
     """Plant-node parameters besides the ``plant`` section."""
 
@@ -72,6 +86,8 @@ class SimulatorParams:
                                      "(process runs: controller/observer and recorder; 0: at "
                                      "once)", low=0)
     realtime: RealtimeParams = spec(RealtimeParams, "deadline loop and OS real-time setup")
+    telemetry: PlantTelemetry = spec(PlantTelemetry, "realtime: the clock, ground truth and "
+                                     "wrench topics")
     faults: FaultParams = spec(FaultParams, "seeded fault injection (sensors, network, "
                                "actuators); none by default")
     markers: MarkerParams = spec(MarkerParams, "the arm drawn on robot_markers")

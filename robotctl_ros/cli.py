@@ -1,9 +1,10 @@
 """``robotctl``: run scenarios offline or over ROS, record them, report and compare them.
 
     robotctl simulate SCENARIO [--duration S] [--out DIR]   offline, no ROS
-    robotctl run SCENARIO [--mode lockstep|realtime]        plant + controller + recorder nodes
-                 [--duration S] [--out DIR]              (lockstep: in one process;
-                                                          realtime: one process each)
+    robotctl run SCENARIO [--mode MODE] [--duration S]      the nodes, recorded; MODE lockstep
+                 [--out DIR]                             (one process), realtime (one process
+                                                          each, topics) or realtime-inprocess
+                                                          (the law in the arm's loop)
     robotctl report RUN_OR_BAG                              metrics.json, report.md, figures
     robotctl compare RUN_A RUN_B ... [--out DIR]            overlays and metric tables
     robotctl figures PAPER [--out DIR] [--ros]              run a paper's scenarios, compare
@@ -30,7 +31,7 @@ from robotctl_ros.bag.writer import BagError
 from robotctl_ros.control.base import ControlLawError
 from robotctl_ros.launch import ProcessRunError, RunFailed, RunInterrupted, RunTimeout
 from robotctl_ros.params import ParameterError, describe
-from robotctl_ros.rundir import MODES, record_run
+from robotctl_ros.rundir import INPROCESS, MODES, record_run
 
 
 def _progress(done: int, total: int) -> None:
@@ -186,9 +187,12 @@ def main(argv=None) -> int:
         p.add_argument("--out", default=None,
                        help="run directory (default: runs/<scenario>-<UTC time>)")
         if name == "run":
-            p.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep",
+            p.add_argument("--mode", choices=("lockstep", "realtime", INPROCESS),
+                           default="lockstep",
                            help="lockstep: deterministic, nodes in one process (default); "
-                           "realtime: wall clock, each node in its own process")
+                           "realtime: wall clock, each node in its own process; "
+                           f"{INPROCESS}: the law inside the simulated arm's deadline loop "
+                           "(the control_loop node), telemetry recorded")
             p.add_argument("--live", nargs="?", type=int, const=8765, default=None,
                            metavar="PORT", help="serve the run live to Foxglove on "
                            "ws://127.0.0.1:PORT (default port 8765)")

@@ -244,17 +244,17 @@ class CompiledLoop:
         stamps = np.arange(n, dtype=np.int64) * self.period_ns
         js = cdr.joint_state_block
         messages = [
-            ("/clock", cdr.clock_block(stamps)),
-            ("/ground_truth/joint_states", js(stamps, self.truth_names, *self.truth(rec),
-                                              rec[:, c["u_applied"]])),
+            ("/joint_states", js(stamps, plant.joint_names, rec[:, c["q"]],
+                                 rec[:, c["dq"]] if plant.velocity_sensors else None,
+                                 rec[:, c["effort"]])),
             ("/wrench", cdr.wrench_stamped_block(stamps, rec[:, c["wrench"]],
-                                                 plant.wrench_frame))]
+                                                 plant.wrench_frame)),
+            ("/ground_truth/joint_states", js(stamps, self.truth_names, *self.truth(rec),
+                                              rec[:, c["u_applied"]]))]
         if plant.output_labels:
             messages.append(("/plant/outputs", js(stamps, plant.output_labels,
                                                   rec[:, c["outputs"]])))
-        messages.append(("/joint_states", js(stamps, plant.joint_names, rec[:, c["q"]],
-                                             rec[:, c["dq"]] if plant.velocity_sensors
-                                             else None, rec[:, c["effort"]])))
+        messages.append(("/clock", cdr.clock_block(stamps)))
         if self.observer is not None:
             messages.append(("/observer/joint_states", js(
                 stamps, self.observer.joint_names, rec[:, c["q"]], rec[:, c["dq_est"]],
@@ -275,3 +275,51 @@ class CompiledLoop:
                                                      rec[k, c["wrench"]],
                                                      (loop.reference_names, rec[k, c["qd"]])))
         bag.write_rows(stamps[start:], [(t, m[start:]) for t, m in messages])
+
+
+class Stepper:
+    """The compiled loop one sample at a time (the in-process control loop on the simulated
+    arm): the ``sample`` function ``run`` calls per k, its state and buffers kept here between
+    calls, so sample k equals row k of :meth:`CompiledLoop.run_rows` bit for bit. Sensor noise
+    is drawn in blocks of :data:`DRAW_BLOCK` samples from the generator the run would use."""
+
+    DRAW_BLOCK = 65536
+
+    def __init__(self, loop: CompiledLoop):
+        self.loop = loop
+        p = loop.pack(0)
+        sim, plant = loop.sim_params, loop.plant
+        self._rng = FaultInjector(sim.faults, plant.n, False).rng
+        self._cols = p.draws.shape[1]
+        self._draws, self._base = np.zeros((0 if self._cols else 1, self._cols)), 0
+        n, nx = plant.n, p.x0.size
+        self.row = np.zeros(loop.width)
+        self._k = 0
+        self.law_status = np.zeros(1, np.int64)
+        self._const = (p.pp, p.pl, p.pr, p.po, loop.period_ns, loop.sim_params.substeps,
+                       loop.input_kind)
+        self._faults = (p.noise_q, p.noise_dq, p.q_step, p.quantised, p.limit, STATE_LIMIT,
+                        loop.n_outputs, loop.n_truth)
+        e = np.empty
+        self._state = (p.x0.copy(), e(nx), p.z0.copy(), e(p.z0.size), np.zeros(n),
+                       p.xh0.copy(), e(n), np.zeros(n), e(n), e(n), e(n), e(n), e(n), e(6),
+                       e(loop.n_ref), e(loop.n_ref), e(loop.n_ref), e(n), e(loop.n_signals),
+                       e(loop.n_outputs), e(loop.n_truth), e(loop.n_truth),
+                       np.zeros((8, 2 * n)), np.zeros((5, nx)),
+                       np.zeros(loop.loop.law.work_size), np.zeros(plant.work_size),
+                       self.row, self.law_status)
+
+    def step(self, k: int) -> int:
+        """Sample k into :attr:`row`; its status (0: done, x at k + 1; else see
+        :meth:`CompiledLoop.error`). Samples must come in order 0, 1, 2, ..."""
+        self._k = k
+        if self._cols and k - self._base >= len(self._draws):
+            self._base = k
+            self._draws = self._rng.standard_normal((self.DRAW_BLOCK, self._cols))
+        return self.loop.module.sample(k, *self._const, self._draws, k - self._base,
+                                       *self._faults, *self._state)
+
+    def error(self, status: int) -> Exception | None:
+        """The exception of a failed :meth:`step`, as the offline run raises it."""
+        rows = np.broadcast_to(self.row, (self._k + 1, self.row.size))   # (row k: this one)
+        return self.loop.error(rows, self._k, status, int(self.law_status[0]) or 1)

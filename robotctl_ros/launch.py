@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from importlib.metadata import entry_points
 from pathlib import Path
 
+from robotctl_ros.rundir import INPROCESS
 from robotctl_ros.scenario import Scenario
 
 
@@ -91,30 +92,42 @@ def run_processes(scenario: Scenario, out: Path, duration_s: float | None = None
                   timeout_s: float | None = None,
                   live_port: int | None = None) -> dict[str, int]:
     """Run ``scenario`` for ``duration_s`` with one process per node; the bag (if ``record``)
-    goes to ``out/bag``. Returns each node's exit code (all 0, else ProcessRunError)."""
+    goes to ``out/bag``. ``mode``: ``realtime`` (plant and controller over topics) or
+    ``realtime-inprocess`` (the law inside the simulated arm's loop, the ``control_loop``
+    node, telemetry recorded). Returns each node's exit code (all 0, else ProcessRunError)."""
     sim, _ = scenario.plant()
     duration = scenario.samples(duration_s) * sim.period_s
+    out.mkdir(parents=True, exist_ok=True)
     params = scenario.write_params_file(out / "params.yaml")
     logs = out / "logs"
     logs.mkdir(parents=True, exist_ok=True)
+    inprocess = mode == INPROCESS
+    topics = scenario.topics("inprocess" if inprocess else mode)
     base = ["--ros-args", "--params-file", str(params.resolve())]
-    law = scenario.controller().law.kind
-    observer = scenario.observer() is not None
-    readers = int(record) + int(observer or scenario.run.controller_input == "joint_states")
+    if inprocess or (mode == "realtime" and not sim.telemetry.sim_clock):
+        base += ["-p", "use_sim_time:=false"]     # wall-clock stamps, no /clock
     plan = []
     if record:
         plan.append(("recorder", ["-p", f"recorder:output:={(out / 'bag').resolve()}",
-                                  "-p", f"recorder:topics:={scenario.topics()!r}"]))
+                                  "-p", f"recorder:topics:={topics!r}"]))
     if live_port is not None:
         plan.append(("live_view", ["-p", f"live_view:port:={live_port}",
-                                   "-p", f"live_view:topics:={scenario.topics()!r}"]))
-    if observer:
-        plan.append(("flexible_observer", []))
-    plan.append((law, [a for rule in scenario.remaps() for a in ("-r", rule)]))
-    plan.append(("plant_sim", ["-p", f"plant_sim:mode:={mode}",
-                               "-p", f"plant_sim:duration_s:={duration!r}",
-                               "-p", "plant_sim:autostart:=true",
-                               "-p", f"plant_sim:wait_for_subscribers:={readers}"]))
+                                   "-p", f"live_view:topics:={topics!r}"]))
+    if inprocess:
+        plan.append(("control_loop", ["-p", f"control_loop:scenario:={params.resolve()}",
+                                      "-p", f"control_loop:duration_s:={duration!r}",
+                                      "-p", f"control_loop:wait_for_subscribers:={int(record)}"]))
+    else:
+        observer = scenario.observer() is not None
+        readers = int(record) + int(observer or scenario.run.controller_input == "joint_states")
+        if observer:
+            plan.append(("flexible_observer", []))
+        law = scenario.controller().law.kind
+        plan.append((law, [a for rule in scenario.remaps() for a in ("-r", rule)]))
+        plan.append(("plant_sim", ["-p", f"plant_sim:mode:={mode}",
+                                   "-p", f"plant_sim:duration_s:={duration!r}",
+                                   "-p", "plant_sim:autostart:=true",
+                                   "-p", f"plant_sim:wait_for_subscribers:={readers}"]))
     nodes: list[NodeProcess] = []
     previous = {sig: signal.signal(sig, _interrupt) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
@@ -126,12 +139,12 @@ def run_processes(scenario: Scenario, out: Path, duration_s: float | None = None
                                     stderr=subprocess.STDOUT, process_group=0,
                                     preexec_fn=_die_with_parent)
             nodes.append(NodeProcess(name, proc, log))
-        plant = nodes[-1]
+        plant = nodes[-1]         # the node that runs the loop and ends the run
         limit = timeout_s if timeout_s is not None else 60.0 + 3.0 * duration
         try:
             plant.proc.wait(limit)
         except subprocess.TimeoutExpired:
-            raise ProcessRunError(f"plant_sim did not finish {duration} s within {limit} s "
+            raise ProcessRunError(f"{plant.name} did not finish {duration} s within {limit} s "
                                   f"(see {plant.log})") from None
         time.sleep(0.5)                      # the last samples reach the recorder
         codes = {plant.name: plant.proc.returncode}
@@ -151,5 +164,14 @@ def run_processes(scenario: Scenario, out: Path, duration_s: float | None = None
                 node.proc.wait()
     bad = {name: code for name, code in codes.items() if code != 0}
     if bad:
-        raise ProcessRunError(f"node processes failed: {bad} (logs in {logs})")
+        said = [f"{n.name}: {line}" for n in nodes if n.name in bad
+                for line in _last_error(n.log)]
+        raise ProcessRunError(f"node processes failed: {bad} (logs in {logs})"
+                              + "".join(f"; {line}" for line in said))
     return codes
+
+
+def _last_error(log: Path) -> list[str]:
+    """The last ``[ERROR]`` line a node logged (what stopped it), without the log prefix."""
+    lines = [ln for ln in log.read_text(errors="replace").splitlines() if "[ERROR]" in ln]
+    return [lines[-1].split("]: ", 1)[-1]] if lines else []

@@ -7,8 +7,9 @@ period, ``compute`` the work's duration; an **overrun** is a sample whose comput
 the nominal period (it cannot keep the rate). Deadline-driven loops also report each tick's
 ``lateness`` behind its absolute deadline; a **deadline miss** is a tick more than half a period
 late, ``deadlines_skipped`` the deadlines the loop let pass (set by the loop). Percentiles and
-maxima are over the whole run: each quantity is a histogram of 1 µs bins (O(1) per sample, a
-summary costs one cumulative sum, so publishing statistics does not stall a 1 kHz loop);
+maxima are over the whole run: each quantity is a histogram of 1 µs bins; a sample only stores
+its four durations in a buffer (about a microsecond, so that a 10 kHz loop can afford it),
+folded into the histograms in bulk when the buffer is full or a summary is asked for;
 percentiles are bin edges [µs].
 """
 from __future__ import annotations
@@ -32,10 +33,15 @@ class _Histogram:
         self.n = 0
         self.max_ns = 0.0
 
-    def add(self, value_ns: float) -> None:
-        self.counts[min(max(int(value_ns) // 1000, 0), self.counts.size - 1)] += 1
-        self.n += 1
-        self.max_ns = max(self.max_ns, value_ns)
+    def add_many(self, values_ns: np.ndarray) -> None:
+        """Add the finite values of ``values_ns`` (NaN: no value)."""
+        v = values_ns[~np.isnan(values_ns)]
+        if not v.size:
+            return
+        bins = np.clip(v // 1000, 0, self.counts.size - 1).astype(np.int64)
+        self.counts += np.bincount(bins, minlength=self.counts.size)
+        self.n += v.size
+        self.max_ns = max(self.max_ns, float(v.max()))
 
     def percentile_us(self, q: float) -> float:
         if not self.n:
@@ -43,39 +49,51 @@ class _Histogram:
         return float(np.searchsorted(np.cumsum(self.counts), q / 100.0 * self.n))
 
 
+#: the buffered durations of each sample, in column order
+_COLUMNS = ("period", "jitter", "compute", "latency", "lateness")
+
+
 class LoopStats:
+    BUFFER = 1 << 15    # samples buffered before they are folded into the histograms
+
     def __init__(self, nominal_period_ns: int):
         self.nominal_ns = nominal_period_ns
         span = 4 * nominal_period_ns + 10_000_000
-        self._h = {name: _Histogram(span) for name in
-                   ("period", "jitter", "compute", "latency", "lateness")}
+        self._h = {name: _Histogram(span) for name in _COLUMNS}
         self.samples = self.overruns = self.deadline_misses = self.deadlines_skipped = 0
         self._last_start: int | None = None
+        self._buf = np.full((self.BUFFER, len(_COLUMNS)), np.nan)
+        self._n = 0
 
     def sample(self, start_ns: int, end_ns: int, latency_ns: int | None = None,
                lateness_ns: int | None = None) -> None:
-        h = self._h
-        compute = end_ns - start_ns
-        h["compute"].add(compute)
-        if compute > self.nominal_ns:
-            self.overruns += 1
-        if self._last_start is not None:
-            period = start_ns - self._last_start
-            h["period"].add(period)
-            h["jitter"].add(abs(period - self.nominal_ns))
-        if latency_ns is not None:
-            h["latency"].add(latency_ns)
-        if lateness_ns is not None:
-            h["lateness"].add(lateness_ns)
-            if lateness_ns > self.nominal_ns // 2:
-                self.deadline_misses += 1
-        self._last_start = start_ns
+        last, self._last_start = self._last_start, start_ns
+        row = (np.nan if last is None else start_ns - last, np.nan, end_ns - start_ns,
+               np.nan if latency_ns is None else latency_ns,
+               np.nan if lateness_ns is None else lateness_ns)
+        self._buf[self._n] = row
+        self._n += 1
         self.samples += 1
+        if self._n == self.BUFFER:
+            self._fold()
+
+    def _fold(self) -> None:
+        """The buffered samples into the histograms and counters."""
+        b = self._buf[:self._n]
+        b[:, 1] = np.abs(b[:, 0] - self.nominal_ns)
+        for j, name in enumerate(_COLUMNS):
+            self._h[name].add_many(b[:, j])
+        self.overruns += int(np.count_nonzero(b[:, 2] > self.nominal_ns))
+        self.deadline_misses += int(np.count_nonzero(b[:, 4] > self.nominal_ns // 2))
+        self._buf[:self._n] = np.nan
+        self._n = 0
 
     def summary(self) -> dict[str, float]:
         """The :data:`KEYS` (percentiles and maxima NaN until there are samples)."""
+        self._fold()
         out = {"samples": float(self.samples), "overruns": float(self.overruns)}
-        for name, h in self._h.items():
+        for name in _COLUMNS:
+            h = self._h[name]
             out[f"{name}_p50_us"] = h.percentile_us(50)
             out[f"{name}_p99_us"] = h.percentile_us(99)
             out[f"{name}_max_us"] = h.max_ns * 1e-3 if h.n else float("nan")

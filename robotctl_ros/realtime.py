@@ -34,6 +34,14 @@ class RealtimeParams:
     spin_us: float = spec(500.0, "plant: busy-wait this long before each deadline instead of "
                           "sleeping or servicing I/O (0: sleep until it)", unit="µs", low=0.0,
                           high=100000.0)
+    max_consecutive_misses: int = spec(20, "overload: stop (safe command, run failed) after "
+                                       "more than this many ticks in a row each more than "
+                                       "half a period late; 0: never", low=0)
+    max_miss_share: float = spec(0.05, "overload: stop when more than this share of the "
+                                 "deadlines of the last miss_window ticks were missed (late "
+                                 "ticks and skipped deadlines); 1: never", low=0.0, high=1.0)
+    miss_window: int = spec(10000, "ticks the miss share is taken over (once that many have "
+                            "run)", low=1, high=10_000_000)
 
 
 def setup_realtime(p: RealtimeParams) -> list[str]:
@@ -88,6 +96,11 @@ class DeadlineLoop:
             pass
         return self.tick()
 
+    def restart(self) -> None:
+        """Anchor the deadlines anew: the next wait or tick is the next first deadline (after
+        a loop's warm-up; skipped deadlines stay counted)."""
+        self.next_ns = None
+
     def tick(self) -> int:
         """Account a tick happening now (a timer-driven loop calls this on each wake-up);
         returns its lateness [ns] and moves to the next deadline still ahead."""
@@ -99,3 +112,45 @@ class DeadlineLoop:
         self.skipped += passed
         self.next_ns += (passed + 1) * self.period_ns
         return late
+
+
+class OverloadGuard:
+    """Sustained deadline misses of one loop (pure: lateness in, a verdict out)."""
+
+    def __init__(self, loop: str, period_ns: int, p: RealtimeParams):
+        self.loop, self.period_ns, self.p = loop, period_ns, p
+        self.consecutive = 0
+        self._missed = [0] * p.miss_window     # per tick: deadlines missed, of those seen
+        self._seen = [0] * p.miss_window
+        self._i = self._ticks = 0
+        self.window_missed = self.window_seen = 0
+        self.tripped = ""
+
+    def update(self, lateness_ns: int) -> str:
+        """Account one tick ``lateness_ns`` behind its deadline (each whole period of it is a
+        skipped deadline); returns why the loop must stop, else ""."""
+        late = lateness_ns > self.period_ns // 2
+        skipped = lateness_ns // self.period_ns if lateness_ns >= self.period_ns else 0
+        missed = skipped + (lateness_ns - skipped * self.period_ns > self.period_ns // 2)
+        self.consecutive = self.consecutive + 1 if late else 0
+        i = self._i
+        self.window_missed += missed - self._missed[i]
+        self.window_seen += 1 + skipped - self._seen[i]
+        self._missed[i], self._seen[i] = missed, 1 + skipped
+        self._i = (i + 1) % self.p.miss_window
+        self._ticks += 1
+        if self.tripped:
+            return self.tripped
+        p, ms = self.p, self.period_ns * 1e-6
+        if p.max_consecutive_misses and self.consecutive > p.max_consecutive_misses:
+            self.tripped = (f"{self.loop}: {self.consecutive} ticks in a row more than half a "
+                            f"period late (> realtime.max_consecutive_misses = "
+                            f"{p.max_consecutive_misses}; period {ms:g} ms, this tick "
+                            f"{lateness_ns * 1e-6:.3f} ms late)")
+        elif (self._ticks >= p.miss_window
+              and self.window_missed > p.max_miss_share * self.window_seen):
+            self.tripped = (f"{self.loop}: {self.window_missed} of the last "
+                            f"{self.window_seen} deadlines missed "
+                            f"({self.window_missed / self.window_seen:.1%} > "
+                            f"realtime.max_miss_share = {p.max_miss_share:g}; period {ms:g} ms)")
+        return self.tripped

@@ -16,14 +16,18 @@ from robotctl_ros.bag.writer import BagWriter
 from robotctl_ros.params import ParameterError
 from robotctl_ros.scenario import load_scenario
 
-MODES = {"offline": "offline", "lockstep": "ros_lockstep", "realtime": "ros_realtime_processes"}
+#: the in-process control loop's mode (robotctl_ros.launch.INPROCESS; not imported: rclpy)
+INPROCESS = "realtime-inprocess"
+MODES = {"offline": "offline", "lockstep": "ros_lockstep", "realtime": "ros_realtime_processes",
+         INPROCESS: "ros_realtime_inprocess"}
 
 
 def record_run(path: Path, out: Path, duration: float | None, mode: str = "offline",
                live: int | None = None,
                progress: Callable[[int, int], None] | None = None) -> tuple[dict[str, Any],
                                                                             Path, float]:
-    """Run the scenario file ``path`` (``mode``: offline, lockstep or realtime) into ``out``;
+    """Run the scenario file ``path`` (``mode``: offline, lockstep, realtime or
+    realtime-inprocess) into ``out``;
     (metrics, report path, wall time [s]). Refuses to overwrite a bag."""
     scenario = load_scenario(path)
     scenario.samples(duration)               # refuse a bad --duration before anything runs
@@ -36,11 +40,30 @@ def record_run(path: Path, out: Path, duration: float | None, mode: str = "offli
     out.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(path, out / SCENARIO)
     t0 = time.perf_counter()
-    if mode == "realtime":
+    try:
+        _execute(scenario, out, bag, duration, mode, live, progress)
+    except Exception as err:
+        info = {"scenario": str(path), "mode": MODES[mode], "status": "failed",
+                "error": str(err), "wall_time_s": round(time.perf_counter() - t0, 3)}
+        (out / RUN_INFO).write_text(json.dumps(info, indent=2) + "\n")
+        raise
+    wall = time.perf_counter() - t0
+    info = {"scenario": str(path), "mode": MODES[mode], "status": "ok",
+            "law": scenario.controller().law.kind, "wall_time_s": round(wall, 3)}
+    (out / RUN_INFO).write_text(json.dumps(info, indent=2) + "\n")
+    report = write_report(out, f"{path.stem} ({MODES[mode]})")
+    return json.loads((out / "metrics.json").read_text()), report, wall
+
+
+def _execute(scenario, out: Path, bag: Path, duration: float | None, mode: str,
+             live: int | None, progress) -> None:
+    """The run itself, in ``mode``; the bag written to ``bag``."""
+    if mode in ("realtime", INPROCESS):
         from robotctl_ros.launch import run_processes
-        print(f"realtime: one process per node, {duration or scenario.run.duration_s} s of wall "
-              f"time (logs in {out / 'logs'})", file=sys.stderr)
-        run_processes(scenario, out, duration, live_port=live)
+        what = "one process per node" if mode == "realtime" else "the in-process control loop"
+        print(f"{mode}: {what}, {duration or scenario.run.duration_s} s of wall time (logs in "
+              f"{out / 'logs'})", file=sys.stderr)
+        run_processes(scenario, out, duration, mode=mode, live_port=live)
     elif mode == "lockstep":
         from robotctl_ros.nodes.inprocess import run_lockstep
         run_lockstep(scenario, bag, duration, progress=progress, live_port=live)
@@ -51,9 +74,3 @@ def record_run(path: Path, out: Path, duration: float | None, mode: str = "offli
             simulate(scenario, duration, progress=progress, bag=writer)
         finally:
             writer.close()
-    wall = time.perf_counter() - t0
-    info = {"scenario": str(path), "mode": MODES[mode], "law": scenario.controller().law.kind,
-            "wall_time_s": round(wall, 3)}
-    (out / RUN_INFO).write_text(json.dumps(info, indent=2) + "\n")
-    report = write_report(out, f"{path.stem} ({MODES[mode]})")
-    return json.loads((out / "metrics.json").read_text()), report, wall

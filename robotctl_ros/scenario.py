@@ -1,9 +1,10 @@
 """A scenario: one ROS 2 params file holding every node's parameters plus the run settings.
 
 Node names in the file: ``plant_sim`` (the plant node), ``controller`` (the controller node),
-optionally ``observer`` and ``recorder``, and ``robotctl`` (run settings read only by the
-``robotctl`` CLI; no ROS node has that name). The same file is what ``ros2 run ... --ros-args
---params-file`` takes. ``robotctl.controller_input`` says which topic the controller's
+optionally ``observer``, ``recorder`` and ``control_loop`` (the in-process loop), and
+``robotctl`` (run settings read only by the ``robotctl`` CLI; no ROS node has that name). The
+same file is what ``ros2 run ... --ros-args --params-file`` takes.
+``robotctl.controller_input`` says which topic the controller's
 ``joint_states`` is remapped to; ``robotctl run`` applies the remap, by hand it is
 ``--ros-args -r joint_states:=observer/joint_states``.
 """
@@ -21,6 +22,7 @@ from plant_sim.simulator import SimulatorParams, n_samples, parse_plant_node
 from robotctl_ros.bag.contract import CONTRACT_TOPICS, CONTROLLER_INPUTS
 from robotctl_ros.bag.recording import RecorderParams
 from robotctl_ros.control.loop import ControlLoop, parse_controller_node
+from robotctl_ros.hardware.cycle import LoopNodeParams
 from robotctl_ros.observers.flexible_link import FlexibleLinkObserver, parse_observer_node
 from robotctl_ros.paramfile import load_params_file
 from robotctl_ros.params import ParameterError, build, reject_unknown, spec
@@ -30,6 +32,8 @@ CONTROLLER_NODE = "controller"
 RUN_NODE = "robotctl"
 RECORDER_NODE = "recorder"
 OBSERVER_NODE = "observer"
+LOOP_NODE = "control_loop"      # the in-process control loop (robotctl run --mode
+#                                 realtime-inprocess): its telemetry rate, overload guard
 #: parameters every rclpy node declares itself; a params file may set them for any node
 ROS_BUILTIN = ("use_sim_time", "start_type_description_service")
 
@@ -91,10 +95,21 @@ class Scenario:
         target = self.run.controller_input
         return [] if target == "joint_states" else [f"joint_states:={target}"]
 
-    def topics(self) -> list[str]:
-        """The contract topics this scenario's nodes publish (what the recorder records)."""
+    def topics(self, mode: str = "lockstep") -> list[str]:
+        """The contract topics this scenario's nodes publish in ``mode`` (what the recorder
+        records): realtime on wall-clock stamps has no /clock; the in-process loop
+        (``inprocess``) publishes its commands as telemetry and no /clock."""
         sim, plant = self.plant()
-        skip = {"commands/effort", "commands/voltage"} - {f"commands/{plant.input_kind}"}
+        kinds = {"effort", "voltage"}
+        skip = {f"commands/{k}" for k in kinds} | {f"telemetry/commands/{k}" for k in kinds}
+        skip.discard(f"{'telemetry/' if mode == 'inprocess' else ''}commands/"
+                     f"{plant.input_kind}")
+        if mode == "inprocess" or (mode == "realtime" and not sim.telemetry.sim_clock):
+            skip.add("/clock")
+        if mode != "lockstep" and not sim.telemetry.wrench_every:
+            skip.add("wrench")
+        if mode != "lockstep" and not sim.telemetry.truth_every:
+            skip |= {"ground_truth/joint_states", "plant/outputs"}
         if not sim.markers.rate_hz:
             skip.add("robot_markers")
         if not plant.output_labels:
@@ -102,7 +117,6 @@ class Scenario:
         if OBSERVER_NODE not in self.nodes:
             skip.add("observer/joint_states")
         return [t for t in CONTRACT_TOPICS if t not in skip]
-
 
     def write_params_file(self, path: str | Path) -> Path:
         """The scenario's node parameters (overrides included) as a ROS 2 params file, the
@@ -151,7 +165,7 @@ def validate(path: Path, nodes: dict[str, dict[str, Any]]) -> Scenario:
     for required in (PLANT_NODE, CONTROLLER_NODE):
         if required not in nodes:
             raise ParameterError(required, f"{path}: missing node section '{required}'")
-    known = (PLANT_NODE, CONTROLLER_NODE, OBSERVER_NODE, RECORDER_NODE, RUN_NODE)
+    known = (PLANT_NODE, CONTROLLER_NODE, OBSERVER_NODE, RECORDER_NODE, RUN_NODE, LOOP_NODE)
     extra = sorted(set(nodes) - set(known))
     if extra:
         raise ParameterError(extra[0], f"{path}: unknown node section (expected one of "
@@ -163,14 +177,18 @@ def validate(path: Path, nodes: dict[str, dict[str, Any]]) -> Scenario:
         reject_unknown(run_flat, used, "", ROS_BUILTIN)
     except ParameterError as err:
         raise err.under(RUN_NODE + ".") from None
-    if RECORDER_NODE in nodes:  # its output directory is given per run
-        rec_flat = {"output": "-", **nodes[RECORDER_NODE]}
+    # sections whose file or output is given per run
+    for node, schema, per_run in ((RECORDER_NODE, RecorderParams, "output"),
+                                  (LOOP_NODE, LoopNodeParams, "scenario")):
+        if node not in nodes:
+            continue
+        flat = {per_run: "-", **nodes[node]}
         used = set()
         try:
-            build(RecorderParams, rec_flat, "", used)
-            reject_unknown(rec_flat, used, "", ROS_BUILTIN)
+            build(schema, flat, "", used)
+            reject_unknown(flat, used, "", ROS_BUILTIN)
         except ParameterError as err:
-            raise err.under(RECORDER_NODE + ".") from None
+            raise err.under(node + ".") from None
     scenario = Scenario(path, nodes, run)
     sim, plant = scenario.plant()
     loop = scenario.controller()
@@ -182,6 +200,7 @@ def validate(path: Path, nodes: dict[str, dict[str, Any]]) -> Scenario:
                              f"differ from the plant's {list(plant.joint_names)}: commands are "
                              f"in the plant's joint order")
     _check_wiring(scenario, plant, loop)
+    _check_telemetry(sim, loop, run)
     if loop.law.output != plant.input_kind:
         raise ParameterError(f"{CONTROLLER_NODE}.law.kind", f"'{loop.law.kind}' commands "
                              f"{loop.law.output}, the plant takes {plant.input_kind}")
@@ -189,6 +208,18 @@ def validate(path: Path, nodes: dict[str, dict[str, Any]]) -> Scenario:
         raise ParameterError(f"{RUN_NODE}.reach_band", f"give 1 or {len(loop.joint_names)} "
                              f"values, got {len(run.reach_band)}")
     return scenario
+
+
+def _check_telemetry(sim: SimulatorParams, loop: ControlLoop, run: RunParams) -> None:
+    """In realtime the controller's inputs are published every sample."""
+    t = sim.telemetry
+    if loop.law.needs_wrench and t.wrench_every != 1:
+        raise ParameterError(f"{PLANT_NODE}.telemetry.wrench_every", f"{t.wrench_every}, but "
+                             f"law '{loop.law.kind}' reads the wrench every sample: set 1")
+    if run.controller_input == "ground_truth/joint_states" and t.truth_every != 1:
+        raise ParameterError(f"{PLANT_NODE}.telemetry.truth_every", f"{t.truth_every}, but "
+                             f"the controller reads ground_truth/joint_states every sample: "
+                             f"set 1")
 
 
 def _check_wiring(scenario: Scenario, plant: Plant, loop: ControlLoop) -> None:

@@ -26,7 +26,7 @@ pytestmark = pytest.mark.slow
 NODE_EXECUTABLES = ("plant_sim", "rbfnn_fuzzy_smc", "smc", "ismc", "afismc", "absmc_qf",
                     "absmc_blf", "pd", "flexible_observer", "fs_impedance", "voltage_impedance",
                     "flexible_impedance", "rigid_impedance", "recorder", "example_driver",
-                    "live_view")
+                    "live_view", "control_loop")
 SCENARIO_OF = {"rbfnn_fuzzy_smc": "scara_rbfnn_fsmc", "smc": "scara_smc",
                "ismc": "planar_ismc", "afismc": "planar_afismc",
                "fs_impedance": "puma_fs_impedance", "voltage_impedance": "puma_voltage_impedance",
@@ -183,6 +183,7 @@ def test_watchdog_when_the_controller_process_is_killed_and_restarted(install):
     restarted controller resumes control."""
     prefix, env = install
     realtime = ("-p", "plant_sim:mode:=realtime", "-p", "plant_sim:period_s:=0.005",
+                "-p", "use_sim_time:=false",
                 "-p", "controller:period_s:=0.005", "-p", "controller:state_timeout_s:=5.0",
                 "-p", "plant_sim:command_timeout_s:=0.1")
     h = RosHarness()

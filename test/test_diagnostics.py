@@ -27,7 +27,7 @@ def test_every_loop_reports_its_statistics(scenario_file, tmp_path):
                                    "failure": "none"},
              "observer: estimate": node_status,
              "controller: control": {**node_status, "time_origin_ns": "0",
-                                     "period_mismatches": "0"}}
+                                     "period_mismatches": "0", "telemetry_every": "1"}}
     for name, status in last.items():
         values = {kv.key: float(kv.value) for kv in status.values[:len(KEYS)]}
         assert list(values) == list(KEYS), name

@@ -234,6 +234,7 @@ def test_a_flood_and_a_second_publisher_are_counted_and_refused(scenario_file):
     from plant_sim.node import PlantNode
     h = RosHarness(["--ros-args", "--params-file", str(scenario_file("scara_smc")),
                     "-p", "plant_sim:mode:=realtime", "-p", "plant_sim:period_s:=0.01",
+                    "-p", "use_sim_time:=false",
                     "-p", "controller:period_s:=0.01"])
     try:
         plant = h.add(PlantNode(context=h.context))

@@ -96,6 +96,7 @@ def test_realtime_mode_holds_the_latest_command(scenario_file):
     from robotctl_ros.nodes.controller_node import ControllerNode
     h = RosHarness(["--ros-args", "--params-file", str(scenario_file("scara_rbfnn_fsmc")),
                     "-p", "plant_sim:mode:=realtime", "-p", "plant_sim:period_s:=0.01",
+                    "-p", "use_sim_time:=false",
                     "-p", "controller:period_s:=0.01", "-p", "plant_sim:duration_s:=0.5"])
     try:
         plant = h.add(PlantNode(context=h.context))
@@ -109,6 +110,9 @@ def test_realtime_mode_holds_the_latest_command(scenario_file):
         assert plant.sim.k == 50 and plant.rejected == 0
         stamps = [stamp_ns(s.header.stamp) for s in states]
         assert stamps == sorted(set(stamps))  # one state per tick, in order
+        # as a hardware driver: wall-clock stamps one period apart, no /clock
+        assert stamps[0] > 1_700_000_000 * 10**9 and set(np.diff(stamps)) == {10_000_000}
+        assert plant.pub_clock is None and plant.count_publishers("/clock") == 0
         assert ctrl.rejected == 0 and np.any(plant.sim.u_applied != 0.0)  # commands applied
     finally:
         h.close()
@@ -122,6 +126,7 @@ def test_realtime_watchdog_applies_the_safe_command_and_releases_it(scenario_fil
     from robotctl_ros.nodes.controller_node import ControllerNode
     args = ["--ros-args", "--params-file", str(scenario_file("scara_rbfnn_fsmc")),
             "-p", "plant_sim:mode:=realtime", "-p", "plant_sim:period_s:=0.005",
+            "-p", "use_sim_time:=false",
             "-p", "controller:period_s:=0.005", "-p", "controller:state_timeout_s:=5.0",
             "-p", "plant_sim:command_timeout_s:=0.1", "-p", f"plant_sim:safe_command:={safe}"]
     world = RosHarness(args)
@@ -161,3 +166,30 @@ def test_realtime_watchdog_applies_the_safe_command_and_releases_it(scenario_fil
         for b in brains:
             b.close()
         world.close()
+
+
+@pytest.mark.parametrize("safe", ["zero", "hold"])
+def test_sustained_deadline_misses_stop_the_realtime_plant(scenario_file, safe):
+    """The overload guard on the plant's loop: more than max_consecutive_misses late ticks
+    apply the safe command and stop the run with the loop's figures (the process exits 1)."""
+    h = RosHarness(["--ros-args", "--params-file", str(scenario_file("scara_smc")),
+                    "-p", "plant_sim:mode:=realtime", "-p", "use_sim_time:=false",
+                    "-p", "plant_sim:realtime.max_consecutive_misses:=3",
+                    "-p", f"plant_sim:safe_command:={safe}"])
+    try:
+        plant = h.add(PlantNode(context=h.context))
+        plant.realtime_tick(0)                     # starts (no readers awaited)
+        plant._u_hold = np.array([1.0, 2.0, 3.0])  # (as if a controller had commanded)
+        for _ in range(3):
+            plant.realtime_tick(600_000)           # 0.6 ms late at 1 kHz, three in a row
+        assert not plant.done
+        plant.realtime_tick(600_000)
+        assert plant.done and plant.sim.k == 3
+        assert plant.failure.startswith("plant_sim: realtime loop: 4 ticks in a row more than "
+                                        "half a period late (> realtime."
+                                        "max_consecutive_misses = 3")
+        held = [0.0, 0.0, 0.0] if safe == "zero" else [1.0, 2.0, 3.0]
+        assert f"the safe command '{safe}' {held} applied and the run stopped" in plant.failure
+        assert plant._u_hold.tolist() == held
+    finally:
+        h.close()

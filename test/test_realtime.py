@@ -107,16 +107,18 @@ FAULTS = {  # name: (plant_sim overrides, what it models)
 
 
 def run_realtime(scen, bag, seconds: float):
-    """Plant (realtime, timer-driven), controller and recorder nodes in one process for
-    ``seconds`` of wall time; returns (plant, controller, recorded topics)."""
+    """Plant (realtime, timer-driven, wall-clock stamps), controller and recorder nodes (on
+    the wall clock) in one process for ``seconds`` of wall time; returns (plant, controller,
+    recorded topics)."""
     from plant_sim.node import PlantNode
     from robotctl_ros.bag.reader import read_topics
     from robotctl_ros.nodes.controller_node import ControllerNode
     from robotctl_ros.nodes.recorder_node import RecorderNode
     from ros_helpers import RosHarness
     params = scen.write_params_file(bag.parent / "params.yaml")
-    h = RosHarness(["--ros-args", "--params-file", str(params), "-p",
-                    f"recorder:output:={bag}", "-p", f"recorder:topics:={scen.topics()!r}"])
+    h = RosHarness(["--ros-args", "--params-file", str(params), "-p", "use_sim_time:=false",
+                    "-p", f"recorder:output:={bag}", "-p",
+                    f"recorder:topics:={scen.topics('realtime')!r}"])
     try:
         recorder = h.add(RecorderNode(context=h.context))
         ctrl = h.add(ControllerNode(scen.controller().law.kind, context=h.context))

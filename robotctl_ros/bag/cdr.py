@@ -28,6 +28,7 @@ class _Buffer:
         self.parts: list[bytes] = []
         self.size = 0
         self.arrays: list[int] = []   # where each sequence<double>'s values start (payload)
+        self.sizes: list[int] = []    # and how many there are
 
     def _pad(self, align: int) -> None:
         pad = -self.size % align
@@ -53,6 +54,7 @@ class _Buffer:
         arr = np.ascontiguousarray(values, dtype="<f8")
         self.u32(arr.size)
         self.arrays.append(self.size + (-self.size % 8))   # (no padding when empty)
+        self.sizes.append(arr.size)
         if arr.size:
             self.raw(arr.tobytes(), 8)
 
@@ -95,6 +97,7 @@ def _wrench_stamped(t_ns: int, wrench, frame_id: str) -> _Buffer:
     b.header(t_ns, frame_id)
     b._pad(8)
     b.arrays.append(b.size)
+    b.sizes.append(6)
     b.raw(np.ascontiguousarray(wrench, dtype="<f8").tobytes(), 8)
     return b
 
@@ -207,3 +210,44 @@ def marker_array(t_ns: int, frame_id: str, markers: list[MarkerSpec]) -> bytes:
         b.u32(0)
         b.raw(b"\x00", 1)                                     # mesh_use_embedded_materials
     return b.bytes()
+
+
+# -- one message of a fixed layout, from a template: for loops that publish serialized ----------
+
+class Layout:
+    """One message layout (names and array sizes fixed), encoded by writing the stamp and the
+    doubles into a copy of a template: a few µs, where building and converting an rclpy message
+    costs tens (a deadline loop publishes the bytes)."""
+
+    def __init__(self, template: _Buffer, stamped: bool = True):
+        self._data = bytearray(template.bytes())
+        self._at = [len(_ENCAPSULATION) + a for a in template.arrays]
+        self._bytes = [8 * n for n in template.sizes]
+        self._stamped = stamped
+
+    def encode(self, t_ns: int, *arrays) -> bytes:
+        """The message with stamp ``t_ns`` (ignored if unstamped) and ``arrays`` (one per
+        sequence of the template, of its size)."""
+        data = self._data
+        if self._stamped:
+            _TIME.pack_into(data, len(_ENCAPSULATION), *divmod(t_ns, 1_000_000_000))
+        for at, size, values in zip(self._at, self._bytes, arrays, strict=True):
+            raw = np.ascontiguousarray(values, dtype="<f8").tobytes()
+            if len(raw) != size:
+                raise ValueError(f"{len(raw) // 8} values for a sequence of {size // 8}")
+            data[at:at + size] = raw
+        return bytes(data)
+
+
+def joint_state_layout(names, n_position: int, n_velocity: int, n_effort: int,
+                       frame_id: str = "") -> Layout:
+    z = np.zeros
+    return Layout(_joint_state(0, names, z(n_position), z(n_velocity), z(n_effort), frame_id))
+
+
+def wrench_stamped_layout(frame_id: str) -> Layout:
+    return Layout(_wrench_stamped(0, np.zeros(6), frame_id))
+
+
+def float64_multi_array_layout(n: int) -> Layout:
+    return Layout(_float64_multi_array(np.zeros(n)), stamped=False)

@@ -18,6 +18,10 @@ CONTRACT_TOPICS: dict[str, str] = {
     "wrench": "geometry_msgs/msg/WrenchStamped",
     "commands/effort": "std_msgs/msg/Float64MultiArray",
     "commands/voltage": "std_msgs/msg/Float64MultiArray",
+    # the in-process loop's applied commands, as telemetry: on their own topics, so that no
+    # driver can take them for commands
+    "telemetry/commands/effort": "std_msgs/msg/Float64MultiArray",
+    "telemetry/commands/voltage": "std_msgs/msg/Float64MultiArray",
     "reference": "sensor_msgs/msg/JointState",
     "controller/state": "sensor_msgs/msg/JointState",
     "plant/outputs": "sensor_msgs/msg/JointState",

@@ -21,21 +21,21 @@ class OfflineBag:
 
     def plant_sample(self, t_ns: int, plant, x: np.ndarray, u_applied: np.ndarray,
                      q: np.ndarray, dq: np.ndarray | None) -> None:
-        """/clock, ground truth, wrench and joint_states (the measured q, q̇) of sample k (as
-        the plant node)."""
+        """joint_states (the measured q, q̇), wrench, ground truth, plant outputs and /clock of
+        sample k, in the plant node's order."""
         write = self.bag.write
-        write("/clock", t_ns, cdr.clock(t_ns))
-        names, q_true, dq_true = plant.ground_truth(x)
-        write("/ground_truth/joint_states", t_ns,
-              cdr.joint_state(t_ns, names, q_true, dq_true, u_applied))
-        write("/wrench", t_ns, cdr.wrench_stamped(t_ns, plant.wrench(t_ns * 1e-9, x),
-                                                  plant.wrench_frame))
-        if plant.output_labels:
-            write("/plant/outputs", t_ns, cdr.joint_state(t_ns, plant.output_labels,
-                                                          plant.outputs(t_ns * 1e-9, x)))
         write("/joint_states", t_ns, cdr.joint_state(t_ns, plant.joint_names, q,
                                                      () if dq is None else dq,
                                                      plant.measured_effort(x, u_applied)))
+        write("/wrench", t_ns, cdr.wrench_stamped(t_ns, plant.wrench(t_ns * 1e-9, x),
+                                                  plant.wrench_frame))
+        names, q_true, dq_true = plant.ground_truth(x)
+        write("/ground_truth/joint_states", t_ns,
+              cdr.joint_state(t_ns, names, q_true, dq_true, u_applied))
+        if plant.output_labels:
+            write("/plant/outputs", t_ns, cdr.joint_state(t_ns, plant.output_labels,
+                                                          plant.outputs(t_ns * 1e-9, x)))
+        write("/clock", t_ns, cdr.clock(t_ns))
 
     def markers(self, t_ns: int, frame: bytes) -> None:
         """A robot_markers frame (as the plant node)."""

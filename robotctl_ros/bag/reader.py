@@ -67,13 +67,14 @@ def _by_stamp(messages: list[Any]) -> dict[int, Any]:
     return {stamp_ns(m): m for m in messages}
 
 
-def _time_origin_ns(diagnostics: list[Any], fallback: int) -> int:
-    """The stamp the controller took as t = 0 (``time_origin_ns`` on /diagnostics, the first
-    activation's); ``fallback`` in a bag without it. 0 in simulation."""
+def _diagnostic(diagnostics: list[Any], key: str, fallback: int) -> int:
+    """The first whole-number value of ``key`` on /diagnostics (the controller's
+    ``time_origin_ns``: the stamp it took as t = 0, 0 in simulation; its ``telemetry_every``),
+    ``fallback`` in a bag without it."""
     for msg in diagnostics:
         for status in msg.status:
             for kv in status.values:
-                if kv.key == "time_origin_ns" and kv.value.isdigit():
+                if kv.key == key and kv.value.isdigit():
                     return int(kv.value)
     return fallback
 
@@ -85,7 +86,8 @@ def record_from_topics(topics: dict[str, list[Any]], path: str | Path = "") -> R
     ground_truth/joint_states (a hardware run) the state is the measured one. Time is counted
     from the controller's time origin (a hardware run's wall-clock stamps start at 0 s)."""
     need = ["/joint_states", "/reference", "/controller/state"]
-    cmd_topic = next((t for t in topics if t.startswith("/commands/")), None)
+    cmd_topic = next((t for t in topics
+                      if t.startswith(("/commands/", "/telemetry/commands/"))), None)
     missing = [t for t in need if not topics.get(t)] + ([] if cmd_topic else ["/commands/*"])
     if missing:
         raise BagError(f"bag {path}: no messages on {missing}; not a robotctl run bag")
@@ -101,17 +103,19 @@ def record_from_topics(topics: dict[str, list[Any]], path: str | Path = "") -> R
             seen.add(t)
             states.append(m)
     wanted = [sigs, truth] + [d for d in (outputs, estimates) if d]
-    # the controller publishes each answered sample's command, then its reference (stamped):
-    # the i-th command belongs to the i-th reference, whatever samples went unanswered or
-    # were lost on the way (realtime, hardware); a safe command at deactivation has none
-    pairs = [(stamp_ns(r), c) for r, c in zip(topics["/reference"], topics[cmd_topic],
+    # the controller publishes each answered sample's command, then (every telemetry_every
+    # answered samples) its reference (stamped): the i-th reference belongs to command
+    # i·telemetry_every, whatever samples went unanswered or were lost on the way (realtime,
+    # hardware); a safe command at deactivation has none
+    diagnostics = topics.get("/diagnostics", [])
+    every = max(1, _diagnostic(diagnostics, "telemetry_every", 1))
+    pairs = [(stamp_ns(r), c) for r, c in zip(topics["/reference"], topics[cmd_topic][::every],
                                               strict=False)
              if all(stamp_ns(r) in d for d in wanted)]
     joints = tuple(topics["/reference"][0].name)
     labels = tuple(topics["/controller/state"][0].name)
     out_labels = tuple(topics["/plant/outputs"][0].name) if outputs else ()
-    origin = _time_origin_ns(topics.get("/diagnostics", []),
-                             pairs[0][0] if pairs else 0)
+    origin = _diagnostic(diagnostics, "time_origin_ns", pairs[0][0] if pairs else 0)
     stamps = np.array([t for t, _ in pairs])
     period_ns = int(np.median(np.diff(stamps))) if stamps.size > 1 else 0
     rec = RecordBuilder(joints, period_ns * 1e-9, labels, len(states), out_labels,

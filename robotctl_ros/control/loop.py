@@ -43,6 +43,9 @@ class ControllerParams:
                                   strict_low=True)
     realtime: RealtimeParams = spec(RealtimeParams, "OS real-time setup of the controller's "
                                     "process (priority, lock_memory; spin_us is the plant's)")
+    telemetry_every: int = spec(1, "reference and controller/state every this many answered "
+                                "samples (1: every one); the command goes out for every one",
+                                low=1)
     autostart: bool = spec(True, "configure and activate at start (false: wait for the "
                            "lifecycle transitions, as a hardware bring-up does)")
     qos: ControllerQos = spec(ControllerQos, "QoS of the controller's topics")

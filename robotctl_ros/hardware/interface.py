@@ -25,6 +25,24 @@ class HardwareInterface:
 
     joint_names: tuple[str, ...]
     command_kind: str = "effort"
+    #: per joint, whether an actuator drives it (None: all; a command for an undriven one
+    #: must be 0)
+    actuated: tuple[bool, ...] | None = None
+    #: whether :meth:`read_wrench` measures the contact wrench (a force/torque sensor), and
+    #: the frame it is given in
+    wrench_sensor: bool = False
+    wrench_frame: str = ""
+    output_labels: tuple[str, ...] = ()
+    #: whether :meth:`truth` knows the true state (a simulator)
+    has_truth: bool = False
+    #: whether :meth:`read` gives velocities (else None, and joint_states carries none)
+    velocity_sensors: bool = True
+
+    @classmethod
+    def from_scenario(cls, path: str) -> HardwareInterface:
+        """The arm for the scenario file ``path`` (the in-process loop's ``hardware``
+        parameter builds it this way); by default ``cls()``: your class knows its arm."""
+        return cls()
 
     def read(self, t_ns: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Positions [rad or m], velocities [rad/s or m/s] (None: no rate sensors, then
@@ -36,6 +54,22 @@ class HardwareInterface:
         """Apply command ``u`` (n,), already checked: finite, one entry per joint, at
         ``t_ns``; held until the next write."""
         raise NotImplementedError
+
+    def read_wrench(self, t_ns: int) -> np.ndarray:
+        """The contact wrench (6,) [N, N·m] read with the last :meth:`read` (force first),
+        for laws that read it; only where :attr:`wrench_sensor` is true."""
+        raise NotImplementedError(f"{type(self).__name__} has no force/torque sensor")
+
+    def truth(self) -> tuple[tuple[str, ...], np.ndarray, np.ndarray, np.ndarray] | None:
+        """A simulator's true coordinates at the last read (names, positions, rates, and the
+        input applied over the period that ended then), published as ground truth; None on
+        an arm (only a simulator knows them)."""
+        return None
+
+    def outputs(self) -> np.ndarray | None:
+        """A simulator's further outputs at the last read, labelled :attr:`output_labels`
+        (``plant/outputs``); None on an arm."""
+        return None
 
     def safe_command(self) -> np.ndarray:
         """What the watchdog writes: zero effort or voltage (a real arm: brakes on)."""

@@ -7,7 +7,8 @@ the contact force (the sample with the state's stamp is used). Per sample publis
 desired coordinates used, q_d in position, q̇_d in velocity; joint names, or task coordinates
 for a task-space reference) and ``controller/state`` (JointState whose ``name`` are signal
 labels such as ``s.joint1`` and ``position`` their values: a stamped, labelled, numeric
-standard message every ROS tool plots). Headers carry the sample's stamp.
+standard message every ROS tool plots), these two every ``telemetry_every`` answered samples
+(the command always first). Headers carry the sample's stamp.
 
 A managed (lifecycle) node (:mod:`robotctl_ros.nodes.managed`): it commands only while active.
 Time origin: the laws and the reference see t = stamp - t0, t0 the stamp of the first sample
@@ -67,6 +68,8 @@ class ControllerNode(IntakeNode):
         self.time_origin_ns: int | None = None   # stamp of the first sample answered since
         self._last_ns = -1                        # activation: the laws' t = 0
         self._period_ns = round(self.loop.params.period_s * 1e9)
+        self._answered = 0       # samples answered since activation (telemetry decimation)
+        self._telemetry_every = self.loop.params.telemetry_every
         self.period_mismatches = 0
         self._matched_at_answer = 0
         self._outbox = Outbox()
@@ -91,6 +94,7 @@ class ControllerNode(IntakeNode):
     def configure(self) -> None:
         if self.loop is None:       # configured again after a cleanup: a fresh loop
             self.loop = self._parse()
+            self._telemetry_every = self.loop.params.telemetry_every
         law, qos = self.loop.law, self.loop.params.qos
         self.pub_command = self.advertise(Float64MultiArray, f"commands/{law.output}",
                                           qos.command, "qos.command.reliability")
@@ -108,6 +112,7 @@ class ControllerNode(IntakeNode):
         self.loop.reset()
         self.time_origin_ns = None
         self._last_ns = -1
+        self._answered = 0
         self._wrench = self._waiting = None
 
     def deactivate(self) -> None:
@@ -132,6 +137,7 @@ class ControllerNode(IntakeNode):
         out = super().status()
         out["time_origin_ns"] = "none" if self.time_origin_ns is None else str(self.time_origin_ns)
         out["period_mismatches"] = str(self.period_mismatches)
+        out["telemetry_every"] = str(self._telemetry_every)
         return out
 
     def _answer_again(self) -> None:
@@ -252,9 +258,11 @@ class ControllerNode(IntakeNode):
         box = self._outbox
         order = self.intake.reader.publisher_order   # commands go in the driver's joint order
         self.pub_command.publish(box.command(out.u if order is None else out.u[order]))
-        self.pub_reference.publish(fill_joint_state(
-            box.joint_state("reference", self.loop.reference_names), t_ns, out.desired.q,
-            out.desired.dq))
-        self.pub_signals.publish(fill_joint_state(
-            box.joint_state("signals", self.signal_labels), t_ns, out.signals))
+        if self._answered % self._telemetry_every == 0:
+            self.pub_reference.publish(fill_joint_state(
+                box.joint_state("reference", self.loop.reference_names), t_ns, out.desired.q,
+                out.desired.dq))
+            self.pub_signals.publish(fill_joint_state(
+                box.joint_state("signals", self.signal_labels), t_ns, out.signals))
+        self._answered += 1
         self.diagnostics.stats.sample(start, now_ns())

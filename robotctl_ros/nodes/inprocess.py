@@ -101,11 +101,14 @@ def run_lockstep(scenario: Scenario, bag: str | Path, duration_s: float | None =
             spin_until(lambda t=target: plant.sim.k >= t, f"sample {target}")
             if progress is not None:
                 progress(plant.sim.k, n)
-        answered = [controller.pub_command.topic_name, controller.pub_reference.topic_name,
-                    controller.pub_signals.topic_name]
-        spin_until(lambda: min(recorder.counts[t] for t in answered) >= n,
+        every = controller.loop.params.telemetry_every
+        wanted = {controller.pub_command.topic_name: n,
+                  controller.pub_reference.topic_name: -(-n // every),
+                  controller.pub_signals.topic_name: -(-n // every)}
+        spin_until(lambda: all(recorder.counts[t] >= c for t, c in wanted.items()),
                    "all samples recorded")
         if plant.scene.enabled:
+            plant.flush_frame()
             frames = len(range(0, n, plant.scene.every))
             spin_until(lambda: recorder.counts.get("/robot_markers", 0) >= frames,
                        "all robot_markers frames recorded")

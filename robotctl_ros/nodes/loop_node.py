@@ -1,0 +1,295 @@
+"""The in-process control loop node (``control_loop``): the hardware and the law in one
+deadline loop, for rates topics cannot carry, the way ros2_control runs its controllers inside
+the hardware's loop.
+
+Sample 0 runs once the readers are matched (``wait_for_subscribers``), its telemetry published
+at once (the first message on each topic costs milliseconds); then every deadline
+t_k = t_1 + (k - 1)·T (CLOCK_MONOTONIC; the loop busy-waits, and services the node's own I/O
+once a second in the time left before a deadline) runs one sample: the hardware's ``read()``,
+the observer (where the scenario has one), the reference and the law, the checked command
+``write()``-n at once. The hardware is the scenario's simulated plant (``hardware:
+simulated``: one compiled call per sample, :class:`~robotctl_ros.hardware.cycle.CompiledCycle`,
+where the scenario has kernels) or a user's
+:class:`~robotctl_ros.hardware.interface.HardwareInterface` subclass (``hardware:
+my_pkg.my_arm:MyArm``, built by ``MyArm.from_scenario(scenario)``, stepped by
+:class:`~robotctl_ros.hardware.cycle.ControlCycle`).
+
+Telemetry, for monitoring and recording, every round(f_s / ``telemetry_rate_hz``) samples: the
+contract topics (``joint_states``, ``wrench``, ``ground_truth/joint_states``, ``plant/outputs``,
+``observer/joint_states``, ``reference``, ``controller/state``) stamped t_wall,0 + k·T
+(t_wall,0: the wall clock at sample 0), the applied command on
+``telemetry/commands/<effort|voltage>`` (never ``commands/...``, which a driver would act on),
+and ``robot_markers`` at ``markers.rate_hz``. The loop only writes a row of numbers per such
+sample into shared memory; the node's telemetry process (``<node>_telemetry``,
+:mod:`robotctl_ros.nodes.telemetry_node`, on the other CPUs with ``cpu``) publishes them, so
+that neither publishing nor the DDS threads that serve it take the loop's time. A bag of them
+gives the run's metrics at the telemetry rate. ``/diagnostics`` (1 Hz, from the loop): the
+loop statistics, ``time_origin_ns`` (the stamp of sample 0) and ``telemetry_lost``.
+
+A skipped deadline is counted (the simulated arm's time is the sample count, so a run equals
+the offline run; a real arm's time passes). Sustained misses
+(:class:`~robotctl_ros.realtime.OverloadGuard`), a non-finite command, a law that cannot
+answer or a diverging plant write the hardware's safe command and stop the node with the
+error (exit 1).
+"""
+from __future__ import annotations
+
+import gc
+import importlib
+import multiprocessing
+import os
+import time
+
+from rclpy.node import Node
+
+from plant_sim.simulator import CommandError, PlantDiverged, n_samples, period_ns
+from robotctl_ros.compiled import unsupported
+from robotctl_ros.control.base import ControlLawError
+from robotctl_ros.hardware.cycle import (
+    SIMULATED,
+    CompiledCycle,
+    ControlCycle,
+    LoopNodeParams,
+    telemetry_every,
+)
+from robotctl_ros.hardware.interface import HardwareInterface
+from robotctl_ros.hardware.simulated import SimulatedArm
+from robotctl_ros.hardware.telemetry import (
+    FRAME,
+    LOST,
+    READERS,
+    TELEMETRY,
+    TelemetryFields,
+    TelemetryRing,
+)
+from robotctl_ros.nodes import telemetry_node
+from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns
+from robotctl_ros.nodes.ros_params import node_params
+from robotctl_ros.nodes.spin import run_node
+from robotctl_ros.params import ParameterError
+from robotctl_ros.realtime import DeadlineLoop, OverloadGuard, setup_realtime
+from robotctl_ros.scenario import load_scenario
+from robotctl_ros.visual.markers import RobotScene
+
+LOOP_NODE = "control_loop"
+SETTLE_S = 0.5      # readers matched this long before the first sample (their discovery)
+SERVICE_S = 1.0     # how often the node's own I/O (parameter services) is serviced
+RING_SLOTS = 8192   # telemetry rows the telemetry process may lag behind
+STOP_S = 10.0       # how long the telemetry process may take to publish the rest and exit
+
+
+def build_hardware(spec_: str, scenario: str) -> HardwareInterface:
+    """``simulated`` or ``module:Class`` -> the hardware, or a ParameterError on ``hardware``."""
+    if spec_ == SIMULATED:
+        return SimulatedArm.from_scenario(scenario)
+    module, _, name = spec_.partition(":")
+    try:
+        cls = getattr(importlib.import_module(module), name)
+    except (ImportError, AttributeError, ValueError) as err:
+        raise ParameterError("hardware", f"'{spec_}': cannot import it ({err}); expected "
+                             f"'{SIMULATED}' or module:Class") from None
+    if not (isinstance(cls, type) and issubclass(cls, HardwareInterface)):
+        raise ParameterError("hardware", f"'{spec_}' is not a HardwareInterface subclass")
+    return cls.from_scenario(scenario)
+
+
+class ControlLoopNode(Node):
+    #: run_node drives realtime_tick from the deadline loop
+    deadline_driven = True
+
+    def __init__(self, **node_kwargs):
+        node_kwargs.setdefault("node_name", LOOP_NODE)
+        super().__init__(**node_kwargs)
+        p = self.params = node_params(self, LoopNodeParams)
+        try:
+            scenario = load_scenario(p.scenario)
+            if p.hardware == SIMULATED and unsupported(scenario) is None:
+                self.cycle = CompiledCycle(scenario)
+            else:
+                loop = scenario.controller()
+                self.cycle = ControlCycle(build_hardware(p.hardware, p.scenario), loop,
+                                          scenario.observer(), scenario.run.controller_input,
+                                          period_ns(loop.params.period_s))
+            cpus = _cpus(p.cpu)
+        except ParameterError as err:
+            raise err.under(self.get_name() + ".") from None
+        self.hw, loop, self.period_ns = self.cycle.arm, self.cycle.loop, self.cycle.period_ns
+        self.every = telemetry_every(p.telemetry_rate_hz, self.period_ns)
+        self.n_total = n_samples(p.duration_s, loop.params.period_s) if p.duration_s else 0
+        self.deadline = DeadlineLoop(self.period_ns, self.period_ns // 2)
+        self.guard = OverloadGuard(f"{self.get_name()}: control loop", self.period_ns,
+                                   p.realtime)
+        self.done = self.started = False
+        self.failure = ""
+        self.k = -1
+        self._epoch_ns = 0
+        self._skipped_before = 0
+        self._matched_at: float | None = None
+        self._next_service = 0.0
+        self._next_diagnostics = 0.0
+        self.scene = None
+        if isinstance(self.hw, SimulatedArm):
+            scene = RobotScene(self.hw.plant, scenario.plant()[0].markers, self.period_ns)
+            self.scene = scene if scene.enabled else None
+        self._start_telemetry(p.scenario if isinstance(self.hw, SimulatedArm) else "",
+                              cpus[1])
+        self.cycle.warm_up()
+        self.diagnostics = LoopDiagnostics(self, "control", loop.params.period_s,
+                                           status=self.status)
+        if cpus[0]:
+            os.sched_setaffinity(0, cpus[0])
+        for line in setup_realtime(p.realtime):
+            self.get_logger().warning(line) if "refused" in line else self.get_logger().info(line)
+        self.get_logger().info(
+            f"in-process loop: {type(self.hw).__name__} {list(self.hw.joint_names)}, law "
+            f"'{loop.law.kind}', {1e9 / self.period_ns:.0f} Hz, telemetry every "
+            f"{self.every} samples ({1e9 / (self.period_ns * self.every):g} Hz)"
+            + (f", loop on CPU {p.cpu}" if cpus[0] else ""))
+
+    def _start_telemetry(self, scenario: str, cpus: tuple[int, ...]) -> None:
+        """The shared-memory ring and the telemetry process that publishes it."""
+        hw, cycle = self.hw, self.cycle
+        truth_names = tuple(cycle.compiled.truth_names if isinstance(cycle, CompiledCycle)
+                            else hw.truth()[0] if hw.has_truth else ())
+        self.fields = TelemetryFields(
+            len(hw.joint_names), _has_velocity(cycle), hw.wrench_sensor, len(truth_names),
+            len(hw.output_labels), cycle.observer is not None,
+            len(cycle.loop.reference_names), len(cycle.loop.signal_labels))
+        self.ring = TelemetryRing.create(self.fields.width, RING_SLOTS, self.period_ns,
+                                         multiprocessing.get_context("spawn").Lock())
+        self._index = (cycle.telemetry_index(self.fields)
+                       if isinstance(cycle, CompiledCycle) else None)
+        spec = telemetry_node.TelemetrySpec(
+            f"{self.get_name()}_telemetry", self.get_namespace(), self.fields,
+            tuple(hw.joint_names), hw.command_kind, hw.wrench_frame, truth_names,
+            tuple(hw.output_labels),
+            tuple(cycle.observer.joint_names) if cycle.observer is not None else (),
+            tuple(cycle.loop.reference_names), tuple(cycle.loop.signal_labels),
+            scenario if self.scene is not None else "", cpus)
+        self.telemetry = telemetry_node.start(spec, self.ring)
+
+    def status(self) -> dict[str, str]:
+        return {"time_origin_ns": str(self._epoch_ns) if self.started else "none",
+                "telemetry_lost": str(int(self.ring.header[LOST])),
+                "failure": self.failure or "none"}
+
+    # -- the loop ---------------------------------------------------------------------------
+    def answered(self) -> bool:
+        """False once per SERVICE_S: the deadline loop then services the node's I/O for the
+        time left before the next deadline minus half a period; else busy-waits."""
+        now = time.monotonic()
+        if now < self._next_service:
+            return True
+        self._next_service = now + SERVICE_S
+        return False
+
+    def _readers_settled(self) -> bool:
+        wanted = self.params.wait_for_subscribers
+        if not self.telemetry.is_alive():
+            self._stop(f"{self.get_name()}: its telemetry process exited (code "
+                       f"{self.telemetry.exitcode}) before the run started")
+            return False
+        if not wanted:
+            return True
+        if self.ring.header[READERS] < wanted:
+            self._matched_at = None
+            return False
+        if self._matched_at is None:
+            self._matched_at = time.monotonic()
+        return time.monotonic() - self._matched_at >= SETTLE_S
+
+    def realtime_tick(self, lateness_ns: int | None = None) -> None:
+        start = now_ns()
+        if self.done:
+            return
+        if not self.started:
+            if self._readers_settled():
+                self._start()
+            return
+        why = self.guard.update(lateness_ns) if lateness_ns is not None else ""
+        if why:
+            self._stop(why)
+            return
+        k = self.k + 1
+        if self.n_total and k >= self.n_total:
+            self.done = True
+            return
+        self.k = k
+        self._sample(k)
+        stats = self.diagnostics.stats
+        stats.sample(start, now_ns(), None, lateness_ns)
+        stats.deadlines_skipped = self.deadline.skipped - self._skipped_before
+        now = time.monotonic()
+        if now >= self._next_diagnostics:
+            self._next_diagnostics = now + 1.0
+            self.diagnostics.publish()
+
+    def _start(self) -> None:
+        """Sample 0, then the deadlines start: t_k = now + (k - 1)·T for k ≥ 1."""
+        self.started = True
+        self._epoch_ns = time.time_ns()
+        self.ring.start(self._epoch_ns)
+        self.k = 0
+        self._sample(0)
+        gc.freeze()          # what exists now is never collected: short gen-2 pauses
+        self.deadline.restart()
+        self._skipped_before = self.deadline.skipped
+
+    def _sample(self, k: int) -> None:
+        """Run sample k; its telemetry row into the ring."""
+        flags = (TELEMETRY if k % self.every == 0 else 0) | (
+            FRAME if self.scene is not None and self.scene.due(k) else 0)
+        compiled = self._index is not None
+        try:
+            sample = self.cycle.step(k, self._epoch_ns + k * self.period_ns,
+                                     bool(flags) and not compiled)
+        except (CommandError, ControlLawError, PlantDiverged) as err:
+            self._stop(str(err))
+            return
+        if flags and compiled:      # (the record row holds it all: gathered in one go)
+            self.ring.put_taken(k, flags, self.cycle.stepper.row, self._index)
+        elif flags:
+            self.ring.put(self.fields.row(k, flags, sample))
+
+    def _stop(self, why: str) -> None:
+        """Write the safe command, stop with the error (the process exits 1)."""
+        applied = self.cycle.stop(self._epoch_ns + (self.k + 1) * self.period_ns)
+        self.failure = f"{why}; {applied}; the run stopped at sample {self.k}"
+        self.done = True
+        self.get_logger().error(self.failure)
+
+    def destroy_node(self) -> None:
+        """The telemetry process publishes what is left and exits, then the node goes."""
+        self.ring.close()
+        self.telemetry.join(STOP_S)
+        if self.telemetry.is_alive():
+            self.telemetry.kill()
+            self.get_logger().error(f"telemetry process did not finish within {STOP_S} s; "
+                                    f"killed (the last telemetry may be missing)")
+        lost = int(self.ring.header[LOST])
+        if lost:
+            self.get_logger().error(f"telemetry: {lost} rows lost (the telemetry process fell "
+                                    f"more than {RING_SLOTS} rows behind)")
+        self.ring.release()
+        super().destroy_node()
+
+
+def _has_velocity(cycle) -> bool:
+    if isinstance(cycle, CompiledCycle):
+        return cycle.compiled.plant.velocity_sensors
+    return cycle.hw.velocity_sensors
+
+
+def _cpus(cpu: int) -> tuple[tuple[int, ...], tuple[int, ...]]:
+    """(the loop's CPUs, the telemetry process's), both empty for ``cpu`` = -1."""
+    if cpu < 0:
+        return (), ()
+    available = sorted(os.sched_getaffinity(0))
+    if cpu not in available or len(available) < 2:
+        raise ParameterError("cpu", f"{cpu} is not one of this process's CPUs {available} "
+                             f"(or there is no other for the telemetry); -1: no pinning")
+    return (cpu,), tuple(c for c in available if c != cpu)
+
+
+def main(args=None) -> None:
+    run_node(ControlLoopNode, args)
