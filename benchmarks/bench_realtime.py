@@ -1,25 +1,45 @@
-"""Realtime benchmark: the 1 kHz SCARA loop with plant_sim and the controller in separate
-processes (as ``ros2 run`` starts them), for ``--seconds`` of wall time, next to a plain Python
-``time.sleep(T)`` loop measured in the same run (its own process, concurrently).
+"""Realtime benchmark: the papers' loops on the wall clock, each run for ``--seconds`` next to a
+plain Python ``time.sleep(T)`` loop at the same rate measured in the same run (its own process,
+concurrently), and the machine's floor (a deadline loop that only busy-waits, no work, no I/O).
 
-    python benchmarks/bench_realtime.py [--seconds 60] [--priority 0] [--record]
+    python benchmarks/bench_realtime.py [--seconds 60] [--only floor,topic,inprocess,two_link]
+                                        [--priority 0] [--record]
 
-Printed per loop: p50 / p99 / max period error |t_k - t_k-1 - T| [µs]; for the plant also the
-lateness behind the absolute deadline and the deadline-miss rate (ticks > T/2 late); for the
-plain loop its drift (t_N - N·T). Targets (issue 8): plant p99 ≤ 200 µs, misses ≤ 0.1 %.
+- ``floor``: the busy-wait deadline loop alone at 1 kHz and 10 kHz.
+- ``topic``: the 1 kHz SCARA loop (``smc``), plant and controller in separate processes
+  (``robotctl run --mode realtime``), in four configurations: as before this benchmark's issue
+  (/clock and simulated-time stamps, everything every sample), the lean default (wall-clock
+  stamps, no /clock), that with ground truth every 10th sample and no wrench, and that with the
+  controller's reference and controller/state every 10th sample too.
+- ``inprocess``: ``robotctl run --mode realtime-inprocess`` (the control_loop node and its
+  telemetry process, recorded) for the SCARA at 1 kHz, the flexible link with its observer and
+  the PUMA with motors and wall at 10 kHz; the recorded telemetry is compared with the offline
+  run at the same samples.
+- ``two_link``: the two-link flexible arm at 1 kHz in both modes.
+
+Printed per run: the period error |t_k - t_k-1 - T| p50 / p99 / max [µs], the deadline-miss
+share (ticks more than T/2 late) and skipped deadlines, the loop's compute p50 / p99, and the
+plain sleep loop's period error and misses; for recorded runs the tracking (RMS error) against
+the offline run's.
 """
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
+import numpy as np
 from common import REPO  # (puts the repo on sys.path, isolates DDS)
 
-from robotctl_ros.launch import run_processes
+from robotctl_ros.bag.reader import record_from_bag
+from robotctl_ros.launch import ProcessRunError, run_processes
+from robotctl_ros.rundir import INPROCESS
+from robotctl_ros.runner import simulate
 from robotctl_ros.scenario import load_scenario, validate
 
 PLAIN = r"""
@@ -32,60 +52,153 @@ for k in range(n):
     stamps[k] = time.monotonic_ns()
 err = np.abs(np.diff(stamps) - T * 1e9) / 1e3
 print(json.dumps({"p50": float(np.percentile(err, 50)), "p99": float(np.percentile(err, 99)),
-                  "max": float(err.max()), "misses": float(np.mean(err > T * 1e6 / 2)),
-                  "drift_ms": float((stamps[-1] - stamps[0] - (n - 1) * T * 1e9) / 1e6)}))
+                  "max": float(err.max()), "misses": float(np.mean(err > T * 1e6 / 2))}))
 """
+
+FLOOR = r"""
+import json, sys, time
+from robotctl_ros.loopstats import LoopStats
+from robotctl_ros.realtime import DeadlineLoop
+T, n = int(sys.argv[1]), int(sys.argv[2])
+loop, stats = DeadlineLoop(T, T // 2), LoopStats(T)
+for k in range(n):
+    late = loop.wait(lambda s: None, lambda: True)
+    now = time.monotonic_ns()
+    stats.sample(now, now, None, late)
+s = stats.summary()
+s["deadlines_skipped"] = loop.skipped
+print(json.dumps(s))
+"""
+
+TOPIC_VARIANTS = [  # name, plant_sim overrides, controller overrides
+    ("before (/clock, sim-time stamps, all every sample)", {"telemetry.sim_clock": True}, {}),
+    ("lean default (wall-clock stamps, no /clock)", {}, {}),
+    ("+ ground truth every 10th, no wrench", {"telemetry.truth_every": 10,
+                                              "telemetry.wrench_every": 0}, {}),
+    ("+ reference, controller/state every 10th", {"telemetry.truth_every": 10,
+                                                  "telemetry.wrench_every": 0},
+     {"telemetry_every": 10}),
+]
 
 
 def final_statistics(log: Path) -> dict:
-    line = [ln for ln in log.read_text().splitlines() if "final loop statistics" in ln][-1]
-    return json.loads(line.split("final loop statistics ", 1)[1])
+    lines = [ln for ln in log.read_text().splitlines() if "final loop statistics" in ln]
+    return json.loads(lines[-1].split("final loop statistics ", 1)[1]) if lines else {}
+
+
+def plain_loop(period_s: float, seconds: float) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-c", PLAIN, str(period_s),
+                             str(round(seconds / period_s))], stdout=subprocess.PIPE, text=True)
+
+
+def header() -> None:
+    print("| run | period error p50 / p99 / max [µs] | misses (> T/2) | skipped | "
+          "compute p50 / p99 [µs] | plain sleep loop p50 / p99 / max, misses | tracking |")
+    print("| --- | --- | --- | --- | --- | --- | --- |")
+
+
+def row(name: str, s: dict, plain: dict, tracking: str = "") -> None:
+    n = s.get("samples", 0) or float("nan")
+    print(f"| {name} | {s['jitter_p50_us']:.0f} / {s['jitter_p99_us']:.0f} / "
+          f"{s['jitter_max_us']:.0f} | {s['deadline_misses'] / n:.3%} | "
+          f"{int(s['deadlines_skipped'])} | {s['compute_p50_us']:.0f} / "
+          f"{s['compute_p99_us']:.0f} | {plain['p50']:.0f} / {plain['p99']:.0f} / "
+          f"{plain['max']:.0f}, {plain['misses']:.2%} | {tracking} |", flush=True)
+
+
+def with_values(scen, plant: dict, controller: dict, loop: dict | None = None):
+    nodes = {**scen.nodes, "plant_sim": {**scen.nodes["plant_sim"], **plant},
+             "controller": {**scen.nodes["controller"], **controller}}
+    if loop is not None:
+        nodes["control_loop"] = loop
+    return validate(scen.path, nodes)
+
+
+def rms(rec) -> float:
+    return float(np.sqrt(np.mean((rec.q - rec.qd) ** 2)))
+
+
+def tracking_vs_offline(scen, bag: Path, seconds: float) -> str:
+    """The recorded run's RMS error next to the offline run's at the same samples, and the
+    largest difference of the commands (0: the same run)."""
+    rec = record_from_bag(bag)
+    off = simulate(scen, seconds)
+    k = np.rint(rec.t / off.period_s).astype(int)
+    k = k[k < len(off.t)]
+    du = float(np.abs(rec.u[:len(k)] - off.u[k]).max())
+    offline = float(np.sqrt(np.mean((off.q[k] - off.qd[k]) ** 2)))
+    return (f"RMS e {rms(rec):.4g} vs offline {offline:.4g} at {1 / rec.period_s:.0f} Hz; "
+            f"max Δu {du:.3g}")
+
+
+def run_one(name: str, scen, seconds: float, mode: str, record: bool, log_name: str) -> None:
+    period = scen.plant()[0].period_s
+    with tempfile.TemporaryDirectory() as tmp:
+        plain = plain_loop(period, seconds)
+        failure = ""
+        try:
+            run_processes(scen, Path(tmp), seconds, mode=mode, record=record)
+        except ProcessRunError as err:
+            failure = str(err).split("; ", 1)[-1]
+        stats = final_statistics(Path(tmp) / "logs" / f"{log_name}.log")
+        plain_stats = json.loads(plain.communicate(timeout=seconds + 120)[0])
+        tracking = ""
+        if record and not failure:
+            tracking = tracking_vs_offline(scen, Path(tmp) / "bag", seconds)
+        if failure:
+            tracking = f"FAILED: {failure[:160]}"
+        if stats:
+            row(name, stats, plain_stats, tracking)
+        else:
+            print(f"| {name} | no statistics | | | | | {tracking} |")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--seconds", type=float, default=60.0)
+    parser.add_argument("--only", default="floor,topic,inprocess,two_link")
     parser.add_argument("--priority", type=int, default=0, help="SCHED_FIFO priority of the "
-                        "plant and the controller (0: normal scheduling)")
-    parser.add_argument("--record", action="store_true", help="also run the recorder")
+                        "loops (0: normal scheduling)")
+    parser.add_argument("--record", action="store_true", help="also record the topic runs")
     args = parser.parse_args()
-    scen = load_scenario(REPO / "config" / "scara_smc.yaml")
+    only = set(args.only.split(","))
     rt = {"realtime.priority": args.priority}
-    nodes = {**scen.nodes, "plant_sim": {**scen.nodes["plant_sim"], **rt},
-             "controller": {**scen.nodes["controller"], **rt}}
-    scen = validate(scen.path, nodes)
-    T = scen.plant()[0].period_s
-    with tempfile.TemporaryDirectory() as tmp:
-        plain = subprocess.Popen([sys.executable, "-c", PLAIN, str(T),
-                                  str(round(args.seconds / T))], stdout=subprocess.PIPE,
-                                 text=True)
-        run_processes(scen, Path(tmp), args.seconds, record=args.record)
-        plant = final_statistics(Path(tmp) / "logs" / "plant_sim.log")
-        ctrl = final_statistics(Path(tmp) / "logs" / "smc.log")
-        grants = [ln.split("]: ", 1)[1] for ln in
-                  (Path(tmp) / "logs" / "plant_sim.log").read_text().splitlines()
-                  if "SCHED_FIFO" in ln or "mlockall" in ln]
-        plain_stats = json.loads(plain.communicate(timeout=args.seconds + 60)[0])
-    n = plant["samples"]
-    print(f"1 kHz SCARA, {args.seconds:.0f} s, separate processes, priority {args.priority}"
-          f"{' (' + '; '.join(grants) + ')' if grants else ''}"
-          f"{', with the recorder' if args.record else ''}")
-    print(f"{'loop':<34}{'p50 µs':>9}{'p99 µs':>9}{'max µs':>10}{'misses':>10}")
-    print(f"{'plant period error':<34}{plant['jitter_p50_us']:>9.0f}{plant['jitter_p99_us']:>9.0f}"
-          f"{plant['jitter_max_us']:>10.0f}{plant['deadline_misses'] / n:>10.3%}")
-    print(f"{'plant lateness behind deadline':<34}{plant['lateness_p50_us']:>9.0f}"
-          f"{plant['lateness_p99_us']:>9.0f}{plant['lateness_max_us']:>10.0f}"
-          f"{'':>10}")
-    print(f"{'plant compute (RK4 + publish)':<34}{plant['compute_p50_us']:>9.0f}"
-          f"{plant['compute_p99_us']:>9.0f}{plant['compute_max_us']:>10.0f}")
-    print(f"{'controller compute':<34}{ctrl['compute_p50_us']:>9.0f}"
-          f"{ctrl['compute_p99_us']:>9.0f}{ctrl['compute_max_us']:>10.0f}")
-    print(f"{'sample -> command latency':<34}{plant['latency_p50_us']:>9.0f}"
-          f"{plant['latency_p99_us']:>9.0f}{plant['latency_max_us']:>10.0f}")
-    print(f"{'plain time.sleep loop period error':<34}{plain_stats['p50']:>9.0f}"
-          f"{plain_stats['p99']:>9.0f}{plain_stats['max']:>10.0f}{plain_stats['misses']:>10.3%}")
-    print(f"plant: {int(n)} samples, {int(plant['deadlines_skipped'])} deadlines skipped; "
-          f"plain loop drift {plain_stats['drift_ms']:.0f} ms over the run")
+    load = os.getloadavg()
+    print(f"{args.seconds:.0f} s per run, priority {args.priority}, {os.cpu_count()} CPUs, "
+          f"load average {load[0]:.2f} / {load[1]:.2f} at the start, "
+          f"{time.strftime('%Y-%m-%d %H:%M')}\n")
+    header()
+    if "floor" in only:
+        for rate in (1000, 10000):
+            T = 1_000_000_000 // rate
+            plain = plain_loop(T * 1e-9, args.seconds)
+            floor = json.loads(subprocess.run(
+                [sys.executable, "-c", FLOOR, str(T), str(round(args.seconds * rate))],
+                capture_output=True, text=True, check=True, cwd=REPO).stdout)
+            row(f"floor: busy-wait deadline loop, no work, no I/O, {rate // 1000} kHz", floor,
+                json.loads(plain.communicate(timeout=args.seconds + 120)[0]))
+    config = REPO / "config"
+    if "topic" in only:
+        scara = load_scenario(config / "scara_smc.yaml")
+        for name, plant, ctrl in TOPIC_VARIANTS:
+            scen = with_values(scara, {**plant, **rt}, {**ctrl, **rt})
+            run_one(f"topics, SCARA smc 1 kHz: {name}", scen, args.seconds, "realtime",
+                    args.record, "plant_sim")
+    if "inprocess" in only:
+        for stem, label in (("scara_smc", "SCARA smc 1 kHz"),
+                            ("flexible_absmc_blf_observer", "flexible link + observer 10 kHz"),
+                            ("puma_fs_impedance", "PUMA FS impedance, motors, wall 10 kHz")):
+            scen = with_values(load_scenario(config / f"{stem}.yaml"), {}, {}, rt)
+            run_one(f"in-process, {label}", scen, args.seconds, INPROCESS, True,
+                    "control_loop")
+    if "two_link" in only:
+        two = load_scenario(config / "two_link_flexible_impedance.yaml")
+        run_one("topics, two-link arm 1 kHz", with_values(two, rt, rt), args.seconds,
+                "realtime", True, "plant_sim")
+        run_one("in-process, two-link arm 1 kHz", with_values(two, {}, {}, rt), args.seconds,
+                INPROCESS, True, "control_loop")
+    load = os.getloadavg()
+    print(f"\nload average {load[0]:.2f} / {load[1]:.2f} at the end")
 
 
 if __name__ == "__main__":

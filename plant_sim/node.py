@@ -65,7 +65,7 @@ from plant_sim.simulator import (
     seconds,
 )
 from robotctl_ros.bag import cdr
-from robotctl_ros.nodes.conversions import QOS_DEPTH, Outbox, fill_joint_state
+from robotctl_ros.nodes.conversions import QOS_DEPTH
 from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns
 from robotctl_ros.nodes.ros_params import declare_section, declare_validated, override_values
 from robotctl_ros.nodes.spin import run_node
@@ -132,7 +132,7 @@ class PlantNode(Node):
         self.watchdog_trips = 0
         self._matched_at: float | None = None
         self._states_out = self._commands_in = 0   # realtime: published states, commands in
-        self._outbox = Outbox()
+        self._out = cdr.Templates()      # the messages, serialized from templates
         self._sent_at_ns = 0  # monotonic time the current sample was published
         self._latency_ns: int | None = None  # realtime: last sample -> command round trip
         self.diagnostics = LoopDiagnostics(self, "sample", self.params.period_s,
@@ -162,24 +162,23 @@ class PlantNode(Node):
     def _publish_sample(self) -> None:
         """Sample k: the controller's inputs first (joint_states, then the wrench), then the
         telemetry (ground truth, outputs, /clock), each at its rate in realtime."""
-        sim, plant, box = self.sim, self.plant, self._outbox
+        sim, plant, out = self.sim, self.plant, self._out
         t_ns, k = sim.t_ns, sim.k
         stamp = self._epoch_ns + t_ns
         self._publish_state(stamp, *sim.measure())
         wrench = None
         if self._wrench_every and k % self._wrench_every == 0:
             wrench = plant.wrench(seconds(t_ns), sim.x)
-            self.pub_wrench.publish(box.wrench(stamp, wrench, plant.wrench_frame))
+            self.pub_wrench.publish(out.wrench(stamp, wrench, plant.wrench_frame))
         if self._truth_every and k % self._truth_every == 0:
             names, q_true, dq_true = plant.ground_truth(sim.x)
-            self.pub_truth.publish(fill_joint_state(box.joint_state("truth", names), stamp,
-                                                    q_true, dq_true, sim.u_applied))
+            self.pub_truth.publish(out.joint_state("truth", names, stamp, q_true, dq_true,
+                                                   sim.u_applied))
             if self.pub_outputs is not None:
-                self.pub_outputs.publish(fill_joint_state(
-                    box.joint_state("outputs", plant.output_labels), stamp,
-                    plant.outputs(seconds(t_ns), sim.x)))
+                self.pub_outputs.publish(out.joint_state(
+                    "outputs", plant.output_labels, stamp, plant.outputs(seconds(t_ns), sim.x)))
         if self.pub_clock is not None:
-            self.pub_clock.publish(box.clock(t_ns))
+            self.pub_clock.publish(cdr.clock(t_ns))
         if self.scene.due(k):
             if self._frame is not None:      # the last one's reference never came
                 self._publish_frame(None)
@@ -196,16 +195,14 @@ class PlantNode(Node):
             self.dropped += 1
             self._say_fault("dropped", "a joint_states sample dropped")
         elif faults.p.delay_samples:
-            msg = JointState()
-            msg.name = list(plant.joint_names)
-            self._late_states.append((sim.k + faults.p.delay_samples,
-                                      fill_joint_state(msg, stamp, q, dq, effort)))
+            self._late_states.append((sim.k + faults.p.delay_samples, cdr.joint_state(
+                stamp, plant.joint_names, q, () if dq is None else dq, effort)))
             self.delayed += 1
             self._say_fault("delayed", f"joint_states published {faults.p.delay_samples} "
                             f"samples late")
         else:
-            self.pub_state.publish(fill_joint_state(
-                self._outbox.joint_state("state", plant.joint_names), stamp, q, dq, effort))
+            self.pub_state.publish(self._out.joint_state("state", plant.joint_names, stamp, q,
+                                                         dq, effort))
             self._states_out += 1
         while self._late_states and self._late_states[0][0] <= sim.k:
             self.pub_state.publish(self._late_states.popleft()[1])

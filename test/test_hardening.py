@@ -225,8 +225,7 @@ def test_no_joint_state_makes_the_controller_raise(controller, names, q, dq, eff
                                                             1_000_000_000)
     before = controller.rejected
     controller._on_state(msg)
-    box = controller._outbox.command_msg
-    assert np.all(np.isfinite(box.data)) if len(box.data) else True
+    assert np.all(np.isfinite(controller.last_command))
     assert controller.rejected >= before
 
 

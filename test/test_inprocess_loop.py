@@ -25,10 +25,16 @@ def with_loop(scen, **values):
     return validate(scen.path, {**scen.nodes, "control_loop": values})
 
 
+#: the overload guard off: what these runs check holds whatever the machine's load (CI runs
+#: two suites side by side on two cores)
+NO_GUARD = {"realtime.max_consecutive_misses": 0, "realtime.max_miss_share": 1.0}
+
+
 @pytest.mark.slow
 def test_an_inprocess_run_records_the_offline_run_at_the_telemetry_samples(scenario_file,
                                                                             tmp_path):
-    scen = load_scenario(scenario_file("flexible_absmc_blf_observer"))   # 10 kHz, observer
+    scen = with_loop(load_scenario(scenario_file("flexible_absmc_blf_observer")),  # 10 kHz
+                     **NO_GUARD)
     run_processes(scen, tmp_path, 1.0, mode=INPROCESS)
     topics = read_topics(tmp_path / "bag")
     assert "/clock" not in topics and "/commands/effort" not in topics    # telemetry only
@@ -43,15 +49,14 @@ def test_an_inprocess_run_records_the_offline_run_at_the_telemetry_samples(scena
     stamps = [m.header.stamp.sec for m in topics["/joint_states"]]
     assert min(stamps) > 1_700_000_000                      # wall-clock stamps
     log = (tmp_path / "logs" / "control_loop.log").read_text()
-    assert "final loop statistics" in log and "telemetry: " not in log   # nothing lost
+    assert "final loop statistics" in log and "rows lost" not in log     # nothing lost
 
 
 def test_sustained_misses_stop_the_loop_with_the_safe_command(scenario_file, tmp_path):
     """The node's own tick, driven with a lateness: more than max_consecutive_misses late
     ticks stop it with the error naming the loop and the figures."""
-    from ros_helpers import RosHarness
-
     from robotctl_ros.nodes.loop_node import ControlLoopNode
+    from ros_helpers import RosHarness
     scen = with_loop(load_scenario(scenario_file("scara_smc")), **{
         "realtime.max_consecutive_misses": 5})
     params = scen.write_params_file(tmp_path / "params.yaml")
@@ -80,7 +85,7 @@ def test_a_users_hardware_class_runs_in_the_loop_and_a_slow_one_fails_the_run(
     monkeypatch.setenv("PYTHONPATH", os.pathsep.join([str(TEST_DIR),
                                                       os.environ.get("PYTHONPATH", "")]))
     base = load_scenario(scenario_file("scara_smc"))
-    toy = with_loop(base, hardware="robotctl_ros.hardware.toy_arm:ToyArm")
+    toy = with_loop(base, hardware="robotctl_ros.hardware.toy_arm:ToyArm", **NO_GUARD)
     run_processes(toy, tmp_path / "toy", 1.5, mode=INPROCESS)
     rec = record_from_bag(tmp_path / "toy" / "bag")
     err = np.abs(rec.qd - rec.q)
@@ -100,9 +105,8 @@ def test_a_users_hardware_class_runs_in_the_loop_and_a_slow_one_fails_the_run(
 
 
 def test_the_loop_refuses_hardware_it_cannot_import(scenario_file, tmp_path):
-    from ros_helpers import RosHarness
-
     from robotctl_ros.nodes.loop_node import ControlLoopNode
+    from ros_helpers import RosHarness
     params = load_scenario(scenario_file("scara_smc")).write_params_file(tmp_path / "p.yaml")
     h = RosHarness(["--ros-args", "-p", f"control_loop:scenario:={params}",
                     "-p", "control_loop:hardware:=no_such_module:Arm"])

@@ -251,3 +251,34 @@ def wrench_stamped_layout(frame_id: str) -> Layout:
 
 def float64_multi_array_layout(n: int) -> Layout:
     return Layout(_float64_multi_array(np.zeros(n)), stamped=False)
+
+
+class Templates:
+    """The serialized messages one node publishes, each from a :class:`Layout` made at its
+    first use (and again if its sizes change): what the nodes publish every sample."""
+
+    def __init__(self):
+        self._layouts: dict[str, tuple[tuple, Layout]] = {}
+
+    def joint_state(self, key: str, names, t_ns: int, position, velocity=None, effort=None,
+                    frame_id: str = "") -> bytes:
+        """A sensor_msgs/JointState (velocity, effort: None for empty)."""
+        arrays = [() if a is None else a for a in (position, velocity, effort)]
+        sizes = tuple(len(a) for a in arrays)
+        entry = self._layouts.get(key)
+        if entry is None or entry[0] != sizes:
+            entry = self._layouts[key] = (sizes, joint_state_layout(names, *sizes, frame_id))
+        return entry[1].encode(t_ns, *arrays)
+
+    def wrench(self, t_ns: int, wrench, frame_id: str) -> bytes:
+        entry = self._layouts.get("wrench")
+        if entry is None or entry[0] != frame_id:
+            entry = self._layouts["wrench"] = (frame_id, wrench_stamped_layout(frame_id))
+        return entry[1].encode(t_ns, wrench)
+
+    def command(self, u) -> bytes:
+        """A std_msgs/Float64MultiArray of ``u``."""
+        entry = self._layouts.get("command")
+        if entry is None or entry[0] != len(u):
+            entry = self._layouts["command"] = (len(u), float64_multi_array_layout(len(u)))
+        return entry[1].encode(0, u)

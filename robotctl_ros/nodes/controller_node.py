@@ -37,9 +37,10 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from plant_sim.simulator import seconds
+from robotctl_ros.bag import cdr
 from robotctl_ros.control.base import ControlLawError
 from robotctl_ros.control.loop import ControlLoop, parse_controller_node
-from robotctl_ros.nodes.conversions import Outbox, StateError, fill_joint_state, stamp_ns
+from robotctl_ros.nodes.conversions import StateError, stamp_ns
 from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns
 from robotctl_ros.nodes.intake import Intake, IntakeNode
 from robotctl_ros.nodes.ros_params import declare_section, declare_validated, override_values
@@ -72,7 +73,10 @@ class ControllerNode(IntakeNode):
         self._telemetry_every = self.loop.params.telemetry_every
         self.period_mismatches = 0
         self._matched_at_answer = 0
-        self._outbox = Outbox()
+        self._out = cdr.Templates()      # the messages, serialized from templates
+        self._command = b""              # the last command published (serialized)
+        #: the last command published [N·m / N or V], in the driver's joint order
+        self.last_command = np.zeros(0)
         self._wrench: tuple[int, np.ndarray] | None = None
         self._waiting: JointState | None = None   # a state whose wrench has not arrived
         self._input_subs: list = []
@@ -117,7 +121,7 @@ class ControllerNode(IntakeNode):
 
     def deactivate(self) -> None:
         u = self.loop.law.safe_command()
-        self.pub_command.publish(self._outbox.command(u))
+        self.pub_command.publish(self._out.command(u))
         acked = self.pub_command.wait_for_all_acked(Duration(seconds=SAFE_ACK_S))
         self.get_logger().info(f"deactivated: safe command {u.tolist()} sent on "
                                f"{self.pub_command.topic_name}"
@@ -149,7 +153,7 @@ class ControllerNode(IntakeNode):
         matched = self.pub_command.get_subscription_count()
         if matched > self._matched_at_answer:
             self._matched_at_answer = matched
-            self.pub_command.publish(self._outbox.command_msg)
+            self.pub_command.publish(self._command)
 
     def _on_wrench(self, msg: WrenchStamped) -> None:
         f, tq = msg.wrench.force, msg.wrench.torque
@@ -255,14 +259,15 @@ class ControllerNode(IntakeNode):
                                    f"({seconds(origin):.6f} s) of the first sample answered")
         self._last_ns = t_ns
         self._matched_at_answer = matched
-        box = self._outbox
+        box = self._out
         order = self.intake.reader.publisher_order   # commands go in the driver's joint order
-        self.pub_command.publish(box.command(out.u if order is None else out.u[order]))
+        self.last_command = out.u if order is None else out.u[order]
+        self._command = box.command(self.last_command)
+        self.pub_command.publish(self._command)
         if self._answered % self._telemetry_every == 0:
-            self.pub_reference.publish(fill_joint_state(
-                box.joint_state("reference", self.loop.reference_names), t_ns, out.desired.q,
-                out.desired.dq))
-            self.pub_signals.publish(fill_joint_state(
-                box.joint_state("signals", self.signal_labels), t_ns, out.signals))
+            self.pub_reference.publish(box.joint_state(
+                "reference", self.loop.reference_names, t_ns, out.desired.q, out.desired.dq))
+            self.pub_signals.publish(box.joint_state("signals", self.signal_labels, t_ns,
+                                                     out.signals))
         self._answered += 1
         self.diagnostics.stats.sample(start, now_ns())

@@ -20,9 +20,9 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from plant_sim.simulator import CommandError, check_command
+from robotctl_ros.bag import cdr
 from robotctl_ros.hardware.interface import DriverParams, HardwareInterface
 from robotctl_ros.hardware.toy_arm import ToyArm
-from robotctl_ros.nodes.conversions import Outbox, fill_joint_state
 from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns
 from robotctl_ros.nodes.managed import qos_profile
 from robotctl_ros.nodes.ros_params import node_params
@@ -58,7 +58,7 @@ class DriverNode(Node):
                                  qos_profile(p.qos.command))
         self.diagnostics = LoopDiagnostics(self, "driver", 1.0 / p.rate_hz, status=lambda: {
             "rejected": str(self.rejected), "watchdog_trips": str(self.watchdog_trips)})
-        self._outbox = Outbox()
+        self._out = cdr.Templates()
         self.states_out = self.commands_in = self.rejected = 0
         self.watchdog_trips = 0
         self._last_command_ns: int | None = None
@@ -81,9 +81,8 @@ class DriverNode(Node):
         t_ns = self.wall.now().nanoseconds
         self._watchdog(t_ns)
         q, dq, effort = self.hw.read(t_ns)
-        box = self._outbox
-        self.pub_state.publish(fill_joint_state(box.joint_state("state", self.hw.joint_names),
-                                                t_ns, q, dq, effort))
+        self.pub_state.publish(self._out.joint_state("state", self.hw.joint_names, t_ns, q, dq,
+                                                     effort))
         self.states_out += 1
         self._sent_ns = now_ns()
         self.diagnostics.stats.sample(start, self._sent_ns, self._latency_ns, lateness_ns)

@@ -17,7 +17,8 @@ from __future__ import annotations
 
 from sensor_msgs.msg import JointState
 
-from robotctl_ros.nodes.conversions import Outbox, StateError, fill_joint_state
+from robotctl_ros.bag import cdr
+from robotctl_ros.nodes.conversions import StateError
 from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns
 from robotctl_ros.nodes.intake import Intake, IntakeNode
 from robotctl_ros.nodes.ros_params import declare_validated, override_values
@@ -38,7 +39,7 @@ class ObserverNode(IntakeNode):
         self.intake = Intake(self, self.joint_names, params.state_timeout_s,
                              need_velocity=False)
         self._last_ns = -1
-        self._outbox = Outbox()
+        self._out = cdr.Templates()
         self.pub = self._sub = None
         self.diagnostics = LoopDiagnostics(self, "estimate", params.max_step_s,
                                            status=self.status)
@@ -84,8 +85,8 @@ class ObserverNode(IntakeNode):
             return
         x_hat = self.observer.step(t_ns, q, u[0])
         self._last_ns = t_ns
-        self.pub.publish(fill_joint_state(self._outbox.joint_state("estimate", self.joint_names),
-                                          t_ns, q, x_hat[self.observer.n:], u))
+        self.pub.publish(self._out.joint_state("estimate", self.joint_names, t_ns, q,
+                                               x_hat[self.observer.n:], u))
         self.diagnostics.stats.sample(start, now_ns())
 
 
