@@ -1,11 +1,12 @@
-"""Realtime benchmark: the papers' loops on the wall clock, each run for ``--seconds`` next to a
-plain Python ``time.sleep(T)`` loop at the same rate measured in the same run (its own process,
-concurrently), and the machine's floor (a deadline loop that only busy-waits, no work, no I/O).
+"""Realtime benchmark: the papers' loops on the wall clock, each run for ``--seconds``, next to a
+plain Python ``time.sleep(T)`` loop at the same rates and the machine's floor (a deadline loop
+that only busy-waits, no work, no I/O), measured first in the same run, one after the other
+(a loop measured beside another busy process measures the other process too).
 
     python benchmarks/bench_realtime.py [--seconds 60] [--only floor,topic,inprocess,two_link]
                                         [--priority 0] [--record]
 
-- ``floor``: the busy-wait deadline loop alone at 1 kHz and 10 kHz.
+- ``floor``: the plain sleep loop and the busy-wait deadline loop alone, at 1 kHz and 10 kHz.
 - ``topic``: the 1 kHz SCARA loop (``smc``), plant and controller in separate processes
   (``robotctl run --mode realtime``), in four configurations: as before this benchmark's issue
   (/clock and simulated-time stamps, everything every sample), the lean default (wall-clock
@@ -18,9 +19,10 @@ concurrently), and the machine's floor (a deadline loop that only busy-waits, no
 - ``two_link``: the two-link flexible arm at 1 kHz in both modes.
 
 Printed per run: the period error |t_k - t_k-1 - T| p50 / p99 / max [µs], the deadline-miss
-share (ticks more than T/2 late) and skipped deadlines, the loop's compute p50 / p99, and the
-plain sleep loop's period error and misses; for recorded runs the tracking (RMS error) against
-the offline run's.
+share (ticks more than T/2 late) and skipped deadlines, the loop's compute p50 / p99, the topic
+loop's latency from a published state to its command arriving at the plant; for recorded runs
+the tracking (RMS error) against the offline run's at the same samples, and the largest command
+difference. The loops' overload guard is off (each run lasts its ``--seconds``).
 """
 from __future__ import annotations
 
@@ -50,9 +52,15 @@ stamps = np.empty(n, dtype=np.int64)
 for k in range(n):
     time.sleep(T)
     stamps[k] = time.monotonic_ns()
-err = np.abs(np.diff(stamps) - T * 1e9) / 1e3
-print(json.dumps({"p50": float(np.percentile(err, 50)), "p99": float(np.percentile(err, 99)),
-                  "max": float(err.max()), "misses": float(np.mean(err > T * 1e6 / 2))}))
+err = np.abs(np.diff(stamps) - T * 1e9)
+drift = stamps[-1] - stamps[0] - (n - 1) * T * 1e9
+print(json.dumps({"samples": n, "jitter_p50_us": float(np.percentile(err, 50)) / 1e3,
+                  "jitter_p99_us": float(np.percentile(err, 99)) / 1e3,
+                  "jitter_max_us": float(err.max()) / 1e3,
+                  "deadline_misses": int(np.sum(err > T * 1e9 / 2)),
+                  "deadlines_skipped": int(drift // (T * 1e9)),
+                  "compute_p50_us": float("nan"), "compute_p99_us": float("nan"),
+                  "latency_p50_us": float("nan"), "latency_p99_us": float("nan")}))
 """
 
 FLOOR = r"""
@@ -86,24 +94,25 @@ def final_statistics(log: Path) -> dict:
     return json.loads(lines[-1].split("final loop statistics ", 1)[1]) if lines else {}
 
 
-def plain_loop(period_s: float, seconds: float) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-c", PLAIN, str(period_s),
-                             str(round(seconds / period_s))], stdout=subprocess.PIPE, text=True)
+def script(code: str, *args) -> dict:
+    return json.loads(subprocess.run([sys.executable, "-c", code, *map(str, args)],
+                                     capture_output=True, text=True, check=True,
+                                     cwd=REPO).stdout)
 
 
 def header() -> None:
     print("| run | period error p50 / p99 / max [µs] | misses (> T/2) | skipped | "
-          "compute p50 / p99 [µs] | plain sleep loop p50 / p99 / max, misses | tracking |")
+          "compute p50 / p99 [µs] | state → command p50 / p99 [µs] | tracking |")
     print("| --- | --- | --- | --- | --- | --- | --- |")
 
 
-def row(name: str, s: dict, plain: dict, tracking: str = "") -> None:
+def row(name: str, s: dict, tracking: str = "") -> None:
     n = s.get("samples", 0) or float("nan")
     print(f"| {name} | {s['jitter_p50_us']:.0f} / {s['jitter_p99_us']:.0f} / "
           f"{s['jitter_max_us']:.0f} | {s['deadline_misses'] / n:.3%} | "
           f"{int(s['deadlines_skipped'])} | {s['compute_p50_us']:.0f} / "
-          f"{s['compute_p99_us']:.0f} | {plain['p50']:.0f} / {plain['p99']:.0f} / "
-          f"{plain['max']:.0f}, {plain['misses']:.2%} | {tracking} |", flush=True)
+          f"{s['compute_p99_us']:.0f} | {s['latency_p50_us']:.0f} / {s['latency_p99_us']:.0f} | "
+          f"{tracking} |", flush=True)
 
 
 def with_values(scen, plant: dict, controller: dict, loop: dict | None = None):
@@ -132,23 +141,20 @@ def tracking_vs_offline(scen, bag: Path, seconds: float) -> str:
 
 
 def run_one(name: str, scen, seconds: float, mode: str, record: bool, log_name: str) -> None:
-    period = scen.plant()[0].period_s
     with tempfile.TemporaryDirectory() as tmp:
-        plain = plain_loop(period, seconds)
         failure = ""
         try:
             run_processes(scen, Path(tmp), seconds, mode=mode, record=record)
         except ProcessRunError as err:
             failure = str(err).split("; ", 1)[-1]
         stats = final_statistics(Path(tmp) / "logs" / f"{log_name}.log")
-        plain_stats = json.loads(plain.communicate(timeout=seconds + 120)[0])
         tracking = ""
         if record and not failure:
             tracking = tracking_vs_offline(scen, Path(tmp) / "bag", seconds)
         if failure:
             tracking = f"FAILED: {failure[:160]}"
         if stats:
-            row(name, stats, plain_stats, tracking)
+            row(name, stats, tracking)
         else:
             print(f"| {name} | no statistics | | | | | {tracking} |")
 
@@ -162,7 +168,10 @@ def main() -> None:
     parser.add_argument("--record", action="store_true", help="also record the topic runs")
     args = parser.parse_args()
     only = set(args.only.split(","))
-    rt = {"realtime.priority": args.priority}
+    # the overload guard off: the benchmark measures the loops over the whole run (the guard
+    # would stop a run this machine's noise pushes past 5 % misses; it is tested on its own)
+    rt = {"realtime.priority": args.priority, "realtime.max_consecutive_misses": 0,
+          "realtime.max_miss_share": 1.0}
     load = os.getloadavg()
     print(f"{args.seconds:.0f} s per run, priority {args.priority}, {os.cpu_count()} CPUs, "
           f"load average {load[0]:.2f} / {load[1]:.2f} at the start, "
@@ -171,12 +180,10 @@ def main() -> None:
     if "floor" in only:
         for rate in (1000, 10000):
             T = 1_000_000_000 // rate
-            plain = plain_loop(T * 1e-9, args.seconds)
-            floor = json.loads(subprocess.run(
-                [sys.executable, "-c", FLOOR, str(T), str(round(args.seconds * rate))],
-                capture_output=True, text=True, check=True, cwd=REPO).stdout)
-            row(f"floor: busy-wait deadline loop, no work, no I/O, {rate // 1000} kHz", floor,
-                json.loads(plain.communicate(timeout=args.seconds + 120)[0]))
+            n = round(args.seconds * rate)
+            row(f"plain `time.sleep(T)` loop, {rate // 1000} kHz", script(PLAIN, T * 1e-9, n))
+            row(f"floor: busy-wait deadline loop, no work, no I/O, {rate // 1000} kHz",
+                script(FLOOR, T, n))
     config = REPO / "config"
     if "topic" in only:
         scara = load_scenario(config / "scara_smc.yaml")

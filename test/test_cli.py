@@ -105,9 +105,14 @@ def test_run_realtime_starts_one_process_per_node_records_and_reports(
     link's 10 kHz the Python recorder, sharing 2 cores with three busy nodes, may miss a few
     (measured 19 of 5 000)."""
     from robotctl_ros.bag.reader import read_topics
-    from robotctl_ros.scenario import load_scenario
+    from robotctl_ros.scenario import load_scenario, with_overrides
     out = tmp_path / "rt"
-    assert main(["run", str(scenario_file(name)), "--mode", "realtime", "--duration",
+    path = scenario_file(name)
+    if recorded < 1.0:   # 10 kHz over topics cannot keep up here: the overload guard off
+        path = with_overrides(load_scenario(path), "plant_sim", {
+            "realtime.max_consecutive_misses": 0, "realtime.max_miss_share": 1.0}
+        ).write_params_file(tmp_path / f"{name}.yaml")
+    assert main(["run", str(path), "--mode", "realtime", "--duration",
                  str(seconds), "--out", str(out)]) == 0
     assert {p.stem for p in (out / "logs").iterdir()} == nodes
     info = json.loads((out / "run.json").read_text())

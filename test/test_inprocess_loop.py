@@ -145,3 +145,23 @@ def test_a_decimated_controller_telemetry_still_pairs_each_reference_with_its_co
     assert len(rec.t) == 50
     for field in ("t", "q", "u", "qd", "signals"):
         assert np.array_equal(getattr(rec, field), getattr(off, field)[::4]), field
+
+
+def test_the_example_driver_stops_on_sustained_misses_with_the_safe_command(scenario_file):
+    from ros_helpers import RosHarness
+
+    from robotctl_ros.nodes.driver_node import DriverNode
+    h = RosHarness(["--ros-args", "-p", f"toy_scenario:={scenario_file('scara_smc')}",
+                    "-p", "realtime.max_consecutive_misses:=2"])
+    try:
+        driver = h.add(DriverNode(context=h.context))
+        driver.hw.write(np.array([5.0, 5.0, 5.0]), 0)     # (as if commanded)
+        for _ in range(3):
+            driver.realtime_tick(600_000)                  # 0.6 ms late at 1 kHz
+        assert driver.done and driver.hw.u.tolist() == [0.0, 0.0, 0.0]
+        assert driver.failure.startswith("example_driver: driver loop: 3 ticks in a row more "
+                                         "than half a period late")
+        assert driver.failure.endswith("the safe command [0.0, 0.0, 0.0] written; the driver "
+                                       "stopped")
+    finally:
+        h.close()

@@ -8,7 +8,9 @@ Every tick of a deadline loop at ``rate_hz`` it reads the arm and publishes ``jo
 sensor-data convention). Each valid ``commands/<effort|voltage>`` (Float64MultiArray in joint
 order) is written to the arm at once and held; an invalid one is refused, counted and logged.
 Its watchdog writes the safe command after ``command_timeout_s`` without a valid command and
-says so once; the next valid command releases it. Loop statistics go to ``/diagnostics``.
+says so once; the next valid command releases it. Sustained deadline misses
+(:class:`~robotctl_ros.realtime.OverloadGuard`) write the safe command and stop the driver with
+the error (exit 1). Loop statistics go to ``/diagnostics``.
 """
 from __future__ import annotations
 
@@ -28,7 +30,7 @@ from robotctl_ros.nodes.managed import qos_profile
 from robotctl_ros.nodes.ros_params import node_params
 from robotctl_ros.nodes.spin import run_node
 from robotctl_ros.params import ParameterError
-from robotctl_ros.realtime import DeadlineLoop, setup_realtime
+from robotctl_ros.realtime import DeadlineLoop, OverloadGuard, setup_realtime
 
 DRIVER_NODE = "example_driver"
 
@@ -51,6 +53,9 @@ class DriverNode(Node):
         p, hw = self.params, self.hw
         self.wall = Clock(clock_type=ClockType.SYSTEM_TIME)
         self.deadline = DeadlineLoop(round(1e9 / p.rate_hz), round(p.realtime.spin_us * 1000))
+        self.guard = OverloadGuard(f"{self.get_name()}: driver loop", self.deadline.period_ns,
+                                   p.realtime)
+        self.failure = ""
         self.command_topic = f"commands/{hw.command_kind}"
         self.pub_state = self.create_publisher(JointState, "joint_states",
                                                qos_profile(p.qos.state))
@@ -79,6 +84,14 @@ class DriverNode(Node):
     def realtime_tick(self, lateness_ns: int | None = None) -> None:
         start = now_ns()
         t_ns = self.wall.now().nanoseconds
+        why = self.guard.update(lateness_ns) if lateness_ns is not None else ""
+        if why:       # sustained misses: the safe command, and the driver stops (exit 1)
+            u = self.hw.safe_command()
+            self.hw.write(u, t_ns)
+            self.failure = f"{why}; the safe command {u.tolist()} written; the driver stopped"
+            self.done = True
+            self.get_logger().error(self.failure)
+            return
         self._watchdog(t_ns)
         q, dq, effort = self.hw.read(t_ns)
         self.pub_state.publish(self._out.joint_state("state", self.hw.joint_names, t_ns, q, dq,
