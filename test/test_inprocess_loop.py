@@ -148,9 +148,8 @@ def test_a_decimated_controller_telemetry_still_pairs_each_reference_with_its_co
 
 
 def test_the_example_driver_stops_on_sustained_misses_with_the_safe_command(scenario_file):
-    from ros_helpers import RosHarness
-
     from robotctl_ros.nodes.driver_node import DriverNode
+    from ros_helpers import RosHarness
     h = RosHarness(["--ros-args", "-p", f"toy_scenario:={scenario_file('scara_smc')}",
                     "-p", "realtime.max_consecutive_misses:=2"])
     try:
