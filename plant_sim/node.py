@@ -112,6 +112,7 @@ class PlantNode(Node):
         self._sub_command = self.create_subscription(Float64MultiArray, self.command_topic,
                                                      self._on_command, QOS_DEPTH)
         self.scene = RobotScene(plant, self.params.markers, self.sim.period_ns)
+        self.frame_sample = -1   # the sample of the frame awaiting its reference (if any)
         self._frame: tuple[int, np.ndarray, np.ndarray] | None = None   # due, awaiting its
         if self.scene.enabled:                                           # reference sample
             self.pub_markers = self.create_publisher(MarkerArray, "robot_markers", 10)
@@ -185,6 +186,7 @@ class PlantNode(Node):
             if wrench is None:
                 wrench = plant.wrench(seconds(t_ns), sim.x)
             self._frame = (stamp, sim.x[:plant.n].copy(), wrench)
+            self.frame_sample = k
 
     def _publish_state(self, stamp: int, q: np.ndarray, dq: np.ndarray | None) -> None:
         """joint_states of the sample (or of a delayed one), message faults applied."""
@@ -218,9 +220,14 @@ class PlantNode(Node):
             msg = deserialize_message(raw, JointState)
             self._publish_frame((msg.name, msg.position))
 
+    @property
+    def frame_pending(self) -> bool:
+        """A robot_markers frame awaits its sample's reference."""
+        return self._frame is not None
+
     def flush_frame(self) -> None:
-        """Publish the frame still waiting for its reference without it (a run's end, once
-        every reference the controller publishes has arrived: a decimated one never will)."""
+        """Publish the frame still waiting for its reference without it (a run's end, for a
+        sample whose reference the controller does not publish: decimated telemetry)."""
         if self._frame is not None:
             self._publish_frame(None)
 
