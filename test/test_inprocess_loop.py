@@ -154,7 +154,8 @@ def test_the_example_driver_stops_on_sustained_misses_with_the_safe_command(scen
                     "-p", "realtime.max_consecutive_misses:=2"])
     try:
         driver = h.add(DriverNode(context=h.context))
-        driver.hw.write(np.array([5.0, 5.0, 5.0]), 0)     # (as if commanded)
+        now = driver.wall.now().nanoseconds
+        driver.hw.write(np.array([5.0, 5.0, 5.0]), now)   # (as if commanded just now)
         for _ in range(3):
             driver.realtime_tick(600_000)                  # 0.6 ms late at 1 kHz
         assert driver.done and driver.hw.u.tolist() == [0.0, 0.0, 0.0]
