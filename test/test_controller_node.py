@@ -9,9 +9,8 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from robotctl_ros.nodes.controller_node import ControllerNode
-from robotctl_ros.nodes.conversions import Outbox, joint_state_msg
 from robotctl_ros.scenario import load_scenario
-from ros_helpers import RosHarness
+from ros_helpers import Outbox, RosHarness, joint_state_msg
 
 NAMES = ("joint1", "joint2", "joint3")
 MS = 1_000_000

@@ -10,11 +10,10 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
-from robotctl_ros.nodes.conversions import Outbox, joint_state_msg
 from robotctl_ros.nodes.observer_node import ObserverNode
 from robotctl_ros.runner import simulate
 from robotctl_ros.scenario import load_scenario
-from ros_helpers import RosHarness
+from ros_helpers import Outbox, RosHarness, joint_state_msg
 
 NAMES = ("hub", "mode1", "mode2")
 MS = 1_000_000

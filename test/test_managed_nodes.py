@@ -19,10 +19,9 @@ from std_msgs.msg import Float64MultiArray
 
 from plant_sim.simulator import Simulator
 from robotctl_ros.nodes.controller_node import ControllerNode
-from robotctl_ros.nodes.conversions import Outbox, joint_state_msg
 from robotctl_ros.nodes.observer_node import ObserverNode
 from robotctl_ros.scenario import load_scenario, with_overrides
-from ros_helpers import RosHarness
+from ros_helpers import Outbox, RosHarness, joint_state_msg
 
 NAMES = ("joint1", "joint2", "joint3")
 MS = 1_000_000

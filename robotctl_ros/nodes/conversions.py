@@ -1,12 +1,10 @@
-"""Message <-> array conversions (copying only, no math) and the shared QoS of the contract."""
+"""Incoming messages -> arrays (copying only, no math) and the shared QoS of the contract (the
+nodes publish serialized templates, :class:`robotctl_ros.bag.cdr.Templates`)."""
 from __future__ import annotations
 
 import numpy as np
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import WrenchStamped
-from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64MultiArray
 
 #: depth of every contract topic (reliable, volatile, keep-last)
 QOS_DEPTH = 100
@@ -18,72 +16,6 @@ class StateError(ValueError):
 
 def stamp_ns(t: Time) -> int:
     return t.sec * 1_000_000_000 + t.nanosec
-
-
-def _set_stamp(t: Time, t_ns: int) -> None:
-    t.sec, t.nanosec = divmod(t_ns, 1_000_000_000)
-
-
-def joint_state_msg(t_ns: int, names, position, velocity=None, effort=None,
-                    frame_id: str = "") -> JointState:
-    """A new JointState (tests and one-off messages; hot paths use :class:`Outbox`)."""
-    msg = JointState()
-    msg.header.frame_id = frame_id
-    msg.name = list(names)
-    return fill_joint_state(msg, t_ns, position, velocity, effort)
-
-
-def fill_joint_state(msg: JointState, t_ns: int, position, velocity=None,
-                     effort=None) -> JointState:
-    """Set stamp and arrays of an existing JointState (names and frame stay)."""
-    _set_stamp(msg.header.stamp, t_ns)
-    msg.position = np.asarray(position, dtype=float).tolist()
-    if velocity is not None:
-        msg.velocity = np.asarray(velocity, dtype=float).tolist()
-    if effort is not None:
-        msg.effort = np.asarray(effort, dtype=float).tolist()
-    return msg
-
-
-class Outbox:
-    """Reusable outgoing messages of one node: each publish refills one preallocated message
-    (rclpy serialises during publish(), so reuse is safe) instead of building headers, stamps
-    and arrays anew every sample."""
-
-    def __init__(self):
-        self._joint_states: dict[str, JointState] = {}
-        self._wrench = WrenchStamped()
-        self._clock = Clock()
-        self._command = Float64MultiArray()
-
-    def joint_state(self, key: str, names, frame_id: str = "") -> JointState:
-        msg = self._joint_states.get(key)
-        if msg is None:
-            msg = self._joint_states[key] = JointState()
-            msg.name = list(names)
-            msg.header.frame_id = frame_id
-        return msg
-
-    def clock(self, t_ns: int) -> Clock:
-        _set_stamp(self._clock.clock, t_ns)
-        return self._clock
-
-    def wrench(self, t_ns: int, w, frame_id: str) -> WrenchStamped:
-        msg = self._wrench
-        _set_stamp(msg.header.stamp, t_ns)
-        msg.header.frame_id = frame_id
-        f, tq = msg.wrench.force, msg.wrench.torque
-        f.x, f.y, f.z, tq.x, tq.y, tq.z = (float(v) for v in w)
-        return msg
-
-    def command(self, u) -> Float64MultiArray:
-        self._command.data = np.asarray(u, dtype=float).tolist()
-        return self._command
-
-    @property
-    def command_msg(self) -> Float64MultiArray:
-        """The command message as last filled."""
-        return self._command
 
 
 class JointStateReader:
