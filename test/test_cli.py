@@ -108,10 +108,13 @@ def test_run_realtime_starts_one_process_per_node_records_and_reports(
     from robotctl_ros.scenario import load_scenario, with_overrides
     out = tmp_path / "rt"
     path = scenario_file(name)
-    if recorded < 1.0:   # 10 kHz over topics cannot keep up here: the overload guard off
+    if recorded < 1.0:
+        # 10 kHz over topics cannot keep up here: its wall-clock stamps would fall behind the
+        # wall clock and go stale at the controller, and the overload guard would stop it.
+        # The run on the simulated clock, guard off (what this test checks is the processes)
         path = with_overrides(load_scenario(path), "plant_sim", {
-            "realtime.max_consecutive_misses": 0, "realtime.max_miss_share": 1.0}
-        ).write_params_file(tmp_path / f"{name}.yaml")
+            "telemetry.sim_clock": True, "realtime.max_consecutive_misses": 0,
+            "realtime.max_miss_share": 1.0}).write_params_file(tmp_path / f"{name}.yaml")
     assert main(["run", str(path), "--mode", "realtime", "--duration",
                  str(seconds), "--out", str(out)]) == 0
     assert {p.stem for p in (out / "logs").iterdir()} == nodes
