@@ -165,3 +165,25 @@ def test_the_example_driver_stops_on_sustained_misses_with_the_safe_command(scen
                                        "stopped")
     finally:
         h.close()
+
+
+def test_an_arm_read_across_clocks_stops_the_driver_instead_of_hanging(scenario_file):
+    """The toy arm refuses to integrate more than 10 s at once (stamps from two clocks would
+    have it integrate years): the driver says so and stops, no hang, no traceback."""
+    from robotctl_ros.hardware.interface import HardwareError
+    from robotctl_ros.hardware.toy_arm import ToyArm
+    from robotctl_ros.nodes.driver_node import DriverNode
+    from ros_helpers import RosHarness
+    arm = ToyArm.from_scenario(str(scenario_file("scara_smc")))
+    arm.write(np.zeros(3), 0)
+    with pytest.raises(HardwareError, match="toy arm: 1e\\+09 s since its last read or write"):
+        arm.read(10**18)
+    h = RosHarness(["--ros-args", "-p", f"toy_scenario:={scenario_file('scara_smc')}"])
+    try:
+        driver = h.add(DriverNode(context=h.context))
+        driver.hw.write(np.zeros(3), 0)                # a write stamped on another clock
+        driver.realtime_tick(0)
+        assert driver.done and "since its last read or write" in driver.failure
+        assert driver.failure.endswith("the driver stopped")
+    finally:
+        h.close()

@@ -94,7 +94,7 @@ class ControlCycle:
         u = self.hw.safe_command()
         try:
             self.hw.write(u, stamp_ns)
-        except (ArithmeticError, ValueError, RuntimeError) as err:
+        except (ArithmeticError, ValueError, RuntimeError) as err:   # (HardwareError too)
             return f"the safe command {u.tolist()} could not be written ({err})"
         return f"the safe command {u.tolist()} written"
 

@@ -18,6 +18,11 @@ from robotctl_ros.qos import InputQos, SensorQos
 from robotctl_ros.realtime import RealtimeParams
 
 
+class HardwareError(RuntimeError):
+    """The arm cannot be read or written (a lost connection, an impossible time step); the loop
+    that drives it stops with the message, the safe command written where it still can be."""
+
+
 class HardwareInterface:
     """One arm. Subclasses set ``joint_names`` (the names ``joint_states`` carries, in command
     order) and ``command_kind`` ("effort": N·m or N per joint; "voltage": V per motor), and
@@ -47,7 +52,7 @@ class HardwareInterface:
     def read(self, t_ns: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Positions [rad or m], velocities [rad/s or m/s] (None: no rate sensors, then
         ``joint_states`` has no velocity) and the applied effort (or motor currents [A]) at
-        wall-clock time ``t_ns``, each (n,)."""
+        wall-clock time ``t_ns``, each (n,); :class:`HardwareError` if the arm cannot be read."""
         raise NotImplementedError
 
     def write(self, u: np.ndarray, t_ns: int) -> None:

@@ -11,11 +11,12 @@ import math
 import numpy as np
 
 from plant_sim.plants import PLANTS, Plant
-from robotctl_ros.hardware.interface import HardwareInterface
+from robotctl_ros.hardware.interface import HardwareError, HardwareInterface
 from robotctl_ros.paramfile import load_params_file
 from robotctl_ros.params import ParameterError
 
 MAX_STEP_NS = 1_000_000
+MAX_GAP_NS = 10_000_000_000    # the longest time integrated at once (10 s)
 
 
 class ToyArm(HardwareInterface):
@@ -46,6 +47,10 @@ class ToyArm(HardwareInterface):
         dt = target - self._t_ns
         if dt <= 0:
             return
+        if dt > MAX_GAP_NS:
+            raise HardwareError(f"toy arm: {dt * 1e-9:.3g} s since its last read or write "
+                                f"(at most {MAX_GAP_NS * 1e-9:g} s are integrated): stamps from "
+                                f"two clocks?")
         steps = math.ceil(dt / MAX_STEP_NS)
         self.x = self.plant.integrate(self._t_ns * 1e-9, self.x, self.u, dt * 1e-9, steps)
         self._t_ns = target

@@ -23,7 +23,7 @@ from std_msgs.msg import Float64MultiArray
 
 from plant_sim.simulator import CommandError, check_command
 from robotctl_ros.bag import cdr
-from robotctl_ros.hardware.interface import DriverParams, HardwareInterface
+from robotctl_ros.hardware.interface import DriverParams, HardwareError, HardwareInterface
 from robotctl_ros.hardware.toy_arm import ToyArm
 from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns
 from robotctl_ros.nodes.managed import qos_profile
@@ -93,7 +93,13 @@ class DriverNode(Node):
             self.get_logger().error(self.failure)
             return
         self._watchdog(t_ns)
-        q, dq, effort = self.hw.read(t_ns)
+        try:
+            q, dq, effort = self.hw.read(t_ns)
+        except HardwareError as err:     # the arm is gone: say so and stop (exit 1)
+            self.failure = f"{self.get_name()}: {err}; the driver stopped"
+            self.done = True
+            self.get_logger().error(self.failure)
+            return
         self.pub_state.publish(self._out.joint_state("state", self.hw.joint_names, t_ns, q, dq,
                                                      effort))
         self.states_out += 1
@@ -110,7 +116,13 @@ class DriverNode(Node):
             self.get_logger().error(str(err), throttle_duration_sec=1.0)
             return
         t_ns = self.wall.now().nanoseconds
-        self.hw.write(u, t_ns)
+        try:
+            self.hw.write(u, t_ns)
+        except HardwareError as err:
+            self.failure = f"{self.get_name()}: {err}; the driver stopped"
+            self.done = True
+            self.get_logger().error(self.failure)
+            return
         self.commands_in += 1
         self._latency_ns = received - self._sent_ns
         self._last_command_ns = t_ns

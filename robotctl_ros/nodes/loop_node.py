@@ -52,7 +52,7 @@ from robotctl_ros.hardware.cycle import (
     LoopNodeParams,
     telemetry_every,
 )
-from robotctl_ros.hardware.interface import HardwareInterface
+from robotctl_ros.hardware.interface import HardwareError, HardwareInterface
 from robotctl_ros.hardware.simulated import SimulatedArm
 from robotctl_ros.hardware.telemetry import (
     FRAME,
@@ -243,7 +243,7 @@ class ControlLoopNode(Node):
         try:
             sample = self.cycle.step(k, self._epoch_ns + k * self.period_ns,
                                      bool(flags) and not compiled)
-        except (CommandError, ControlLawError, PlantDiverged) as err:
+        except (CommandError, ControlLawError, PlantDiverged, HardwareError) as err:
             self._stop(str(err))
             return
         if flags and compiled:      # (the record row holds it all: gathered in one go)
