@@ -66,10 +66,10 @@ from plant_sim.simulator import (
 )
 from robotctl_ros.bag import cdr
 from robotctl_ros.nodes.conversions import QOS_DEPTH
-from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns
+from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns, set_up_realtime
 from robotctl_ros.nodes.ros_params import declare_section, declare_validated, override_values
 from robotctl_ros.nodes.spin import run_node
-from robotctl_ros.realtime import DeadlineLoop, OverloadGuard, setup_realtime
+from robotctl_ros.realtime import DeadlineLoop, OverloadGuard, Settling
 from robotctl_ros.scenario import PLANT_NODE, ROS_BUILTIN
 from robotctl_ros.visual.markers import RobotScene
 
@@ -131,7 +131,7 @@ class PlantNode(Node):
         self._last_command_at: float | None = None  # monotonic time of the last valid command
         self.watchdog_tripped = False
         self.watchdog_trips = 0
-        self._matched_at: float | None = None
+        self._settling = Settling(SETTLE_S)
         self._states_out = self._commands_in = 0   # realtime: published states, commands in
         self._out = cdr.Templates()      # the messages, serialized from templates
         self._sent_at_ns = 0  # monotonic time the current sample was published
@@ -145,8 +145,7 @@ class PlantNode(Node):
         self.deadline = DeadlineLoop(self.sim.period_ns, round(rt.spin_us * 1000))
         self.guard = OverloadGuard(f"{self.get_name()}: realtime loop", self.sim.period_ns, rt)
         self.deadline_driven = deadline_driven and self.params.mode == "realtime"
-        for line in setup_realtime(rt):
-            self.get_logger().warning(line) if "refused" in line else self.get_logger().info(line)
+        set_up_realtime(self, rt)
         steady = Clock(clock_type=ClockType.STEADY_TIME)  # the plant is the sim-time source
         if self.params.mode == "lockstep":
             self.create_timer(RESEND_S / 5, self._lockstep_watch, clock=steady)
@@ -353,8 +352,7 @@ class PlantNode(Node):
         if silent > self.params.command_timeout_s:
             self.watchdog_tripped = True
             self.watchdog_trips += 1
-            if self.params.safe_command == "zero":
-                self._u_hold = np.zeros(self.plant.n)
+            self._apply_safe_command()
             self.get_logger().error(
                 f"{self.command_topic}: no valid command for {silent:.3f} s > "
                 f"command_timeout_s = {self.params.command_timeout_s} s; applying the safe "
@@ -371,15 +369,9 @@ class PlantNode(Node):
         have been for SETTLE_S (the readers' side of discovery completes later than ours; a
         sample sent before that is lost to them)."""
         wanted = self.params.wait_for_subscribers
-        if not wanted:
-            return True
-        if not (self.count_publishers(self._sub_command.topic_name) > 0
-                and self.pub_state.get_subscription_count() >= wanted):
-            self._matched_at = None
-            return False
-        if self._matched_at is None:
-            self._matched_at = time.monotonic()
-        return time.monotonic() - self._matched_at >= SETTLE_S
+        return not wanted or self._settling.update(
+            self.count_publishers(self._sub_command.topic_name) > 0
+            and self.pub_state.get_subscription_count() >= wanted)
 
     def realtime_tick(self, lateness_ns: int | None = None) -> None:
         """One realtime sample: advance with the held command, publish; ``lateness_ns``: how
@@ -410,13 +402,17 @@ class PlantNode(Node):
         stats.deadlines_skipped = self.deadline.skipped
         self._latency_ns = None
 
+    def _apply_safe_command(self) -> None:
+        """``safe_command``: zero effort or voltage from now on, or hold the last command."""
+        if self.params.safe_command == "zero":
+            self._u_hold = np.zeros(self.plant.n)
+
     def _overloaded(self, lateness_ns: int) -> bool:
         """The guard's verdict on this tick; tripped: the safe command, the failure said."""
         why = self.guard.update(lateness_ns)
         if not why:
             return False
-        if self.params.safe_command == "zero":
-            self._u_hold = np.zeros(self.plant.n)
+        self._apply_safe_command()
         self.failure = (f"{why}; the safe command '{self.params.safe_command}' "
                         f"{self._u_hold.tolist()} applied and the run stopped at sample "
                         f"{self.sim.k} (a failed run: lower the rate, or give the loop a core "

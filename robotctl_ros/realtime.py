@@ -65,6 +65,23 @@ def setup_realtime(p: RealtimeParams) -> list[str]:
     return said
 
 
+class Settling:
+    """Whether a condition has held for ``seconds`` without a break (monotonic clock): the
+    readers of a loop's first sample matched long enough for their side of discovery."""
+
+    def __init__(self, seconds: float):
+        self.seconds = seconds
+        self._since: float | None = None
+
+    def update(self, holds: bool) -> bool:
+        if not holds:
+            self._since = None
+            return False
+        if self._since is None:
+            self._since = time.monotonic()
+        return time.monotonic() - self._since >= self.seconds
+
+
 class DeadlineLoop:
     """Absolute deadlines every ``period_ns``; the first deadline is the first wait or tick."""
 

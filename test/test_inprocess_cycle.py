@@ -100,7 +100,8 @@ def test_the_compiled_cycle_equals_the_offline_run_and_gathers_the_same_telemetr
     index = compiled.telemetry_index(fields)
     assert index.size == fields.width - 2
     for k in range(len(off.t)):
-        s = compiled.step(k, 0, telemetry=True)
+        compiled.step(k, 0, telemetry=True)
+        s = compiled.sample()
         assert np.array_equal(s.u, off.u[k])
         gathered = np.concatenate([[k, TELEMETRY], compiled.stepper.row[index]])
         built = fields.row(k, TELEMETRY, python.step(k, 0, telemetry=True))

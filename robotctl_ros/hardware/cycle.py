@@ -119,6 +119,11 @@ class ControlCycle:
         except ControlLawError:
             pass
 
+    def put_telemetry(self, ring, fields, k: int, flags: int, sample: CycleSample) -> None:
+        """Sample k's telemetry row into ``ring`` (a
+        :class:`~robotctl_ros.hardware.telemetry.TelemetryRing` of ``fields``' layout)."""
+        ring.put(fields.row(k, flags, sample))
+
     def step(self, k: int, stamp_ns: int, telemetry: bool = False) -> CycleSample:
         """Sample k (deadline k, stamped ``stamp_ns``); with ``telemetry`` also what the
         hardware reports beyond the law's inputs (read before the write). Raises what stops
@@ -163,6 +168,7 @@ class CompiledCycle:
         self.observer = self.compiled.observer
         self.obs_idx = list(range(self.compiled.plant.n))
         self.period_ns = self.compiled.period_ns
+        self._index: np.ndarray | None = None
 
     def warm_up(self) -> None:
         """Load the compiled sample now (a throwaway stepper's sample 0)."""
@@ -171,6 +177,12 @@ class CompiledCycle:
 
     def stop(self, stamp_ns: int) -> str:
         return "the simulated arm stopped"
+
+    def put_telemetry(self, ring, fields, k: int, flags: int, sample=None) -> None:
+        """Sample k's telemetry row, gathered from the record row in one go."""
+        if self._index is None:
+            self._index = self.telemetry_index(fields)
+        ring.put_taken(k, flags, self.stepper.row, self._index)
 
     def telemetry_index(self, fields) -> np.ndarray:
         """The record row's columns that make a telemetry row after its k and flags (the
@@ -186,14 +198,15 @@ class CompiledCycle:
                  for i in range(c[col].start, c[col].stop)]
         return np.array(index, dtype=np.intp)
 
-    def step(self, k: int, stamp_ns: int, telemetry: bool = False) -> CycleSample | None:
-        """Sample k; what it read and commanded only with ``telemetry`` (else None; views of
-        a copy of the record row, kept by the caller as long as it likes)."""
+    def step(self, k: int, stamp_ns: int, telemetry: bool = False) -> None:
+        """Sample k, into the stepper's record row (:meth:`sample` reads it; ``telemetry``: the
+        row holds it all, see :meth:`put_telemetry`)."""
         status = self.stepper.step(k)
         if status:
             raise self.stepper.error(status)
-        if not telemetry:
-            return None
+
+    def sample(self) -> CycleSample:
+        """What the last sample read and commanded (views of a copy of the record row)."""
         row, c, plant = self.stepper.row.copy(), self.compiled.columns, self.compiled.plant
         names = self.compiled.truth_names
         truth = (names, np.concatenate([row[c["q_true"]], row[c["truth_q"]]]),
@@ -204,7 +217,6 @@ class CompiledCycle:
                            row[c["dq_est"]] if self.observer is not None else None, truth,
                            row[c["outputs"]] if plant.output_labels else None,
                            ControlOutput(row[c["u"]], desired, row[c["signals"]]), row[c["u"]])
-
 
 def telemetry_every(rate_hz: float, period_ns: int) -> int:
     """Samples between two telemetry samples: the sample rate over ``rate_hz``, rounded, ≥ 1."""

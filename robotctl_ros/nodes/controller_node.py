@@ -41,10 +41,9 @@ from robotctl_ros.bag import cdr
 from robotctl_ros.control.base import ControlLawError
 from robotctl_ros.control.loop import ControlLoop, parse_controller_node
 from robotctl_ros.nodes.conversions import StateError, stamp_ns
-from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns
+from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns, set_up_realtime
 from robotctl_ros.nodes.intake import Intake, IntakeNode
 from robotctl_ros.nodes.ros_params import declare_section, declare_validated, override_values
-from robotctl_ros.realtime import setup_realtime
 from robotctl_ros.scenario import CONTROLLER_NODE, ROS_BUILTIN
 
 #: how long deactivation waits for reliable subscribers to acknowledge the safe command
@@ -83,8 +82,7 @@ class ControllerNode(IntakeNode):
         self.pub_command = self.pub_reference = self.pub_signals = None
         self.diagnostics = LoopDiagnostics(self, "control", self.loop.params.period_s,
                                            status=self.status)
-        for line in setup_realtime(self.loop.params.realtime):
-            self.get_logger().warning(line) if "refused" in line else self.get_logger().info(line)
+        set_up_realtime(self, self.loop.params.realtime)
         self.get_logger().info(f"law '{law.kind}' on {list(self.joint_names)}, "
                                f"reference '{ref.kind}', output commands/{law.output}")
         self.start(self.loop.params.autostart)

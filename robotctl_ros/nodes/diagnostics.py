@@ -14,6 +14,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from robotctl_ros.loopstats import KEYS, LoopStats
+from robotctl_ros.realtime import setup_realtime
 
 TOPIC = "/diagnostics"
 #: status keys whose value, when the test holds, makes the level ERROR
@@ -22,6 +23,13 @@ FAULTS = {"clock": lambda v: v == "missing", "failure": lambda v: v != "none"}
 
 def now_ns() -> int:
     return time.monotonic_ns()
+
+
+def set_up_realtime(node: Node, params) -> None:
+    """Request the process's real-time setup (:func:`robotctl_ros.realtime.setup_realtime`) and
+    log what was granted (info) or refused (warning)."""
+    for line in setup_realtime(params):
+        (node.get_logger().warning if "refused" in line else node.get_logger().info)(line)
 
 
 class LoopDiagnostics:

@@ -25,12 +25,12 @@ from plant_sim.simulator import CommandError, check_command
 from robotctl_ros.bag import cdr
 from robotctl_ros.hardware.interface import DriverParams, HardwareError, HardwareInterface
 from robotctl_ros.hardware.toy_arm import ToyArm
-from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns
+from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns, set_up_realtime
 from robotctl_ros.nodes.managed import qos_profile
 from robotctl_ros.nodes.ros_params import node_params
 from robotctl_ros.nodes.spin import run_node
 from robotctl_ros.params import ParameterError
-from robotctl_ros.realtime import DeadlineLoop, OverloadGuard, setup_realtime
+from robotctl_ros.realtime import DeadlineLoop, OverloadGuard
 
 DRIVER_NODE = "example_driver"
 
@@ -70,8 +70,7 @@ class DriverNode(Node):
         self._tripped = False
         self._sent_ns = 0
         self._latency_ns: int | None = None
-        for line in setup_realtime(p.realtime):
-            self.get_logger().warning(line) if "refused" in line else self.get_logger().info(line)
+        set_up_realtime(self, p.realtime)
         self.get_logger().info(f"driving {list(hw.joint_names)} at {p.rate_hz:g} Hz: "
                                f"joint_states ({p.qos.state.reliability}), "
                                f"{self.command_topic} ({p.qos.command.reliability})")
@@ -88,17 +87,13 @@ class DriverNode(Node):
         if why:       # sustained misses: the safe command, and the driver stops (exit 1)
             u = self.hw.safe_command()
             self.hw.write(u, t_ns)
-            self.failure = f"{why}; the safe command {u.tolist()} written; the driver stopped"
-            self.done = True
-            self.get_logger().error(self.failure)
+            self._stop(f"{why}; the safe command {u.tolist()} written")
             return
         self._watchdog(t_ns)
         try:
             q, dq, effort = self.hw.read(t_ns)
         except HardwareError as err:     # the arm is gone: say so and stop (exit 1)
-            self.failure = f"{self.get_name()}: {err}; the driver stopped"
-            self.done = True
-            self.get_logger().error(self.failure)
+            self._stop(f"{self.get_name()}: {err}")
             return
         self.pub_state.publish(self._out.joint_state("state", self.hw.joint_names, t_ns, q, dq,
                                                      effort))
@@ -106,6 +101,12 @@ class DriverNode(Node):
         self._sent_ns = now_ns()
         self.diagnostics.stats.sample(start, self._sent_ns, self._latency_ns, lateness_ns)
         self._latency_ns = None
+
+    def _stop(self, why: str) -> None:
+        """Stop the driver with the error (logged; the process exits 1)."""
+        self.failure = f"{why}; the driver stopped"
+        self.done = True
+        self.get_logger().error(self.failure)
 
     def _on_command(self, msg: Float64MultiArray) -> None:
         received = now_ns()
@@ -119,9 +120,7 @@ class DriverNode(Node):
         try:
             self.hw.write(u, t_ns)
         except HardwareError as err:
-            self.failure = f"{self.get_name()}: {err}; the driver stopped"
-            self.done = True
-            self.get_logger().error(self.failure)
+            self._stop(f"{self.get_name()}: {err}")
             return
         self.commands_in += 1
         self._latency_ns = received - self._sent_ns

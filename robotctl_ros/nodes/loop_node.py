@@ -63,11 +63,11 @@ from robotctl_ros.hardware.telemetry import (
     TelemetryRing,
 )
 from robotctl_ros.nodes import telemetry_node
-from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns
+from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns, set_up_realtime
 from robotctl_ros.nodes.ros_params import node_params
 from robotctl_ros.nodes.spin import run_node
 from robotctl_ros.params import ParameterError
-from robotctl_ros.realtime import DeadlineLoop, OverloadGuard, setup_realtime
+from robotctl_ros.realtime import DeadlineLoop, OverloadGuard, Settling
 from robotctl_ros.scenario import load_scenario
 from robotctl_ros.visual.markers import RobotScene
 
@@ -124,7 +124,7 @@ class ControlLoopNode(Node):
         self.k = -1
         self._epoch_ns = 0
         self._skipped_before = 0
-        self._matched_at: float | None = None
+        self._settling = Settling(SETTLE_S)
         self._next_service = 0.0
         self._next_diagnostics = 0.0
         self.scene = None
@@ -138,8 +138,7 @@ class ControlLoopNode(Node):
                                            status=self.status)
         if cpus[0]:
             os.sched_setaffinity(0, cpus[0])
-        for line in setup_realtime(p.realtime):
-            self.get_logger().warning(line) if "refused" in line else self.get_logger().info(line)
+        set_up_realtime(self, p.realtime)
         self.get_logger().info(
             f"in-process loop: {type(self.hw).__name__} {list(self.hw.joint_names)}, law "
             f"'{loop.law.kind}', {1e9 / self.period_ns:.0f} Hz, telemetry every "
@@ -149,16 +148,13 @@ class ControlLoopNode(Node):
     def _start_telemetry(self, scenario: str, cpus: tuple[int, ...]) -> None:
         """The shared-memory ring and the telemetry process that publishes it."""
         hw, cycle = self.hw, self.cycle
-        truth_names = tuple(cycle.compiled.truth_names if isinstance(cycle, CompiledCycle)
-                            else hw.truth()[0] if hw.has_truth else ())
+        truth_names = tuple(hw.truth()[0]) if hw.has_truth else ()
         self.fields = TelemetryFields(
-            len(hw.joint_names), _has_velocity(cycle), hw.wrench_sensor, len(truth_names),
+            len(hw.joint_names), hw.velocity_sensors, hw.wrench_sensor, len(truth_names),
             len(hw.output_labels), cycle.observer is not None,
             len(cycle.loop.reference_names), len(cycle.loop.signal_labels))
         self.ring = TelemetryRing.create(self.fields.width, RING_SLOTS, self.period_ns,
                                          multiprocessing.get_context("spawn").Lock())
-        self._index = (cycle.telemetry_index(self.fields)
-                       if isinstance(cycle, CompiledCycle) else None)
         spec = telemetry_node.TelemetrySpec(
             f"{self.get_name()}_telemetry", self.get_namespace(), self.fields,
             tuple(hw.joint_names), hw.command_kind, hw.wrench_frame, truth_names,
@@ -189,14 +185,7 @@ class ControlLoopNode(Node):
             self._stop(f"{self.get_name()}: its telemetry process exited (code "
                        f"{self.telemetry.exitcode}) before the run started")
             return False
-        if not wanted:
-            return True
-        if self.ring.header[READERS] < wanted:
-            self._matched_at = None
-            return False
-        if self._matched_at is None:
-            self._matched_at = time.monotonic()
-        return time.monotonic() - self._matched_at >= SETTLE_S
+        return not wanted or self._settling.update(self.ring.header[READERS] >= wanted)
 
     def realtime_tick(self, lateness_ns: int | None = None) -> None:
         start = now_ns()
@@ -239,17 +228,13 @@ class ControlLoopNode(Node):
         """Run sample k; its telemetry row into the ring."""
         flags = (TELEMETRY if k % self.every == 0 else 0) | (
             FRAME if self.scene is not None and self.scene.due(k) else 0)
-        compiled = self._index is not None
         try:
-            sample = self.cycle.step(k, self._epoch_ns + k * self.period_ns,
-                                     bool(flags) and not compiled)
+            sample = self.cycle.step(k, self._epoch_ns + k * self.period_ns, bool(flags))
         except (CommandError, ControlLawError, PlantDiverged, HardwareError) as err:
             self._stop(str(err))
             return
-        if flags and compiled:      # (the record row holds it all: gathered in one go)
-            self.ring.put_taken(k, flags, self.cycle.stepper.row, self._index)
-        elif flags:
-            self.ring.put(self.fields.row(k, flags, sample))
+        if flags:
+            self.cycle.put_telemetry(self.ring, self.fields, k, flags, sample)
 
     def _stop(self, why: str) -> None:
         """Write the safe command, stop with the error (the process exits 1)."""
@@ -272,12 +257,6 @@ class ControlLoopNode(Node):
                                     f"more than {RING_SLOTS} rows behind)")
         self.ring.release()
         super().destroy_node()
-
-
-def _has_velocity(cycle) -> bool:
-    if isinstance(cycle, CompiledCycle):
-        return cycle.compiled.plant.velocity_sensors
-    return cycle.hw.velocity_sensors
 
 
 def _cpus(cpu: int) -> tuple[tuple[int, ...], tuple[int, ...]]:
