@@ -105,8 +105,6 @@ def parse_plant_node(flat: Mapping[str, Any], node: str = "plant_sim",
         with numerically_sound("plant"):
             plant = cls(params)
             plant.check_step(sim.period_s / sim.substeps, "substeps")
-            plant.integrate(0.0, plant.initial_state(), np.zeros(plant.n), 1e-9, 1)  # (loads
-            # or compiles the kernels now, not at the first sample)
         FaultInjector(sim.faults, plant.n, sim.mode == "realtime")   # refuse bad faults now
     except ParameterError as err:
         raise err.under(node + ".") from None

@@ -16,9 +16,10 @@ signals, the plant's outputs, the plant's further ground-truth coordinates and t
 task pose, where the plant's ground truth has one), the observer's rate estimate. ``run``
 returns (samples done, status): 0 ok; 1 the command of sample ``done`` is not finite; 2 the
 state left the bound integrating from sample ``done``; 3 the law refused sample ``done`` (its
-status in ``law``); the row of sample ``done`` is recorded in every case. ``run`` calls
-``sample`` per k, which the in-process control loop calls once per tick with the same state
-(:class:`robotctl_ros.compiled.Stepper`): one function for both.
+status in ``law``); the row of sample ``done`` is recorded in every case. ``sample`` does one
+k of it with the state kept by the caller, what the in-process control loop calls once per
+tick (:class:`robotctl_ros.compiled.Stepper`); both are instantiated from one text
+(:data:`BODY`), so they compute the same.
 
 ``run_batch`` runs R loops in parallel threads (``prange``), one per leading index of every
 per-run argument; each is the same ``run`` call, so a batch equals R single runs bit for bit.
@@ -28,6 +29,8 @@ at once).
 """
 from __future__ import annotations
 
+from textwrap import indent
+
 #: the blocks of a record row, with their widths by (nx: state, n: joints, r: reference
 #: coordinates (the joints, or a task's), m: signals,
 #: o: plant outputs, g: further ground-truth coordinates, e: observer estimates)
@@ -36,81 +39,94 @@ COLUMNS = (("x", "nx"), ("u_applied", "n"), ("q_true", "n"), ("dq_true", "n"),
            ("qd", "r"), ("dqd", "r"), ("signals", "m"), ("outputs", "o"), ("truth_q", "g"),
            ("truth_dq", "g"), ("dq_est", "e"))
 
-#: the observer's lines of the sample (``{OBSERVE}``), where the scenario has one
-OBSERVE = '''
-    if k > 0:
-        observer_advance(period_ns * 1e-9, x1_prev, qm, eff[0], po, xh, work_obs)
-    x1_prev[:] = qm
-    for i in range(n):
-        dqe[i] = xh[n + i]
+#: one sample's work, written once and instantiated twice: as the body of ``sample`` (its
+#: failures returned as a status) and inlined in ``run``'s loop (numba does not inline a call
+#: with this many arguments, and the call cost 4-18 % per sample). ``{stop}``: how a failure
+#: ends it; ``row``, ``d``: the record row and the draws' row of sample k; the observer's lines
+#: at ``{OBSERVE}``
+BODY = '''
+t = (k * period_ns) * 1e-9
+sensors(t, x, ua, pp, wp, qs, dqs, eff, wr)
+for i in range(n):
+    v = qs[i]
+    if nq:
+        v = v + noise_q[i] * draws[d, i]
+    if quantised[i] != 0.0:
+        v = np.rint(v / q_step[i]) * q_step[i]
+    qm[i] = v
+    w = dqs[i]
+    if ndq:
+        w = w + noise_dq[i] * draws[d, ndq_at + i]
+    dqm[i] = w
+{OBSERVE}
+ref_sample(t, pr, qd, dqd, ddqd)
+if input_kind == 1:
+    st = law_step(t, z, qs, dqs, eff, wr, qd, dqd, ddqd, pl, work_law, zn, u, sig)
+elif input_kind == 2:
+    st = law_step(t, z, qm, dqe, eff, wr, qd, dqd, ddqd, pl, work_law, zn, u, sig)
+else:
+    st = law_step(t, z, qm, dqm, eff, wr, qd, dqd, ddqd, pl, work_law, zn, u, sig)
+if n_outputs:
+    plant_outputs(t, x, pp, wp, outv)
+if n_truth:
+    plant_truth(x, pp, wp, tq, tdq)
+c = put(row, 0, x, nx)
+for a in (ua, qs, dqs, qm, dqm, eff):
+    c = put(row, c, a, n)
+c = put(row, c, wr, 6)
+c = put(row, c, u, n)
+c = put(row, c, qd, qd.size)
+c = put(row, c, dqd, dqd.size)
+c = put(row, c, sig, sig.size)
+c = put(row, c, outv, n_outputs)
+c = put(row, c, tq, n_truth)
+c = put(row, c, tdq, n_truth)
+if c < row.size:
+    put(row, c, dqe, n)
+if st != 0:
+    law_status[0] = st
+    {stop}3
+for i in range(n):
+    if not np.isfinite(u[i]):
+        {stop}1
+for i in range(n):
+    ua[i] = min(max(u[i], -limit[i]), limit[i])
+advance(t, x, ua, pp, period, substeps, work_plant, wp, xn)
+for i in range(nx):
+    if not -state_limit <= xn[i] <= state_limit:
+        {stop}2
+x[:] = xn
+z[:] = zn
 '''
 
-#: one sample: what ``run`` does per k, and what the in-process loop calls per tick (the state
-#: x, z, u_applied, the observer's and the buffers kept by the caller); row: the record row
-SAMPLE = '''
-@njit(cache=True, nogil=True)
-def sample(k, pp, pl, pr, po, period_ns, substeps, input_kind, draws, d, noise_q, noise_dq,
-           q_step, quantised, limit, state_limit, n_outputs, n_truth, x, xn, z, zn, ua, xh,
-           x1_prev, dqe, qs, dqs, qm, dqm, eff, wr, qd, dqd, ddqd, u, sig, outv, tq, tdq,
-           work_obs, work_plant, work_law, wp, row, law_status):
+#: the observer's lines of the sample (``{OBSERVE}``), where the scenario has one
+OBSERVE = '''
+if k > 0:
+    observer_advance(period_ns * 1e-9, x1_prev, qm, eff[0], po, xh, work_obs)
+x1_prev[:] = qm
+for i in range(n):
+    dqe[i] = xh[n + i]
+'''
+
+#: the per-run constants both instantiations derive first
+PREAMBLE = '''
     n = limit.size
     nx = x.size
     period = period_ns * 1e-9
     nq = noise_q.max() > 0.0
     ndq = noise_dq.max() > 0.0
     ndq_at = n if nq else 0
-    t = (k * period_ns) * 1e-9
-    sensors(t, x, ua, pp, wp, qs, dqs, eff, wr)
-    for i in range(n):
-        v = qs[i]
-        if nq:
-            v = v + noise_q[i] * draws[d, i]
-        if quantised[i] != 0.0:
-            v = np.rint(v / q_step[i]) * q_step[i]
-        qm[i] = v
-        w = dqs[i]
-        if ndq:
-            w = w + noise_dq[i] * draws[d, ndq_at + i]
-        dqm[i] = w
-{OBSERVE}
-    ref_sample(t, pr, qd, dqd, ddqd)
-    if input_kind == 1:
-        st = law_step(t, z, qs, dqs, eff, wr, qd, dqd, ddqd, pl, work_law, zn, u, sig)
-    elif input_kind == 2:
-        st = law_step(t, z, qm, dqe, eff, wr, qd, dqd, ddqd, pl, work_law, zn, u, sig)
-    else:
-        st = law_step(t, z, qm, dqm, eff, wr, qd, dqd, ddqd, pl, work_law, zn, u, sig)
-    if n_outputs:
-        plant_outputs(t, x, pp, wp, outv)
-    if n_truth:
-        plant_truth(x, pp, wp, tq, tdq)
-    c = put(row, 0, x, nx)
-    for v in (ua, qs, dqs, qm, dqm, eff):
-        c = put(row, c, v, n)
-    c = put(row, c, wr, 6)
-    c = put(row, c, u, n)
-    c = put(row, c, qd, qd.size)
-    c = put(row, c, dqd, dqd.size)
-    c = put(row, c, sig, sig.size)
-    c = put(row, c, outv, n_outputs)
-    c = put(row, c, tq, n_truth)
-    c = put(row, c, tdq, n_truth)
-    if c < row.size:
-        put(row, c, dqe, n)
-    if st != 0:
-        law_status[0] = st
-        return 3
-    for i in range(n):
-        if not np.isfinite(u[i]):
-            return 1
-    for i in range(n):
-        ua[i] = min(max(u[i], -limit[i]), limit[i])
-    advance(t, x, ua, pp, period, substeps, work_plant, wp, xn)
-    for i in range(nx):
-        if not -state_limit <= xn[i] <= state_limit:
-            return 2
-    x[:] = xn
-    z[:] = zn
+'''
+
+#: one sample, what the in-process loop calls once per tick (the state x, z, u_applied, the
+#: observer's and the buffers kept by the caller); row: the record row; returns the status
+SAMPLE = '''
+@njit(cache=True, nogil=True)
+def sample(k, pp, pl, pr, po, period_ns, substeps, input_kind, draws, d, noise_q, noise_dq,
+           q_step, quantised, limit, state_limit, n_outputs, n_truth, x, xn, z, zn, ua, xh,
+           x1_prev, dqe, qs, dqs, qm, dqm, eff, wr, qd, dqd, ddqd, u, sig, outv, tq, tdq,
+           work_obs, work_plant, work_law, wp, row, law_status):
+''' + PREAMBLE + "{BODY}" + '''
     return 0
 '''
 
@@ -119,9 +135,8 @@ LOOP = '''
 def run(x0, pp, z0, pl, pr, po, xh0, period_ns, substeps, n_samples, input_kind, n_ref, draws,
         noise_q, noise_dq, q_step, quantised, limit, state_limit, n_signals, n_outputs, n_truth,
         rec, law_status):
-    n = limit.size
-    nx = x0.size
     x = x0.copy()
+''' + PREAMBLE + '''
     xn = np.empty(nx)
     z = z0.copy()
     zn = np.empty(z0.size)
@@ -137,14 +152,20 @@ def run(x0, pp, z0, pl, pr, po, xh0, period_ns, substeps, n_samples, input_kind,
     work_law = np.zeros(LAW_WORK)
     wp = np.zeros(PLANT_WORK)
     for k in range(n_samples):
-        st = sample(k, pp, pl, pr, po, period_ns, substeps, input_kind, draws, k, noise_q,
-                    noise_dq, q_step, quantised, limit, state_limit, n_outputs, n_truth, x, xn,
-                    z, zn, ua, xh, x1_prev, dqe, qs, dqs, qm, dqm, eff, wr, qd, dqd, ddqd, u,
-                    sig, outv, tq, tdq, work_obs, work_plant, work_law, wp, rec[k], law_status)
-        if st != 0:
-            return k, st
+        row = rec[k]
+        d = k
+{BODY}
     return n_samples, 0
 '''
+
+
+def instantiate(observer: bool) -> str:
+    """``sample`` and ``run`` of one combination: the same body in both, with or without the
+    observer's lines."""
+    body = BODY.replace("{OBSERVE}", OBSERVE if observer else "")
+    return (SAMPLE.replace("{BODY}", indent(body.replace("{stop}", "return "), "    ")) +
+            LOOP.replace("{BODY}", indent(body.replace("{stop}", "return k, "), " " * 8)))
+
 
 #: R runs of ``run``; instantiated as ``run_batch`` (numba threads) and ``run_serial``
 BATCH = '''
