@@ -3,6 +3,7 @@ bags), batched runs equal to single runs, failures reported as the per-sample lo
 them, and the kernel cache keyed by the kernels' sources."""
 from __future__ import annotations
 
+import shutil
 import subprocess
 import sys
 
@@ -183,19 +184,32 @@ def test_unsupported_scenarios_say_why_and_run_per_sample():
 
 def test_kernel_cache_is_reused_and_keyed_by_the_sources(tmp_path):
     """A second process loads the compiled loop from the cache (no compiling); the cache
-    folder is named by a hash of the kernel sources."""
+    folder is named by a hash of the kernel sources; a copy of the package installed elsewhere
+    (as colcon or a wheel installs it) loads the same entries."""
     code = ("import time; from robotctl_ros.scenario import load_scenario; "
             "from robotctl_ros.compiled import CompiledLoop; from robotctl_ros import kernels; "
             f"s = load_scenario({str(CONFIG / 'scara_smc.yaml')!r}); loop = CompiledLoop(s); "
             "loop.run_rows(10); m = loop.module.run; "
+            "p = loop.plant; p.derivative(0.0, p.initial_state(), [0.0] * p.n); "
+            "d = p.derivative_kernel; "
             "print(kernels.CACHE_DIR.name, sum(m.stats.cache_hits.values()), "
-            "sum(m.stats.cache_misses.values()))")
-    env = {"ROBOTCTL_KERNEL_CACHE": str(tmp_path), "PATH": "/usr/bin:/bin"}
-    runs = [subprocess.run([sys.executable, "-c", code], cwd=REPO, env=env, capture_output=True,
-                           text=True, timeout=300) for _ in range(2)]
+            "sum(m.stats.cache_misses.values()), sum(d.stats.cache_misses.values()), "
+            "kernels.__file__)")
+    copy = tmp_path / "elsewhere"
+    for package in ("robotctl_ros", "plant_sim"):
+        shutil.copytree(REPO / package, copy / package,
+                        ignore=shutil.ignore_patterns("__pycache__"))
+    cache = tmp_path / "cache"
+    env = {"ROBOTCTL_KERNEL_CACHE": str(cache), "PATH": "/usr/bin:/bin"}
+    runs = [subprocess.run([sys.executable, "-c", code], cwd=cwd, env=env, capture_output=True,
+                           text=True, timeout=300) for cwd in (REPO, REPO, copy)]
     for run in runs:
         assert run.returncode == 0, run.stderr
-    (name1, hits1, misses1), (name2, hits2, misses2) = (r.stdout.split() for r in runs)
-    assert name1 == name2 and (tmp_path / name1 / "generated").is_dir()
+    (name1, hits1, misses1, _, _), (name2, hits2, misses2, _, _), (name3, hits3, misses3,
+                                                                   kernel_misses3, where3) = (
+        r.stdout.split() for r in runs)
+    assert name1 == name2 == name3 and (cache / name1 / "generated").is_dir()
     assert (int(hits1), int(misses1)) == (0, 1)
     assert (int(hits2), int(misses2)) == (1, 0)
+    assert where3.startswith(str(copy))
+    assert (int(hits3), int(misses3), int(kernel_misses3)) == (1, 0, 0)

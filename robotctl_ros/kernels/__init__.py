@@ -13,9 +13,12 @@ The compiled code is cached on disk, once per machine, in :func:`cache_dir`:
 ``$ROBOTCTL_KERNEL_CACHE`` if set, else ``$XDG_CACHE_HOME/robotctl_ros/kernels`` (default
 ``~/.cache/robotctl_ros/kernels``), in a subdirectory named by a hash of this package's kernel
 sources, numba's and Python's versions. A change to any kernel file therefore starts a fresh
-cache (numba alone checks only the timestamp of the file that holds a function, not of the
-kernels it calls), and an editable install, a wheel or a colcon install (whose ``site-packages``
-may not be writable) all cache in the same user directory.
+cache (numba alone checks only the file that holds a function, not the kernels it calls).
+Inside it a kernel's entries are found by its file's place in the package (and the generated
+loops by their name), not by where the package is installed: an editable install, a wheel and
+a colcon install of the same sources (whose ``site-packages`` may not be writable) share one
+cache, so a kernel compiled by any of them is compiled for all (numba's own locator would key
+each install's copy by its absolute path, and compile everything again for each).
 """
 from __future__ import annotations
 
@@ -26,6 +29,7 @@ from pathlib import Path
 
 import numba
 import numpy as np
+from numba.core import caching
 
 _SOURCES = Path(__file__).resolve().parent
 
@@ -54,7 +58,49 @@ def as_f64(a) -> np.ndarray:
     return np.ascontiguousarray(a, dtype=float)
 
 
+class PackageCacheLocator(caching._CacheLocator):
+    """numba's cache locator for this package's kernels and the generated loops: their entries
+    live in ``CACHE_DIR/<folder in the package>``, stamped by the file's content."""
+
+    def __init__(self, py_func, py_file: str, folder: str):
+        self._py_file = py_file
+        self._lineno = py_func.__code__.co_firstlineno
+        self._cache_path = str(CACHE_DIR / folder)
+
+    def get_cache_path(self) -> str:
+        return self._cache_path
+
+    def get_source_stamp(self) -> str:
+        return hashlib.sha256(Path(self._py_file).read_bytes()).hexdigest()
+
+    def get_disambiguator(self) -> str:
+        return str(self._lineno)
+
+    @classmethod
+    def from_function(cls, py_func, py_file):
+        path = Path(py_file).resolve()
+        if path.parent == GENERATED:
+            folder = "generated"
+        elif path.is_relative_to(_SOURCES):
+            folder = Path("kernels", path.parent.relative_to(_SOURCES)).as_posix()
+        else:
+            return None          # someone else's function: numba's own locators
+        self = cls(py_func, py_file, folder)
+        try:
+            self.ensure_cache_path()
+        except OSError:
+            return None
+        return self
+
+
 CACHE_DIR = cache_dir()
+#: where :mod:`robotctl_ros.kernels.codegen` writes the generated closed loops
+GENERATED = CACHE_DIR.resolve() / "generated"
 # numba picks a function's cache location when it is decorated: set before any kernel module
 # is imported (these are all imported through this package)
 numba.config.CACHE_DIR = str(CACHE_DIR)
+# (numba 0.59 names the class _CacheImpl, later versions CacheImpl; where neither is found
+# numba's own locators stay in charge: a cache per install path)
+_IMPL = getattr(caching, "CacheImpl", getattr(caching, "_CacheImpl", None))
+if _IMPL is not None:
+    _IMPL._locator_classes.insert(0, PackageCacheLocator)

@@ -14,7 +14,7 @@ import os
 import sys
 from types import ModuleType
 
-from robotctl_ros.kernels import CACHE_DIR
+from robotctl_ros.kernels import GENERATED
 from robotctl_ros.kernels.integrate import ADVANCE, no_outputs, no_truth
 from robotctl_ros.kernels.loop import BATCH, instantiate
 
@@ -38,15 +38,15 @@ def imports(**names) -> str:
 
 
 def load(tag: str, source: str) -> ModuleType:
-    """The module with this source, written to ``CACHE_DIR/generated`` if absent, imported."""
+    """The module with this source, written to :data:`~robotctl_ros.kernels.GENERATED` if
+    absent, imported."""
     source = HEADER + source
     digest = hashlib.sha256(source.encode()).hexdigest()[:16]
     name = f"robotctl_generated_{tag}_{digest}"
     if name in sys.modules:
         return sys.modules[name]
-    folder = CACHE_DIR / "generated"
-    folder.mkdir(parents=True, exist_ok=True)
-    path = folder / f"{name}.py"
+    GENERATED.mkdir(parents=True, exist_ok=True)
+    path = GENERATED / f"{name}.py"
     if not path.exists():
         tmp = path.with_suffix(f".{os.getpid()}.tmp")
         tmp.write_text(source)
