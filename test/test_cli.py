@@ -73,9 +73,11 @@ def test_params_table(capsys):
 @pytest.mark.slow
 def test_figures_runs_a_papers_scenarios_and_compares_them(tmp_path, capfd):
     """`robotctl figures flexible`: one run directory per scenario, then the comparison with
-    the plant-output and observer overlays and tables."""
+    the plant-output and observer overlays and tables (the robustness sweep: next test)."""
     out = tmp_path / "fig"
-    assert main(["figures", "flexible", "--duration", "0.2", "--out", str(out)]) == 0
+    assert main(["figures", "flexible", "--duration", "0.2", "--no-robustness", "--out",
+                 str(out)]) == 0
+    assert not (out / "robustness").exists()
     stems = ("flexible_absmc_blf_observer", "flexible_absmc_qf_observer",
              "flexible_pd_observer")
     for stem in stems:
@@ -91,6 +93,22 @@ def test_figures_runs_a_papers_scenarios_and_compares_them(tmp_path, capfd):
     assert main(["figures", "nosuch"]) == 2
     assert "parameter 'paper': unknown paper 'nosuch'" in capfd.readouterr().err
 
+
+
+@pytest.mark.slow
+def test_figures_sweeps_the_papers_laws_over_its_model_error(tmp_path):
+    """`robotctl figures scara`: besides the runs and the comparison, both laws swept over the
+    true masses' grid (9 factors), a table per law, the figure and its page."""
+    import pyarrow.parquet as pq
+    out = tmp_path / "fig"
+    assert main(["figures", "scara", "--duration", "0.5", "--out", str(out)]) == 0
+    rob = out / "robustness"
+    assert (rob / "robustness.png").is_file()
+    md = (rob / "robustness.md").read_text()
+    assert "| scara_rbfnn_fsmc | scara_smc |" in md and "![robustness](robustness.png)" in md
+    for stem in ("scara_rbfnn_fsmc", "scara_smc"):
+        table = pq.read_table(rob / stem / "results.parquet")
+        assert table.num_rows == 9 and table.column("error").null_count == 9
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name, seconds, nodes, recorded", [

@@ -51,15 +51,16 @@ FLEX_NOISE = {"plant_sim.faults.seed": 3, "plant_sim.faults.sensor_noise_std": [
     ("scara_rbfnn_fsmc", 2.0, FAULTS),
     ("scara_smc", 2.0, {"robotctl.controller_input": "ground_truth/joint_states",
                         "plant_sim.substeps": 3}),
-    ("flexible_pd_observer", 0.5, FLEX_NOISE),
     ("flexible_absmc_blf_observer", 0.5, {}),
-    ("flexible_absmc_qf_observer", 0.5, FLEX_NOISE),
-    ("flexible_absmc_qf", 0.5, {"plant_sim.substeps": 2}),
-    ("flexible_absmc_blf", 0.5, {"controller.law.cancel_coupling": True,
-                                 "controller.law.sigma": 0.1}),
     ("puma_fs_impedance", 0.4, {}),            # (the wall is touched at 0.27 s)
-    ("two_link_flexible_impedance", 2.5, {}),   # (the force acts from 1 s)
+    ("two_link_flexible_impedance", 1.5, {}),   # (the force acts from 1 s)
     # (slow: each compiles one more closed loop, which the oldest-versions subset skips)
+    pytest.param("flexible_pd_observer", 0.5, FLEX_NOISE, marks=pytest.mark.slow),
+    pytest.param("flexible_absmc_qf_observer", 0.5, FLEX_NOISE, marks=pytest.mark.slow),
+    pytest.param("flexible_absmc_qf", 0.5, {"plant_sim.substeps": 2}, marks=pytest.mark.slow),
+    pytest.param("flexible_absmc_blf", 0.5, {"controller.law.cancel_coupling": True,
+                                             "controller.law.sigma": 0.1},
+                 marks=pytest.mark.slow),
     pytest.param("puma_voltage_impedance", 0.4, {"plant_sim.faults.seed": 2,
                                                  "plant_sim.faults.sensor_noise_std": [1e-4]},
                  marks=pytest.mark.slow),

@@ -82,8 +82,9 @@ def test_the_python_cycle_on_the_simulated_arm_equals_the_offline_run(scenario_f
     assert np.array_equal(np.array([s.truth[1][tracked] for s in samples]), off.q)
 
 
-@pytest.mark.parametrize("name", ["scara_rbfnn_fsmc", "flexible_absmc_blf_observer",
-                                  "puma_fs_impedance"])
+@pytest.mark.parametrize("name", [
+    "scara_rbfnn_fsmc", pytest.param("flexible_absmc_blf_observer", marks=pytest.mark.slow),
+    pytest.param("puma_fs_impedance", marks=pytest.mark.slow)])
 def test_the_compiled_cycle_equals_the_offline_run_and_gathers_the_same_telemetry(
         scenario_file, name):
     scen = load_scenario(scenario_file(name))

@@ -13,10 +13,13 @@ FIELDS = ("q", "dq", "u", "signals", "outputs")
 
 @pytest.mark.parametrize("name, duration, samples", [
     ("scara_rbfnn_fsmc", 2.0, 2000), ("scara_smc", 2.0, 2000),
-    ("planar_ismc_perturbed", 2.0, 2000), ("planar_afismc_perturbed", 2.0, 2000),
+    ("planar_ismc_perturbed", 2.0, 2000),
+    pytest.param("planar_afismc_perturbed", 2.0, 2000, marks=pytest.mark.slow),
     # plant -> observer node -> controller (remapped to observer/joint_states) -> plant
-    ("flexible_absmc_blf_observer", 0.3, 3000), ("flexible_absmc_qf_observer", 0.1, 1000),
-    ("flexible_pd", 0.3, 3000),  # controller remapped to ground_truth/joint_states
+    ("flexible_absmc_blf_observer", 0.3, 3000),
+    pytest.param("flexible_absmc_qf_observer", 0.1, 1000, marks=pytest.mark.slow),
+    # controller remapped to ground_truth/joint_states
+    pytest.param("flexible_pd", 0.3, 3000, marks=pytest.mark.slow),
     # voltage commands; the laws read the wrench topic (and the baseline the currents)
     pytest.param("puma_fs_impedance", 0.1, 1000, marks=pytest.mark.slow),
     pytest.param("puma_voltage_impedance", 0.1, 1000, marks=pytest.mark.slow),

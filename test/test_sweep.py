@@ -137,6 +137,7 @@ def test_scenarios_without_a_compiled_loop_run_per_sample_in_processes(tmp_path)
     assert all("RunTimeout: run" in e for e in slow.column("error").to_pylist())
 
 
+@pytest.mark.slow
 def test_report_claims_and_worst_runs(tmp_path):
     p = plan(MASS, n=4)
     table = run_sweep(p, tmp_path / "s", 2.5)
@@ -158,6 +159,7 @@ def test_report_claims_and_worst_runs(tmp_path):
     assert main(["report", str(worst[0].parent)]) == 0
 
 
+@pytest.mark.slow
 def test_cli_sweep_and_its_refusals(tmp_path, capsys):
     out = tmp_path / "cli"
     assert main(["sweep", str(CONFIG / "scara_smc.yaml"), "--vary", MASS, "--n", "3",
