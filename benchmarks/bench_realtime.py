@@ -4,7 +4,7 @@ that only busy-waits, no work, no I/O), measured first in the same run, one afte
 (a loop measured beside another busy process measures the other process too).
 
     python benchmarks/bench_realtime.py [--seconds 60] [--only floor,topic,inprocess,two_link]
-                                        [--priority 0] [--record]
+                                        [--priority 0] [--cpu -1] [--record]
 
 - ``floor``: the plain sleep loop and the busy-wait deadline loop alone, at 1 kHz and 10 kHz.
 - ``topic``: the 1 kHz SCARA loop (``smc``), plant and controller in separate processes
@@ -165,6 +165,9 @@ def main() -> None:
     parser.add_argument("--only", default="floor,topic,inprocess,two_link")
     parser.add_argument("--priority", type=int, default=0, help="SCHED_FIFO priority of the "
                         "loops (0: normal scheduling)")
+    parser.add_argument("--cpu", type=int, default=-1, help="pin the in-process loops to this "
+                        "CPU and their telemetry process to the others (control_loop.cpu; -1: "
+                        "not pinned)")
     parser.add_argument("--record", action="store_true", help="also record the topic runs")
     args = parser.parse_args()
     only = set(args.only.split(","))
@@ -173,7 +176,9 @@ def main() -> None:
     rt = {"realtime.priority": args.priority, "realtime.max_consecutive_misses": 0,
           "realtime.max_miss_share": 1.0}
     load = os.getloadavg()
-    print(f"{args.seconds:.0f} s per run, priority {args.priority}, {os.cpu_count()} CPUs, "
+    loop_rt = {**rt, "cpu": args.cpu}
+    print(f"{args.seconds:.0f} s per run, priority {args.priority}, in-process loops on CPU "
+          f"{args.cpu if args.cpu >= 0 else 'any'}, {os.cpu_count()} CPUs, "
           f"load average {load[0]:.2f} / {load[1]:.2f} at the start, "
           f"{time.strftime('%Y-%m-%d %H:%M')}\n")
     header()
@@ -195,14 +200,14 @@ def main() -> None:
         for stem, label in (("scara_smc", "SCARA smc 1 kHz"),
                             ("flexible_absmc_blf_observer", "flexible link + observer 10 kHz"),
                             ("puma_fs_impedance", "PUMA FS impedance, motors, wall 10 kHz")):
-            scen = with_values(load_scenario(config / f"{stem}.yaml"), {}, {}, rt)
+            scen = with_values(load_scenario(config / f"{stem}.yaml"), {}, {}, loop_rt)
             run_one(f"in-process, {label}", scen, args.seconds, INPROCESS, True,
                     "control_loop")
     if "two_link" in only:
         two = load_scenario(config / "two_link_flexible_impedance.yaml")
         run_one("topics, two-link arm 1 kHz", with_values(two, rt, rt), args.seconds,
                 "realtime", True, "plant_sim")
-        run_one("in-process, two-link arm 1 kHz", with_values(two, {}, {}, rt), args.seconds,
+        run_one("in-process, two-link arm 1 kHz", with_values(two, {}, {}, loop_rt), args.seconds,
                 INPROCESS, True, "control_loop")
     load = os.getloadavg()
     print(f"\nload average {load[0]:.2f} / {load[1]:.2f} at the end")
