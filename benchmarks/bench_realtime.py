@@ -16,7 +16,8 @@ that only busy-waits, no work, no I/O), measured first in the same run, one afte
   telemetry process, recorded) for the SCARA at 1 kHz, the flexible link with its observer and
   the PUMA with motors and wall at 10 kHz; the recorded telemetry is compared with the offline
   run at the same samples.
-- ``two_link``: the two-link flexible arm at 1 kHz in both modes.
+- ``two_link``: the two-link flexible arm at 1 kHz in both modes, over topics also with the
+  ground truth and the controller's telemetry every 10th sample.
 
 Printed per run: the period error |t_k - t_k-1 - T| p50 / p99 / max [µs], the deadline-miss
 share (ticks more than T/2 late) and skipped deadlines, the loop's compute p50 / p99, the topic
@@ -207,6 +208,10 @@ def main() -> None:
         two = load_scenario(config / "two_link_flexible_impedance.yaml")
         run_one("topics, two-link arm 1 kHz", with_values(two, rt, rt), args.seconds,
                 "realtime", True, "plant_sim")
+        run_one("topics, two-link arm 1 kHz, ground truth and controller telemetry every 10th",
+                with_values(two, {**rt, "telemetry.truth_every": 10},
+                            {**rt, "telemetry_every": 10}), args.seconds, "realtime", True,
+                "plant_sim")
         run_one("in-process, two-link arm 1 kHz", with_values(two, {}, {}, loop_rt), args.seconds,
                 INPROCESS, True, "control_loop")
     load = os.getloadavg()
