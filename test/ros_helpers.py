@@ -17,12 +17,11 @@ from robotctl_ros.nodes.spin import make_executor
 
 
 class RosHarness:
-    """A private rclpy Context and executor (in the session's DDS domain, or ``domain_id``);
-    nodes added with :meth:`add` are torn down."""
+    """A private rclpy Context and executor; nodes added with :meth:`add` are torn down."""
 
-    def __init__(self, args: list[str] | None = None, domain_id: int | None = None):
+    def __init__(self, args: list[str] | None = None):
         self.context = rclpy.Context()
-        rclpy.init(context=self.context, args=args, domain_id=domain_id)
+        rclpy.init(context=self.context, args=args)
         self.executor = make_executor(self.context)
         self.nodes = []
 

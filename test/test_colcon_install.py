@@ -123,74 +123,22 @@ def run_processes(procs, topics: dict, count: int, linger_s: float = 0.0,
     return got
 
 
-def test_executables_publish_and_exit_on_sigint(install, tmp_path):
-    """For every law executable: plant_sim + <law> + recorder as separate processes, as `ros2
-    run` starts them, each law's three in a DDS domain of their own and all laws at once (their
-    start-up is most of the time); every pair exchanges 100 samples, every process exits 0 on
-    SIGINT and every recorder's bag is complete."""
+@pytest.mark.parametrize("law", sorted(SCENARIO_OF))
+def test_executables_publish_and_exit_on_sigint(install, law, tmp_path):
+    """plant_sim + <law> + recorder as separate processes, as `ros2 run` starts them; the
+    recorder's bag is complete after SIGINT."""
     prefix, env = install
-    # domains 101-220, disjoint from the sessions' own (1-100, conftest.py)
-    first = 101 + (os.getpid() % 15) * len(SCENARIO_OF)
-    groups = []
-    for i, law in enumerate(sorted(SCENARIO_OF)):
-        scenario, bag = SCENARIO_OF[law], tmp_path / law
-        genv = dict(env, ROS_DOMAIN_ID=str(first + i))
-        procs = [start(prefix, genv, "recorder", scenario, "-p", f"recorder:output:={bag}"),
-                 start(prefix, genv, "plant_sim", scenario), start(prefix, genv, law, scenario)]
-        command = f"commands/{LAWS.get(law).output}"
-        groups.append((law, procs, bag, command, Listener(
-            first + i, {"joint_states": JointState, command: Float64MultiArray})))
-    try:
-        # readers: the listener, the recorder and the plant or the law; then 100 samples and
-        # a linger, since the recorder's side of the match may complete after the graph shows
-        # it
-        deadline = time.monotonic() + 60.0
-        while time.monotonic() < deadline and not all(g[4].counted(3, 100) for g in groups):
-            for g in groups:
-                g[4].spin()
-        for g in groups:
-            g[4].harness.spin_for(1.0 / len(groups))
-        states = {g[0]: g[4].state() for g in groups}
-    finally:
-        results = stop([p for g in groups for p in g[1]])
-        for g in groups:
-            g[4].harness.close()
-    assert all(g[4].counted(3, 100) for g in groups), (states, [r[1] for r in results])
-    for code, out in results:
-        assert code == 0, out
-    for law, _, bag, command, _ in groups:
-        topics = read_topics(bag)  # closed cleanly: metadata.yaml matches the file
-        assert len(topics["/joint_states"]) >= 100 and len(topics[f"/{command}"]) >= 100, law
-
-
-class Listener:
-    """Counts the messages on ``topics`` in one DDS domain, from when each topic has its
-    readers (:meth:`counted`)."""
-
-    def __init__(self, domain: int, topics: dict):
-        self.harness = RosHarness(domain_id=domain)
-        self.node = self.harness.add(Node("listener", context=self.harness.context))
-        self.topics, self.got, self.ready = topics, dict.fromkeys(topics, 0), False
-        for topic, msgtype in topics.items():
-            self.node.create_subscription(msgtype, topic, self._counter(topic), 100)
-
-    def _counter(self, topic):
-        return lambda _m: self.got.__setitem__(topic, self.got[topic] + 1)
-
-    def spin(self) -> None:
-        self.harness.executor.spin_once(timeout_sec=0.005)
-
-    def counted(self, readers: int, count: int) -> bool:
-        """Every topic has ``readers`` subscriptions (this one's included) and, since then,
-        ``count`` messages."""
-        if not self.ready and all(self.node.count_subscribers(t) >= readers
-                                  for t in self.topics):
-            self.ready = True
-            self.got.update(dict.fromkeys(self.topics, 0))
-        return self.ready and min(self.got.values()) >= count
-
-    def state(self) -> str:
-        return f"readers matched: {self.ready}, published since: {self.got}"
+    scenario = SCENARIO_OF[law]
+    bag = tmp_path / "bag"
+    procs = [start(prefix, env, "recorder", scenario, "-p", f"recorder:output:={bag}"),
+             start(prefix, env, "plant_sim", scenario), start(prefix, env, law, scenario)]
+    command = f"commands/{LAWS.get(law).output}"
+    # readers: the listener, the recorder and the plant or the law; then 100 samples and a
+    # linger, since the recorder's side of the match may complete after the graph shows it
+    run_processes(procs, {"joint_states": JointState, command: Float64MultiArray},
+                  100, linger_s=1.0, readers=3)
+    topics = read_topics(bag)  # closed cleanly: metadata.yaml matches the file
+    assert len(topics["/joint_states"]) >= 100 and len(topics[f"/{command}"]) >= 100
 
 
 def test_pip_builds_a_wheel_with_every_executable_and_the_configs(tmp_path):

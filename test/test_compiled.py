@@ -53,8 +53,11 @@ FLEX_NOISE = {"plant_sim.faults.seed": 3, "plant_sim.faults.sensor_noise_std": [
                         "plant_sim.substeps": 3}),
     ("flexible_absmc_blf_observer", 0.5, {}),
     ("puma_fs_impedance", 0.4, {}),            # (the wall is touched at 0.27 s)
-    ("two_link_flexible_impedance", 1.5, {}),   # (the force acts from 1 s)
-    # (slow: each compiles one more closed loop, which the oldest-versions subset skips)
+    # (slow: each compiles one more closed loop, which the oldest-versions subset skips; the
+    # two-link arm's, the longest compile, there too: its kernels are compiled in the subset by
+    # test_two_link_model.py and the lockstep test)
+    pytest.param("two_link_flexible_impedance", 1.5, {}, marks=pytest.mark.slow),  # (force
+    # from 1 s)
     pytest.param("flexible_pd_observer", 0.5, FLEX_NOISE, marks=pytest.mark.slow),
     pytest.param("flexible_absmc_qf_observer", 0.5, FLEX_NOISE, marks=pytest.mark.slow),
     pytest.param("flexible_absmc_qf", 0.5, {"plant_sim.substeps": 2}, marks=pytest.mark.slow),
