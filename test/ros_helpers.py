@@ -11,7 +11,6 @@ from builtin_interfaces.msg import Time
 from geometry_msgs.msg import WrenchStamped
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64MultiArray
 
 from robotctl_ros.nodes.spin import make_executor
 
@@ -62,12 +61,6 @@ def joint_state_msg(t_ns: int, names, position, velocity=None, effort=None,
     msg = JointState()
     msg.header.frame_id = frame_id
     msg.name = list(names)
-    return fill_joint_state(msg, t_ns, position, velocity, effort)
-
-
-def fill_joint_state(msg: JointState, t_ns: int, position, velocity=None,
-                     effort=None) -> JointState:
-    """Set stamp and arrays of an existing JointState (names and frame stay)."""
     _set_stamp(msg.header.stamp, t_ns)
     msg.position = np.asarray(position, dtype=float).tolist()
     if velocity is not None:
@@ -77,42 +70,18 @@ def fill_joint_state(msg: JointState, t_ns: int, position, velocity=None,
     return msg
 
 
-class Outbox:
-    """Reusable outgoing messages of one node: each publish refills one preallocated message
-    (rclpy serialises during publish(), so reuse is safe) instead of building headers, stamps
-    and arrays anew every sample."""
+def clock_msg(t_ns: int) -> Clock:
+    """A new /clock message at ``t_ns``."""
+    msg = Clock()
+    _set_stamp(msg.clock, t_ns)
+    return msg
 
-    def __init__(self):
-        self._joint_states: dict[str, JointState] = {}
-        self._wrench = WrenchStamped()
-        self._clock = Clock()
-        self._command = Float64MultiArray()
 
-    def joint_state(self, key: str, names, frame_id: str = "") -> JointState:
-        msg = self._joint_states.get(key)
-        if msg is None:
-            msg = self._joint_states[key] = JointState()
-            msg.name = list(names)
-            msg.header.frame_id = frame_id
-        return msg
-
-    def clock(self, t_ns: int) -> Clock:
-        _set_stamp(self._clock.clock, t_ns)
-        return self._clock
-
-    def wrench(self, t_ns: int, w, frame_id: str) -> WrenchStamped:
-        msg = self._wrench
-        _set_stamp(msg.header.stamp, t_ns)
-        msg.header.frame_id = frame_id
-        f, tq = msg.wrench.force, msg.wrench.torque
-        f.x, f.y, f.z, tq.x, tq.y, tq.z = (float(v) for v in w)
-        return msg
-
-    def command(self, u) -> Float64MultiArray:
-        self._command.data = np.asarray(u, dtype=float).tolist()
-        return self._command
-
-    @property
-    def command_msg(self) -> Float64MultiArray:
-        """The command message as last filled."""
-        return self._command
+def wrench_msg(t_ns: int, w, frame_id: str) -> WrenchStamped:
+    """A new WrenchStamped: force and torque ``w`` (6) in ``frame_id``."""
+    msg = WrenchStamped()
+    _set_stamp(msg.header.stamp, t_ns)
+    msg.header.frame_id = frame_id
+    f, tq = msg.wrench.force, msg.wrench.torque
+    f.x, f.y, f.z, tq.x, tq.y, tq.z = (float(v) for v in w)
+    return msg

@@ -10,7 +10,7 @@ from std_msgs.msg import Float64MultiArray
 
 from robotctl_ros.nodes.controller_node import ControllerNode
 from robotctl_ros.scenario import load_scenario
-from ros_helpers import Outbox, RosHarness, joint_state_msg
+from ros_helpers import RosHarness, clock_msg, joint_state_msg
 
 NAMES = ("joint1", "joint2", "joint3")
 MS = 1_000_000
@@ -76,7 +76,7 @@ def test_bad_state_refused(rig, msg, problem):
 
 def test_stale_state_refused(rig):
     h, ctrl, pub, clock, commands = rig
-    clock.publish(Outbox().clock(10_000 * MS))
+    clock.publish(clock_msg(10_000 * MS))
     assert h.spin_until(lambda: ctrl.get_clock().now().nanoseconds == 10_000 * MS)
     pub.publish(joint_state_msg(2_000 * MS, NAMES, [0.0] * 3, [0.0] * 3))
     assert h.spin_until(lambda: ctrl.rejected == 1)

@@ -13,7 +13,7 @@ from sensor_msgs.msg import JointState
 from robotctl_ros.nodes.observer_node import ObserverNode
 from robotctl_ros.runner import simulate
 from robotctl_ros.scenario import load_scenario
-from ros_helpers import Outbox, RosHarness, joint_state_msg
+from ros_helpers import RosHarness, clock_msg, joint_state_msg
 
 NAMES = ("hub", "mode1", "mode2")
 MS = 1_000_000
@@ -110,7 +110,7 @@ def test_bad_input_is_reported_and_nothing_published(rig, msg, problem):
 
 def test_stale_input_is_refused(rig):
     h, node, pub, clock, got = rig
-    clock.publish(Outbox().clock(10_000 * MS))
+    clock.publish(clock_msg(10_000 * MS))
     assert h.spin_until(lambda: node.get_clock().now().nanoseconds == 10_000 * MS)
     pub.publish(joint_state_msg(2_000 * MS, NAMES, [0.2, 0.0, 0.0], effort=[0.0, 0.0, 0.0]))
     assert h.spin_until(lambda: node.rejected == 1)

@@ -21,7 +21,7 @@ from plant_sim.simulator import Simulator
 from robotctl_ros.nodes.controller_node import ControllerNode
 from robotctl_ros.nodes.observer_node import ObserverNode
 from robotctl_ros.scenario import load_scenario, with_overrides
-from ros_helpers import Outbox, RosHarness, joint_state_msg
+from ros_helpers import RosHarness, joint_state_msg, wrench_msg
 
 NAMES = ("joint1", "joint2", "joint3")
 MS = 1_000_000
@@ -239,12 +239,11 @@ def test_wall_clock_stamps_from_any_epoch_give_the_simulators_trajectory(
                             ctrl.pub_command.get_subscription_count() > 0 and
                             (not loop.law.needs_wrench or wrench.get_subscription_count() > 0))
         sim, ref_sim = Simulator(plant, sim_params), Simulator(scen.plant()[1], sim_params)
-        box = Outbox()
         for k in range(samples):
             stamp = EPOCH_NS + sim.t_ns
             q, dq = sim.measure()
             if loop.law.needs_wrench:
-                wrench.publish(box.wrench(stamp, plant.wrench(sim.t_ns * 1e-9, sim.x), "tool0"))
+                wrench.publish(wrench_msg(stamp, plant.wrench(sim.t_ns * 1e-9, sim.x), "tool0"))
             pub.publish(joint_state_msg(stamp, plant.joint_names, q, dq))
             assert h.spin_until(lambda k=k: len(got) == k + 1), f"no command for sample {k}"
             # the offline loop, on its own simulator, at t = k·T

@@ -91,12 +91,7 @@ class ControlCycle:
 
     def stop(self, stamp_ns: int) -> str:
         """Write the hardware's safe command; what was done, said."""
-        u = self.hw.safe_command()
-        try:
-            self.hw.write(u, stamp_ns)
-        except (ArithmeticError, ValueError, RuntimeError) as err:   # (HardwareError too)
-            return f"the safe command {u.tolist()} could not be written ({err})"
-        return f"the safe command {u.tolist()} written"
+        return self.hw.write_safe_command(stamp_ns)
 
     def warm_up(self) -> None:
         """One sample on copies of the law, the observer and (a simulator) the arm, so that
@@ -217,6 +212,7 @@ class CompiledCycle:
                            row[c["dq_est"]] if self.observer is not None else None, truth,
                            row[c["outputs"]] if plant.output_labels else None,
                            ControlOutput(row[c["u"]], desired, row[c["signals"]]), row[c["u"]])
+
 
 def telemetry_every(rate_hz: float, period_ns: int) -> int:
     """Samples between two telemetry samples: the sample rate over ``rate_hz``, rounded, ≥ 1."""

@@ -80,6 +80,17 @@ class HardwareInterface:
         """What the watchdog writes: zero effort or voltage (a real arm: brakes on)."""
         return np.zeros(len(self.joint_names))
 
+    def write_safe_command(self, t_ns: int) -> str:
+        """Write :meth:`safe_command` at ``t_ns``; what was done, said (a write that fails,
+        a :class:`HardwareError` or the arm's own error, is said, not raised: the caller is
+        already stopping or holding the arm)."""
+        u = self.safe_command()
+        try:
+            self.write(u, t_ns)
+        except (ArithmeticError, ValueError, RuntimeError) as err:   # (HardwareError too)
+            return f"the safe command {u.tolist()} could not be written ({err})"
+        return f"the safe command {u.tolist()} written"
+
 
 @dataclass(frozen=True)
 class DriverQos:

@@ -22,6 +22,7 @@ each install's copy by its absolute path, and compile everything again for each)
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 import sys
@@ -58,6 +59,13 @@ def as_f64(a) -> np.ndarray:
     return np.ascontiguousarray(a, dtype=float)
 
 
+@functools.cache
+def _content_hash(path: str, mtime_ns: int, size: int) -> str:
+    """The file's sha256, read once per version of it (numba asks per function, at each load
+    and save)."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
 class PackageCacheLocator(caching._CacheLocator):
     """numba's cache locator for this package's kernels and the generated loops: their entries
     live in ``CACHE_DIR/<folder in the package>``, stamped by the file's content."""
@@ -71,7 +79,8 @@ class PackageCacheLocator(caching._CacheLocator):
         return self._cache_path
 
     def get_source_stamp(self) -> str:
-        return hashlib.sha256(Path(self._py_file).read_bytes()).hexdigest()
+        st = os.stat(self._py_file)
+        return _content_hash(self._py_file, st.st_mtime_ns, st.st_size)
 
     def get_disambiguator(self) -> str:
         return str(self._lineno)

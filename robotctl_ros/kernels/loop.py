@@ -102,7 +102,7 @@ z[:] = zn
 #: the observer's lines of the sample (``{OBSERVE}``), where the scenario has one
 OBSERVE = '''
 if k > 0:
-    observer_advance(period_ns * 1e-9, x1_prev, qm, eff[0], po, xh, work_obs)
+    observer_advance(period, x1_prev, qm, eff[0], po, xh, work_obs)
 x1_prev[:] = qm
 for i in range(n):
     dqe[i] = xh[n + i]

@@ -85,9 +85,7 @@ class DriverNode(Node):
         t_ns = self.wall.now().nanoseconds
         why = self.guard.update(lateness_ns) if lateness_ns is not None else ""
         if why:       # sustained misses: the safe command, and the driver stops (exit 1)
-            u = self.hw.safe_command()
-            self.hw.write(u, t_ns)
-            self._stop(f"{why}; the safe command {u.tolist()} written")
+            self._stop(f"{why}; {self.hw.write_safe_command(t_ns)}")
             return
         self._watchdog(t_ns)
         try:
@@ -136,11 +134,9 @@ class DriverNode(Node):
         if silent_s > self.params.command_timeout_s:
             self._tripped = True
             self.watchdog_trips += 1
-            u = self.hw.safe_command()
-            self.hw.write(u, t_ns)
             self.get_logger().error(f"{self.command_topic}: no valid command for "
-                                    f"{silent_s:.3f} s > command_timeout_s; safe command "
-                                    f"{u.tolist()} written")
+                                    f"{silent_s:.3f} s > command_timeout_s; "
+                                    f"{self.hw.write_safe_command(t_ns)}")
 
 
 def main(args=None) -> None:
