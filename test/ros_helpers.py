@@ -14,6 +14,11 @@ from sensor_msgs.msg import JointState
 
 from robotctl_ros.nodes.spin import make_executor
 
+# The plant's overload guard off, for tests whose one thread spins the plant beside other nodes
+# (a node's construction stalls the plant's ticks; the guard has its own tests).
+NO_OVERLOAD_GUARD = ("-p", "plant_sim:realtime.max_consecutive_misses:=0",
+                     "-p", "plant_sim:realtime.max_miss_share:=1.0")
+
 
 class RosHarness:
     """A private rclpy Context and executor; nodes added with :meth:`add` are torn down."""

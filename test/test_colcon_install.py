@@ -19,7 +19,7 @@ from std_msgs.msg import Float64MultiArray
 from conftest import REPO
 from robotctl_ros.bag.reader import read_topics
 from robotctl_ros.control import LAWS
-from ros_helpers import RosHarness
+from ros_helpers import NO_OVERLOAD_GUARD, RosHarness
 
 pytestmark = pytest.mark.slow
 
@@ -185,7 +185,7 @@ def test_watchdog_when_the_controller_process_is_killed_and_restarted(install):
     realtime = ("-p", "plant_sim:mode:=realtime", "-p", "plant_sim:period_s:=0.005",
                 "-p", "use_sim_time:=false",
                 "-p", "controller:period_s:=0.005", "-p", "controller:state_timeout_s:=5.0",
-                "-p", "plant_sim:command_timeout_s:=0.1")
+                "-p", "plant_sim:command_timeout_s:=0.1", *NO_OVERLOAD_GUARD)
     h = RosHarness()
     listener = h.add(Node("listener", context=h.context))
     efforts: list[tuple[float, list[float]]] = []

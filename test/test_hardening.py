@@ -29,7 +29,7 @@ from robotctl_ros.nodes.controller_node import ControllerNode
 from robotctl_ros.paramfile import load_params_file
 from robotctl_ros.params import ParameterError
 from robotctl_ros.scenario import load_scenario, validate
-from ros_helpers import RosHarness
+from ros_helpers import NO_OVERLOAD_GUARD, RosHarness
 
 SCARA = CONFIG / "scara_rbfnn_fsmc.yaml"
 NAMES = ("joint1", "joint2", "joint3")
@@ -234,7 +234,7 @@ def test_a_flood_and_a_second_publisher_are_counted_and_refused(scenario_file):
     h = RosHarness(["--ros-args", "--params-file", str(scenario_file("scara_smc")),
                     "-p", "plant_sim:mode:=realtime", "-p", "plant_sim:period_s:=0.01",
                     "-p", "use_sim_time:=false",
-                    "-p", "controller:period_s:=0.01"])
+                    "-p", "controller:period_s:=0.01", *NO_OVERLOAD_GUARD])
     try:
         plant = h.add(PlantNode(context=h.context))
         rogue = [h.add(Node(f"rogue{i}", context=h.context)).create_publisher(

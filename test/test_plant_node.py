@@ -11,7 +11,7 @@ from std_msgs.msg import Float64MultiArray
 
 from plant_sim.node import PlantNode
 from robotctl_ros.nodes.conversions import stamp_ns
-from ros_helpers import RosHarness
+from ros_helpers import NO_OVERLOAD_GUARD, RosHarness
 
 
 @pytest.fixture
@@ -97,7 +97,8 @@ def test_realtime_mode_holds_the_latest_command(scenario_file):
     h = RosHarness(["--ros-args", "--params-file", str(scenario_file("scara_rbfnn_fsmc")),
                     "-p", "plant_sim:mode:=realtime", "-p", "plant_sim:period_s:=0.01",
                     "-p", "use_sim_time:=false",
-                    "-p", "controller:period_s:=0.01", "-p", "plant_sim:duration_s:=0.5"])
+                    "-p", "controller:period_s:=0.01", "-p", "plant_sim:duration_s:=0.5",
+                    *NO_OVERLOAD_GUARD])
     try:
         plant = h.add(PlantNode(context=h.context))
         fake = h.add(Node("observer", context=h.context))
@@ -128,7 +129,8 @@ def test_realtime_watchdog_applies_the_safe_command_and_releases_it(scenario_fil
             "-p", "plant_sim:mode:=realtime", "-p", "plant_sim:period_s:=0.005",
             "-p", "use_sim_time:=false",
             "-p", "controller:period_s:=0.005", "-p", "controller:state_timeout_s:=5.0",
-            "-p", "plant_sim:command_timeout_s:=0.1", "-p", f"plant_sim:safe_command:={safe}"]
+            "-p", "plant_sim:command_timeout_s:=0.1", "-p", f"plant_sim:safe_command:={safe}",
+            *NO_OVERLOAD_GUARD]
     world = RosHarness(args)
     plant = world.add(PlantNode(context=world.context))
     brains: list[RosHarness] = []
