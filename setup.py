@@ -5,6 +5,60 @@ from setuptools import find_packages, setup
 
 PACKAGE = "robotctl_ros"
 
+#: the classes this package declares in each role's entry-point group ``robotctl_ros.<role>``
+#: (robotctl_ros.registry): a scenario's ``kind`` names one; a user's own package declares its
+#: classes in the same groups (docs/extending.md). Every law also gets its executable
+#: (``ros2 run robotctl_ros <law>``: the generic controller node dedicated to that law).
+PLUGINS = {
+    "laws": {
+        "rbfnn_fuzzy_smc": "robotctl_ros.control.rbfnn_fuzzy_smc:RbfnnFuzzySmc",
+        "smc": "robotctl_ros.control.smc:SignSmc",
+        "ismc": "robotctl_ros.control.ismc:Ismc",
+        "afismc": "robotctl_ros.control.ismc:Afismc",
+        "absmc_qf": "robotctl_ros.control.absmc:AbsmcQf",
+        "absmc_blf": "robotctl_ros.control.absmc:AbsmcBlf",
+        "pd": "robotctl_ros.control.pd:Pd",
+        "fs_impedance": "robotctl_ros.control.fs_impedance:FsImpedance",
+        "voltage_impedance": "robotctl_ros.control.voltage_impedance:VoltageImpedance",
+        "flexible_impedance": "robotctl_ros.control.flexible_impedance:FlexibleImpedance",
+        "rigid_impedance": "robotctl_ros.control.flexible_impedance:RigidImpedance",
+    },
+    "plants": {
+        "scara": "plant_sim.plants.rigid:ScaraPlant",
+        "planar3": "plant_sim.plants.rigid:Planar3Plant",
+        "flexible_link": "plant_sim.plants.flexible:FlexibleLinkPlant",
+        "puma560_pmdc": "plant_sim.plants.puma:PumaPmdcPlant",
+        "two_link_flexible": "plant_sim.plants.two_link_flexible:TwoLinkFlexiblePlant",
+    },
+    "references": {
+        "sinusoid": "robotctl_ros.reference.sinusoid:Sinusoid",
+        "planar_circle": "robotctl_ros.reference.planar_circle:PlanarCircle",
+        "task_circle": "robotctl_ros.reference.task_circle:TaskCircle",
+        "task_line": "robotctl_ros.reference.task_line:TaskLine",
+    },
+    "models": {
+        "scara": "robotctl_ros.models.scara:ScaraModel",
+        "planar3": "robotctl_ros.models.planar3:Planar3Model",
+        "puma560": "robotctl_ros.models.puma560:Puma560Model",
+        "two_link_flexible": "robotctl_ros.models.two_link_flexible:TwoLinkFlexibleModel",
+    },
+    "observers": {
+        "flexible_link": "robotctl_ros.observers.flexible_link:FlexibleLinkObserver",
+    },
+}
+
+EXECUTABLES = [
+    "plant_sim = robotctl_ros.nodes.plant_node:main",
+    "controller = robotctl_ros.nodes.executables:controller",
+    "flexible_observer = robotctl_ros.nodes.observer_node:main",
+    "example_driver = robotctl_ros.nodes.driver_node:main",
+    "control_loop = robotctl_ros.nodes.loop_node:main",
+    "live_view = robotctl_ros.nodes.live_node:main",
+    "recorder = robotctl_ros.nodes.executables:recorder",
+    "robotctl = robotctl_ros.cli:main",
+] + [f"{law} = robotctl_ros.nodes.executables:{law}" for law in PLUGINS["laws"]]
+
+
 setup(
     name=PACKAGE,
     version="0.1.0",
@@ -29,25 +83,8 @@ setup(
     license="Apache-2.0",
     python_requires=">=3.11",
     entry_points={
-        "console_scripts": [
-            "plant_sim = plant_sim.node:main",
-            "rbfnn_fuzzy_smc = robotctl_ros.nodes.executables:rbfnn_fuzzy_smc",
-            "smc = robotctl_ros.nodes.executables:smc",
-            "ismc = robotctl_ros.nodes.executables:ismc",
-            "afismc = robotctl_ros.nodes.executables:afismc",
-            "absmc_qf = robotctl_ros.nodes.executables:absmc_qf",
-            "absmc_blf = robotctl_ros.nodes.executables:absmc_blf",
-            "pd = robotctl_ros.nodes.executables:pd",
-            "fs_impedance = robotctl_ros.nodes.executables:fs_impedance",
-            "voltage_impedance = robotctl_ros.nodes.executables:voltage_impedance",
-            "flexible_impedance = robotctl_ros.nodes.executables:flexible_impedance",
-            "rigid_impedance = robotctl_ros.nodes.executables:rigid_impedance",
-            "flexible_observer = robotctl_ros.nodes.observer_node:main",
-            "example_driver = robotctl_ros.nodes.driver_node:main",
-            "control_loop = robotctl_ros.nodes.loop_node:main",
-            "live_view = robotctl_ros.nodes.live_node:main",
-            "recorder = robotctl_ros.nodes.executables:recorder",
-            "robotctl = robotctl_ros.cli:main",
-        ],
+        "console_scripts": EXECUTABLES,
+        **{f"{PACKAGE}.{role}": [f"{name} = {target}" for name, target in classes.items()]
+           for role, classes in PLUGINS.items()},
     },
 )

@@ -1,5 +1,5 @@
 # Single-link flexible arm (seed 002) under the PD baseline (kp = 35, kv = 25), rates from the simulator (true rates).
-# Values: ../shared/models/flexible_arms.md part A (A.1.2 RECOVERED, L DERIVED; gains
+# Values: docs/models/flexible_arms.md part A (A.1.2 RECOVERED, L DERIVED; gains
 # A.3.9 PROPOSED there). The same file serves ros2 run, robotctl and tests.
 # ros2 run: remap the controller's input: --ros-args -r joint_states:=ground_truth/joint_states
 /**:
@@ -47,4 +47,4 @@ robotctl:
     duration_s: 10.0
     controller_input: ground_truth/joint_states
     reach_band: [0.01]                 # rad (and kg^½·m)
-    window_start_s: 2.0                # models file A.4: metrics after transients use t >= 2 s
+    window_start_s: 2.0                # docs/models/flexible_arms.md A.4: metrics after transients use t >= 2 s

@@ -1,5 +1,5 @@
 # 3-DOF planar arm (seed 001) under adaptive fuzzy integral sliding-mode control, nominal plant.
-# Values: ../shared/models/scara_and_planar.md, part B (B.1 Table 3.2 RECOVERED; reference,
+# Values: docs/models/scara_and_planar.md, part B (B.1 Table 3.2 RECOVERED; reference,
 # gains and the perturbation PROPOSED there). The same file serves ros2 run, robotctl and tests.
 /**:
   ros__parameters:
@@ -58,7 +58,7 @@ controller:
       gain_output_centres: [0.0, 0.25, 0.5, 0.75, 1.0]
       gain_output_half_width: 0.25
       # the 25 printed rules, rows ė = NB..PB, columns e = NB..PB (0=Z 1=PS 2=PM 3=P 4=PB);
-      # rule 2 and rules 9, 10 corrected by position (models file B.3 item 9)
+      # rule 2 and rules 9, 10 corrected by position (docs/models/scara_and_planar.md B.3 item 9)
       kp_rules: [0, 0, 0, 1, 2,
                  0, 1, 1, 1, 2,
                  0, 1, 2, 3, 4,

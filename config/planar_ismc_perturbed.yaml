@@ -1,5 +1,5 @@
 # 3-DOF planar arm (seed 001) under fixed-gain integral sliding-mode control (ISMC), perturbed plant.
-# Values: ../shared/models/scara_and_planar.md, part B (B.1 Table 3.2 RECOVERED; reference,
+# Values: docs/models/scara_and_planar.md, part B (B.1 Table 3.2 RECOVERED; reference,
 # gains and the perturbation PROPOSED there). The same file serves ros2 run, robotctl and tests.
 /**:
   ros__parameters:

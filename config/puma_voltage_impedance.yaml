@@ -1,5 +1,5 @@
 # PUMA 560 with PMDC motors against a stiff wall (seed 003) under the voltage-based impedance control of its reference [1].
-# Values: ../shared/models/puma_pmdc.md (kinematics and inertias PUBLIC, wall and gains
+# Values: docs/models/puma_pmdc.md (kinematics and inertias PUBLIC, wall and gains
 # RECOVERED, motors and adaptation PROPOSED there). The same file serves ros2 run, robotctl
 # and tests.
 /**:
@@ -24,14 +24,14 @@ plant_sim:
         inertia: [0.0, 0.35, 0.0,  0.13, 0.524, 0.539,  0.066, 0.086, 0.0125,
                   1.8e-3, 1.3e-3, 1.8e-3,  0.3e-3, 0.4e-3, 0.3e-3,  0.15e-3, 0.15e-3, 0.04e-3]
         g: 9.81
-      motors:                          # PROPOSED set S2 of the models file (1.4): [38] not recovered
+      motors:                          # PROPOSED set S2 of the docs/models/puma_pmdc.md (1.4): [38] not recovered
         R: [1.26, 1.26, 1.26, 1.26, 1.26, 1.26]                 # Ω
         L: [0.001, 0.001, 0.001, 0.001, 0.001, 0.001]           # H
         K_b: [0.26, 0.26, 0.26, 0.26, 0.26, 0.26]               # V·s/rad
         K_m: [0.26, 0.26, 0.26, 0.26, 0.26, 0.26]               # N·m/A
         J_m: [2.0e-4, 2.0e-4, 2.0e-4, 2.0e-4, 2.0e-4, 2.0e-4]   # kg·m²
         B_m: [1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3]   # N·m·s/rad
-        r: [0.02, 0.02, 0.02, 0.02, 0.02, 0.02]                 # 50:1 (feasibility, models file 1.4)
+        r: [0.02, 0.02, 0.02, 0.02, 0.02, 0.02]                 # 50:1 (feasibility, docs/models/puma_pmdc.md 1.4)
         v_max: 60.0                                             # V (seed 003)
       wall:                            # seed 003: x = 0.55 m, 5000 N/m
         x_e: 0.55
@@ -57,7 +57,7 @@ controller:
       g: 9.81
     reference:                         # seed 003: 0.2 m circle from x_d(0) = [0.4, -0.2, 0.4, π/2, π/4, 0]
       kind: task_circle
-      centre: [0.4, 0.0, 0.4]          # m (models file 2: the only centre that fits the figures)
+      centre: [0.4, 0.0, 0.4]          # m (docs/models/puma_pmdc.md 2: the only centre that fits the figures)
       radius: 0.2
       omega: 3.141592653589793         # rad/s (PROPOSED: contact at 0.27 s)
       orientation: [1.5707963267948966, 0.7853981633974483, 0.0]
@@ -72,7 +72,7 @@ controller:
         K_m: [0.26, 0.26, 0.26, 0.26, 0.26, 0.26]               # N·m/A
         J_m: [2.0e-4, 2.0e-4, 2.0e-4, 2.0e-4, 2.0e-4, 2.0e-4]   # kg·m²
         B_m: [1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3]   # N·m·s/rad
-        r: [0.02, 0.02, 0.02, 0.02, 0.02, 0.02]                 # 50:1 (feasibility, models file 1.4)
+        r: [0.02, 0.02, 0.02, 0.02, 0.02, 0.02]                 # 50:1 (feasibility, docs/models/puma_pmdc.md 1.4)
         v_max: 60.0                                             # V (seed 003)
 
 robotctl:

@@ -1,6 +1,6 @@
 # SCARA arm (seed 000 part a) under RBFNN-based fuzzy sliding-mode control.
 # One file for `ros2 run robotctl_ros <exe> --ros-args --params-file`, `robotctl run|simulate`
-# and the tests. Values tagged PROPOSED/RECONSTRUCTED come from ../shared/models/
+# and the tests. Values tagged PROPOSED/RECONSTRUCTED come from docs/models/
 # scara_and_planar.md (sections A.1-A.3); units are in `robotctl params` and the README.
 /**:
   ros__parameters:

@@ -1,7 +1,7 @@
 # SCARA arm (seed 000 part a) under conventional sign-switching SMC,
 # the chattering baseline of claims A-C2 and A-C6 (same plant, reference and lambda).
 # One file for `ros2 run robotctl_ros <exe> --ros-args --params-file`, `robotctl run|simulate`
-# and the tests. Values tagged PROPOSED/RECONSTRUCTED come from ../shared/models/
+# and the tests. Values tagged PROPOSED/RECONSTRUCTED come from docs/models/
 # scara_and_planar.md (sections A.1-A.3); units are in `robotctl params` and the README.
 /**:
   ros__parameters:
@@ -43,7 +43,7 @@ controller:
     law:
       kind: smc
       lam: [2.5, 3.0, 14.0]          # 1/s, same surface as the RBFNN-FSMC scenario
-      k: [60.0, 40.0, 100.0]         # K = K_max of the fuzzy gain (models file A-C2)
+      k: [60.0, 40.0, 100.0]         # K = K_max of the fuzzy gain (docs/models/scara_and_planar.md A-C2)
 
 robotctl:
   ros__parameters:

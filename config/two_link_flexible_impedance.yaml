@@ -1,6 +1,6 @@
 # Two-link flexible arm (seed 000 b) under impedance control by tracking an impedance
 # trajectory on the manifold Ω1 ∩ Ω2 (end-effector tracking + link vibration).
-# Values: ../shared/models/flexible_arms.md part B: plant B.1.2 (PUBLIC, De Luca-Siciliano),
+# Values: docs/models/flexible_arms.md part B: plant B.1.2 (PUBLIC, De Luca-Siciliano),
 # scenario B.2.3 and gains B.3.5 (PROPOSED there; tuned here, see README). τ2 = lqr is this
 # project's reading of the indirect compensation (33); tau2: scalar is the literal identity.
 # The same file serves ros2 run, robotctl and tests. The rigid-model baseline:

@@ -1,7 +1,7 @@
 # Two-link flexible arm (seed 000 b) under the RIGID-MODEL baseline of impedance control by
 # tracking an impedance trajectory: the same law with e ≡ 0 (joint encoders and the rigid
 # model only; the links' flexure is ignored). Compare: two_link_flexible_impedance.yaml.
-# Values: ../shared/models/flexible_arms.md part B: plant B.1.2 (PUBLIC, De Luca-Siciliano),
+# Values: docs/models/flexible_arms.md part B: plant B.1.2 (PUBLIC, De Luca-Siciliano),
 # scenario B.2.3 and gains B.3.5 (PROPOSED there; tuned here, see README). The same file serves
 # ros2 run, robotctl and tests. 
 /**:

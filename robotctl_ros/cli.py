@@ -29,9 +29,10 @@ from robotctl_ros.analysis.report import write_comparison, write_report
 from robotctl_ros.bag.recover import recover
 from robotctl_ros.bag.writer import BagError
 from robotctl_ros.control.base import ControlLawError
-from robotctl_ros.launch import ProcessRunError, RunFailed, RunInterrupted, RunTimeout
-from robotctl_ros.params import ParameterError, describe
+from robotctl_ros.launch import ProcessRunError, RunInterrupted
+from robotctl_ros.params import ParameterError
 from robotctl_ros.rundir import INPROCESS, MODES, record_run
+from robotctl_ros.runner import RunFailed, RunTimeout
 
 
 def _progress(done: int, total: int) -> None:
@@ -83,6 +84,11 @@ def _run_one(path: Path, out: Path, duration: float | None, ros: bool,
     mode = MODES[mode if ros else "offline"]
     print(f"{mode} run of {path} ({metrics['law']}): {metrics['duration_s']:.3f} s "
           f"simulated in {wall:.2f} s wall (real-time factor {metrics['duration_s'] / wall:.1f})")
+    if not ros:
+        from robotctl_ros.compiled import unsupported
+        from robotctl_ros.scenario import load_scenario
+        why = unsupported(load_scenario(str(path)))
+        print("  the closed loop " + ("compiled" if why is None else f"per sample: {why}"))
     print(_summary(metrics))
     print(f"run directory {out}: bag/, scenario.yaml, metrics.json, {report.name}, figures")
 
@@ -151,26 +157,9 @@ def _recover(args) -> int:
     return 0
 
 
-def _fmt(value) -> str:
-    if isinstance(value, tuple):
-        value = [round(v, 6) if isinstance(v, float) else v for v in value]
-    return "required" if repr(value) == "required" else f"`{value}`"
-
-
 def _params(args) -> int:
-    from plant_sim.plants import PLANTS
-    from robotctl_ros.control import LAWS
-    from robotctl_ros.reference import REFERENCES
-    regs = {"plant": PLANTS, "law": LAWS, "reference": REFERENCES}
-    for section, reg in regs.items():
-        for kind in reg.names():
-            if args.kinds and kind not in args.kinds:
-                continue
-            print(f"\n### `{section}.kind: {kind}`\n\n| parameter | default | checks | "
-                  "description |\n| --- | --- | --- | --- |")
-            for info in describe(reg.get(kind).Params, f"{section}."):
-                print(f"| `{info.name}` | {_fmt(info.default)} | {info.constraints} | "
-                      f"{info.description} |")
+    from robotctl_ros.paramdoc import reference
+    print(reference(args.kinds), end="")
     return 0
 
 
@@ -235,7 +224,7 @@ def main(argv=None) -> int:
     r = bag_sub.add_parser("recover", help="rebuild a bag whose recorder was killed")
     r.add_argument("bag", help="the bag directory")
     r.add_argument("--out", default=None, help="new bag (default: <bag>.recovered)")
-    p = sub.add_parser("params", help="print the parameter tables of plants, laws, references")
+    p = sub.add_parser("params", help="print the parameter reference (docs/parameters.md)")
     p.add_argument("kinds", nargs="*", help="only these kinds")
     args = parser.parse_args(argv)
     try:

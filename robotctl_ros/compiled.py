@@ -25,7 +25,6 @@ from robotctl_ros.bag import cdr
 from robotctl_ros.bag.offline import OfflineBag
 from robotctl_ros.bag.writer import BagWriter
 from robotctl_ros.control.base import ControlLawError, Measured
-from robotctl_ros.kernels.flexible import observer_advance
 from robotctl_ros.kernels.loop import COLUMNS
 from robotctl_ros.record import RunRecord
 from robotctl_ros.reference import Desired
@@ -53,6 +52,8 @@ def unsupported(scenario: Scenario) -> str | None:
         return why
     if loop.reference.sample_kernel is None:
         return f"reference '{loop.reference.kind}' has no compiled sample"
+    if observer is not None and observer.advance_kernel is None:
+        return f"observer '{observer.kind}' has no compiled step"
     if observer is not None and observer.joint_names != plant.joint_names:
         return "an observer of other joints than the plant's"
     if any(getattr(sim.faults, key) for key in REALTIME_ONLY):
@@ -111,14 +112,15 @@ class CompiledLoop:
         self.loop = scenario.controller()
         self.observer = scenario.observer()
         law, ref, plant = self.loop.law, self.loop.reference, self.plant
-        tag = f"{plant.kind}_{law.kind}_{ref.kind}" + ("_observer" if self.observer else "")
+        tag = f"{plant.kind}_{law.kind}_{ref.kind}" + (f"_{self.observer.kind}"
+                                                       if self.observer else "")
         self.module = loop_module(tag, type(plant).derivative_kernel,
                                   type(plant).sensors_kernel,
                                   type(plant).outputs_kernel if plant.output_labels else None,
                                   type(plant).truth_kernel if plant.truth_labels else None,
                                   plant.work_size, type(law).step_kernel, law.work_size,
                                   type(ref).sample_kernel,
-                                  observer_advance if self.observer is not None else None)
+                                  type(self.observer).advance_kernel if self.observer else None)
         self.period_ns = period_ns(self.sim_params.period_s)
         self.input_kind = INPUTS[scenario.run.controller_input]
         n = plant.n

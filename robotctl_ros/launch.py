@@ -29,14 +29,6 @@ class ProcessRunError(RuntimeError):
     """A node process crashed, hung or did not finish in time."""
 
 
-class RunTimeout(RuntimeError):
-    """A lockstep run did not complete within its wall-clock deadline."""
-
-
-class RunFailed(RuntimeError):
-    """A lockstep run stopped on an error (the plant's state diverged)."""
-
-
 class RunInterrupted(RuntimeError):
     """SIGINT or SIGTERM reached the launcher; the nodes were stopped."""
 

@@ -50,17 +50,20 @@ REQUIRED: Any = _Required()
 def spec(default: Any, doc: str, *, unit: str = "", low: float | None = None,
          high: float | None = None, strict_low: bool = False, size: int | None = None,
          min_size: int = 0, choices: tuple[str, ...] | None = None,
-         unique: bool = False) -> Any:
+         unique: bool = False, per: str | None = None) -> Any:
     """A schema field: default, description, unit and the checks applied to its value.
 
     ``default`` may be :data:`REQUIRED`: the value must then come from the params file (the
-    values a paper specifies or the models file proposes are never defaults in code).
+    values a paper specifies or the reconstruction proposes are never defaults in code).
     ``low``/``high`` bound every element (``strict_low`` makes ``low`` exclusive); ``size`` fixes
     the length of a tuple field, ``min_size`` bounds it from below (every list holds at most
     :data:`MAX_LIST` values); ``unique`` refuses repeated entries; ``choices`` restricts a str.
+    ``per`` declares a tuple with one value per ``per`` ("joint", "coordinate", ...), whose
+    count only the class that uses the schema knows: it checks them all with
+    :func:`require_sizes`.
     """
     meta = dict(doc=doc, unit=unit, low=low, high=high, strict_low=strict_low, size=size,
-                min_size=min_size, choices=choices, unique=unique)
+                min_size=min_size, choices=choices, unique=unique, per=per)
     if isinstance(default, type) and dataclasses.is_dataclass(default):
         return dataclasses.field(default_factory=default, metadata=meta)
     return dataclasses.field(default=default, metadata=meta)
@@ -237,6 +240,15 @@ def require_size(key: str, values: tuple, n: int, what: str) -> None:
     """Raise a :class:`ParameterError` unless ``values`` has ``n`` entries (one per ``what``)."""
     if len(values) != n:
         raise ParameterError(key, f"expected {n} values (one per {what}), got {len(values)}")
+
+
+def require_sizes(params: Any, counts: Mapping[str, int], section: str) -> None:
+    """Every field of ``params`` declared ``per=`` one of ``counts`` has that many values, else a
+    :class:`ParameterError` naming ``<section>.<field>``."""
+    for f in dataclasses.fields(params):
+        per = f.metadata.get("per")
+        if per is not None and per in counts:
+            require_size(f"{section}.{f.name}", getattr(params, f.name), counts[per], per)
 
 
 def check_rule_table(key: str, rules: tuple[int, ...], entries: int, per: str,

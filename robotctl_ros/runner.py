@@ -18,6 +18,14 @@ from robotctl_ros.visual.markers import RobotScene
 FLUSH_EVERY = 256
 
 
+class RunTimeout(RuntimeError):
+    """A lockstep run did not complete within its wall-clock deadline."""
+
+
+class RunFailed(RuntimeError):
+    """A lockstep run stopped on an error (the plant's state diverged)."""
+
+
 def simulate(scenario: Scenario, duration_s: float | None = None,
              progress: Callable[[int, int], None] | None = None,
              bag: BagWriter | None = None, per_sample: bool = False) -> RunRecord:
@@ -68,7 +76,7 @@ def simulate(scenario: Scenario, duration_s: float | None = None,
             sink.plant_sample(sim.t_ns, plant, sim.x, sim.u_applied, q, dq)
         _, q_true, dq_true = plant.ground_truth(sim.x)
         effort = (plant.measured_effort(sim.x, sim.u_applied)
-                  if observer is not None or law.needs_effort else None)
+                  if observer is not None or "effort" in law.reads else None)
         if observer is not None:
             x_hat = observer.step(sim.t_ns, q[obs_idx], effort[obs_idx[0]])
             dq_obs = x_hat[observer.n:]
@@ -80,7 +88,8 @@ def simulate(scenario: Scenario, duration_s: float | None = None,
             q, dq = q_true[:plant.n], dq_true[:plant.n]
         elif source == "observer/joint_states":
             dq = dq_est
-        out = loop.step(t, q, dq, effort, plant.wrench(t, sim.x) if law.needs_wrench else None)
+        wrench = plant.wrench(t, sim.x) if "wrench" in law.reads else None
+        out = loop.step(t, q, dq, effort, wrench)
         u = check_command(out.u, plant.joint_names, topic, plant.actuated)
         if sink is not None:
             sink.controller_sample(sim.t_ns, loop.reference_names, loop.signal_labels, out)

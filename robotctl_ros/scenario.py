@@ -23,7 +23,7 @@ from robotctl_ros.bag.contract import CONTRACT_TOPICS, CONTROLLER_INPUTS
 from robotctl_ros.bag.recording import RecorderParams
 from robotctl_ros.control.loop import ControlLoop, parse_controller_node
 from robotctl_ros.hardware.cycle import LoopNodeParams
-from robotctl_ros.observers.flexible_link import FlexibleLinkObserver, parse_observer_node
+from robotctl_ros.observers import Observer, parse_observer_node
 from robotctl_ros.paramfile import load_params_file
 from robotctl_ros.params import ParameterError, build, reject_unknown, spec
 
@@ -70,10 +70,10 @@ class Scenario:
         return parse_controller_node(self.nodes[CONTROLLER_NODE], CONTROLLER_NODE,
                                      ignore=ROS_BUILTIN)
 
-    def observer(self) -> FlexibleLinkObserver | None:
+    def observer(self) -> Observer | None:
         if OBSERVER_NODE not in self.nodes:
             return None
-        return parse_observer_node(self.nodes[OBSERVER_NODE], OBSERVER_NODE, ROS_BUILTIN)
+        return parse_observer_node(self.nodes[OBSERVER_NODE], OBSERVER_NODE, ROS_BUILTIN)[1]
 
     def samples(self, duration_s: float | None = None) -> int:
         """Samples of a run of ``duration_s`` (default: the scenario's), or a ParameterError
@@ -204,6 +204,9 @@ def validate(path: Path, nodes: dict[str, dict[str, Any]]) -> Scenario:
     if loop.law.output != plant.input_kind:
         raise ParameterError(f"{CONTROLLER_NODE}.law.kind", f"'{loop.law.kind}' commands "
                              f"{loop.law.output}, the plant takes {plant.input_kind}")
+    if "wrench" in loop.law.reads and not plant.wrench_sensor:
+        raise ParameterError(f"{CONTROLLER_NODE}.law.kind", f"'{loop.law.kind}' reads the "
+                             f"wrench; plant '{plant.kind}' measures no external force")
     if len(run.reach_band) not in (1, len(loop.joint_names)):
         raise ParameterError(f"{RUN_NODE}.reach_band", f"give 1 or {len(loop.joint_names)} "
                              f"values, got {len(run.reach_band)}")
@@ -213,7 +216,7 @@ def validate(path: Path, nodes: dict[str, dict[str, Any]]) -> Scenario:
 def _check_telemetry(sim: SimulatorParams, loop: ControlLoop, run: RunParams) -> None:
     """In realtime the controller's inputs are published every sample."""
     t = sim.telemetry
-    if loop.law.needs_wrench and t.wrench_every != 1:
+    if "wrench" in loop.law.reads and t.wrench_every != 1:
         raise ParameterError(f"{PLANT_NODE}.telemetry.wrench_every", f"{t.wrench_every}, but "
                              f"law '{loop.law.kind}' reads the wrench every sample: set 1")
     if run.controller_input == "ground_truth/joint_states" and t.truth_every != 1:
@@ -250,10 +253,8 @@ def _check_wiring(scenario: Scenario, plant: Plant, loop: ControlLoop) -> None:
         if source == "observer/joint_states" and unseen:
             raise ParameterError(f"{OBSERVER_NODE}.joint_names", f"the controller reads "
                                  f"{unseen} from the observer, which does not estimate them")
-    check = getattr(loop.law, "check_initial_error", None)
-    if check is not None:
-        q0, _ = plant.measure(x0)
-        try:
-            check(q0 - loop.reference.sample(0.0).q)
-        except ParameterError as err:
-            raise err.under(f"{CONTROLLER_NODE}.") from None
+    q0, _ = plant.measure(x0)
+    try:
+        loop.law.check_start(q0, loop.reference.sample(0.0))
+    except ParameterError as err:
+        raise err.under(f"{CONTROLLER_NODE}.") from None

@@ -146,15 +146,19 @@ def test_pip_builds_a_wheel_with_every_executable_and_the_configs(tmp_path):
     ament resource / configs as data files."""
     import zipfile
     src = tmp_path / "src"  # setuptools builds in-tree: build a copy, leave the repo clean
-    shutil.copytree(REPO, src, ignore=shutil.ignore_patterns(".venv", ".git", "runs", "build",
-                                                             "*.egg-info", "__pycache__"))
+    skip = shutil.ignore_patterns("__pycache__", "*.egg-info")   # (the copy: what setup.py
+    for part in ("robotctl_ros", "plant_sim", "config", "resource"):  # reads, no venvs)
+        shutil.copytree(REPO / part, src / part, ignore=skip)
+    for name in ("setup.py", "setup.cfg", "package.xml"):
+        shutil.copy2(REPO / name, src / name)
     proc = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps",
                            "--no-build-isolation", "-q", "-w", str(tmp_path), str(src)],
                           capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     (wheel,) = tmp_path.glob("robotctl_ros-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
-    assert "robotctl_ros/cli.py" in names and "plant_sim/node.py" in names
+    assert "robotctl_ros/cli.py" in names and "robotctl_ros/nodes/plant_node.py" in names
+    assert "plant_sim/plants/base.py" in names
     entry_points = zipfile.ZipFile(wheel).read(next(n for n in names if
                                                    n.endswith("entry_points.txt"))).decode()
     for exe in NODE_EXECUTABLES + ("robotctl",):

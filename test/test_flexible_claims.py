@@ -1,7 +1,8 @@
-"""Seed 002's claims (models file A.4) on the flexible link, offline, 10 s at 10 kHz, rates
+"""Seed 002's claims (docs/models/flexible_arms.md A.4) on the flexible link, offline, 10 s at 10
+kHz, rates
 from the observer as in the paper (eq. 42), and the comparisons the issue asks for.
 
-Thresholds are the models file's criteria (C1-C14); the reference figures its continuous-time
+Thresholds are the reconstruction's criteria (C1-C14); the reference figures its continuous-time
 simulation reached (A.5.3) are met or beaten where they are targets, and the claims our
 reconstruction does not support (C11 for QF, C5 for long runs, the BLF guarantee for a
 small gain) are asserted as they come out, not tuned away. `pytest -s` prints the table the
@@ -37,7 +38,7 @@ def all_runs():
     {(law, 'observer' | 'true' | 'L=1.0'): (scenario, record)} and {('drift', σ): ...}."""
     scenarios = {(law, rates): _load(f"flexible_{law}{suffix}") for law in LAWS
                  for rates, suffix in (("observer", "_observer"), ("true", ""))}
-    for law in LAWS:  # the models file's reference length, L = 1.0 m, in plant and observer
+    for law in LAWS:  # the reconstruction's reference length, L = 1.0 m, in plant and observer
         scen = with_overrides(scenarios[law, "observer"], "plant_sim", {"plant.model.L": 1.0})
         scenarios[law, "L=1.0"] = with_overrides(scen, "observer", {"model.L": 1.0})
     base = scenarios["absmc_qf", "observer"]
@@ -69,7 +70,8 @@ def runs(all_runs):
     return out
 
 
-#: models file A.5.3 (continuous time, L = 1.0 m): RMS e, max|e| t >= 2 s, |e(10)|, max|w(L)|,
+#: docs/models/flexible_arms.md A.5.3 (continuous time, L = 1.0 m): RMS e, max|e| t >= 2 s,
+#|e(10)|, max|w(L)|,
 #: RMS w(L), RMS w(L) t >= 2 s, τ(0), TV τ, observer 1 % time
 REFERENCE = {
     "pd": (0.02234, 0.00635, 2.57e-3, 0.02226, 0.00823, 0.00674, 18.0, 20.9, 0.876),
@@ -131,7 +133,7 @@ def test_c7_c14_tracking_and_asymptotic_error(runs, law):
 
 def test_c8_c11_tip_vibration_blf_best_qf_worse_than_pd(runs):
     """C8: BLF vibrates less than QF. C11 ('better than PD'): holds for BLF (peak |w(L)|), fails
-    for QF, as in the models file's reconstruction; the RMS after 2 s is the quasi-static
+    for QF, as in the reconstruction's reconstruction; the RMS after 2 s is the quasi-static
     deflection θ̈d forces, the same for all three (±2 %)."""
     peak = {law: runs[law, "observer"][1]["outputs"]["tip_deflection"]["max_abs"]
             for law in LAWS}

@@ -1,4 +1,5 @@
-"""Assumed-modes flexible link (seed 002) against the models file (flexible_arms.md A.1.3-A.1.6,
+"""Assumed-modes flexible link (seed 002) against the docs/models/flexible_arms.md
+(flexible_arms.md A.1.3-A.1.6,
 A.5): the shared flexible-link machinery for the single-link and two-link issues."""
 from __future__ import annotations
 
@@ -39,9 +40,9 @@ def test_modal_quantities_of_models_file_at_L_1():
 
 
 def test_frequencies_match_the_paper_within_half_a_percent():
-    """10.32 and 77.31 are rad/s (no boundary condition reproduces them as Hz, models file
+    """10.32 and 77.31 are rad/s (no boundary condition reproduces them as Hz, reconstruction
     A.1.3); with the least-squares length L = 1.00232 m both are within 0.5 %. The round
-    L = 1.0 m the models file proposes misses mode 2 by 0.53 %."""
+    L = 1.0 m the reconstruction proposes misses mode 2 by 0.53 %."""
     fit = FlexibleLinkModel(FlexibleLinkParams(L=1.00232, **SEED))
     np.testing.assert_allclose(fit.omega, [10.32, 77.31], rtol=0.005)
     assert abs(MODEL.omega[1] / 77.31 - 1) > 0.005
@@ -130,7 +131,7 @@ def test_forward_dynamics_equals_a_dense_solve():
 @pytest.mark.parametrize("modes", [1, 2, 3])
 def test_regressor_parameterises_the_model_exactly(modes):
     """Eq. (13): M(x1) a + V(x1, x2) v + F(x2) + K(x1) = W(x1, x2, a, v) ϑ for any arguments,
-    with ϑ = [J_t, h, μ_q = 1, b, d_ij, k_i] of the model (models file A.3.2)."""
+    with ϑ = [J_t, h, μ_q = 1, b, d_ij, k_i] of the model (docs/models/flexible_arms.md A.3.2)."""
     model = FlexibleLinkModel(FlexibleLinkParams(L=1.0, **{**SEED, "modes": modes}))
     theta = model.parameters()
     assert len(theta) == len(parameter_names(modes)) == 3 + 2 * modes + modes * (modes + 1) // 2

@@ -230,7 +230,7 @@ def test_no_joint_state_makes_the_controller_raise(controller, names, q, dq, eff
 
 
 def test_a_flood_and_a_second_publisher_are_counted_and_refused(scenario_file):
-    from plant_sim.node import PlantNode
+    from robotctl_ros.nodes.plant_node import PlantNode
     h = RosHarness(["--ros-args", "--params-file", str(scenario_file("scara_smc")),
                     "-p", "plant_sim:mode:=realtime", "-p", "plant_sim:period_s:=0.01",
                     "-p", "use_sim_time:=false",
@@ -242,10 +242,10 @@ def test_a_flood_and_a_second_publisher_are_counted_and_refused(scenario_file):
         assert h.spin_until(lambda: plant._check_publishers() >= 2)
         assert int(plant.status()["command_publishers"]) >= 2
         plant.started = True
-        plant._states_out = 1                       # one state out: one command taken
+        plant.commands.states_out = 1               # one state out: one command taken
         for _ in range(5):
             plant._on_command(Float64MultiArray(data=[1.0, 2.0, 3.0]))
-        assert plant._commands_in == 1 and plant.flooded == 4
+        assert plant.commands.commands_in == 1 and plant.commands.flooded == 4
         assert plant.status()["flooded"] == "4"
         del rogue
     finally:

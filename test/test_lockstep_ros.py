@@ -11,7 +11,7 @@ from robotctl_ros.scenario import load_scenario, with_overrides
 FIELDS = ("q", "dq", "u", "signals", "outputs")
 
 
-@pytest.mark.parametrize("name, duration, samples", [
+RUNS = [
     ("scara_rbfnn_fsmc", 2.0, 2000), ("scara_smc", 2.0, 2000),
     ("planar_ismc_perturbed", 2.0, 2000),
     pytest.param("planar_afismc_perturbed", 2.0, 2000, marks=pytest.mark.slow),
@@ -23,7 +23,15 @@ FIELDS = ("q", "dq", "u", "signals", "outputs")
     # voltage commands; the laws read the wrench topic (and the baseline the currents)
     pytest.param("puma_fs_impedance", 0.1, 1000, marks=pytest.mark.slow),
     pytest.param("puma_voltage_impedance", 0.1, 1000, marks=pytest.mark.slow),
-])
+]
+WRENCH_RUNS = ["two_link_flexible_impedance", "two_link_rigid_impedance"]
+#: every scenario a test below runs in lockstep against the offline run (test_plugins: each
+#: law has one)
+LOCKSTEP_SCENARIOS = {getattr(run, "values", run)[0] for run in RUNS} | \
+    set(WRENCH_RUNS)
+
+
+@pytest.mark.parametrize("name, duration, samples", RUNS)
 def test_lockstep_equals_offline(scenario_file, tmp_path, name, duration, samples):
     """max |Δ| ≤ 1e-9 over every recorded array (in practice the runs are bit-identical)."""
     assert_lockstep_equals_offline(load_scenario(scenario_file(name)), tmp_path, duration,
@@ -31,7 +39,7 @@ def test_lockstep_equals_offline(scenario_file, tmp_path, name, duration, sample
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["two_link_flexible_impedance", "two_link_rigid_impedance"])
+@pytest.mark.parametrize("name", WRENCH_RUNS)
 def test_lockstep_equals_offline_with_the_wrench_in_the_loop(scenario_file, tmp_path, name):
     """The two-link arm's laws read the wrench: the force is switched on from the start so the
     wrench topic carries it during the whole comparison."""

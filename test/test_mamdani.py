@@ -18,7 +18,8 @@ HW = P.gain_output_half_width
 
 def centroid_of_set(k: int, centres: np.ndarray, hw: float) -> float:
     """Centroid of output set k alone over the universe sampled at the tuner's 401 points
-    (models file B.3; edge sets lose their outer half: 0.0825 for Z on [0, 1])."""
+    (docs/models/scara_and_planar.md B.3; edge sets lose their outer half: 0.0825 for Z on [0,
+    1])."""
     y = np.linspace(centres[0], centres[-1], 401)
     mu = np.maximum(0.0, 1.0 - np.abs(y - centres[k]) / hw)
     return float((mu * y).sum() / mu.sum())
@@ -56,7 +57,8 @@ def test_every_ks_rule_on_crisp_inputs():
         y = LAW.ks_tuner(np.array([s]))[0]
         assert y == pytest.approx(centroid_of_set(P.ks_rules[k], centres, P.ks_half_width),
                                   abs=1e-7)
-    # models file B.3: y(±0.002) = ±0.00194, y(±0.005) = ±0.005, y(±0.01) = ±0.00891
+    # docs/models/scara_and_planar.md B.3: y(±0.002) = ±0.00194, y(±0.005) = ±0.005, y(±0.01) =
+    # ±0.00891
     y = LAW.ks_tuner(np.array([0.002, -0.005, 0.01]))
     np.testing.assert_allclose(y, [0.00194, -0.005, 0.00891], atol=1e-5)
 

@@ -237,18 +237,20 @@ def test_wall_clock_stamps_from_any_epoch_give_the_simulators_trajectory(
         wrench = fake.create_publisher(WrenchStamped, "wrench", 100)
         assert h.spin_until(lambda: pub.get_subscription_count() > 0 and
                             ctrl.pub_command.get_subscription_count() > 0 and
-                            (not loop.law.needs_wrench or wrench.get_subscription_count() > 0))
+                            ("wrench" not in loop.law.reads or
+                                 wrench.get_subscription_count() > 0))
         sim, ref_sim = Simulator(plant, sim_params), Simulator(scen.plant()[1], sim_params)
         for k in range(samples):
             stamp = EPOCH_NS + sim.t_ns
             q, dq = sim.measure()
-            if loop.law.needs_wrench:
+            if "wrench" in loop.law.reads:
                 wrench.publish(wrench_msg(stamp, plant.wrench(sim.t_ns * 1e-9, sim.x), "tool0"))
             pub.publish(joint_state_msg(stamp, plant.joint_names, q, dq))
             assert h.spin_until(lambda k=k: len(got) == k + 1), f"no command for sample {k}"
             # the offline loop, on its own simulator, at t = k·T
             q_ref, dq_ref = ref_sim.measure()
-            w = plant.wrench(ref_sim.t_ns * 1e-9, ref_sim.x) if loop.law.needs_wrench else None
+            reads_wrench = "wrench" in loop.law.reads
+            w = plant.wrench(ref_sim.t_ns * 1e-9, ref_sim.x) if reads_wrench else None
             u_ref = loop.step(ref_sim.t_ns * 1e-9, q_ref, dq_ref, None, w).u
             np.testing.assert_array_equal(got[k], u_ref)
             sim.advance(got[k])

@@ -84,7 +84,7 @@ def test_controller_law_kind_must_match_executable():
 
 @pytest.mark.parametrize("key", ["law.eta", "law.rules", "reference.omega", "joint_names"])
 def test_paper_values_are_required(key):
-    """Values a paper gives or the models file proposes have no default in code."""
+    """Values a paper gives or the reconstruction proposes have no default in code."""
     with pytest.raises(ParameterError, match=rf"controller\.{key}'?: required"):
         parse_controller_node({k: v for k, v in GOOD_LAW.items() if k != key})
 

@@ -1,4 +1,5 @@
-"""3-DOF planar arm (seed 001): kinematics, dynamics, against the models file (B.1, B.5)."""
+"""3-DOF planar arm (seed 001): kinematics, dynamics, against the docs/models/scara_and_planar.md
+(B.1, B.5)."""
 from __future__ import annotations
 
 import numpy as np
@@ -105,7 +106,7 @@ def test_mass_matrix_spd_and_skew_symmetry():
 
 def test_energy_conserved_without_damping():
     """τ = 0, free swing from θ = (0.2, 0.5, -0.3) at rest, RK4 1 ms, 10 s: drift < 1e-9 J
-    (models file: E0 = 3.249110 J, drift 2.9e-12 J)."""
+    (reconstruction: E0 = 3.249110 J, drift 2.9e-12 J)."""
     x = np.array([0.2, 0.5, -0.3, 0.0, 0.0, 0.0])
     E0 = PLANT.model.energy(x[:3], x[3:])
     assert E0 == pytest.approx(3.249110, abs=1e-6)

@@ -9,8 +9,8 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from plant_sim.node import PlantNode
 from robotctl_ros.nodes.conversions import stamp_ns
+from robotctl_ros.nodes.plant_node import PlantNode
 from ros_helpers import NO_OVERLOAD_GUARD, RosHarness
 
 
@@ -46,7 +46,7 @@ def send(pub, values):
 def test_each_command_answers_the_outstanding_sample(rig):
     h, plant, pub, states, raw = rig
     send(pub, [1.0, 2.0, 3.0])  # before start: no outstanding sample
-    assert h.spin_until(lambda: plant.unsolicited == 1)
+    assert h.spin_until(lambda: plant.pairing.unsolicited == 1)
     assert plant.sim.k == 0
     plant.start()
     for k in range(50):
@@ -58,7 +58,7 @@ def test_each_command_answers_the_outstanding_sample(rig):
     assert h.spin_until(lambda: plant.done)
     assert plant.sim.k == 50 and len(states) == 50
     send(pub, [0.0, 0.0, 0.0])  # after the last sample: refused, no integration
-    assert h.spin_until(lambda: plant.unsolicited == 2)
+    assert h.spin_until(lambda: plant.pairing.unsolicited == 2)
     assert plant.sim.k == 50
 
 
@@ -77,7 +77,7 @@ def test_bad_command_refused_state_untouched(rig, values, problem):
     send(pub, values)
     assert h.spin_until(lambda: plant.rejected == 1)
     assert plant.last_rejection and __import__("re").search(problem, plant.last_rejection)
-    assert np.array_equal(plant.sim.x, x0) and plant.sim.k == k0 and plant.outstanding
+    assert np.array_equal(plant.sim.x, x0) and plant.sim.k == k0 and plant.pairing.outstanding
     send(pub, [0.0, 0.0, 0.0])  # a valid command then answers the same sample
     assert h.spin_until(lambda: plant.sim.k == k0 + 1)
 
@@ -150,18 +150,19 @@ def test_realtime_watchdog_applies_the_safe_command_and_releases_it(scenario_fil
         return True
     try:
         start_controller()
-        assert spin_until(lambda: plant._last_command_at is not None and plant.sim.k > 40, 10)
-        assert np.any(plant._u_hold != 0.0) and not plant.watchdog_tripped
+        assert spin_until(lambda: plant.watchdog.last_command_at is not None
+                          and plant.sim.k > 40, 10)
+        assert np.any(plant._u_hold != 0.0) and not plant.watchdog.tripped
         brains[0].close()                      # the controller dies
         t0 = time.monotonic()
-        assert spin_until(lambda: plant.watchdog_tripped, 2.0)
+        assert spin_until(lambda: plant.watchdog.tripped, 2.0)
         assert time.monotonic() - t0 < 0.1 + 0.3   # the timeout plus scheduling slack
         expected = np.zeros(3) if safe == "zero" else plant._u_hold.copy()  # the last valid
         assert np.any(expected != 0.0) or safe == "zero"
         spin_until(lambda: False, 0.05)
         np.testing.assert_array_equal(plant.sim.u_applied, expected)
         start_controller()                     # restarted
-        assert spin_until(lambda: not plant.watchdog_tripped, 10.0)
+        assert spin_until(lambda: not plant.watchdog.tripped, 10.0)
         spin_until(lambda: False, 0.05)
         assert not np.array_equal(plant.sim.u_applied, expected)     # control resumed
     finally:

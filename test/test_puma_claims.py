@@ -1,12 +1,12 @@
-"""Seed 003's claims (models file puma_pmdc.md 4, C1-C11) for the FS robust impedance
+"""Seed 003's claims (docs/models/puma_pmdc.md 4, C1-C11) for the FS robust impedance
 controller and the voltage-based controller of its reference [1], offline at 10 kHz.
 
 "Target" is the ideal impedance trajectory: x_d on every axis except x, where the x-coordinate
 integrates the target impedance against the wall with the robot exactly on it (M_r ẍ + B_r ẋ +
-K_r x = -f_e for the FS law; M_r = 0 for [1]). Thresholds are the models file's criteria,
+K_r x = -f_e for the FS law; M_r = 0 for [1]). Thresholds are the reconstruction's criteria,
 except two that the sampled law misses at the adaptation gain it is stable with (γ = 1e6; the
-models file's 2e6 diverges sampled at 10 kHz, 1.5e6 oscillates after 2 s): C5 (steady error
-≤ 2 mm; measured 4.3 mm, the models file's own continuous run at γ = 1e6 gives the same 4.3 mm)
+reconstruction's 2e6 diverges sampled at 10 kHz, 1.5e6 oscillates after 2 s): C5 (steady error
+≤ 2 mm; measured 4.3 mm, the reconstruction's own continuous run at γ = 1e6 gives the same 4.3 mm)
 and C8's 5× (measured 3.6×): both are asserted at the measured level and reported as misses.
 `pytest -s` prints the figures the README quotes.
 """
@@ -99,7 +99,7 @@ def position_error(run):
 def test_c1_first_contact_at_about_0_27_s(runs):
     rec, _, _ = runs["fs"]
     t_c = rec.t[np.argmax(rec.output("contact_force") > 0)]
-    assert 0.25 <= t_c <= 0.29                              # models file: 0.271 s
+    assert 0.25 <= t_c <= 0.29                              # reconstruction: 0.271 s
 
 
 def test_c2_c3_voltages_not_saturated_and_smooth(runs):

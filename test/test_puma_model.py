@@ -1,5 +1,5 @@
-"""PUMA 560 kinematics and dynamics on Pinocchio (seed 003; models file puma_pmdc.md 1.1-1.3,
-5.1) and the PMDC drives (1.4): the models file's numbers, and the structural properties."""
+"""PUMA 560 kinematics and dynamics on Pinocchio (seed 003; docs/models/puma_pmdc.md 1.1-1.3,
+5.1) and the PMDC drives (1.4): the reconstruction's numbers, and the structural properties."""
 from __future__ import annotations
 
 import numpy as np
@@ -20,7 +20,7 @@ def plant():
 @pytest.fixture(scope="module")
 def model(plant):
     from robotctl_ros.models.puma560 import Puma560Model
-    return Puma560Model(plant.params.model)  # link-only (no armature), as the models file
+    return Puma560Model(plant.params.model)  # link-only (no armature), as the reconstruction
 
 
 def test_forward_kinematics_of_q0_is_the_papers_initial_pose(model):

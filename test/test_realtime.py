@@ -110,9 +110,9 @@ def run_realtime(scen, bag, seconds: float):
     """Plant (realtime, timer-driven, wall-clock stamps), controller and recorder nodes (on
     the wall clock) in one process for ``seconds`` of wall time; returns (plant, controller,
     recorded topics)."""
-    from plant_sim.node import PlantNode
     from robotctl_ros.bag.reader import read_topics
     from robotctl_ros.nodes.controller_node import ControllerNode
+    from robotctl_ros.nodes.plant_node import PlantNode
     from robotctl_ros.nodes.recorder_node import RecorderNode
     from ros_helpers import RosHarness
     params = scen.write_params_file(bag.parent / "params.yaml")
@@ -156,9 +156,10 @@ def fault_runs(tmp_path_factory):
         ref = np.array([m.position for m in topics["/reference"]])
         n = min(len(q), len(ref))
         rms = math.sqrt(np.mean((q[:n] - ref[:n]) ** 2)) if n else float("nan")
-        did = (f"{plant.sim.k} samples; dropped {plant.dropped}, delayed {plant.delayed}, lost "
-               f"{plant.lost}; controller refused {ctrl.rejected}; watchdog trips "
-               f"{plant.watchdog_trips}; max abs(u) {np.abs(u).max():.1f}; RMS e {rms:.4f} rad")
+        mf = plant.message_faults
+        did = (f"{plant.sim.k} samples; dropped {mf.dropped}, delayed {mf.delayed}, lost "
+               f"{mf.lost}; controller refused {ctrl.rejected}; watchdog trips "
+               f"{plant.watchdog.trips}; max abs(u) {np.abs(u).max():.1f}; RMS e {rms:.4f} rad")
         print(f"| {name} | {FAULTS[name][1]} | {did} | {int((~np.isfinite(u)).sum())} | "
               f"{len(truth)} truth, {len(topics['/joint_states'])} states, "
               f"{len(topics['/commands/effort'])} commands |")
@@ -174,7 +175,8 @@ def test_fault_table_no_crash_no_non_finite_complete_bag(fault_runs):
         assert all(np.isfinite(m.effort).all() for m in truth), name
         assert plant.rejected == 0, name                             # no bad command arrived
         states = len(topics["/joint_states"])
-        assert states == plant.sim.k + 1 - plant.dropped - len(plant._late_states), name
+        faults = plant.message_faults
+        assert states == plant.sim.k + 1 - faults.dropped - faults.pending, name
 
 
 @pytest.mark.slow

@@ -1,8 +1,8 @@
-"""Paper A's claims (models file A.4) on the SCARA, offline, 10 s at 1 kHz.
+"""Paper A's claims (docs/models/scara_and_planar.md A.4) on the SCARA, offline, 10 s at 1 kHz.
 
 Tolerances and why:
 - A-C1 reach times: the paper quotes 2 s / 1.5 s / 0.5 s read off plots; bands of ±0.5 s
-  (±0.5 s, +0.3/-0.2 s for joint 3) with the stated order t3 < t2 < t1, as in the models file.
+  (±0.5 s, +0.3/-0.2 s for joint 3) with the stated order t3 < t2 < t1, as in the reconstruction.
 - A-C2 "no chattering": TV(u)/s over t ∈ [3, 10] s ≤ 100 and ≤ 5 % of sign-SMC's, and s
   crosses zero at most 10 times per second (a chattering s crosses at the step rate, ~900/s).
 - A-C3/A-C4: max |s| ≤ 0.1 and max |e| ≤ 0.02 over the window, with friction and disturbance.

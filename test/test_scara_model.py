@@ -1,4 +1,4 @@
-"""SCARA model and plant against the models file (A.1, A.5) and mechanics."""
+"""SCARA model and plant against the docs/models/scara_and_planar.md (A.1, A.5) and mechanics."""
 from __future__ import annotations
 
 import numpy as np
@@ -35,7 +35,7 @@ def test_mass_matrix_spd_at_random_q():
     for q in rng.uniform(-np.pi, np.pi, (500, 3)):
         M = MODEL.mass_matrix(q)
         assert np.array_equal(M, M.T)
-        assert np.linalg.eigvalsh(M).min() > 0.18  # models file: min eig 0.1849 at q2 = 0
+        assert np.linalg.eigvalsh(M).min() > 0.18  # reconstruction: min eig 0.1849 at q2 = 0
 
 
 def test_forward_dynamics_equals_solve():
@@ -66,7 +66,7 @@ def frictionless_plant():
 
 
 def test_energy_conserved_without_friction_and_disturbance():
-    """RK4 at 1 ms over 10 s; stated tolerance 1e-8 J (models file reached 7.2e-10 J)."""
+    """RK4 at 1 ms over 10 s; stated tolerance 1e-8 J (the reconstruction reached 7.2e-10 J)."""
     plant = frictionless_plant()
     x = np.array([0.3, -0.5, 0.2, 1.0, -2.0, 0.5])
     u = np.array([0.0, 0.0, 0.0])
@@ -93,7 +93,7 @@ def test_substep_convergence(scenario_file):
 
 
 def test_yaml_parameters_match_models_file(scenario_file):
-    """The scenario holds the models file's values (A.1 to A.3)."""
+    """The scenario holds the reconstruction's values (A.1 to A.3)."""
     scen = load_scenario(scenario_file("scara_rbfnn_fsmc"))
     _, plant = scen.plant()
     p = plant.params

@@ -1,11 +1,11 @@
 """Impedance control of the two-link flexible arm by tracking an impedance trajectory (seed 000 b;
-models file flexible_arms.md B.2-B.4): the impedance block, bad input, and the claims I1-I5 for
+docs/models/flexible_arms.md B.2-B.4): the impedance block, bad input, and the claims I1-I5 for
 the chapter's law against the rigid-model baseline, offline at 1 kHz over the 10 s scenario.
 
 Three runs: the law with τ2 = lqr (the scenario), the same law with the literal scalar τ2 of
 eq. (33), and the rigid-model baseline. Measured levels, asserted with a margin and printed by
 ``pytest -s`` (the README quotes them): I1 RMS ‖x - x_d‖ < 1 mm and < 0.1 mm over the last 1 s
-(the models file's thresholds). I2: steady yield within 10 % of |F|/K_d = 5 mm. I3: link
+(the reconstruction's thresholds). I2: steady yield within 10 % of |F|/K_d = 5 mm. I3: link
 vibration after the release ≤ 50 % of the baseline's. The apparent impedance (output-error fit
 of M ε̈ + D ε̇ + K ε = F on the y axis, ε = x - x_c): K within 5 %, D within 10 %, M within 35 %;
 the M tolerance is justified by how little M shapes the response (a test below). I5: |det J_θ|

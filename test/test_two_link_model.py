@@ -1,4 +1,4 @@
-"""The two-link flexible arm (seed 000 b; models file flexible_arms.md B.1.2, B.5): clamped-mass
+"""The two-link flexible arm (seed 000 b; docs/models/flexible_arms.md B.1.2, B.5): clamped-mass
 modes, kinematics, the point-mass Lagrangian (M, C), energy, and the plant's force and outputs."""
 from __future__ import annotations
 

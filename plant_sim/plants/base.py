@@ -45,6 +45,9 @@ class Plant:
     kind: ClassVar[str]
     input_kind: ClassVar[str] = "effort"
     wrench_frame: ClassVar[str] = "tool0"  # frame of the wrench topic's force
+    #: whether the plant measures an external force (a law that reads the wrench needs one;
+    #: without, the wrench topic carries zeros)
+    wrench_sensor: ClassVar[bool] = False
 
     def __init__(self, params):
         self.params = params
@@ -170,4 +173,4 @@ def check_sizes(params, names: tuple[str, ...], n: int, what: str) -> None:
             raise ParameterError(f"plant.{name}", f"expected {n} values ({what}), got {got}")
 
 
-PLANTS: Registry[Plant] = Registry("plant")
+PLANTS: Registry[Plant] = Registry("plant", "plants", Plant)

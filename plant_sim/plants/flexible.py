@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from plant_sim.plants.base import PLANTS, Plant, Skeleton, check_sizes
+from plant_sim.plants.base import Plant, Skeleton, check_sizes
 from robotctl_ros.kernels import flexible as kernels
 from robotctl_ros.kernels.rigid import joint_sensors
 from robotctl_ros.models.flexible_link import (
@@ -42,8 +42,8 @@ class FlexibleLinkPlantParams:
                                   "case, rates are estimated by the observer)")
 
 
-@PLANTS.register("flexible_link")
 class FlexibleLinkPlant(Plant):
+    kind = "flexible_link"
     Params = FlexibleLinkPlantParams
     output_labels = ("tip_deflection", "tip_deflection_rate", "tip_x", "tip_y")
     derivative_kernel = staticmethod(kernels.derivative)

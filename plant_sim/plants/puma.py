@@ -1,5 +1,5 @@
 """PUMA 560 driven by permanent-magnet DC motors through gears, touching a stiff wall
-(seed 003; models file puma_pmdc.md 1.1-1.6). State x = [q, q̇, I_a] (18), input: voltages.
+(seed 003; docs/models/puma_pmdc.md 1.1-1.6). State x = [q, q̇, I_a] (18), input: voltages.
 
     (D(q) + J_m r⁻²) q̈ = K_m r⁻¹ I_a - C(q, q̇) q̇ - g(q) - B_m r⁻² q̇ - J_vᵀ(q) F_e
     L İ_a = sat(v) - R I_a - K_b r⁻¹ q̇
@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from plant_sim.plants.base import PLANTS, Box, Plant, Skeleton
+from plant_sim.plants.base import Box, Plant, Skeleton
 from robotctl_ros.kernels import puma as kernels
 from robotctl_ros.models.pmdc import PmdcDrives, PmdcParams
 from robotctl_ros.models.puma560 import JOINTS, TASK_COORDINATES, Puma560Model, Puma560Params
@@ -43,11 +43,12 @@ class PumaPmdcPlantParams:
     I0: tuple[float, ...] = spec(REQUIRED, "initial armature currents", unit="A", size=JOINTS)
 
 
-@PLANTS.register("puma560_pmdc")
 class PumaPmdcPlant(Plant):
+    kind = "puma560_pmdc"
     Params = PumaPmdcPlantParams
     input_kind = "voltage"
     wrench_frame = "base"
+    wrench_sensor = True
     output_labels = ("contact_force", "tip_x", "tip_y", "tip_z", "tip_phi_x", "tip_phi_y",
                      "tip_phi_z")
     #: the ground truth carries the task coordinates x = [p, φ] and ẋ = J_a q̇ after the joints

@@ -15,7 +15,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from plant_sim.plants.base import PLANTS, Plant, Skeleton
+from plant_sim.plants.base import Plant, Skeleton
 from robotctl_ros.kernels.rigid import joint_sensors, planar3_derivative, scara_derivative
 from robotctl_ros.models.planar3 import Planar3Model, Planar3Params
 from robotctl_ros.models.scara import ScaraModel, ScaraModelParams
@@ -99,18 +99,18 @@ def _plant_params(name: str, model_params: type, joints: int) -> type:
     ], frozen=True)
 
 
-@PLANTS.register("scara")
 class ScaraPlant(RigidArmPlant):
     """3-link SCARA of seed 000 (RRP)."""
+    kind = "scara"
 
     Model = ScaraModel
     derivative_kernel = staticmethod(scara_derivative)
     Params = _plant_params("Scara", ScaraModelParams, 3)
 
 
-@PLANTS.register("planar3")
 class Planar3Plant(RigidArmPlant):
     """3-DOF planar RRR arm of seed 001 in a vertical plane."""
+    kind = "planar3"
 
     Model = Planar3Model
     derivative_kernel = staticmethod(planar3_derivative)

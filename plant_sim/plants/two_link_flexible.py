@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from plant_sim.plants.base import PLANTS, Plant, Skeleton, check_sizes
+from plant_sim.plants.base import Plant, Skeleton, check_sizes
 from robotctl_ros.kernels import as_f64
 from robotctl_ros.kernels import two_link as kernels
 from robotctl_ros.models.two_link_flexible import TwoLinkFlexibleModel, TwoLinkFlexibleParams
@@ -48,10 +48,11 @@ class TwoLinkFlexiblePlantParams:
     velocity_sensors: bool = spec(True, "publish φ̇ on joint_states")
 
 
-@PLANTS.register("two_link_flexible")
 class TwoLinkFlexiblePlant(Plant):
+    kind = "two_link_flexible"
     Params = TwoLinkFlexiblePlantParams
     wrench_frame = "base"
+    wrench_sensor = True
     output_labels = ("tip_deflection_1", "tip_deflection_2", "force_x", "force_y")
     truth_labels = TwoLinkFlexibleModel.TASK       # the end effector, after φ
     derivative_kernel = staticmethod(kernels.plant_derivative)

@@ -7,6 +7,7 @@ import numpy as np
 
 from robotctl_ros.bag import cdr
 from robotctl_ros.bag.contract import CONTRACT_QOS, CONTRACT_TOPICS, bag_topic
+from robotctl_ros.bag.sample import plant_messages
 from robotctl_ros.bag.writer import BagWriter
 
 
@@ -16,26 +17,15 @@ class OfflineBag:
     def __init__(self, bag: BagWriter, command_topic: str, topics: list[str]):
         self.bag = bag
         self.command_topic = bag_topic(command_topic)
+        self._out = cdr.Templates()
         for topic in topics:
             bag.add_topic(bag_topic(topic), CONTRACT_TOPICS[topic], [CONTRACT_QOS])
 
     def plant_sample(self, t_ns: int, plant, x: np.ndarray, u_applied: np.ndarray,
                      q: np.ndarray, dq: np.ndarray | None) -> None:
-        """joint_states (the measured q, q̇), wrench, ground truth, plant outputs and /clock of
-        sample k, in the plant node's order."""
-        write = self.bag.write
-        write("/joint_states", t_ns, cdr.joint_state(t_ns, plant.joint_names, q,
-                                                     () if dq is None else dq,
-                                                     plant.measured_effort(x, u_applied)))
-        write("/wrench", t_ns, cdr.wrench_stamped(t_ns, plant.wrench(t_ns * 1e-9, x),
-                                                  plant.wrench_frame))
-        names, q_true, dq_true = plant.ground_truth(x)
-        write("/ground_truth/joint_states", t_ns,
-              cdr.joint_state(t_ns, names, q_true, dq_true, u_applied))
-        if plant.output_labels:
-            write("/plant/outputs", t_ns, cdr.joint_state(t_ns, plant.output_labels,
-                                                          plant.outputs(t_ns * 1e-9, x)))
-        write("/clock", t_ns, cdr.clock(t_ns))
+        """What the plant node publishes for sample k (:func:`.sample.plant_messages`)."""
+        for topic, data in plant_messages(self._out, plant, t_ns, t_ns, x, u_applied, q, dq):
+            self.bag.write(bag_topic(topic), t_ns, data)
 
     def markers(self, t_ns: int, frame: bytes) -> None:
         """A robot_markers frame (as the plant node)."""

@@ -1,5 +1,5 @@
 """Desired impedance and the on-line impedance trajectory (seed 000 b, eq. 7 and section 3.1;
-models file flexible_arms.md B.2.1-B.2.2):
+docs/models/flexible_arms.md B.2.1-B.2.2):
 
     M_d (ẍ_d - ẍ_c) + D_d (ẋ_d - ẋ_c) + K_d (x_d - x_c) = F                         (7)
 

@@ -8,10 +8,12 @@ Control (eq. 17, 43):  U = W ϑ̂ - η sat(s) - k s,  applied τ = [1, 0..] U (t
 are computed and discarded: only the hub is actuated), sat(s) = clip(s, -Δ, Δ).
 Adaptation (eq. 18):   ϑ̂̇ = -Γ (Wᵀ s + σ ϑ̂), W = W(x1, x2, a, v) of eq. (13) with
 v = α - λ z1, a = α̇ - λ ż1 (the reference velocity and its derivative).
-The sign: with U = +W ϑ̂ and ϑ̃ = ϑ̂ - ϑ, V̇2 ≤ 0 needs -ΓWᵀs (models file A.3.6; the issue's
+The sign: with U = +W ϑ̂ and ϑ̃ = ϑ̂ - ϑ, V̇2 ≤ 0 needs -ΓWᵀs (docs/models/flexible_arms.md A.3.6;
+the issue's
 "Γ Wᵀ s" is the same law with the opposite sign convention). σ = 0 is the paper's law; σ > 0
 is σ-modification, NOT in the paper, an explicit option against the drift of ϑ̂ driven by the
-unactuated modal rows (models file A.3.10). ϑ̂ is advanced by forward Euler at the sample period.
+unactuated modal rows (docs/models/flexible_arms.md A.3.10). ϑ̂ is advanced by forward Euler at
+the sample period.
 With observed rates (eq. 42) the controller simply reads x̂2 in place of x2 (topic remapping).
 BLF option ``cancel_coupling`` (NOT in the paper): U -= Δ z1 removes the cross term
 Σ Δ_i z1i s_i of V̇2, so V̇2 ≤ -Σ(c_i + Δ_i λ_i) z1i² - sᵀks for the actuated rows whatever the
@@ -24,22 +26,26 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robotctl_ros.control.base import LAWS, ControlLaw
+from robotctl_ros.control.base import ControlLaw
 from robotctl_ros.kernels.absmc import absmc_step
 from robotctl_ros.models.flexible_link import parameter_names
 from robotctl_ros.params import REQUIRED, ParameterError, require_size, spec
+from robotctl_ros.reference import Desired
 
 
 @dataclass(frozen=True)
 class AbsmcQfParams:
     c1: tuple[float, ...] = spec(REQUIRED, "backstepping gain c1 per coordinate (diagonal)",
-                                 unit="1/s", low=0.0, strict_low=True, min_size=2)
+                                 unit="1/s", low=0.0, strict_low=True, min_size=2,
+                                 per="coordinate")
     lam: tuple[float, ...] = spec(REQUIRED, "surface slope λ per coordinate", unit="1/s",
-                                  low=0.0, strict_low=True, min_size=2)
+                                  low=0.0, strict_low=True, min_size=2, per="coordinate")
     k: tuple[float, ...] = spec(REQUIRED, "linear surface gain k per coordinate",
-                                unit="N·m·s/rad", low=0.0, strict_low=True, min_size=2)
+                                unit="N·m·s/rad", low=0.0, strict_low=True, min_size=2,
+                                per="coordinate")
     eta: tuple[float, ...] = spec(REQUIRED, "robust switching gain η per coordinate",
-                                  unit="N·m/(unit of s)", low=0.0, min_size=2)
+                                  unit="N·m/(unit of s)", low=0.0, min_size=2,
+                                  per="coordinate")
     delta: float = spec(REQUIRED, "saturation level Δ of sat(s) = clip(s, -Δ, Δ)",
                         unit="unit of s", low=0.0, strict_low=True)
     gamma: tuple[float, ...] = spec(REQUIRED, "adaptation gain Γ: one value (Γ = γ I) or one "
@@ -47,7 +53,7 @@ class AbsmcQfParams:
     theta_hat0: tuple[float, ...] = spec(REQUIRED, "initial estimate ϑ̂(0) of [J_t, h_i, μ_q, "
                                          "b, d_ij, k_i] (seed 002: zero)")
     actuated: tuple[bool, ...] = spec(REQUIRED, "which entries of U are applied (seed 002, "
-                                      "eq. 43: τ = [1, 0, 0] U)", min_size=2)
+                                      "eq. 43: τ = [1, 0, 0] U)", min_size=2, per="coordinate")
     sigma: float = spec(0.0, "σ-modification -Γσϑ̂ against parameter drift: NOT in the paper "
                         "(0 = the paper's law)", unit="1/(unit of ϑ)", low=0.0)
 
@@ -67,15 +73,12 @@ class AbsmcBase(ControlLaw):
     """The shared ABSMC step (kernel ``absmc_step``); subclasses give the Lyapunov form."""
 
     signal_names = ("z1", "s")
-    needs_model = False
     step_kernel = staticmethod(absmc_step)
     form = 0.0            # QF; 1.0 BLF
 
     def __init__(self, params, joint_names, period_s, section="law", model=None):
         super().__init__(params, joint_names, period_s, section, model)
         n = self.n
-        for name in ("c1", "lam", "k", "eta", "actuated"):
-            require_size(f"{section}.{name}", getattr(params, name), n, "coordinate")
         self.theta_names = parameter_names(n - 1)
         p = len(self.theta_names)
         require_size(f"{section}.theta_hat0", params.theta_hat0, p, f"parameter of "
@@ -103,18 +106,18 @@ class AbsmcBase(ControlLaw):
         return np.array(self.params.theta_hat0, dtype=float)
 
 
-@LAWS.register("absmc_qf")
 class AbsmcQf(AbsmcBase):
     """Quadratic Lyapunov form (eq. 19-28): α = ẋ1d - c1 z1."""
+    kind = "absmc_qf"
 
     Params = AbsmcQfParams
 
 
-@LAWS.register("absmc_blf")
 class AbsmcBlf(AbsmcBase):
     """Barrier Lyapunov form (eq. 29-34): α = ẋ1d - c1 z1 (kb² - z1²); |z1_i| < kb_i for all t
     if it holds at t = 0 (Lemma 1). Outside the barrier the law is undefined: a sample with
     |z1_i| >= kb_i raises :class:`ControlLawError` naming the coordinate."""
+    kind = "absmc_blf"
 
     Params = AbsmcBlfParams
     form = 1.0
@@ -123,8 +126,10 @@ class AbsmcBlf(AbsmcBase):
         super().__init__(params, joint_names, period_s, section, model)
         self.section = section
 
-    def check_initial_error(self, z1: np.ndarray) -> None:
-        """Lemma 1 needs |z1(0)| < kb: raise a ParameterError naming ``kb`` otherwise."""
+    def check_start(self, q0: np.ndarray, desired: Desired) -> None:
+        """Lemma 1 needs |z1(0)| < kb, z1 = q - q_d: raise a ParameterError naming ``kb``
+        otherwise."""
+        z1 = q0 - desired.q
         bad = np.flatnonzero(z1 * z1 >= self._kb2)
         if bad.size:
             i = int(bad[0])

@@ -11,7 +11,8 @@ from typing import Any, ClassVar, NamedTuple
 import numpy as np
 
 from robotctl_ros.kernels import as_f64
-from robotctl_ros.params import ParameterError
+from robotctl_ros.models import Model
+from robotctl_ros.params import ParameterError, require_sizes
 from robotctl_ros.reference import Desired
 from robotctl_ros.registry import Registry
 
@@ -32,6 +33,10 @@ class Measured(NamedTuple):
     wrench: np.ndarray | None = None
 
 
+#: the inputs a law may read besides the joint positions and velocities
+EXTRA_INPUTS = frozenset({"effort", "wrench"})
+
+
 class ControlLaw:
     """Base of the laws. Subclasses set ``Params`` and ``signal_names`` and either
     ``step_kernel`` (a compiled one-sample kernel of :mod:`robotctl_ros.kernels`, with
@@ -47,11 +52,14 @@ class ControlLaw:
     signal_names: ClassVar[tuple[str, ...]] = ()
     scalar_signal_names: ClassVar[tuple[str, ...]] = ()
 
-    #: whether the law needs a nominal model (the controller's ``nominal`` section)
-    needs_model: ClassVar[bool] = False
-    #: whether the law reads the effort of joint_states / the ``wrench`` topic
-    needs_effort: ClassVar[bool] = False
-    needs_wrench: ClassVar[bool] = False
+    #: the model the law needs as its nominal model (the controller's ``nominal`` section):
+    #: None, :class:`~robotctl_ros.models.Model` for any, or the one arm's model it reads
+    model_type: ClassVar[type[Model] | None] = None
+    #: what the law reads besides q and q̇ (:data:`EXTRA_INPUTS`): ``effort`` (joint_states'
+    #: effort: torques, or a motor-driven plant's armature currents [A]), ``wrench`` (the
+    #: external force and torque, from a force sensor); checked against the plant (or the
+    #: hardware) when a scenario loads, and only those topics are subscribed
+    reads: ClassVar[frozenset[str]] = frozenset()
     #: compiled ``step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u,
     #: signals)``, or None
     step_kernel: ClassVar = None
@@ -59,15 +67,28 @@ class ControlLaw:
     state_size: int = 0
     work_size: int = 0
 
+    def __init_subclass__(cls, **kwargs) -> None:
+        super().__init_subclass__(**kwargs)
+        unknown = set(cls.reads) - EXTRA_INPUTS
+        if unknown:
+            raise TypeError(f"{cls.__qualname__}.reads: {sorted(unknown)} are not inputs a "
+                            f"law can read (choose from {sorted(EXTRA_INPUTS)})")
+
     def __init__(self, params, joint_names: tuple[str, ...], period_s: float,
                  section: str = "law", model=None):
         self.params = params
         self.joint_names = tuple(joint_names)
         self.n = len(joint_names)
         self.Ts = period_s
-        if self.needs_model and model is None:
-            raise ParameterError("nominal.kind", f"law '{self.kind}' needs a nominal model")
+        need = self.model_type
+        if need is not None and not isinstance(model, need):
+            which = f"'{need.kind}'" if "kind" in vars(need) else "any"
+            raise ParameterError("nominal.kind", f"law '{self.kind}' needs a nominal model "
+                                 f"(nominal.kind: {which})" if model is None else
+                                 f"law '{self.kind}' needs the {which} nominal model, got "
+                                 f"'{model.kind}'")
         self.model = model
+        require_sizes(params, {"joint": self.n, "coordinate": self.n}, section)
 
     @property
     def signal_labels(self) -> tuple[str, ...]:
@@ -91,6 +112,10 @@ class ControlLaw:
                          as_f64(desired.q), as_f64(desired.dq), as_f64(desired.ddq), self.pack(),
                          self._work, np.empty(self.state_size), np.empty(self.n),
                          np.empty(len(self.signal_labels)))
+
+    def check_start(self, q0: np.ndarray, desired: Desired) -> None:
+        """Refuse a start the law is undefined at (a ParameterError naming the parameter), given
+        the measured q(0) (n,) and the reference's first sample; by default any start is fine."""
 
     def compiled_unsupported(self) -> str | None:
         """Why this configured law cannot run in the compiled loop (its kernel alone does not
@@ -131,4 +156,4 @@ class ControlLaw:
         return work
 
 
-LAWS: Registry[ControlLaw] = Registry("control law")
+LAWS: Registry[ControlLaw] = Registry("control law", "laws", ControlLaw)

@@ -1,5 +1,5 @@
 """Impedance control of a flexible arm by tracking an impedance trajectory (seed 000 b, eq.
-8-35; models file flexible_arms.md B.2-B.3), and the rigid-model baseline that ignores the links'
+8-35; docs/models/flexible_arms.md B.2-B.3), and the rigid-model baseline that ignores the links'
 flexure.
 
 Impedance trajectory x_d from eq. (7) (:mod:`robotctl_ros.blocks.impedance`), driven by the
@@ -38,7 +38,7 @@ import numpy as np
 
 from robotctl_ros.blocks.impedance import ImpedanceTrajectory, spd_matrix
 from robotctl_ros.blocks.lqr import LqrError, sampled_lqr_gain
-from robotctl_ros.control.base import LAWS, ControlLaw, ControlLawError, Measured
+from robotctl_ros.control.base import ControlLaw, ControlLawError, Measured
 from robotctl_ros.kernels import as_f64
 from robotctl_ros.kernels.flexible_impedance import impedance_step, tracking_torque, work_size
 from robotctl_ros.models.two_link_flexible import TwoLinkFlexibleModel
@@ -85,13 +85,13 @@ class FlexibleImpedanceParams(RigidImpedanceParams):
                                              unit="rad, m")
 
 
-@LAWS.register("rigid_impedance")
 class RigidImpedance(ControlLaw):
     """Impedance-trajectory tracking on the rigid model (the baseline): ignores e and ė."""
+    kind = "rigid_impedance"
 
     Params = RigidImpedanceParams
-    needs_model = True
-    needs_wrench = True
+    model_type = TwoLinkFlexibleModel
+    reads = frozenset({"wrench"})
     flexible = False
     step_kernel = staticmethod(impedance_step)
     state_size = 2 * TASK            # [ε, ε̇] = [x_d - x_c, ẋ_d - ẋ_c], zero at the start
@@ -102,7 +102,7 @@ class RigidImpedance(ControlLaw):
 
     def __init__(self, params, joint_names, period_s, section="law", model=None):
         super().__init__(params, joint_names, period_s, section, model)
-        if not isinstance(self.model, TwoLinkFlexibleModel) or self.model.n != self.n:
+        if self.model.n != self.n:
             raise ParameterError("nominal.kind", f"law '{self.kind}' needs the two_link_flexible "
                                  f"model over the {self.n} joints it reads")
         self.m = self.n - TASK
@@ -155,10 +155,10 @@ class RigidImpedance(ControlLaw):
                 f"the straight (non-compensable) configuration, eq. (22)")
 
 
-@LAWS.register("flexible_impedance")
 class FlexibleImpedance(RigidImpedance):
     """The chapter's law: tracking on the manifold Ω = Ω1 ∩ Ω2 with the link-vibration
     sub-manifold and the indirect compensation τ2."""
+    kind = "flexible_impedance"
 
     Params = FlexibleImpedanceParams
     flexible = True

@@ -1,5 +1,5 @@
 """Fourier-series-based robust impedance control with voltage commands (seed 003, section 3;
-models file puma_pmdc.md 3.1, reading A). Task space x = [p, φ], per axis i:
+docs/models/puma_pmdc.md 3.1, reading A). Task space x = [p, φ], per axis i:
 
     (17) ẍ_r = ẍ_d + M_r⁻¹ [-F_e - B_r (ẋ_r - ẋ_d) - K_r (x_r - x_d)]   target impedance
     (20) u_i = ẍ_r,i + k_d (ẋ_r,i - ẋ_i) + k_p (x_r,i - x_i) - Ŵ_iᵀ Z(t)
@@ -21,9 +21,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robotctl_ros.control.base import LAWS, ControlLaw
+from robotctl_ros.control.base import ControlLaw
 from robotctl_ros.kernels.task_impedance import KINEMATICS_WORK, fs_impedance_step
-from robotctl_ros.models.puma560 import TASK_COORDINATES, require_puma_kinematics
+from robotctl_ros.models.puma560 import TASK_COORDINATES, Puma560Model
 from robotctl_ros.params import REQUIRED, require_size, spec
 
 AXES = 6
@@ -61,19 +61,18 @@ class FsImpedanceParams:
                                     unit="m/s, rad/s", size=AXES)
 
 
-@LAWS.register("fs_impedance")
 class FsImpedance(ControlLaw):
+    kind = "fs_impedance"
     Params = FsImpedanceParams
     output = "voltage"
-    needs_model = True
-    needs_wrench = True
+    model_type = Puma560Model
+    reads = frozenset({"wrench"})
     step_kernel = staticmethod(fs_impedance_step)
 
     def __init__(self, params: FsImpedanceParams, joint_names, period_s, section="law",
                  model=None):
         super().__init__(params, joint_names, period_s, section, model)
         require_size("joint_names", self.joint_names, AXES, "task axis")
-        require_puma_kinematics(self)
         p = params
         P = lyapunov_2x2(p.k_p, p.k_d, tuple(p.Q))
         self.terms = 1 + 2 * p.harmonics

@@ -10,7 +10,8 @@ adaptive fuzzy version (AFISMC).
 ISMC: fixed K_p, K_i, K_s, Φ. AFISMC (3.2.2): K_p, K_i from a Mamdani tuner on (e, ė) with
 the 25 printed rules, and τ_1 = -(K̄_s / y_Ks(s_max)) y_Ks(s) from a Mamdani tuner on s with
 seven sets (its output is the saturated switching term itself: a signed output cannot multiply
-sat(s), models file B.3 item 8). The models file divides by the universe bound 0.01 instead;
+sat(s), docs/models/scara_and_planar.md B.3 item 8). The reconstruction divides by the universe
+bound 0.01 instead;
 the centroid of the edge set is only 0.891 of it, so that reading caps the switching torque at
 0.891 K̄_s and lets joint 1 of the perturbed arm leave the boundary layer (README).
 Law state: z, (n,) (and a flag: started); z is set to -ė at the first sample.
@@ -23,20 +24,20 @@ from dataclasses import dataclass
 import numpy as np
 
 from robotctl_ros.blocks.mamdani import Mamdani, TriangularSets
-from robotctl_ros.control.base import LAWS, ControlLaw
+from robotctl_ros.control.base import ControlLaw
 from robotctl_ros.kernels.planar import ismc_step
 from robotctl_ros.models.planar3 import Planar3Model
-from robotctl_ros.params import REQUIRED, ParameterError, check_rule_table, require_size, spec
+from robotctl_ros.params import REQUIRED, ParameterError, check_rule_table, spec
 
 
 @dataclass(frozen=True)
 class IsmcParams:
     kp: tuple[float, ...] = spec(REQUIRED, "K_p of the integral surface, per joint", unit="1/s",
-                                 low=0.0, strict_low=True, min_size=1)
+                                 low=0.0, strict_low=True, min_size=1, per="joint")
     ki: tuple[float, ...] = spec(REQUIRED, "K_i of the integral surface, per joint",
-                                 unit="1/s^2", low=0.0, strict_low=True, min_size=1)
+                                 unit="1/s^2", low=0.0, strict_low=True, min_size=1, per="joint")
     ks: tuple[float, ...] = spec(REQUIRED, "switching gain K_s, per joint", unit="N·m",
-                                 low=0.0, min_size=1)
+                                 low=0.0, min_size=1, per="joint")
     phi: float = spec(REQUIRED, "boundary layer Φ of sat(s/Φ)", unit="rad/s", low=0.0,
                       strict_low=True)
 
@@ -45,15 +46,12 @@ class IntegralSmcBase(ControlLaw):
     """The integral-sliding-mode structure (kernel ``ismc_step``); subclasses choose the gains
     and the switching. Law state: [z (n), started (0 until the first sample)]."""
 
-    needs_model = True
+    model_type = Planar3Model
     signal_names = ("s", "Kp", "Ki", "tau_eq", "tau_1")
     step_kernel = staticmethod(ismc_step)
 
     def _pack(self, adaptive: bool, phi: float, offsets: tuple[float, ...], kp, ki, ks,
               tuners: tuple) -> None:
-        if not isinstance(self.model, Planar3Model):
-            raise ParameterError("nominal.kind", f"law '{self.kind}' needs the 'planar3' "
-                                 f"nominal model")
         blocks = [t.pack() for t in tuners]
         sizes = [b.size for b in blocks] + [0] * (3 - len(blocks))
         self.state_size = self.n + 1
@@ -66,14 +64,12 @@ class IntegralSmcBase(ControlLaw):
         return self._packed
 
 
-@LAWS.register("ismc")
 class Ismc(IntegralSmcBase):
+    kind = "ismc"
     Params = IsmcParams
 
     def __init__(self, params: IsmcParams, joint_names, period_s, section="law", model=None):
         super().__init__(params, joint_names, period_s, section, model)
-        for name in ("kp", "ki", "ks"):
-            require_size(f"{section}.{name}", getattr(params, name), self.n, "joint")
         self._pack(False, params.phi, (0.0, 0.0, 0.0, 0.0), params.kp, params.ki, params.ks,
                    ())
 
@@ -105,7 +101,7 @@ class AfismcParams:
     ks_rules: tuple[int, ...] = spec(REQUIRED, "K_s rule table: output set of each s set",
                                      low=0, min_size=1)
     ks_bar: tuple[float, ...] = spec(REQUIRED, "K̄_s: τ_1 = -(K̄_s / y_Ks(s_max))·y_Ks(s), "
-                                     "per joint", unit="N·m", low=0.0, min_size=1)
+                                     "per joint", unit="N·m", low=0.0, min_size=1, per="joint")
 
     def check(self) -> None:
         m = len(self.gain_input_centres)
@@ -120,14 +116,13 @@ class AfismcParams:
                 raise ParameterError(key, "centres must increase strictly")
 
 
-@LAWS.register("afismc")
 class Afismc(IntegralSmcBase):
+    kind = "afismc"
     Params = AfismcParams
 
     def __init__(self, params: AfismcParams, joint_names, period_s, section="law", model=None):
         super().__init__(params, joint_names, period_s, section, model)
         p = params
-        require_size(f"{section}.ks_bar", p.ks_bar, self.n, "joint")
         m = len(p.gain_input_centres)
         e_sets = TriangularSets(p.gain_input_centres, p.gain_input_half_width)
         out = TriangularSets(p.gain_output_centres, p.gain_output_half_width)

@@ -9,28 +9,26 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robotctl_ros.control.base import LAWS, ControlLaw
+from robotctl_ros.control.base import ControlLaw
 from robotctl_ros.kernels.sliding import pd_step
-from robotctl_ros.params import REQUIRED, require_size, spec
+from robotctl_ros.params import REQUIRED, spec
 
 
 @dataclass(frozen=True)
 class PdParams:
     kp: tuple[float, ...] = spec(REQUIRED, "proportional gain per joint", unit="N·m/rad",
-                                 low=0.0, min_size=1)
+                                 low=0.0, min_size=1, per="joint")
     kv: tuple[float, ...] = spec(REQUIRED, "derivative gain per joint", unit="N·m·s/rad",
-                                 low=0.0, min_size=1)
+                                 low=0.0, min_size=1, per="joint")
 
 
-@LAWS.register("pd")
 class Pd(ControlLaw):
+    kind = "pd"
     Params = PdParams
     step_kernel = staticmethod(pd_step)
 
     def __init__(self, params: PdParams, joint_names, period_s, section="law", model=None):
         super().__init__(params, joint_names, period_s, section, model)
-        require_size(f"{section}.kp", params.kp, self.n, "joint")
-        require_size(f"{section}.kv", params.kv, self.n, "joint")
         self._packed = np.concatenate([params.kp, params.kv]).astype(float)
 
     def pack(self) -> np.ndarray:

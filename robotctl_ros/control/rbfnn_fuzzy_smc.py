@@ -10,7 +10,7 @@
 
 Law state: the RBF weights W (hidden × n, flattened row-major), W(0) = 0 ("Initial weights of
 network are adjusted to zero"). The weight update is explicit Euler at the sample period:
-W_{k+1} = W_k - Ts η g sᵀ, and u_eq at sample k uses W_k. Numbers PROPOSED in the models file
+W_{k+1} = W_k - Ts η g sᵀ, and u_eq at sample k uses W_k. Numbers PROPOSED in the reconstruction
 live in the scenario YAML.
 """
 from __future__ import annotations
@@ -21,22 +21,22 @@ import numpy as np
 
 from robotctl_ros.blocks.fuzzy import GaussianSingletonFuzzy
 from robotctl_ros.blocks.rbf import GaussianRBF
-from robotctl_ros.control.base import LAWS, ControlLaw
+from robotctl_ros.control.base import ControlLaw
 from robotctl_ros.kernels.sliding import rbfnn_fsmc_step
-from robotctl_ros.params import REQUIRED, ParameterError, check_rule_table, require_size, spec
+from robotctl_ros.params import REQUIRED, ParameterError, check_rule_table, spec
 
 
 @dataclass(frozen=True)
 class RbfnnFuzzySmcParams:
     lam: tuple[float, ...] = spec(REQUIRED, "sliding-surface slope λ per joint",
-                                  unit="1/s", low=0.0, strict_low=True, min_size=1)
+                                  unit="1/s", low=0.0, strict_low=True, min_size=1, per="joint")
     sigmoid_slope: float = spec(REQUIRED, "slope a of the shifted sigmoid h(s)",
                                 unit="1/(unit of s)", low=0.0, strict_low=True)
     k_max: tuple[float, ...] = spec(REQUIRED, "K at the PB output set, per joint",
-                                    unit="N·m or N", low=0.0, min_size=1)
+                                    unit="N·m or N", low=0.0, min_size=1, per="joint")
     s_max: tuple[float, ...] = spec(REQUIRED, "universe of the fuzzy input s_i; s_i is "
                                     "clipped to [-s_max, s_max]", unit="rad/s or m/s",
-                                    low=0.0, strict_low=True, min_size=1)
+                                    low=0.0, strict_low=True, min_size=1, per="joint")
     input_centres: tuple[float, ...] = spec(REQUIRED, "centres α of the input sets NB..PB, as "
                                             "fractions of s_max", low=-1.0, high=1.0, min_size=2)
     input_width: float = spec(REQUIRED, "width σ of the input sets, as a fraction of s_max",
@@ -61,8 +61,8 @@ class RbfnnFuzzySmcParams:
                                  f"({len(self.rbf_centres)}), got {len(self.rbf_spreads)}")
 
 
-@LAWS.register("rbfnn_fuzzy_smc")
 class RbfnnFuzzySmc(ControlLaw):
+    kind = "rbfnn_fuzzy_smc"
     Params = RbfnnFuzzySmcParams
     signal_names = ("s", "K", "u_eq", "u_c")
     scalar_signal_names = ("W_norm",)
@@ -71,8 +71,6 @@ class RbfnnFuzzySmc(ControlLaw):
     def __init__(self, params: RbfnnFuzzySmcParams, joint_names, period_s, section="law",
                  model=None):
         super().__init__(params, joint_names, period_s, section, model)
-        for name in ("lam", "k_max", "s_max"):
-            require_size(f"{section}.{name}", getattr(params, name), self.n, "joint")
         p = params
         self._lam = np.array(p.lam)
         self._a = p.sigmoid_slope

@@ -8,29 +8,27 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robotctl_ros.control.base import LAWS, ControlLaw
+from robotctl_ros.control.base import ControlLaw
 from robotctl_ros.kernels.sliding import smc_step
-from robotctl_ros.params import REQUIRED, require_size, spec
+from robotctl_ros.params import REQUIRED, spec
 
 
 @dataclass(frozen=True)
 class SmcParams:
     lam: tuple[float, ...] = spec(REQUIRED, "sliding-surface slope λ per joint",
-                                  unit="1/s", low=0.0, strict_low=True, min_size=1)
+                                  unit="1/s", low=0.0, strict_low=True, min_size=1, per="joint")
     k: tuple[float, ...] = spec(REQUIRED, "switching gain K per joint",
-                                unit="N·m or N", low=0.0, min_size=1)
+                                unit="N·m or N", low=0.0, min_size=1, per="joint")
 
 
-@LAWS.register("smc")
 class SignSmc(ControlLaw):
+    kind = "smc"
     Params = SmcParams
     signal_names = ("s",)
     step_kernel = staticmethod(smc_step)
 
     def __init__(self, params: SmcParams, joint_names, period_s, section="law", model=None):
         super().__init__(params, joint_names, period_s, section, model)
-        require_size(f"{section}.lam", params.lam, self.n, "joint")
-        require_size(f"{section}.k", params.k, self.n, "joint")
         self._packed = np.concatenate([params.lam, params.k]).astype(float)
 
     def pack(self) -> np.ndarray:

@@ -1,5 +1,5 @@
 """The voltage-based impedance controller of seed 003's reference [1] (the baseline it
-criticises; models file puma_pmdc.md 3.2). Target B_r (ẋ - ẋ_d) + K_r (x - x_d) = -F_e
+criticises; docs/models/puma_pmdc.md 3.2). Target B_r (ẋ - ẋ_d) + K_r (x - x_d) = -F_e
 (M_R = 0), law (seed eq. 9):
 
     v = R I_a + L İ_a + K_b r⁻¹ J_a⁻¹(q) [ẋ_d - B_r⁻¹ F_e + B_r⁻¹ K_r (x_d - x)]
@@ -17,10 +17,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robotctl_ros.control.base import LAWS, ControlLaw
+from robotctl_ros.control.base import ControlLaw
 from robotctl_ros.kernels.task_impedance import KINEMATICS_WORK, voltage_impedance_step
 from robotctl_ros.models.pmdc import PmdcDrives, PmdcParams
-from robotctl_ros.models.puma560 import require_puma_kinematics
+from robotctl_ros.models.puma560 import Puma560Model
 from robotctl_ros.params import REQUIRED, require_size, spec
 
 
@@ -34,13 +34,12 @@ class VoltageImpedanceParams:
                               "used)")
 
 
-@LAWS.register("voltage_impedance")
 class VoltageImpedance(ControlLaw):
+    kind = "voltage_impedance"
     Params = VoltageImpedanceParams
     output = "voltage"
-    needs_model = True
-    needs_effort = True       # the armature currents I_a [A]
-    needs_wrench = True
+    model_type = Puma560Model
+    reads = frozenset({"effort", "wrench"})   # the armature currents I_a [A]; the wrench
     scalar_signal_names = ("dI_est_norm",)
     step_kernel = staticmethod(voltage_impedance_step)
     state_size = 7            # [started, I_a of the sample before]; I_a(t_-1) = I_a(0)
@@ -50,7 +49,6 @@ class VoltageImpedance(ControlLaw):
                  model=None):
         super().__init__(params, joint_names, period_s, section, model)
         require_size("joint_names", self.joint_names, 6, "task axis")
-        require_puma_kinematics(self)
         d = PmdcDrives(params.motors, self.n, f"{section}.motors")
         self._packed = np.concatenate([model.pack(), [period_s], params.B_r, params.K_r, d.R,
                                        d.L, d.emf_per_rate]).astype(float)

@@ -15,7 +15,7 @@ from robotctl_ros.control.base import ControlLawError
 from robotctl_ros.control.loop import ControlLoop, ControlOutput
 from robotctl_ros.hardware.interface import HardwareInterface
 from robotctl_ros.hardware.simulated import SimulatedArm
-from robotctl_ros.observers.flexible_link import FlexibleLinkObserver
+from robotctl_ros.observers import Observer
 from robotctl_ros.params import REQUIRED, ParameterError, spec
 from robotctl_ros.realtime import RealtimeParams
 from robotctl_ros.reference import Desired
@@ -60,7 +60,7 @@ class CycleSample:
 
 class ControlCycle:
     def __init__(self, hw: HardwareInterface, loop: ControlLoop,
-                 observer: FlexibleLinkObserver | None, controller_input: str,
+                 observer: Observer | None, controller_input: str,
                  period_ns: int):
         law = loop.law
         if tuple(hw.joint_names) != tuple(loop.joint_names):
@@ -70,7 +70,7 @@ class ControlCycle:
         if hw.command_kind != law.output:
             raise ParameterError("hardware", f"{type(hw).__name__} takes {hw.command_kind}, "
                                  f"law '{law.kind}' commands {law.output}")
-        if law.needs_wrench and not hw.wrench_sensor:
+        if "wrench" in law.reads and not hw.wrench_sensor:
             raise ParameterError("hardware", f"law '{law.kind}' reads the contact wrench; "
                                  f"{type(hw).__name__} has no force/torque sensor")
         if controller_input == "ground_truth/joint_states" and not hw.has_truth:
@@ -139,7 +139,7 @@ class ControlCycle:
         elif self.source == "observer/joint_states":
             dq_in = dq_est[self._est_idx]
         wrench = (hw.read_wrench(stamp_ns)
-                  if law.needs_wrench or (telemetry and hw.wrench_sensor) else None)
+                  if "wrench" in law.reads or (telemetry and hw.wrench_sensor) else None)
         out = loop.step(t, q_in, dq_in, effort, wrench)
         u = check_command(out.u, hw.joint_names, self.topic, hw.actuated)
         hw.write(u, stamp_ns)

@@ -16,7 +16,7 @@ from numba import njit
 @njit(cache=True)
 def regressor(x1, x2, a, v, W):
     """W(x1, x2, a, v) with M a + V v + F + K = W ϑ, ϑ = [J_t, h_i, μ_q, b, d_ij (i ≤ j), k_i]
-    (models file A.3.2, any N = len(x1) - 1); W is (1 + N, P), overwritten."""
+    (docs/models/flexible_arms.md A.3.2, any N = len(x1) - 1); W is (1 + N, P), overwritten."""
     N = x1.size - 1
     width = W.shape[1]
     W[:, :] = 0.0

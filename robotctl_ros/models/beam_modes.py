@@ -1,6 +1,6 @@
 """Assumed modes of a clamped Euler-Bernoulli beam carrying a tip mass and a tip rotary inertia
 (the one implementation behind the single flexible link, seed 002, and the links of the two-link
-flexible arm, seed 000 b; models file flexible_arms.md A.1.5 and B.1.2).
+flexible arm, seed 000 b; docs/models/flexible_arms.md A.1.5 and B.1.2).
 
 Clamped at x = 0 (φ(0) = φ'(0) = 0), so φ = A(cosh βx - cos βx) + B(sinh βx - sin βx); written
     φ_i(x) = C_i [cosh β_i x - cos β_i x - σ_i (sinh β_i x - sin β_i x)].

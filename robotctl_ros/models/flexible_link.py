@@ -1,5 +1,5 @@
 """Single flexible link clamped to a rotating hub, with a tip point mass: Euler-Bernoulli beam,
-assumed modes (seed 002; models file flexible_arms.md, A.1.3-A.1.6).
+assumed modes (seed 002; docs/models/flexible_arms.md, A.1.3-A.1.6).
 
 Modes (:mod:`robotctl_ros.models.beam_modes`): clamped + tip mass m, no tip inertia,
 mass-orthonormal: ∫ρ φ_i φ_j dx + m φ_i(L) φ_j(L) = δ_ij (then ∫EI φ_i'' φ_j'' dx = ω_i² δ_ij).
@@ -18,6 +18,7 @@ import numpy as np
 
 from robotctl_ros.kernels.absmc import regressor as regressor_kernel
 from robotctl_ros.kernels.flexible import accelerations
+from robotctl_ros.models.base import Model
 from robotctl_ros.models.beam_modes import ClampedBeamModes
 from robotctl_ros.params import REQUIRED, ParameterError, spec
 
@@ -37,7 +38,7 @@ class FlexibleLinkParams:
     modes: int = spec(REQUIRED, "number of assumed modes N", low=1, high=6)
 
 
-class FlexibleLinkModel:
+class FlexibleLinkModel(Model):
     """Assumed-modes model of the flexible link (pure numpy); state x = [θ, q, θ̇, q̇]."""
 
     def __init__(self, p: FlexibleLinkParams):
@@ -110,7 +111,8 @@ class FlexibleLinkModel:
             θ̈ = (r_θ - hᵀ r_q) / (J_t + qᵀq - hᵀh),   q̈ = r_q - h θ̈
 
         (the Schur complement of M's identity block: exact, no inverse; J_t + qᵀq - hᵀh > I_h
-        for every q, so M is positive definite everywhere, models file A.5.2); kernel
+        for every q, so M is positive definite everywhere, docs/models/flexible_arms.md A.5.2);
+        kernel
         ``accelerations``."""
         out = np.empty(self.n)
         accelerations(self._packed, np.asarray(x1, float), 0, np.asarray(x2, float), 0,
@@ -131,7 +133,8 @@ class FlexibleLinkModel:
 
 
 def parameter_names(modes: int) -> tuple[str, ...]:
-    """Names of ϑ = [J_t, h_i, μ_q, b, d_ij (i <= j), k_i] (models file A.3.2: μ_q is the modal
+    """Names of ϑ = [J_t, h_i, μ_q, b, d_ij (i <= j), k_i] (docs/models/flexible_arms.md A.3.2:
+    μ_q is the modal
     mass, k_i = μ_q ω_i², d_ij the modal damping)."""
     N = modes
     return (("J_t",) + tuple(f"h{i + 1}" for i in range(N)) + ("mu_q", "b")
@@ -141,7 +144,8 @@ def parameter_names(modes: int) -> tuple[str, ...]:
 
 def regressor(x1: np.ndarray, x2: np.ndarray, a: np.ndarray, v: np.ndarray) -> np.ndarray:
     """W(x1, x2, a, v) with M(x1) a + V(x1, x2) v + F(x2) + K(x1) = W ϑ exactly (eq. 13;
-    explicit W of models file A.3.2, here for any number of modes N = len(x1) - 1), shape
+    explicit W of docs/models/flexible_arms.md A.3.2, here for any number of modes N = len(x1) -
+    1), shape
     (1 + N, len(ϑ)), columns [J_t, h_i, μ_q, b, d_ij (i <= j), k_i]. Needs only the model's
     structure, none of its values (kernel ``robotctl_ros.kernels.absmc.regressor``)."""
     N = len(x1) - 1

@@ -6,7 +6,7 @@ centroid lc_i from its proximal joint, inertia I_i about its centroid.
 Kinematics (eqs. 3.8-3.22): DH rows (θ_i, d=0, a=L_i, α=0);
     X = L1 c1 + L2 c12 + L3 c123,  Y = L1 s1 + L2 s12 + L3 s123,  φ = θ1 + θ2 + θ3,
     det J = L1 L2 sin θ2: singular at θ2 = 0 or π (the elbow; the seed's "third" is a slip).
-Dynamics (eqs. 3.33-3.42, models file B.1): M(θ) θ̈ + C(θ, θ̇) θ̇ + G(θ) = τ with
+Dynamics (eqs. 3.33-3.42, docs/models/scara_and_planar.md B.1): M(θ) θ̈ + C(θ, θ̇) θ̇ + G(θ) = τ with
     a = L1(m2 lc2 + m3 L2), b = m3 lc3 L1, c = m3 lc3 L2,
     β1 = ΣI + m1 lc1² + m2(L1² + lc2²) + m3(L1² + L2² + lc3²), β2 = I2 + I3 + m2 lc2² +
     m3(L2² + lc3²), β3 = I3 + m3 lc3², γ1 = g(m1 lc1 + (m2 + m3) L1), γ2 = g(m2 lc2 + m3 L2),
@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from robotctl_ros.kernels.rigid import planar3_forward_dynamics
+from robotctl_ros.models.base import Model
 from robotctl_ros.params import REQUIRED, spec
 
 
@@ -50,8 +51,10 @@ def dh(theta: float, d: float, a: float, alpha: float) -> np.ndarray:
                      [0.0, sa, ca, d], [0.0, 0.0, 0.0, 1.0]])
 
 
-class Planar3Model:
+class Planar3Model(Model):
     """Kinematics and dynamics of the planar RRR arm (pure numpy)."""
+
+    kind = "planar3"
 
     n = 3
     Params = Planar3Params

@@ -1,4 +1,5 @@
-"""Permanent-magnet DC motors with gears, one per joint (seed 003, eq. 2-4; models file 1.4):
+"""Permanent-magnet DC motors with gears, one per joint (seed 003, eq. 2-4;
+docs/models/puma_pmdc.md 1.4):
 
     J_m r⁻¹ q̈ + B_m r⁻¹ q̇ + r τ_l = K_m I_a          (mechanical, at the motor shaft)
     L İ_a + R I_a + K_b r⁻¹ q̇ = u_a,  u_a = sat(v)    (armature circuit, amplifier limit v_max)
@@ -6,7 +7,7 @@
 q = r θ_m (r < 1: joint/motor speed ratio). At the joint the motor delivers
 τ_l = K_m r⁻¹ I_a - J_m r⁻² q̈ - B_m r⁻² q̇: the rotor inertia J_m r⁻² is the armature the link
 dynamics carry on their diagonal. Every value is per joint and comes from the scenario YAML
-(the models file's set S2 is PROPOSED; the paper's motor table [38] was not recovered).
+(the reconstruction's set S2 is PROPOSED; the paper's motor table [38] was not recovered).
 Units: Ω, H, V·s/rad, N·m/A, kg·m², N·m·s/rad, V, A.
 """
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""PUMA 560 kinematics and link dynamics (seed 003; models file puma_pmdc.md 1.1-1.3), on
+"""PUMA 560 kinematics and link dynamics (seed 003; docs/models/puma_pmdc.md 1.1-1.3), on
 Pinocchio (RNEA / CRBA / ABA in compiled code, built here from the standard DH table).
 
 Standard DH (Corke/Paul): T_j = Rz(q_j) Tz(d_j) Tx(a_j) Rx(α_j); base frame at the shoulder,
@@ -18,7 +18,8 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from robotctl_ros.params import REQUIRED, ParameterError, spec
+from robotctl_ros.models.base import Model
+from robotctl_ros.params import REQUIRED, spec
 
 JOINTS = 6
 #: Pinocchio 3 carries the armature in CRBA and ABA; 2.x (the last release for numpy 1.x)
@@ -44,7 +45,7 @@ class Puma560Params:
 
 
 def rpy_zyx(R: np.ndarray) -> np.ndarray:
-    """[φ_x, φ_y, φ_z] with R = Rz(φ_z) Ry(φ_y) Rx(φ_x) (models file 1.2)."""
+    """[φ_x, φ_y, φ_z] with R = Rz(φ_z) Ry(φ_y) Rx(φ_x) (docs/models/puma_pmdc.md 1.2)."""
     return np.array([math.atan2(R[2, 1], R[2, 2]),
                      math.atan2(-R[2, 0], math.hypot(R[0, 0], R[1, 0])),
                      math.atan2(R[1, 0], R[0, 0])])
@@ -72,16 +73,19 @@ def _dh(d: float, a: float, alpha: float) -> pin.SE3:
                    np.array([a, 0.0, d]))
 
 
-class Puma560Model:
+class Puma560Model(Model):
     """PUMA 560 on Pinocchio. Joint j of the Pinocchio model rotates about z of DH frame j-1;
     its body frame is DH frame j-1 rotated by q_j, so DH frame j (where the inertial data live)
     is that frame times the fixed Tz(d_j) Tx(a_j) Rx(α_j)."""
+
+    kind = "puma560"
 
     Params = Puma560Params
 
     def __init__(self, p: Puma560Params, armature: np.ndarray | None = None):
         """``armature``: rotor inertias reflected to the joints, added to D(q)'s diagonal
-        (J_m r⁻² of the motors, models file 1.5) [kg·m²]; none for a link-only model."""
+        (J_m r⁻² of the motors, docs/models/puma_pmdc.md 1.5) [kg·m²]; none for a link-only
+        model."""
         self.p = p
         self.n = JOINTS
         model = pin.Model()
@@ -178,9 +182,3 @@ class Puma560Model:
     def kinetic_energy(self, q: np.ndarray, dq: np.ndarray) -> float:
         return float(pin.computeKineticEnergy(self.model, self.data, q, dq))
 
-
-def require_puma_kinematics(law) -> None:
-    """A task-space law of the PUMA reads its kinematics: its nominal model must be one."""
-    if not isinstance(law.model, Puma560Model):
-        raise ParameterError("nominal.kind", f"law '{law.kind}' needs the PUMA 560 kinematics "
-                             f"(nominal.kind: puma560)")

@@ -2,7 +2,7 @@
 
 Joints 1, 2 revolute about vertical axes (q1, q2 in rad), joint 3 prismatic along the vertical
 (q3 in m, upward). m1 sits at the end of link 1; m2 and m3 at the end of link 2.
-Equation of motion (models file A.1):  M(q) q̈ + C(q, q̇) q̇ + G = τ, with
+Equation of motion (docs/models/scara_and_planar.md A.1):  M(q) q̈ + C(q, q̇) q̇ + G = τ, with
 
     M11 = (m1+m2+m3) l1² + (m2+m3) l2² + 2 (m2+m3) l1 l2 cos q2
     M12 = M21 = (m2+m3) l2² + (m2+m3) l1 l2 cos q2,   M22 = (m2+m3) l2²,   M33 = m3
@@ -19,12 +19,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from robotctl_ros.kernels.rigid import scara_forward_dynamics
+from robotctl_ros.models.base import Model
 from robotctl_ros.params import REQUIRED, spec
 
 
 @dataclass(frozen=True)
 class ScaraModelParams:
-    """Inertial and geometric parameters (all PROPOSED in the models file: unit values)."""
+    """Inertial and geometric parameters (all PROPOSED in the reconstruction: unit values)."""
 
     m: tuple[float, ...] = spec(REQUIRED, "point masses m1, m2, m3", unit="kg",
                                 low=0.0, strict_low=True, size=3)
@@ -33,8 +34,10 @@ class ScaraModelParams:
     g: float = spec(REQUIRED, "gravity acceleration (acts on joint 3)", unit="m/s^2", low=0.0)
 
 
-class ScaraModel:
+class ScaraModel(Model):
     """M(q), C(q, q̇), G of the SCARA (pure numpy)."""
+
+    kind = "scara"
 
     n = 3
     Params = ScaraModelParams

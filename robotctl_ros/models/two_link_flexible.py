@@ -1,4 +1,4 @@
-"""Two-link planar flexible arm (seed 000 b, models file flexible_arms.md B.1): the De Luca and
+"""Two-link planar flexible arm (seed 000 b, docs/models/flexible_arms.md B.1): the De Luca and
 Siciliano lightweight arm, horizontal plane (g = 0), each link an Euler-Bernoulli beam with
 clamped-mass assumed modes (:class:`robotctl_ros.models.beam_modes.ClampedBeamModes`).
 
@@ -25,6 +25,7 @@ import numpy as np
 
 from robotctl_ros.kernels import as_f64
 from robotctl_ros.kernels import two_link as kernels
+from robotctl_ros.models.base import Model
 from robotctl_ros.models.beam_modes import ClampedBeamModes
 from robotctl_ros.params import REQUIRED, spec
 
@@ -62,9 +63,11 @@ class Kinematics(NamedTuple):
     Jdot: np.ndarray
 
 
-class TwoLinkFlexibleModel:
+class TwoLinkFlexibleModel(Model):
     """Kinematics and dynamics of the two-link flexible arm, N = 2 + 2m: the mode shapes and
     mass points are set up here, the equations run as kernels."""
+
+    kind = "two_link_flexible"
 
     Params = TwoLinkFlexibleParams
     TASK = ("tip_x", "tip_y")

@@ -106,7 +106,7 @@ class ControllerNode(IntakeNode):
                                           "qos.telemetry.reliability")
         self._input_subs = [self.subscribe(JointState, "joint_states", self._on_state,
                                            qos.state, "qos.state.reliability")]
-        if law.needs_wrench:
+        if "wrench" in law.reads:
             self._input_subs.append(self.subscribe(WrenchStamped, "wrench", self._on_wrench,
                                                    qos.state, "qos.state.reliability"))
 
@@ -169,12 +169,12 @@ class ControllerNode(IntakeNode):
         law = self.loop.law
         effort = wrench = None
         try:
-            if law.needs_effort:
+            if "effort" in law.reads:
                 effort = self.intake.reader.effort(msg)
         except StateError as err:
             self.intake.refuse(f"{err}; no command sent")
             return None
-        if law.needs_wrench:
+        if "wrench" in law.reads:
             if self._wrench is None or self._wrench[0] != t_ns:
                 if self._waiting is not None:
                     self._refuse_waiting()

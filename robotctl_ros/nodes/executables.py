@@ -1,12 +1,20 @@
-"""One executable per law (``ros2 run robotctl_ros <law>``), all over the generic node;
-and the recorder. Each law's ``main`` is the generic controller node dedicated to it."""
+"""The controller executables: ``controller`` (the generic controller node, any law by its
+``law.kind`` parameter) and one per law (``ros2 run robotctl_ros <law>``: the same node
+dedicated to that law, so ``law.kind`` may be left out), generated for every law of
+:data:`robotctl_ros.control.LAWS`; and the recorder."""
 from __future__ import annotations
 
 from functools import partial
 
+from robotctl_ros.control import LAWS
 from robotctl_ros.nodes.controller_node import ControllerNode
 from robotctl_ros.nodes.recorder_node import RecorderNode
 from robotctl_ros.nodes.spin import run_node
+
+
+def controller(args=None) -> None:
+    """ros2 run robotctl_ros controller: the controller node with the law ``law.kind`` names."""
+    run_node(ControllerNode, args)
 
 
 def law_main(kind: str):
@@ -18,17 +26,11 @@ def law_main(kind: str):
     return main
 
 
-rbfnn_fuzzy_smc = law_main("rbfnn_fuzzy_smc")
-smc = law_main("smc")
-ismc = law_main("ismc")
-afismc = law_main("afismc")
-absmc_qf = law_main("absmc_qf")
-absmc_blf = law_main("absmc_blf")
-pd = law_main("pd")
-fs_impedance = law_main("fs_impedance")
-voltage_impedance = law_main("voltage_impedance")
-flexible_impedance = law_main("flexible_impedance")
-rigid_impedance = law_main("rigid_impedance")
+def __getattr__(name: str):
+    """``<law>``: the ``main`` of law ``name``'s executable (the console scripts import it)."""
+    if name in LAWS.names():
+        return law_main(name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def recorder(args=None) -> None:

@@ -16,14 +16,14 @@ from pathlib import Path
 import rclpy
 from rclpy.node import Node
 
-from plant_sim.node import PlantNode
 from robotctl_ros.bag.reader import record_from_bag
-from robotctl_ros.launch import RunFailed, RunTimeout
 from robotctl_ros.nodes.controller_node import ControllerNode
 from robotctl_ros.nodes.observer_node import ObserverNode
+from robotctl_ros.nodes.plant_node import PlantNode
 from robotctl_ros.nodes.recorder_node import RecorderNode
 from robotctl_ros.nodes.spin import make_executor
 from robotctl_ros.record import RunRecord
+from robotctl_ros.runner import RunFailed, RunTimeout
 from robotctl_ros.scenario import Scenario
 
 

@@ -23,7 +23,7 @@ from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns
 from robotctl_ros.nodes.intake import Intake, IntakeNode
 from robotctl_ros.nodes.ros_params import declare_validated, override_values
 from robotctl_ros.nodes.spin import run_node
-from robotctl_ros.observers.flexible_link import parse_observer_node
+from robotctl_ros.observers import parse_observer_node
 from robotctl_ros.scenario import OBSERVER_NODE, ROS_BUILTIN
 
 
@@ -31,23 +31,24 @@ class ObserverNode(IntakeNode):
     def __init__(self, **node_kwargs):
         node_kwargs.setdefault("node_name", OBSERVER_NODE)
         super().__init__(**node_kwargs)
-        self.observer = parse_observer_node(override_values(self), self.get_name(),
-                                            ROS_BUILTIN)
-        params = self.observer.params
-        declare_validated(self, params)
+        self.settings, self.observer = parse_observer_node(override_values(self),
+                                                           self.get_name(), ROS_BUILTIN)
+        settings = self.settings
+        declare_validated(self, settings)
+        declare_validated(self, self.observer.params)
         self.joint_names = self.observer.joint_names
-        self.intake = Intake(self, self.joint_names, params.state_timeout_s,
+        self.intake = Intake(self, self.joint_names, settings.state_timeout_s,
                              need_velocity=False)
         self._last_ns = -1
         self._out = cdr.Templates()
         self.pub = self._sub = None
-        self.diagnostics = LoopDiagnostics(self, "estimate", params.max_step_s,
+        self.diagnostics = LoopDiagnostics(self, "estimate", self.observer.params.max_step_s,
                                            status=self.status)
         self.get_logger().info(f"observing {list(self.joint_names)} on joint_states")
-        self.start(params.autostart)
+        self.start(settings.autostart)
 
     def configure(self) -> None:
-        qos = self.observer.params.qos
+        qos = self.settings.qos
         self.pub = self.advertise(JointState, "observer/joint_states", qos.estimate,
                                   "qos.estimate.reliability")
         self._sub = self.subscribe(JointState, "joint_states", self._on_state, qos.state,

@@ -3,7 +3,8 @@
     x̂̇1 = x̂2 + K01 (x1 - x̂1)
     x̂̇2 = M(x1)⁻¹ ([τ, 0..]ᵀ - F(x̂2) - K(x1) - V(x1, x̂2) x̂2) + K02 (x1 - x̂1)
 
-M, K and V take the measured positions x1, F and V the estimated rates x̂2 (models file A.3.7);
+M, K and V take the measured positions x1, F and V the estimated rates x̂2
+(docs/models/flexible_arms.md A.3.7);
 the input is the torque actually applied (the plant's ``joint_states`` effort, i.e. the command
 held over the period that ends at the stamp). The second line is the model's forward dynamics at
 (x1, x̂2), so plant and observer share one implementation of eq. (12).
@@ -14,24 +15,18 @@ steps of at most ``max_step_s``.
 """
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
 from robotctl_ros.kernels.flexible import observer_advance
 from robotctl_ros.models.flexible_link import FlexibleLinkModel, FlexibleLinkParams
+from robotctl_ros.observers.base import Observer
 from robotctl_ros.params import (
     REQUIRED,
-    ParameterError,
-    build,
-    numerically_sound,
-    reject_unknown,
     require_size,
     spec,
 )
-from robotctl_ros.qos import ObserverQos
 
 
 @dataclass(frozen=True)
@@ -47,15 +42,14 @@ class ObserverParams:
                                      unit="rad, kg^½·m, and their rates")
     max_step_s: float = spec(0.001, "longest RK4 step between two samples", unit="s",
                              low=0.0, strict_low=True)
-    state_timeout_s: float = spec(0.5, "joint states older than this are refused as stale",
-                                  unit="s", low=0.0, strict_low=True)
-    autostart: bool = spec(True, "configure and activate at start (false: wait for the "
-                           "lifecycle transitions)")
-    qos: ObserverQos = spec(ObserverQos, "QoS of the observer's topics")
 
 
-class FlexibleLinkObserver:
+class FlexibleLinkObserver(Observer):
     """x̂ of the flexible link, advanced sample by sample; pure (no clock, no topic)."""
+
+    kind = "flexible_link"
+    Params = ObserverParams
+    advance_kernel = staticmethod(observer_advance)
 
     def __init__(self, params: ObserverParams, section: str = ""):
         self.params = params
@@ -99,7 +93,8 @@ class FlexibleLinkObserver:
         return self.x_hat
 
     def error_matrix(self, x1: np.ndarray, x2_hat: np.ndarray) -> np.ndarray:
-        """A(x̂) of the linearised error dynamics x̃̇ = A x̃ (eq. 39-41; models file A.3.7):
+        """A(x̂) of the linearised error dynamics x̃̇ = A x̃ (eq. 39-41;
+        docs/models/flexible_arms.md A.3.7):
         [[-K01, I], [-K02, -M(x1)⁻¹ ∂(F + V x2)/∂x2 at x̂2]]; the paper's Fig. 3 checks that
         its eigenvalues stay in the left half plane."""
         n, model = self.n, self.model
@@ -112,15 +107,3 @@ class FlexibleLinkObserver:
             J[:, j] = (model.forward_dynamics(x1, d, 0.0) - base) / eps
         return np.block([[-np.diag(self._K01), np.eye(n)], [-np.diag(self._K02), J]])
 
-
-def parse_observer_node(flat: Mapping[str, Any], node: str = "observer",
-                        ignore: tuple[str, ...] = ()) -> FlexibleLinkObserver:
-    """Validate an observer node's flat parameters into a ready observer."""
-    used: set[str] = set()
-    try:
-        params = build(ObserverParams, flat, "", used)
-        reject_unknown(flat, used, "", ignore)
-        with numerically_sound("model"):
-            return FlexibleLinkObserver(params)
-    except ParameterError as err:
-        raise err.under(node + ".") from None

@@ -5,6 +5,7 @@ from typing import ClassVar, NamedTuple
 
 import numpy as np
 
+from robotctl_ros.params import require_sizes
 from robotctl_ros.registry import Registry
 
 
@@ -29,6 +30,7 @@ class Reference:
         self.params = params
         self.n = n
         self.model = model
+        require_sizes(params, {"joint": n}, section)
 
     def names(self, joint_names: tuple[str, ...]) -> tuple[str, ...]:
         """The coordinates the reference gives: the controller's joints (joint-space
@@ -51,4 +53,4 @@ class Reference:
         return Desired(out[0], out[1], out[2])
 
 
-REFERENCES: Registry[Reference] = Registry("reference")
+REFERENCES: Registry[Reference] = Registry("reference", "references", Reference)

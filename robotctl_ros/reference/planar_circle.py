@@ -1,5 +1,5 @@
 """A task-space circle of the planar arm turned into joint references through the inverse
-kinematics (seed 001 method; circle PROPOSED in the models file B.2):
+kinematics (seed 001 method; circle PROPOSED in the docs/models/scara_and_planar.md B.2):
 
     X = cx + r cos(ωt), Y = cy + r sin(ωt), φ = φ0
     θ_d = IK(X, Y, φ; elbow),  θ̇_d = J⁻¹ ẋ_d,  θ̈_d = J⁻¹ (ẍ_d - J̇ θ̇_d)
@@ -13,7 +13,7 @@ import numpy as np
 from robotctl_ros.kernels.planar import circle_sample
 from robotctl_ros.models.planar3 import KinematicsError, Planar3Model
 from robotctl_ros.params import REQUIRED, ParameterError, spec
-from robotctl_ros.reference.base import REFERENCES, Reference
+from robotctl_ros.reference.base import Reference
 
 
 @dataclass(frozen=True)
@@ -29,8 +29,8 @@ class PlanarCircleParams:
             raise ParameterError("elbow", f"must be +1 or -1, got {self.elbow}")
 
 
-@REFERENCES.register("planar_circle")
 class PlanarCircle(Reference):
+    kind = "planar_circle"
     Params = PlanarCircleParams
     sample_kernel = staticmethod(circle_sample)
 

@@ -1,6 +1,7 @@
 """q_d,i(t) = offset_i + amplitude_i sin(omega_i t + phase_i).
 
-Seed 000 (models file A.2): offset 1, amplitude 0.1, omega π for all three SCARA joints.
+Seed 000 (docs/models/scara_and_planar.md A.2): offset 1, amplitude 0.1, omega π for all three
+SCARA joints.
 """
 from __future__ import annotations
 
@@ -9,29 +10,27 @@ from dataclasses import dataclass
 import numpy as np
 
 from robotctl_ros.kernels.references import sinusoid_sample
-from robotctl_ros.params import REQUIRED, require_size, spec
-from robotctl_ros.reference.base import REFERENCES, Reference
+from robotctl_ros.params import REQUIRED, spec
+from robotctl_ros.reference.base import Reference
 
 
 @dataclass(frozen=True)
 class SinusoidParams:
-    offset: tuple[float, ...] = spec(REQUIRED, "offset per joint", unit="rad or m")
+    offset: tuple[float, ...] = spec(REQUIRED, "offset per joint", unit="rad or m", per="joint")
     amplitude: tuple[float, ...] = spec(REQUIRED, "amplitude per joint",
-                                        unit="rad or m")
+                                        unit="rad or m", per="joint")
     omega: tuple[float, ...] = spec(REQUIRED, "angular frequency per joint",
-                                    unit="rad/s")
-    phase: tuple[float, ...] = spec((0.0, 0.0, 0.0), "phase per joint", unit="rad")
+                                    unit="rad/s", per="joint")
+    phase: tuple[float, ...] = spec((0.0, 0.0, 0.0), "phase per joint", unit="rad", per="joint")
 
 
-@REFERENCES.register("sinusoid")
 class Sinusoid(Reference):
+    kind = "sinusoid"
     Params = SinusoidParams
     sample_kernel = staticmethod(sinusoid_sample)
 
     def __init__(self, params: SinusoidParams, n: int, section: str = "reference", model=None):
         super().__init__(params, n, section, model)
-        for name in ("offset", "amplitude", "omega", "phase"):
-            require_size(f"{section}.{name}", getattr(params, name), n, "joint")
         self._packed = np.concatenate([params.offset, params.amplitude, params.omega,
                                        params.phase]).astype(float)
 

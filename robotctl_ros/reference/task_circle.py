@@ -4,7 +4,7 @@
 
 (starts at (c_x, c_y - ρ) heading +x, counter-clockwise seen from +z). Task coordinates
 x = [p, φ] with R = Rz(φ_z) Ry(φ_y) Rx(φ_x) [m, rad]; seed 003: ρ = 0.2 m, x_d(0) = [0.4, -0.2,
-0.4, π/2, π/4, 0]; the models file's centre (0.4, 0, 0.4) and ω = π rad/s (contact at 0.27 s).
+0.4, π/2, π/4, 0]; the reconstruction's centre (0.4, 0, 0.4) and ω = π rad/s (contact at 0.27 s).
 """
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ import numpy as np
 from robotctl_ros.kernels.references import task_circle_sample
 from robotctl_ros.models.puma560 import TASK_COORDINATES
 from robotctl_ros.params import REQUIRED, ParameterError, spec
-from robotctl_ros.reference.base import REFERENCES, Reference
+from robotctl_ros.reference.base import Reference
 
 
 @dataclass(frozen=True)
@@ -27,8 +27,8 @@ class TaskCircleParams:
                                           unit="rad", size=3)
 
 
-@REFERENCES.register("task_circle")
 class TaskCircle(Reference):
+    kind = "task_circle"
     Params = TaskCircleParams
     sample_kernel = staticmethod(task_circle_sample)
 

@@ -1,4 +1,4 @@
-"""A straight task-space segment with a quintic time law (models file flexible_arms.md B.2.3,
+"""A straight task-space segment with a quintic time law (docs/models/flexible_arms.md B.2.3,
 the commanded x_c of the impedance trajectory):
 
     x_c(t) = start + (end - start) s(τ),  s = 10τ³ - 15τ⁴ + 6τ⁵,  τ = clip((t - t0)/T, 0, 1)
@@ -14,7 +14,7 @@ import numpy as np
 
 from robotctl_ros.kernels.references import task_line_sample
 from robotctl_ros.params import REQUIRED, ParameterError, spec
-from robotctl_ros.reference.base import REFERENCES, Reference
+from robotctl_ros.reference.base import Reference
 
 
 @dataclass(frozen=True)
@@ -27,8 +27,8 @@ class TaskLineParams:
     T: float = spec(1.0, "motion duration", unit="s", low=0.0, strict_low=True)
 
 
-@REFERENCES.register("task_line")
 class TaskLine(Reference):
+    kind = "task_line"
     Params = TaskLineParams
     sample_kernel = staticmethod(task_line_sample)
 

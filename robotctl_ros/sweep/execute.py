@@ -11,8 +11,8 @@ from plant_sim.simulator import CommandError, PlantDiverged
 from robotctl_ros.analysis.claims import flatten
 from robotctl_ros.analysis.metrics import compute_metrics
 from robotctl_ros.control.base import ControlLawError
-from robotctl_ros.launch import RunTimeout
 from robotctl_ros.params import ParameterError
+from robotctl_ros.runner import RunTimeout
 from robotctl_ros.sweep.plan import Plan
 
 #: what ends one run without ending the sweep (the row holds the message)

@@ -34,6 +34,9 @@ Realtime watchdog: when no valid command has arrived for ``command_timeout_s`` (
 plant applies ``safe_command`` (``zero``: zero effort or voltage; ``hold``: the last valid
 command), logs it once, and releases it at the next valid command.
 
+The pairing, the realtime command count, the watchdog and the message faults are the pure
+parts of :mod:`plant_sim.protocol`; this node wires them to topics and clocks.
+
 Faults (``faults.*``, :mod:`plant_sim.faults`): measurement noise and quantisation and actuator
 saturation in the simulator; dropped and delayed ``joint_states`` and lost commands here
 (realtime only), each counted (``dropped``, ``delayed``, ``lost``) and said once in the log.
@@ -42,7 +45,6 @@ from __future__ import annotations
 
 import gc
 import time
-from collections import deque
 from functools import partial
 
 import numpy as np
@@ -55,6 +57,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from visualization_msgs.msg import MarkerArray
 
+from plant_sim.protocol import CommandCount, LockstepPairing, MessageFaults, Watchdog
 from plant_sim.simulator import (
     CommandError,
     PlantDiverged,
@@ -65,6 +68,7 @@ from plant_sim.simulator import (
     seconds,
 )
 from robotctl_ros.bag import cdr
+from robotctl_ros.bag.sample import plant_messages
 from robotctl_ros.nodes.conversions import QOS_DEPTH
 from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns, set_up_realtime
 from robotctl_ros.nodes.ros_params import declare_section, declare_validated, override_values
@@ -109,6 +113,9 @@ class PlantNode(Node):
                           self.create_publisher(ClockMsg, "/clock", QOS_DEPTH))
         self.pub_outputs = (self.create_publisher(JointState, "plant/outputs", QOS_DEPTH)
                             if plant.output_labels else None)
+        self._telemetry_pubs = {"wrench": self.pub_wrench, "ground_truth/joint_states":
+                            self.pub_truth, "plant/outputs": self.pub_outputs,
+                            "/clock": self.pub_clock}
         self._sub_command = self.create_subscription(Float64MultiArray, self.command_topic,
                                                      self._on_command, QOS_DEPTH)
         self.scene = RobotScene(plant, self.params.markers, self.sim.period_ns)
@@ -121,26 +128,21 @@ class PlantNode(Node):
         self.started = False
         self.done = False
         self.failure = ""   # why the run stopped early (a diverging state), if it did
-        self.outstanding = False
         self.rejected = 0
-        self.unsolicited = 0
-        self.flooded = 0            # realtime: commands beyond one per published state
         self.command_publishers = 0
         self.last_rejection = ""
         self._u_hold = np.zeros(plant.n)
-        self._last_command_at: float | None = None  # monotonic time of the last valid command
-        self.watchdog_tripped = False
-        self.watchdog_trips = 0
+        # the protocol's pure parts (plant_sim.protocol)
+        self.pairing = LockstepPairing(round(RESEND_S * 1e9))
+        self.commands = CommandCount()           # realtime: one command per published state
+        self.watchdog = Watchdog(self.params.command_timeout_s, self.params.safe_command)
+        self.message_faults = MessageFaults(self.sim.faults)
         self._settling = Settling(SETTLE_S)
-        self._states_out = self._commands_in = 0   # realtime: published states, commands in
         self._out = cdr.Templates()      # the messages, serialized from templates
         self._sent_at_ns = 0  # monotonic time the current sample was published
         self._latency_ns: int | None = None  # realtime: last sample -> command round trip
         self.diagnostics = LoopDiagnostics(self, "sample", self.params.period_s,
                                            status=self.status)
-        self.faults = self.sim.faults
-        self.dropped = self.delayed = self.lost = 0
-        self._late_states: deque = deque()   # (due sample index, JointState) of delayed states
         rt = self.params.realtime
         self.deadline = DeadlineLoop(self.sim.period_ns, round(rt.spin_us * 1000))
         self.guard = OverloadGuard(f"{self.get_name()}: realtime loop", self.sim.period_ns, rt)
@@ -162,53 +164,43 @@ class PlantNode(Node):
     def _publish_sample(self) -> None:
         """Sample k: the controller's inputs first (joint_states, then the wrench), then the
         telemetry (ground truth, outputs, /clock), each at its rate in realtime."""
-        sim, plant, out = self.sim, self.plant, self._out
+        sim, plant = self.sim, self.plant
         t_ns, k = sim.t_ns, sim.k
         stamp = self._epoch_ns + t_ns
-        self._publish_state(stamp, *sim.measure())
-        wrench = None
-        if self._wrench_every and k % self._wrench_every == 0:
-            wrench = plant.wrench(seconds(t_ns), sim.x)
-            self.pub_wrench.publish(out.wrench(stamp, wrench, plant.wrench_frame))
-        if self._truth_every and k % self._truth_every == 0:
-            names, q_true, dq_true = plant.ground_truth(sim.x)
-            self.pub_truth.publish(out.joint_state("truth", names, stamp, q_true, dq_true,
-                                                   sim.u_applied))
-            if self.pub_outputs is not None:
-                self.pub_outputs.publish(out.joint_state(
-                    "outputs", plant.output_labels, stamp, plant.outputs(seconds(t_ns), sim.x)))
-        if self.pub_clock is not None:
-            self.pub_clock.publish(cdr.clock(t_ns))
+        for topic, data in plant_messages(
+                self._out, plant, t_ns, stamp, sim.x, sim.u_applied, *sim.measure(),
+                wrench=bool(self._wrench_every) and k % self._wrench_every == 0,
+                truth=bool(self._truth_every) and k % self._truth_every == 0,
+                clock=self.pub_clock is not None):
+            if topic == "joint_states":
+                self._publish_state(data)
+            else:
+                self._telemetry_pubs[topic].publish(data)
         if self.scene.due(k):
             if self._frame is not None:      # the last one's reference never came
                 self._publish_frame(None)
-            if wrench is None:
-                wrench = plant.wrench(seconds(t_ns), sim.x)
+            wrench = plant.wrench(seconds(t_ns), sim.x)
             self._frame = (stamp, sim.x[:plant.n].copy(), wrench)
             self.frame_sample = k
 
-    def _publish_state(self, stamp: int, q: np.ndarray, dq: np.ndarray | None) -> None:
+    def _publish_state(self, state: bytes) -> None:
         """joint_states of the sample (or of a delayed one), message faults applied."""
-        sim, plant = self.sim, self.plant
-        effort = plant.measured_effort(sim.x, sim.u_applied)
-        faults = self.faults
-        if faults.drop_state():
-            self.dropped += 1
-            self._say_fault("dropped", "a joint_states sample dropped")
-        elif faults.p.delay_samples:
-            self._late_states.append((sim.k + faults.p.delay_samples, cdr.joint_state(
-                stamp, plant.joint_names, q, () if dq is None else dq, effort)))
-            self.delayed += 1
-            self._say_fault("delayed", f"joint_states published {faults.p.delay_samples} "
-                            f"samples late")
+        sim, faults = self.sim, self.message_faults
+        fault = faults.state()
+        if fault == "dropped":
+            self._say_fault(faults.dropped, "dropped", "a joint_states sample dropped")
+        elif fault == "delayed":
+            faults.hold(sim.k, state)
+            self._say_fault(faults.delayed, "delayed", f"joint_states published "
+                            f"{faults.faults.p.delay_samples} samples late")
         else:
-            self.pub_state.publish(self._out.joint_state("state", plant.joint_names, stamp, q,
-                                                         dq, effort))
-            self._states_out += 1
-        while self._late_states and self._late_states[0][0] <= sim.k:
-            self.pub_state.publish(self._late_states.popleft()[1])
-            self._states_out += 1
+            self.pub_state.publish(state)
+            self.commands.state_published()
+        for late in faults.due(sim.k):
+            self.pub_state.publish(late)
+            self.commands.state_published()
         self._sent_at_ns = now_ns()
+        self.pairing.sent(self._sent_at_ns)
 
     # -- robot markers ----------------------------------------------------------------------
     def _on_reference(self, raw: bytes) -> None:
@@ -237,12 +229,13 @@ class PlantNode(Node):
 
     def status(self) -> dict[str, str]:
         """Refusals and faults for /diagnostics, beside the loop statistics."""
-        return {"rejected": str(self.rejected), "unsolicited": str(self.unsolicited),
-                "flooded": str(self.flooded), "command_publishers": str(self.command_publishers),
-                "watchdog_trips": str(self.watchdog_trips), "failure": self.failure or "none"}
+        return {"rejected": str(self.rejected), "unsolicited": str(self.pairing.unsolicited),
+                "flooded": str(self.commands.flooded),
+                "command_publishers": str(self.command_publishers),
+                "watchdog_trips": str(self.watchdog.trips), "failure": self.failure or "none"}
 
-    def _say_fault(self, counter: str, what: str) -> None:
-        if getattr(self, counter) == 1:
+    def _say_fault(self, count: int, counter: str, what: str) -> None:
+        if count == 1:
             self.get_logger().warning(f"fault injection: {what} (counted in '{counter}')")
 
     def _finished(self) -> bool:
@@ -255,7 +248,6 @@ class PlantNode(Node):
             return
         self.started = True
         if self.params.mode == "lockstep":
-            self.outstanding = True
             self._publish_sample()
 
     def controller_connected(self) -> bool:
@@ -280,7 +272,7 @@ class PlantNode(Node):
         if not self.started:
             if self.params.autostart and self.controller_connected():
                 self.start()
-        elif self.outstanding and now_ns() - self._sent_at_ns > RESEND_S * 1e9:
+        elif self.pairing.resend_due(now_ns()):
             self._publish_sample()
 
     def _on_command(self, msg: Float64MultiArray) -> None:
@@ -294,39 +286,32 @@ class PlantNode(Node):
             self.get_logger().error(str(err), throttle_duration_sec=1.0)
             return
         if self.params.mode == "realtime":
-            if self._commands_in >= self._states_out:
-                self.flooded += 1
+            if not self.commands.accept():
                 self.get_logger().error(
-                    f"{self.command_topic}: more commands than states published ({self.flooded} "
-                    f"refused so far): a second controller, or a flood; each state takes one "
-                    f"command", throttle_duration_sec=1.0)
+                    f"{self.command_topic}: more commands than states published "
+                    f"({self.commands.flooded} refused so far): a second controller, or a "
+                    f"flood; each state takes one command", throttle_duration_sec=1.0)
                 return
-            if self.faults.lose_command():
-                self.lost += 1
-                self._say_fault("lost", "a command lost on its way to the actuator")
+            if self.message_faults.lose_command():
+                self._say_fault(self.message_faults.lost, "lost",
+                                "a command lost on its way to the actuator")
                 return
             self._u_hold = u
-            self._commands_in += 1
             self._latency_ns = start - self._sent_at_ns
-            self._last_command_at = time.monotonic()
-            if self.watchdog_tripped:
-                self.watchdog_tripped = False
+            if self.watchdog.command(time.monotonic()):
                 self.get_logger().info(f"{self.command_topic}: commands resumed; watchdog "
                                        f"released")
             return
-        if not self.outstanding:
-            self.unsolicited += 1
+        if not self.pairing.answer():
             self.get_logger().warning(f"{self.command_topic}: command with no outstanding "
                                       f"sample refused", throttle_duration_sec=1.0)
             return
-        self.outstanding = False
         latency = start - self._sent_at_ns  # sample k published -> its command back
         if not self._advance(u):
             return
         if self._finished():
             self.done = True
         else:
-            self.outstanding = True
             self._publish_sample()
         self.diagnostics.stats.sample(start, now_ns(), latency)
 
@@ -346,12 +331,8 @@ class PlantNode(Node):
     def _watchdog(self) -> None:
         """Realtime: no valid command for command_timeout_s -> apply the safe command, once
         said; released by the next valid command. (Before the first command the hold is 0.)"""
-        if self.watchdog_tripped or self._last_command_at is None:
-            return
-        silent = time.monotonic() - self._last_command_at
-        if silent > self.params.command_timeout_s:
-            self.watchdog_tripped = True
-            self.watchdog_trips += 1
+        silent = self.watchdog.check(time.monotonic())
+        if silent is not None:
             self._apply_safe_command()
             self.get_logger().error(
                 f"{self.command_topic}: no valid command for {silent:.3f} s > "
@@ -362,7 +343,7 @@ class PlantNode(Node):
         """Realtime: as many valid commands have arrived as states were published (commands
         carry no stamp, so this count is how a command is matched to its sample; a missing
         answer keeps it False, and the deadline loop then services I/O up to its busy-wait)."""
-        return self.started and self._commands_in >= self._states_out
+        return self.started and self.commands.answered
 
     def _readers_settled(self) -> bool:
         """``wait_for_subscribers``: the command publisher and the readers are matched, and
@@ -404,8 +385,7 @@ class PlantNode(Node):
 
     def _apply_safe_command(self) -> None:
         """``safe_command``: zero effort or voltage from now on, or hold the last command."""
-        if self.params.safe_command == "zero":
-            self._u_hold = np.zeros(self.plant.n)
+        self._u_hold = self.watchdog.safe_command(self._u_hold)
 
     def _overloaded(self, lateness_ns: int) -> bool:
         """The guard's verdict on this tick; tripped: the safe command, the failure said."""

@@ -1,0 +1,150 @@
+"""The plant's side of the topic protocol, as small pure parts the plant node composes (and its
+tests exercise without DDS): the lockstep pairing of samples and commands, the realtime command
+count, the realtime watchdog and the message faults on ``joint_states``. Times are integers in
+nanoseconds (monotonic) or floats in seconds, passed in by the caller: nothing here reads a
+clock, a topic or the simulator.
+"""
+from __future__ import annotations
+
+from collections import deque
+from typing import Any
+
+import numpy as np
+
+from plant_sim.faults import FaultInjector
+
+
+class LockstepPairing:
+    """At most one sample outstanding; the first valid command received while sample k is
+    outstanding answers it; a command with nothing outstanding is refused and counted
+    (``unsolicited``). Until its answer arrives a sample is re-sent every ``resend_ns`` with the
+    same stamp (discovery races); the controller answers each stamp once."""
+
+    def __init__(self, resend_ns: int):
+        self.resend_ns = resend_ns
+        self.outstanding = False
+        self.unsolicited = 0
+        self._sent_at_ns = 0
+
+    def sent(self, now_ns: int) -> None:
+        """Sample k (or its re-send) was published at ``now_ns``."""
+        self.outstanding = True
+        self._sent_at_ns = now_ns
+
+    def answer(self) -> bool:
+        """A valid command arrived: True if it answers the outstanding sample (which is then
+        no longer outstanding), False if it is refused (counted)."""
+        if not self.outstanding:
+            self.unsolicited += 1
+            return False
+        self.outstanding = False
+        return True
+
+    def resend_due(self, now_ns: int) -> bool:
+        return self.outstanding and now_ns - self._sent_at_ns > self.resend_ns
+
+
+class CommandCount:
+    """Realtime: each published state takes one command; commands beyond that are refused and
+    counted (``flooded``: a second controller, or a flood). Commands carry no stamp, so this
+    count is how a command is matched to its sample."""
+
+    def __init__(self):
+        self.states_out = 0
+        self.commands_in = 0
+        self.flooded = 0
+
+    def state_published(self) -> None:
+        self.states_out += 1
+
+    def accept(self) -> bool:
+        """A valid command arrived: True if a published state awaits one, else refused."""
+        if self.commands_in >= self.states_out:
+            self.flooded += 1
+            return False
+        self.commands_in += 1
+        return True
+
+    @property
+    def answered(self) -> bool:
+        """Every published state has had its command."""
+        return self.commands_in >= self.states_out
+
+
+class Watchdog:
+    """Realtime: when no valid command has arrived for ``timeout_s`` [s, wall time], the plant
+    applies ``safe`` ("zero": zero effort or voltage; "hold": the last valid command) until the
+    next valid command releases it. Before the first command it never trips (the hold is 0)."""
+
+    def __init__(self, timeout_s: float, safe: str):
+        self.timeout_s = timeout_s
+        self.safe = safe
+        self.tripped = False
+        self.trips = 0
+        self.last_command_at: float | None = None
+
+    def command(self, now_s: float) -> bool:
+        """A valid command arrived at ``now_s``; True if it releases a tripped watchdog."""
+        self.last_command_at = now_s
+        released, self.tripped = self.tripped, False
+        return released
+
+    def check(self, now_s: float) -> float | None:
+        """The silence [s] if the watchdog trips now, else None."""
+        if self.tripped or self.last_command_at is None:
+            return None
+        silent = now_s - self.last_command_at
+        if silent <= self.timeout_s:
+            return None
+        self.tripped = True
+        self.trips += 1
+        return silent
+
+    def safe_command(self, u_hold: np.ndarray) -> np.ndarray:
+        """What to apply instead of ``u_hold``: zeros, or ``u_hold`` itself."""
+        return np.zeros_like(u_hold) if self.safe == "zero" else u_hold
+
+
+class MessageFaults:
+    """The message faults of the realtime plant, from the seeded fault generator, counted: a
+    ``joint_states`` sample dropped or published ``delay_samples`` periods late, a command lost
+    on its way to the actuator."""
+
+    def __init__(self, faults: FaultInjector):
+        self.faults = faults
+        self.dropped = 0
+        self.delayed = 0
+        self.lost = 0
+        self._late: deque[tuple[int, Any]] = deque()   # (due sample, message)
+
+    def state(self) -> str | None:
+        """The fault that hits this sample's state ("dropped", "delayed"), or None: publish."""
+        if self.faults.drop_state():
+            self.dropped += 1
+            return "dropped"
+        if self.faults.p.delay_samples:
+            self.delayed += 1
+            return "delayed"
+        return None
+
+    def hold(self, k: int, message: Any) -> None:
+        """Sample k's delayed state, published once sample k + delay_samples is."""
+        self._late.append((k + self.faults.p.delay_samples, message))
+
+    def due(self, k: int) -> list[Any]:
+        """The delayed states due by sample k, oldest first."""
+        out = []
+        while self._late and self._late[0][0] <= k:
+            out.append(self._late.popleft()[1])
+        return out
+
+    @property
+    def pending(self) -> int:
+        """Delayed states not yet published."""
+        return len(self._late)
+
+    def lose_command(self) -> bool:
+        """Whether this command is lost (counted)."""
+        lost = self.faults.lose_command()
+        self.lost += lost
+        return lost

@@ -1,0 +1,76 @@
+"""The interface of a state observer and of the observer node's own settings.
+
+An observer estimates the unmeasured rates of the plant's coordinates from the measured
+positions and the input applied; the observer node's ``kind`` selects one by its name in the
+entry-point group ``robotctl_ros.observers`` (:mod:`robotctl_ros.registry`). Its parameters sit
+beside the node's own (``kind``, ``state_timeout_s``, ``autostart``, ``qos``) at the top level
+of the observer node.
+"""
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+
+from robotctl_ros.params import ParameterError, build, numerically_sound, reject_unknown, spec
+from robotctl_ros.qos import ObserverQos
+from robotctl_ros.registry import Registry
+
+
+@dataclass(frozen=True)
+class ObserverNodeParams:
+    kind: str = spec("flexible_link", "the observer (its name in the entry-point group "
+                     "robotctl_ros.observers)")
+    state_timeout_s: float = spec(0.5, "joint states older than this are refused as stale",
+                                  unit="s", low=0.0, strict_low=True)
+    autostart: bool = spec(True, "configure and activate at start (false: wait for the "
+                           "lifecycle transitions)")
+    qos: ObserverQos = spec(ObserverQos, "QoS of the observer's topics")
+
+
+class Observer:
+    """Base of the observers: ``Params`` their schema; ``joint_names`` the n coordinates they
+    estimate (matched by name in joint_states); the estimate x̂ = [x̂1 (n), x̂2 (n)]: positions
+    and rates. ``advance_kernel`` is the compiled step the closed loop inlines
+    (:mod:`robotctl_ros.kernels.loop`), or None (then a scenario with this observer runs
+    sample by sample)."""
+
+    kind: ClassVar[str]
+    Params: ClassVar[type]
+    advance_kernel: ClassVar = None
+    joint_names: tuple[str, ...]
+    n: int
+    x_hat: np.ndarray
+
+    def reset(self) -> None:
+        """Back to x̂(0) with no previous sample (a new run)."""
+        raise NotImplementedError
+
+    def step(self, t_ns: int, x1: np.ndarray, tau: float) -> np.ndarray:
+        """x̂ at stamp ``t_ns`` [ns] given the positions x1 (n,) measured then and the input
+        τ applied since the previous sample; a repeated stamp returns the same estimate."""
+        raise NotImplementedError
+
+    def pack(self) -> np.ndarray:
+        """The packed parameters of ``advance_kernel``."""
+        raise NotImplementedError
+
+
+OBSERVERS: Registry[Observer] = Registry("observer", "observers", Observer)
+
+
+def parse_observer_node(flat: Mapping[str, Any], node: str = "observer",
+                        ignore: tuple[str, ...] = ()) -> tuple[ObserverNodeParams, Observer]:
+    """Validate an observer node's flat parameters into its settings and a ready observer."""
+    used: set[str] = set()
+    try:
+        settings = build(ObserverNodeParams, flat, "", used)
+        cls = OBSERVERS.get(settings.kind, "kind")
+        params = build(cls.Params, flat, "", used)
+        reject_unknown(flat, used, "", ignore)
+        with numerically_sound("model"):
+            return settings, cls(params)
+    except ParameterError as err:
+        raise err.under(node + ".") from None

@@ -1,0 +1,67 @@
+"""The plant node's protocol parts (plant_sim.protocol), without DDS: lockstep pairing, the
+realtime command count, the watchdog and the message faults."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from plant_sim.faults import FaultInjector, FaultParams
+from plant_sim.protocol import CommandCount, LockstepPairing, MessageFaults, Watchdog
+
+
+def test_lockstep_pairs_one_command_per_outstanding_sample_and_resends():
+    pairing = LockstepPairing(resend_ns=250)
+    assert not pairing.answer() and pairing.unsolicited == 1     # nothing outstanding
+    pairing.sent(1_000)
+    assert not pairing.resend_due(1_250) and pairing.resend_due(1_251)
+    assert pairing.answer() and not pairing.outstanding         # answers sample k
+    assert not pairing.answer() and pairing.unsolicited == 2     # a second one is refused
+    assert not pairing.resend_due(10**9)                         # answered: nothing to resend
+    pairing.sent(2_000)
+    pairing.sent(2_300)                                          # a re-send keeps it outstanding
+    assert pairing.outstanding and not pairing.resend_due(2_500) and pairing.answer()
+
+
+def test_realtime_takes_one_command_per_published_state():
+    count = CommandCount()
+    assert count.answered and not count.accept() and count.flooded == 1
+    count.state_published()
+    count.state_published()
+    assert not count.answered
+    assert count.accept() and count.accept() and count.answered
+    assert not count.accept() and count.flooded == 2 and count.commands_in == 2
+
+
+@pytest.mark.parametrize("safe", ["zero", "hold"])
+def test_the_watchdog_trips_once_after_the_timeout_and_the_next_command_releases_it(safe):
+    dog = Watchdog(timeout_s=0.1, safe=safe)
+    assert dog.check(1e6) is None                                # never before a first command
+    assert not dog.command(10.0)
+    assert dog.check(10.1) is None                               # not yet: exactly the timeout
+    assert dog.check(10.25) == pytest.approx(0.25) and dog.tripped and dog.trips == 1
+    assert dog.check(11.0) is None and dog.trips == 1            # said once
+    u = np.array([1.0, -2.0])
+    expected = np.zeros(2) if safe == "zero" else u
+    np.testing.assert_array_equal(dog.safe_command(u), expected)
+    assert dog.command(11.5) and not dog.tripped                 # released
+    assert dog.check(11.55) is None and dog.check(11.7) == pytest.approx(0.2)
+    assert dog.trips == 2
+
+
+def test_message_faults_drop_delay_and_lose_as_the_seeded_generator_says():
+    params = FaultParams(seed=3, drop_probability=0.3, command_loss_probability=0.2)
+    twin = FaultInjector(params, 2, realtime=True)   # the same draws, in order
+    faults = MessageFaults(FaultInjector(params, 2, realtime=True))
+    for k in range(200):
+        dropped = twin.drop_state()
+        assert faults.state() == ("dropped" if dropped else None), k
+        assert faults.lose_command() == twin.lose_command(), k
+    assert 40 < faults.dropped < 80 and 20 < faults.lost < 60 and faults.delayed == 0
+    delayed = MessageFaults(FaultInjector(FaultParams(delay_samples=2), 2,
+                                          realtime=True))
+    for k in range(5):
+        assert delayed.state() == "delayed"
+        delayed.hold(k, f"state {k}")
+        assert delayed.due(k) == ([f"state {k - 2}"] if k >= 2 else [])
+    assert delayed.delayed == 5 and delayed.pending == 2
+    assert delayed.due(10) == ["state 3", "state 4"] and delayed.pending == 0
