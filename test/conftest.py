@@ -24,6 +24,14 @@ os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 os.environ.pop("ROS_LOCALHOST_ONLY", None)
 
 
+def pytest_collection_modifyitems(items):
+    """The claims run the papers' full-length scenarios: slow as well, so that `-m "not slow"`,
+    the quick inner loop, leaves them out."""
+    for item in items:
+        if item.get_closest_marker("claims"):
+            item.add_marker(pytest.mark.slow)
+
+
 @pytest.fixture
 def scenario_file():
     """Path of a config/ scenario by stem."""

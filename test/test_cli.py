@@ -13,6 +13,7 @@ RUN_FILES = ("bag/metadata.yaml", "scenario.yaml", "run.json", "metrics.json", "
              "positions.png", "errors.png", "control.png", "signals.png")
 
 
+@pytest.mark.slow
 def test_simulate_and_run_write_identical_runs(tmp_path, scenario_file, capfd):
     """(capfd, not capsys: the EventsExecutor enables faulthandler on the real stderr fd.)"""
     scen = str(scenario_file("scara_rbfnn_fsmc"))

@@ -186,6 +186,7 @@ def test_unsupported_scenarios_say_why_and_run_per_sample():
     assert "realtime only" in unsupported(realtime_only)
 
 
+@pytest.mark.slow   # (processes on empty caches: cold compiles every time)
 def test_kernel_cache_is_reused_and_keyed_by_the_sources(tmp_path):
     """A second process loads the compiled loop from the cache (no compiling); the cache
     folder is named by a hash of the kernel sources; a copy of the package installed elsewhere

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 
+import pytest
+
 from robotctl_ros.analysis.report import analyse
 from robotctl_ros.bag.reader import read_topics
 from robotctl_ros.loopstats import KEYS
@@ -11,6 +13,7 @@ from robotctl_ros.nodes.inprocess import run_lockstep
 from robotctl_ros.scenario import load_scenario
 
 
+@pytest.mark.slow
 def test_every_loop_reports_its_statistics(scenario_file, tmp_path):
     scen = load_scenario(scenario_file("flexible_absmc_blf_observer"))
     run_lockstep(scen, tmp_path / "bag", 0.2, timeout_s=60.0)

@@ -286,6 +286,7 @@ def test_cli_errors_are_one_line_with_the_right_code(tmp_path, capsys):
     assert not (tmp_path / "garbage.recovered").exists()
 
 
+@pytest.mark.slow
 def test_compare_refuses_other_robots_and_keeps_what_it_wrote(tmp_path, capsys):
     for name in ("scara_smc", "planar_ismc"):
         assert main(["simulate", str(CONFIG / f"{name}.yaml"), "--duration", "0.05",

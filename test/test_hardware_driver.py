@@ -179,6 +179,7 @@ def delayed_rms(name: str, delay: float, duration_s: float = 4.0) -> np.ndarray:
     return np.sqrt(np.mean(np.square(errors), axis=0))
 
 
+@pytest.mark.slow
 def test_the_sign_laws_steady_error_moves_with_any_actuation_delay():
     """Why the hardware test holds the sign-SMC's steady error to a band, not to 10 %: offline,
     a fixed delay of 0.1 or 0.3 periods scales its steady RMS error by 0.32-1.07 per joint (a

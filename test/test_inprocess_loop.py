@@ -52,6 +52,7 @@ def test_an_inprocess_run_records_the_offline_run_at_the_telemetry_samples(scena
     assert "final loop statistics" in log and "rows lost" not in log     # nothing lost
 
 
+@pytest.mark.slow
 def test_sustained_misses_stop_the_loop_with_the_safe_command(scenario_file, tmp_path):
     """The node's own tick, driven with a lateness: more than max_consecutive_misses late
     ticks stop it with the error naming the loop and the figures."""

@@ -12,11 +12,12 @@ FIELDS = ("q", "dq", "u", "signals", "outputs")
 
 
 RUNS = [
-    ("scara_rbfnn_fsmc", 2.0, 2000), ("scara_smc", 2.0, 2000),
-    ("planar_ismc_perturbed", 2.0, 2000),
+    ("scara_rbfnn_fsmc", 2.0, 2000),     # (the quick inner loop's one; the rest are slow)
+    pytest.param("scara_smc", 2.0, 2000, marks=pytest.mark.slow),
+    pytest.param("planar_ismc_perturbed", 2.0, 2000, marks=pytest.mark.slow),
     pytest.param("planar_afismc_perturbed", 2.0, 2000, marks=pytest.mark.slow),
     # plant -> observer node -> controller (remapped to observer/joint_states) -> plant
-    ("flexible_absmc_blf_observer", 0.3, 3000),
+    pytest.param("flexible_absmc_blf_observer", 0.3, 3000, marks=pytest.mark.slow),
     pytest.param("flexible_absmc_qf_observer", 0.1, 1000, marks=pytest.mark.slow),
     # controller remapped to ground_truth/joint_states
     pytest.param("flexible_pd", 0.3, 3000, marks=pytest.mark.slow),

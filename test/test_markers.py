@@ -125,6 +125,7 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+@pytest.mark.slow
 def test_a_foxglove_client_receives_a_live_runs_channels_and_messages(tmp_path):
     """`robotctl run --live`'s path: a lockstep run with the live view node; a Foxglove
     WebSocket client (subprotocol foxglove.sdk.v1) sees every contract topic advertised

@@ -115,6 +115,7 @@ def test_motor_locked_rotor_and_free_running_steady_states(plant):
                                   plant.derivative(0.0, x, np.clip(u, -60, 60)))
 
 
+@pytest.mark.slow
 def test_compiled_dynamics_equal_pinocchio_at_random_states(plant):
     """The kernels' D(q) + J_m r⁻², C q̇ + g, q̈ (composite bodies, Newton-Euler, Cholesky),
     pose and J_a equal Pinocchio's CRBA, RNEA, ABA and frame Jacobian to <= 1e-10 relative."""

@@ -114,11 +114,11 @@ def run_realtime(scen, bag, seconds: float):
     from robotctl_ros.nodes.controller_node import ControllerNode
     from robotctl_ros.nodes.plant_node import PlantNode
     from robotctl_ros.nodes.recorder_node import RecorderNode
-    from ros_helpers import RosHarness
+    from ros_helpers import NO_OVERLOAD_GUARD, RosHarness
     params = scen.write_params_file(bag.parent / "params.yaml")
     h = RosHarness(["--ros-args", "--params-file", str(params), "-p", "use_sim_time:=false",
                     "-p", f"recorder:output:={bag}", "-p",
-                    f"recorder:topics:={scen.topics('realtime')!r}"])
+                    f"recorder:topics:={scen.topics('realtime')!r}", *NO_OVERLOAD_GUARD])
     try:
         recorder = h.add(RecorderNode(context=h.context))
         ctrl = h.add(ControllerNode(scen.controller().law.kind, context=h.context))
@@ -182,9 +182,10 @@ def test_fault_table_no_crash_no_non_finite_complete_bag(fault_runs):
 @pytest.mark.slow
 def test_each_fault_did_what_it_models(fault_runs):
     runs = {name: r[0] for name, r in fault_runs.items()}
-    assert runs["dropped states"].dropped > 0.1 * runs["dropped states"].sim.k
-    assert runs["lost commands"].lost > 0.2 * runs["lost commands"].sim.k
-    assert runs["delayed states"].delayed > 0 and runs["none"].watchdog_trips == 0
+    faults = {name: plant.message_faults for name, plant in runs.items()}
+    assert faults["dropped states"].dropped > 0.1 * runs["dropped states"].sim.k
+    assert faults["lost commands"].lost > 0.2 * runs["lost commands"].sim.k
+    assert faults["delayed states"].delayed > 0 and runs["none"].watchdog.trips == 0
     _, stale_ctrl, stale = fault_runs["stale states"]
     assert stale_ctrl.rejected > 0                       # refused every stale state, said so
     assert not np.any([m.effort for m in stale["/ground_truth/joint_states"]])  # never acted

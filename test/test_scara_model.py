@@ -79,6 +79,7 @@ def test_energy_conserved_without_friction_and_disturbance():
     assert drift < 1e-8
 
 
+@pytest.mark.slow
 def test_substep_convergence(scenario_file):
     """Over the 10 s closed loop, 1 RK4 substep per 1 ms sample differs from 16 by < 1e-5
     (rad, m) while 8 and 16 agree to < 1e-6: the solution has converged, and the 1-substep

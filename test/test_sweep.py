@@ -126,6 +126,7 @@ def test_dask_cluster_gives_the_local_table_bit_for_bit(tmp_path):
     assert local.num_rows == 12 and len(set(local.column("per_joint.rms_error[0]"))) == 12
 
 
+@pytest.mark.slow
 def test_scenarios_without_a_compiled_loop_run_per_sample_in_processes(tmp_path):
     scenario = with_values(load_scenario(CONFIG / "two_link_flexible_impedance.yaml"),
                            {"controller.law.design_posture": []})   # (designed at sample 0)
