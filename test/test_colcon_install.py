@@ -19,19 +19,20 @@ from std_msgs.msg import Float64MultiArray
 from conftest import REPO
 from robotctl_ros.bag.reader import read_topics
 from robotctl_ros.control import LAWS
+from robotctl_ros.scenario import load_scenario
 from ros_helpers import NO_OVERLOAD_GUARD, RosHarness
 
 pytestmark = pytest.mark.slow
 
-NODE_EXECUTABLES = ("plant_sim", "rbfnn_fuzzy_smc", "smc", "ismc", "afismc", "absmc_qf",
-                    "absmc_blf", "pd", "flexible_observer", "fs_impedance", "voltage_impedance",
-                    "flexible_impedance", "rigid_impedance", "recorder", "example_driver",
-                    "live_view", "control_loop")
-SCENARIO_OF = {"rbfnn_fuzzy_smc": "scara_rbfnn_fsmc", "smc": "scara_smc",
-               "ismc": "planar_ismc", "afismc": "planar_afismc",
-               "fs_impedance": "puma_fs_impedance", "voltage_impedance": "puma_voltage_impedance",
-               "flexible_impedance": "two_link_flexible_impedance",
-               "rigid_impedance": "two_link_rigid_impedance"}
+#: the node executables: the fixed ones, the generic controller and one per declared law
+NODE_EXECUTABLES = ("plant_sim", "controller", "flexible_observer", "recorder",
+                    "example_driver", "live_view", "control_loop", *LAWS.names())
+#: the process runs, one per plant (every law's executable is the same generated main over the
+#: generic node, test_plugins.py): a law's own executable, or the generic `controller` with
+#: the law named by the scenario's law.kind; the flexible link's chain is the next test
+SCENARIO_OF = {"rbfnn_fuzzy_smc": "scara_rbfnn_fsmc", "controller": "planar_afismc",
+               "voltage_impedance": "puma_voltage_impedance",
+               "flexible_impedance": "two_link_flexible_impedance"}
 
 
 @pytest.fixture(scope="module")
@@ -132,7 +133,8 @@ def test_executables_publish_and_exit_on_sigint(install, law, tmp_path):
     bag = tmp_path / "bag"
     procs = [start(prefix, env, "recorder", scenario, "-p", f"recorder:output:={bag}"),
              start(prefix, env, "plant_sim", scenario), start(prefix, env, law, scenario)]
-    command = f"commands/{LAWS.get(law).output}"
+    law_of_scenario = load_scenario(REPO / "config" / f"{scenario}.yaml").controller().law
+    command = f"commands/{law_of_scenario.output}"
     # readers: the listener, the recorder and the plant or the law; then 100 samples and a
     # linger, since the recorder's side of the match may complete after the graph shows it
     run_processes(procs, {"joint_states": JointState, command: Float64MultiArray},
@@ -168,7 +170,7 @@ def test_pip_builds_a_wheel_with_every_executable_and_the_configs(tmp_path):
                for n in names)
 
 
-@pytest.mark.parametrize("law", ["absmc_qf", "absmc_blf", "pd"])
+@pytest.mark.parametrize("law", ["absmc_blf"])
 def test_flexible_chain_runs_as_processes_with_a_remap(install, law):
     """plant_sim -> flexible_observer -> <law> as three processes, the controller remapped to
     observer/joint_states on its command line, as the scenario files' header says."""
