@@ -11,6 +11,7 @@ from std_msgs.msg import Float64MultiArray
 
 from robotctl_ros.nodes.conversions import stamp_ns
 from robotctl_ros.nodes.plant_node import PlantNode
+from robotctl_ros.scenario import load_scenario
 from ros_helpers import NO_OVERLOAD_GUARD, RosHarness
 
 
@@ -94,6 +95,10 @@ def test_realtime_mode_holds_the_latest_command(scenario_file):
     """Realtime: the plant ticks on the wall clock whether or not commands arrive, and applies
     the latest valid command (zero-order hold) over each period."""
     from robotctl_ros.nodes.controller_node import ControllerNode
+    # the law's kernels loaded (or compiled, on an empty cache) before the plant ticks: built
+    # later in this one thread, a cold compile would stall the ticks for seconds and leave
+    # states older than the controller's state_timeout_s
+    load_scenario(scenario_file("scara_rbfnn_fsmc")).controller()
     h = RosHarness(["--ros-args", "--params-file", str(scenario_file("scara_rbfnn_fsmc")),
                     "-p", "plant_sim:mode:=realtime", "-p", "plant_sim:period_s:=0.01",
                     "-p", "use_sim_time:=false",
