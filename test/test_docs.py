@@ -27,7 +27,7 @@ def test_nothing_points_outside_the_repository():
              *(REPO / "plant_sim").rglob("*.py"), *(REPO / "test").glob("*.py")]
     outside = ("../" + "shared", "models " + "file")     # (spelt so that this file passes)
     for path in texts:
-        text = path.read_text()
+        text = " ".join(path.read_text().replace("#", " ").split())   # (across line breaks)
         for phrase in outside:
             assert phrase not in text, f"{path.relative_to(REPO)} mentions {phrase!r}"
 

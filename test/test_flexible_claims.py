@@ -1,6 +1,5 @@
-"""Seed 002's claims (docs/models/flexible_arms.md A.4) on the flexible link, offline, 10 s at 10
-kHz, rates
-from the observer as in the paper (eq. 42), and the comparisons the issue asks for.
+"""Seed 002's claims (docs/models/flexible_arms.md A.4) on the flexible link, offline, 10 s at
+10 kHz, rates from the observer as in the paper (eq. 42), and the comparisons the issue asks for.
 
 Thresholds are the reconstruction's criteria (C1-C14); the reference figures its continuous-time
 simulation reached (A.5.3) are met or beaten where they are targets, and the claims our
@@ -89,8 +88,8 @@ def figures(rec, m):
 
 @pytest.mark.parametrize("law", LAWS)
 def test_sampled_runs_reproduce_the_continuous_reference(runs, law):
-    """At the reference's L = 1.0 m, the 10 kHz sampled loop matches every figure of models
-    file A.5.3 within 1 % (|e(10)| within 6 %: it is printed to two digits)."""
+    """At the reference's L = 1.0 m, the 10 kHz sampled loop matches every figure of the
+    reconstruction (A.5.3) within 1 % (|e(10)| within 6 %: it is printed to two digits)."""
     got = figures(*runs[law, "L=1.0"])
     print(f"\n{law} at L = 1.0: {np.round(got, 5).tolist()}\n   reference: {REFERENCE[law]}")
     for i, (g, r) in enumerate(zip(got, REFERENCE[law], strict=True)):

@@ -1,6 +1,5 @@
-"""Assumed-modes flexible link (seed 002) against the docs/models/flexible_arms.md
-(flexible_arms.md A.1.3-A.1.6,
-A.5): the shared flexible-link machinery for the single-link and two-link issues."""
+"""Assumed-modes flexible link (seed 002) against the reconstruction (docs/models/flexible_arms.md
+A.1.3-A.1.6, A.5): the shared flexible-link machinery for the single-link and two-link issues."""
 from __future__ import annotations
 
 import numpy as np

@@ -1,8 +1,7 @@
 """Seed 001's stated properties (docs/models/scara_and_planar.md B.4, B-C1..B-C5) for ISMC and
-AFISMC, measured on
-the nominal and the perturbed arm (+20 % mass, +10 % inertia, friction, 0.5 sin 2t), each with
-and without a (0.05, -0.05, 0.05) rad initial offset. 10 s runs at 1 kHz (as the models
-file); metrics on t ≥ 1 s.
+AFISMC, measured on the nominal and the perturbed arm (+20 % mass, +10 % inertia, friction,
+0.5 sin 2t), each with and without a (0.05, -0.05, 0.05) rad initial offset. 10 s runs at 1 kHz
+(as the reconstruction); metrics on t ≥ 1 s.
 The thresholds are the reconstruction's; none was tuned to make a comparison pass."""
 from __future__ import annotations
 

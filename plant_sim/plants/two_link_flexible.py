@@ -1,5 +1,5 @@
-"""Two-link planar flexible arm with an external force at the end effector (seed 000 b; models
-file flexible_arms.md B.1-B.2.3), the true plant:
+"""Two-link planar flexible arm with an external force at the end effector (seed 000 b;
+docs/models/flexible_arms.md B.1-B.2.3), the true plant:
 
     M(φ) φ̈ + C(φ, φ̇) φ̇ + D φ̇ + K φ = [τ; 0] + J(φ)ᵀ F(t),   φ = [θ1, θ2, e]   (eq. 6)
 

@@ -9,11 +9,10 @@ are computed and discarded: only the hub is actuated), sat(s) = clip(s, -Δ, Δ)
 Adaptation (eq. 18):   ϑ̂̇ = -Γ (Wᵀ s + σ ϑ̂), W = W(x1, x2, a, v) of eq. (13) with
 v = α - λ z1, a = α̇ - λ ż1 (the reference velocity and its derivative).
 The sign: with U = +W ϑ̂ and ϑ̃ = ϑ̂ - ϑ, V̇2 ≤ 0 needs -ΓWᵀs (docs/models/flexible_arms.md A.3.6;
-the issue's
-"Γ Wᵀ s" is the same law with the opposite sign convention). σ = 0 is the paper's law; σ > 0
-is σ-modification, NOT in the paper, an explicit option against the drift of ϑ̂ driven by the
-unactuated modal rows (docs/models/flexible_arms.md A.3.10). ϑ̂ is advanced by forward Euler at
-the sample period.
+the issue's "Γ Wᵀ s" is the same law with the opposite sign convention). σ = 0 is the paper's law;
+σ > 0 is σ-modification, NOT in the paper, an explicit option against the drift of ϑ̂ driven by the
+unactuated modal rows (docs/models/flexible_arms.md A.3.10). ϑ̂ is advanced by forward Euler at the
+sample period.
 With observed rates (eq. 42) the controller simply reads x̂2 in place of x2 (topic remapping).
 BLF option ``cancel_coupling`` (NOT in the paper): U -= Δ z1 removes the cross term
 Σ Δ_i z1i s_i of V̇2, so V̇2 ≤ -Σ(c_i + Δ_i λ_i) z1i² - sᵀks for the actuated rows whatever the

@@ -8,12 +8,11 @@ adaptive fuzzy version (AFISMC).
     τ    = τ_eq + τ_1                                                (3.59, 3.60)
 
 ISMC: fixed K_p, K_i, K_s, Φ. AFISMC (3.2.2): K_p, K_i from a Mamdani tuner on (e, ė) with
-the 25 printed rules, and τ_1 = -(K̄_s / y_Ks(s_max)) y_Ks(s) from a Mamdani tuner on s with
-seven sets (its output is the saturated switching term itself: a signed output cannot multiply
-sat(s), docs/models/scara_and_planar.md B.3 item 8). The reconstruction divides by the universe
-bound 0.01 instead;
-the centroid of the edge set is only 0.891 of it, so that reading caps the switching torque at
-0.891 K̄_s and lets joint 1 of the perturbed arm leave the boundary layer (README).
+the 25 printed rules, and τ_1 = -(K̄_s / y_Ks(s_max)) y_Ks(s) from a Mamdani tuner on s with seven
+sets (its output is the saturated switching term itself: a signed output cannot multiply sat(s),
+docs/models/scara_and_planar.md B.3 item 8). The reconstruction divides by the universe bound 0.01
+instead; the centroid of the edge set is only 0.891 of it, so that reading caps the switching
+torque at 0.891 K̄_s and lets joint 1 of the perturbed arm leave the boundary layer (README).
 Law state: z, (n,) (and a flag: started); z is set to -ė at the first sample.
 Discretisation: z_{k+1} = z_k + Ts (K_p ė_k + K_i e_k), with the gains of sample k.
 """

@@ -5,10 +5,11 @@ criticises; docs/models/puma_pmdc.md 3.2). Target B_r (ẋ - ẋ_d) + K_r (x - x
     v = R I_a + L İ_a + K_b r⁻¹ J_a⁻¹(q) [ẋ_d - B_r⁻¹ F_e + B_r⁻¹ K_r (x_d - x)]
 
 Substituted into the armature equation it cancels v (seed eq. 11-12: the "infinite-gain
-loop"), so it cannot be evaluated as written: İ_a must come from somewhere. Here, as the models
-file proposes, from the backward difference of the measured currents over the sample period,
-İ_a ≈ (I_a(t_k) - I_a(t_k-1)) / T_s (I_a(t_-1) = I_a(0)), with the nominal R, L, K_b, r equal
-to the true ones. The amplifier clamps the result at v_max. The sample is the kernel
+loop"), so it cannot be evaluated as written: İ_a must come from somewhere. Here, as the
+reconstruction proposes (docs/models/puma_pmdc.md 3.2), from the backward difference of the
+measured currents over the sample period, İ_a ≈ (I_a(t_k) - I_a(t_k-1)) / T_s
+(I_a(t_-1) = I_a(0)), with the nominal R, L, K_b, r equal to the true ones. The amplifier
+clamps the result at v_max. The sample is the kernel
 ``robotctl_ros.kernels.task_impedance.voltage_impedance_step``.
 """
 from __future__ import annotations

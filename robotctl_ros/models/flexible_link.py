@@ -110,9 +110,8 @@ class FlexibleLinkModel(Model):
 
             θ̈ = (r_θ - hᵀ r_q) / (J_t + qᵀq - hᵀh),   q̈ = r_q - h θ̈
 
-        (the Schur complement of M's identity block: exact, no inverse; J_t + qᵀq - hᵀh > I_h
-        for every q, so M is positive definite everywhere, docs/models/flexible_arms.md A.5.2);
-        kernel
+        (the Schur complement of M's identity block: exact, no inverse; J_t + qᵀq - hᵀh > I_h for
+        every q, so M is positive definite everywhere, docs/models/flexible_arms.md A.5.2); kernel
         ``accelerations``."""
         out = np.empty(self.n)
         accelerations(self._packed, np.asarray(x1, float), 0, np.asarray(x2, float), 0,
@@ -133,9 +132,8 @@ class FlexibleLinkModel(Model):
 
 
 def parameter_names(modes: int) -> tuple[str, ...]:
-    """Names of ϑ = [J_t, h_i, μ_q, b, d_ij (i <= j), k_i] (docs/models/flexible_arms.md A.3.2:
-    μ_q is the modal
-    mass, k_i = μ_q ω_i², d_ij the modal damping)."""
+    """Names of ϑ = [J_t, h_i, μ_q, b, d_ij (i <= j), k_i] (docs/models/flexible_arms.md A.3.2: μ_q
+    is the modal mass, k_i = μ_q ω_i², d_ij the modal damping)."""
     N = modes
     return (("J_t",) + tuple(f"h{i + 1}" for i in range(N)) + ("mu_q", "b")
             + tuple(f"d{i + 1}{j + 1}" for i in range(N) for j in range(i, N))
@@ -143,10 +141,9 @@ def parameter_names(modes: int) -> tuple[str, ...]:
 
 
 def regressor(x1: np.ndarray, x2: np.ndarray, a: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """W(x1, x2, a, v) with M(x1) a + V(x1, x2) v + F(x2) + K(x1) = W ϑ exactly (eq. 13;
-    explicit W of docs/models/flexible_arms.md A.3.2, here for any number of modes N = len(x1) -
-    1), shape
-    (1 + N, len(ϑ)), columns [J_t, h_i, μ_q, b, d_ij (i <= j), k_i]. Needs only the model's
+    """W(x1, x2, a, v) with M(x1) a + V(x1, x2) v + F(x2) + K(x1) = W ϑ exactly (eq. 13; explicit W
+    of docs/models/flexible_arms.md A.3.2, here for any number of modes N = len(x1) - 1), shape (1
+    + N, len(ϑ)), columns [J_t, h_i, μ_q, b, d_ij (i <= j), k_i]. Needs only the model's
     structure, none of its values (kernel ``robotctl_ros.kernels.absmc.regressor``)."""
     N = len(x1) - 1
     W = np.empty((1 + N, len(parameter_names(N))))

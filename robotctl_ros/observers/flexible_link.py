@@ -4,10 +4,10 @@
     x̂̇2 = M(x1)⁻¹ ([τ, 0..]ᵀ - F(x̂2) - K(x1) - V(x1, x̂2) x̂2) + K02 (x1 - x̂1)
 
 M, K and V take the measured positions x1, F and V the estimated rates x̂2
-(docs/models/flexible_arms.md A.3.7);
-the input is the torque actually applied (the plant's ``joint_states`` effort, i.e. the command
-held over the period that ends at the stamp). The second line is the model's forward dynamics at
-(x1, x̂2), so plant and observer share one implementation of eq. (12).
+(docs/models/flexible_arms.md A.3.7); the input is the torque actually applied (the plant's
+``joint_states`` effort, i.e. the command held over the period that ends at the stamp). The
+second line is the model's forward dynamics at (x1, x̂2), so plant and observer share one
+implementation of eq. (12).
 
 Sampled form: between stamps t_{k-1} and t_k the measured x1 is interpolated linearly (both ends
 are known at t_k, so the estimate at t_k is causal) and the observer ODE is integrated by RK4 with
@@ -93,10 +93,9 @@ class FlexibleLinkObserver(Observer):
         return self.x_hat
 
     def error_matrix(self, x1: np.ndarray, x2_hat: np.ndarray) -> np.ndarray:
-        """A(x̂) of the linearised error dynamics x̃̇ = A x̃ (eq. 39-41;
-        docs/models/flexible_arms.md A.3.7):
-        [[-K01, I], [-K02, -M(x1)⁻¹ ∂(F + V x2)/∂x2 at x̂2]]; the paper's Fig. 3 checks that
-        its eigenvalues stay in the left half plane."""
+        """A(x̂) of the linearised error dynamics x̃̇ = A x̃ (eq. 39-41; docs/models/flexible_arms.md
+        A.3.7): [[-K01, I], [-K02, -M(x1)⁻¹ ∂(F + V x2)/∂x2 at x̂2]]; the paper's Fig. 3 checks
+        that its eigenvalues stay in the left half plane."""
         n, model = self.n, self.model
         J = np.empty((n, n))
         eps = 1e-7
