@@ -1,8 +1,9 @@
-"""The plant's side of the topic protocol, as small pure parts the plant node composes (and its
-tests exercise without DDS): the lockstep pairing of samples and commands, the realtime command
-count, the realtime watchdog and the message faults on ``joint_states``. Times are integers in
-nanoseconds (monotonic) or floats in seconds, passed in by the caller: nothing here reads a
-clock, a topic or the simulator.
+"""The plant's side of the topic protocol, as small pure parts the plant node composes (the
+example driver, a plant's side too, uses the watchdog; their tests exercise them without DDS):
+the lockstep pairing of samples and commands, the realtime command count, the realtime watchdog
+and the message faults on ``joint_states``. Times are integers in nanoseconds (monotonic) or
+floats in seconds, passed in by the caller: nothing here reads a clock, a topic or the
+simulator.
 """
 from __future__ import annotations
 
@@ -76,7 +77,7 @@ class Watchdog:
     applies ``safe`` ("zero": zero effort or voltage; "hold": the last valid command) until the
     next valid command releases it. Before the first command it never trips (the hold is 0)."""
 
-    def __init__(self, timeout_s: float, safe: str):
+    def __init__(self, timeout_s: float, safe: str = "zero"):
         self.timeout_s = timeout_s
         self.safe = safe
         self.tripped = False

@@ -65,7 +65,7 @@ def test_driver_refuses_bad_commands_and_its_watchdog_writes_the_safe_command():
         np.testing.assert_array_equal(driver.hw.u, [1.0, 2.0, 3.0])
         h.spin_for(0.1)                                       # > command_timeout_s silent
         driver.realtime_tick()
-        assert driver.watchdog_trips == 1
+        assert driver.watchdog.trips == 1
         np.testing.assert_array_equal(driver.hw.u, [0.0, 0.0, 0.0])
         pub.publish(Float64MultiArray(data=[4.0, 5.0, 6.0]))  # released by the next command
         assert h.spin_until(lambda: driver.commands_in == 2)

@@ -21,6 +21,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
+from plant_sim.protocol import Watchdog
 from plant_sim.simulator import CommandError, check_command
 from robotctl_ros.bag import cdr
 from robotctl_ros.hardware.interface import DriverParams, HardwareError, HardwareInterface
@@ -62,12 +63,11 @@ class DriverNode(Node):
         self.create_subscription(Float64MultiArray, self.command_topic, self._on_command,
                                  qos_profile(p.qos.command))
         self.diagnostics = LoopDiagnostics(self, "driver", 1.0 / p.rate_hz, status=lambda: {
-            "rejected": str(self.rejected), "watchdog_trips": str(self.watchdog_trips)})
+            "rejected": str(self.rejected), "watchdog_trips": str(self.watchdog.trips)})
         self._out = cdr.Templates()
         self.states_out = self.commands_in = self.rejected = 0
-        self.watchdog_trips = 0
-        self._last_command_ns: int | None = None
-        self._tripped = False
+        # the watchdog's timing (plant_sim.protocol); the safe command is the hardware's own
+        self.watchdog = Watchdog(p.command_timeout_s)
         self._sent_ns = 0
         self._latency_ns: int | None = None
         set_up_realtime(self, p.realtime)
@@ -122,18 +122,12 @@ class DriverNode(Node):
             return
         self.commands_in += 1
         self._latency_ns = received - self._sent_ns
-        self._last_command_ns = t_ns
-        if self._tripped:
-            self._tripped = False
+        if self.watchdog.command(t_ns * 1e-9):
             self.get_logger().info(f"{self.command_topic}: commands resumed; watchdog released")
 
     def _watchdog(self, t_ns: int) -> None:
-        if self._tripped or self._last_command_ns is None:
-            return
-        silent_s = (t_ns - self._last_command_ns) * 1e-9
-        if silent_s > self.params.command_timeout_s:
-            self._tripped = True
-            self.watchdog_trips += 1
+        silent_s = self.watchdog.check(t_ns * 1e-9)
+        if silent_s is not None:
             self.get_logger().error(f"{self.command_topic}: no valid command for "
                                     f"{silent_s:.3f} s > command_timeout_s; "
                                     f"{self.hw.write_safe_command(t_ns)}")
