@@ -81,11 +81,9 @@ def bring_up(h: RosHarness, node: Node, transitions: list[str]) -> None:
             raise AssertionError(f"lifecycle transition {label} not confirmed")
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("scenario, law", [("scara_rbfnn_fsmc", "rbfnn_fuzzy_smc"),
-                                           ("scara_smc", "smc")])
-def test_example_driver_at_1khz_tracks_as_the_offline_run(tmp_path, scenario, law):
-    path = str(CONFIG / f"{scenario}.yaml")
+def drive_at_1khz(tmp_path, path: str, law: str) -> dict:
+    """Driver, controller and recorder as processes at 1 kHz on the wall clock, brought up,
+    active for ACTIVE_S and deactivated through the lifecycle services; the recorded topics."""
     bag = tmp_path / "bag"
     logs = {name: (tmp_path / f"{name}.log").open("w")
             for name in ("driver", "controller", "recorder")}
@@ -125,13 +123,32 @@ def test_example_driver_at_1khz_tracks_as_the_offline_run(tmp_path, scenario, la
         for log in logs.values():
             log.close()
     assert codes == [0, 0, 0], {n: (tmp_path / f"{n}.log").read_text()[-2000:] for n in logs}
+    return read_topics(bag)
 
-    topics = read_topics(bag)
-    refs = topics["/reference"]
-    first, last = stamp_ns(refs[0]), stamp_ns(refs[-1])
-    states = {stamp_ns(m) for m in topics["/joint_states"] if first <= stamp_ns(m) <= last}
+
+@pytest.mark.slow
+@pytest.mark.parametrize("scenario, law", [("scara_rbfnn_fsmc", "rbfnn_fuzzy_smc"),
+                                           ("scara_smc", "smc")])
+def test_example_driver_at_1khz_tracks_as_the_offline_run(tmp_path, scenario, law):
+    path = str(CONFIG / f"{scenario}.yaml")
+    # the tracking is judged on a run whose driver held its deadlines: a skipped one lengthens
+    # the toy arm's wall-time step, which is not the law's doing; a loaded host gets a second
+    # run, and the test fails if that one misses too
+    for attempt in (1, 2):
+        run_dir = tmp_path / f"run{attempt}"
+        run_dir.mkdir()
+        topics = drive_at_1khz(run_dir, path, law)
+        refs = topics["/reference"]
+        first, last = stamp_ns(refs[0]), stamp_ns(refs[-1])
+        states = {stamp_ns(m) for m in topics["/joint_states"] if first <= stamp_ns(m) <= last}
+        held = len(states) / ((last - first) * 1e-6 + 1)
+        print(f"\n{law}, run {attempt}: the driver held {held:.1%} of its 1 kHz deadlines")
+        if held >= 0.97:
+            break
+    assert held >= 0.97, (f"the driver held {held:.1%} of its 1 kHz deadlines in two runs: "
+                          f"the host is too loaded to judge the tracking")
     answered = len(refs) / len(states)
-    rec = record_from_topics(topics, bag)
+    rec = record_from_topics(topics, run_dir / "bag")
     run = load_scenario(path).run
     hw = compute_metrics(rec, run.reach_band, run.window_start_s)
     offline = compute_metrics(simulate(load_scenario(path), rec.t[-1]), run.reach_band,
