@@ -207,10 +207,12 @@ def test_watchdog_when_the_controller_process_is_killed_and_restarted(install):
         assert h.spin_until(controlled, timeout_s=30.0), "no command reached the plant"
         ctrl.kill()
         killed_at = time.monotonic()
-        ctrl.communicate(timeout=10)
+        # (spinning from the kill on: the efforts' arrival times are the test's clock, and a
+        # wait for the killed process here once held them back 3 s; it is reaped afterwards)
         assert h.spin_until(lambda: efforts[-1][0] > killed_at and not any(efforts[-1][1]),
                             timeout_s=5.0)
         safe_at = next(t for t, e in efforts if t > killed_at and not any(e))
+        ctrl.communicate(timeout=10)
         assert safe_at - killed_at < 0.1 + 0.5      # the timeout plus scheduling slack
         ctrl = start(prefix, env, "rbfnn_fuzzy_smc", "scara_rbfnn_fsmc", *realtime)
         procs = [plant, ctrl]
