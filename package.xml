@@ -32,6 +32,7 @@
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-pytest-timeout</test_depend>
+  <test_depend>python3-pytest-xdist</test_depend>
   <test_depend>python3-hypothesis</test_depend>
   <test_depend>python3-websockets</test_depend>
   <test_depend>python3-colcon-common-extensions</test_depend>

@@ -93,9 +93,8 @@ case "${1:-}" in
     shift
     if [ $# -gt 0 ]; then setup; exec "$VENV/bin/python" -m pytest "$@"; fi
     # the whole suite here, and beside it (set up at the same time) the quick subset on the
-    # oldest supported versions
-    # (its own venv, kernel cache and DDS domain; skipped where there is no Python 3.12), at the
-    # lowest CPU priority: the suite's wall-clock tests (1 kHz loops) must not compete with it
+    # oldest supported versions (its own venv, kernel cache and DDS domains; skipped where there
+    # is no Python 3.12), at the lowest CPU priority: it takes what the suite leaves idle
     log=$(mktemp)
     if (python312) >/dev/null 2>&1; then
       ( ROBOTCTL_TEST_DOMAIN_BASE=51 ROBOTCTL_KERNEL_CACHE=$PWD/$VENV_OLDEST/kernels \
@@ -109,7 +108,10 @@ case "${1:-}" in
     fi
     setup
     rc=0
-    "$VENV/bin/python" -m pytest || rc=$?
+    # the suite on every core (pytest-xdist), then apart the tests paced and judged by the wall
+    # clock (marker wallclock), which must not share the cores with other tests
+    "$VENV/bin/python" -m pytest -n auto --dist loadfile -m "not wallclock" || rc=$?
+    "$VENV/bin/python" -m pytest -m wallclock || rc=$?
     if [ -n "${oldest:-}" ]; then
       wait "$oldest" || true     # (its status is in $log.rc)
       echo "== oldest supported versions (Python 3.12, requirements-oldest.lock):" \

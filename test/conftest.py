@@ -1,13 +1,14 @@
 """Test-session isolation for DDS and shared fixtures.
 
-Every test session gets its own ROS_DOMAIN_ID (from the pid) and discovery limited to
-localhost, set before any rclpy context exists, so parallel sessions on one machine never see
-each other's topics.
+Every test session, and every pytest-xdist worker of one, gets its own ROS_DOMAIN_ID and
+discovery limited to localhost, set before any rclpy context exists, so parallel sessions and
+workers on one machine never see each other's topics.
 """
 from __future__ import annotations
 
 import os
 import sys
+import zlib
 from pathlib import Path
 
 import pytest
@@ -16,19 +17,32 @@ REPO = Path(__file__).resolve().parents[1]
 CONFIG = REPO / "config"
 sys.path.insert(0, str(REPO))
 
-# (two sessions side by side, as `dev.sh test` runs the oldest-versions subset, use disjoint
-# ranges: 1-50 by default, ROBOTCTL_TEST_DOMAIN_BASE for the other)
-os.environ["ROS_DOMAIN_ID"] = str(int(os.environ.get("ROBOTCTL_TEST_DOMAIN_BASE", "1"))
-                                  + os.getpid() % 50)
+
+def dds_domain() -> int:
+    """A DDS domain of this test process's own within 50 from ROBOTCTL_TEST_DOMAIN_BASE (1; two
+    sessions side by side, as `dev.sh test` runs the oldest-versions subset, use disjoint
+    ranges): the session's slot from its pid, or for pytest-xdist workers from the run's id
+    that they share, then one domain per worker within the slot."""
+    base = int(os.environ.get("ROBOTCTL_TEST_DOMAIN_BASE", "1"))
+    worker = os.environ.get("PYTEST_XDIST_WORKER")           # gw0, gw1, ...
+    if not worker:
+        return base + os.getpid() % 50
+    count = int(os.environ["PYTEST_XDIST_WORKER_COUNT"])
+    slots = max(1, 50 // count)
+    slot = zlib.crc32(os.environ["PYTEST_XDIST_TESTRUNUID"].encode()) % slots
+    return base + (slot * count + int(worker[2:])) % 50
+
+
+os.environ["ROS_DOMAIN_ID"] = str(dds_domain())
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 os.environ.pop("ROS_LOCALHOST_ONLY", None)
 
 
 def pytest_collection_modifyitems(items):
-    """The claims run the papers' full-length scenarios: slow as well, so that `-m "not slow"`,
-    the quick inner loop, leaves them out."""
+    """The claims (the papers' full-length scenarios) and the wall-clock tests are slow as well,
+    so that `-m "not slow"`, the quick inner loop, leaves them out."""
     for item in items:
-        if item.get_closest_marker("claims"):
+        if item.get_closest_marker("claims") or item.get_closest_marker("wallclock"):
             item.add_marker(pytest.mark.slow)
 
 

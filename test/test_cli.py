@@ -111,7 +111,7 @@ def test_figures_sweeps_the_papers_laws_over_its_model_error(tmp_path):
         table = pq.read_table(rob / stem / "results.parquet")
         assert table.num_rows == 9 and table.column("error").null_count == 9
 
-@pytest.mark.slow
+@pytest.mark.wallclock
 @pytest.mark.parametrize("name, seconds, nodes, recorded", [
     ("scara_smc", 2.0, {"plant_sim", "smc", "recorder"}, 1.0),
     ("flexible_absmc_qf_observer", 0.5, {"plant_sim", "absmc_qf", "flexible_observer",

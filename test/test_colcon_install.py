@@ -183,6 +183,7 @@ def test_flexible_chain_runs_as_processes_with_a_remap(install, law):
                           "commands/effort": Float64MultiArray}, 200)
 
 
+@pytest.mark.wallclock
 def test_watchdog_when_the_controller_process_is_killed_and_restarted(install):
     """Realtime plant + controller as processes: SIGKILL the controller, the plant's applied
     effort (joint_states effort) goes to the safe command 0 within command_timeout_s; a

@@ -394,7 +394,7 @@ def wait_for(cond, timeout_s: float) -> bool:
     return False
 
 
-@pytest.mark.slow
+@pytest.mark.wallclock
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL])
 def test_a_realtime_run_stopped_by_a_signal_leaves_no_node_and_a_closed_bag(tmp_path, sig):
     run = tmp_path / "run"

@@ -30,7 +30,7 @@ def with_loop(scen, **values):
 NO_GUARD = {"realtime.max_consecutive_misses": 0, "realtime.max_miss_share": 1.0}
 
 
-@pytest.mark.slow
+@pytest.mark.wallclock
 def test_an_inprocess_run_records_the_offline_run_at_the_telemetry_samples(scenario_file,
                                                                             tmp_path):
     scen = with_loop(load_scenario(scenario_file("flexible_absmc_blf_observer")),  # 10 kHz
@@ -80,7 +80,7 @@ def test_sustained_misses_stop_the_loop_with_the_safe_command(scenario_file, tmp
         h.close()
 
 
-@pytest.mark.slow
+@pytest.mark.wallclock
 def test_a_users_hardware_class_runs_in_the_loop_and_a_slow_one_fails_the_run(
         scenario_file, tmp_path, monkeypatch):
     monkeypatch.setenv("PYTHONPATH", os.pathsep.join([str(TEST_DIR),

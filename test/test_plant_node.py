@@ -91,7 +91,7 @@ def test_lockstep_resends_until_answered(rig):
     assert plant.sim.k == 0
 
 
-@pytest.mark.slow   # (wall clock: not in the oldest-versions subset, which runs at nice 19)
+@pytest.mark.wallclock   # (wall clock: not in the oldest-versions subset, which runs at nice 19)
 def test_realtime_mode_holds_the_latest_command(scenario_file):
     """Realtime: the plant ticks on the wall clock whether or not commands arrive, and applies
     the latest valid command (zero-order hold) over each period."""
@@ -125,7 +125,7 @@ def test_realtime_mode_holds_the_latest_command(scenario_file):
         h.close()
 
 
-@pytest.mark.slow   # (wall clock: the trip within 0.4 s of the controller's end)
+@pytest.mark.wallclock   # (wall clock: the trip within 0.4 s of the controller's end)
 @pytest.mark.parametrize("safe", ["zero", "hold"])
 def test_realtime_watchdog_applies_the_safe_command_and_releases_it(scenario_file, safe):
     """The controller (in its own context, as if in its own process) stops mid-run: within
