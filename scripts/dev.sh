@@ -92,15 +92,16 @@ case "${1:-}" in
   test)
     shift
     if [ $# -gt 0 ]; then setup; exec "$VENV/bin/python" -m pytest "$@"; fi
-    # the whole suite here, and beside it (set up at the same time) the quick subset on the
-    # oldest supported versions (its own venv, kernel cache and DDS domains; skipped where there
-    # is no Python 3.12), at the lowest CPU priority: it takes what the suite leaves idle
+    # 1. the suite but its wall-clock tests on every core (pytest-xdist), and beside it, set up
+    #    at the same time, the quick subset on the oldest supported versions (its own venv,
+    #    kernel cache and DDS domains; skipped where there is no Python 3.12);
+    # 2. once both are done, with the machine to themselves, the tests paced and judged by the
+    #    wall clock (marker wallclock: realtime runs, the 1 kHz example driver, the watchdogs)
     log=$(mktemp)
     if (python312) >/dev/null 2>&1; then
       ( ROBOTCTL_TEST_DOMAIN_BASE=51 ROBOTCTL_KERNEL_CACHE=$PWD/$VENV_OLDEST/kernels \
-          nice -n 19 bash "${BASH_SOURCE[0]}" test-oldest -q -p no:cacheprovider \
-          -m "not slow and not claims" \
-          > "$log" 2>&1; echo $? > "$log.rc" ) &
+          bash "${BASH_SOURCE[0]}" test-oldest -q -p no:cacheprovider -n auto --dist loadfile \
+          -m "not slow and not claims" > "$log" 2>&1; echo $? > "$log.rc" ) &
       oldest=$!
       trap 'kill "$oldest" 2>/dev/null || true' EXIT   # (a failed setup stops it too)
     else
@@ -108,10 +109,7 @@ case "${1:-}" in
     fi
     setup
     rc=0
-    # the suite on every core (pytest-xdist), then apart the tests paced and judged by the wall
-    # clock (marker wallclock), which must not share the cores with other tests
     "$VENV/bin/python" -m pytest -n auto --dist loadfile -m "not wallclock" || rc=$?
-    "$VENV/bin/python" -m pytest -m wallclock || rc=$?
     if [ -n "${oldest:-}" ]; then
       wait "$oldest" || true     # (its status is in $log.rc)
       echo "== oldest supported versions (Python 3.12, requirements-oldest.lock):" \
@@ -120,6 +118,8 @@ case "${1:-}" in
       [ "$(cat "$log.rc")" = 0 ] || rc=1
       rm -f "$log" "$log.rc"
     fi
+    echo "== the wall-clock tests, alone: pytest -m wallclock"
+    "$VENV/bin/python" -m pytest -m wallclock || rc=$?
     exit $rc
     ;;
   test-oldest)

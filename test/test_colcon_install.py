@@ -8,6 +8,7 @@ import signal
 import subprocess
 import sys
 import sysconfig
+import tempfile
 import time
 from pathlib import Path
 
@@ -70,10 +71,21 @@ def test_ament_index_finds_package(install):
 
 
 def start(prefix, env, exe, scenario, *extra):
-    return subprocess.Popen(
+    """The installed executable as a process, its output into a file of its own (a pipe that
+    nobody reads until the end would stop a process that logs more than the pipe holds)."""
+    log = tempfile.TemporaryFile("w+")
+    proc = subprocess.Popen(
         [str(prefix / "lib" / "robotctl_ros" / exe), "--ros-args", "--params-file",
          str(REPO / "config" / f"{scenario}.yaml"), *extra],
-        env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd="/")
+        env=env, stdout=log, stderr=subprocess.STDOUT, text=True, cwd="/")
+    proc.log = log
+    return proc
+
+
+def output(proc) -> str:
+    """What the process has written so far."""
+    proc.log.seek(0)
+    return proc.log.read()
 
 
 def stop(procs) -> list[tuple[int, str]]:
@@ -84,13 +96,12 @@ def stop(procs) -> list[tuple[int, str]]:
     results = []
     for proc in procs:
         try:
-            out, _ = proc.communicate(timeout=15)
+            code = proc.wait(timeout=15)
         except subprocess.TimeoutExpired:
             proc.kill()
-            out, _ = proc.communicate()
-            results.append((-999, out))
-            continue
-        results.append((proc.returncode, out))
+            proc.wait()
+            code = -999
+        results.append((code, output(proc)))
     return results
 
 
@@ -202,6 +213,7 @@ def test_watchdog_when_the_controller_process_is_killed_and_restarted(install):
     plant = start(prefix, env, "plant_sim", "scara_rbfnn_fsmc", *realtime)
     ctrl = start(prefix, env, "rbfnn_fuzzy_smc", "scara_rbfnn_fsmc", *realtime)
     procs = [plant, ctrl]
+    failed = None
     try:
         def controlled():
             return bool(efforts) and any(efforts[-1][1])
@@ -213,14 +225,18 @@ def test_watchdog_when_the_controller_process_is_killed_and_restarted(install):
         assert h.spin_until(lambda: efforts[-1][0] > killed_at and not any(efforts[-1][1]),
                             timeout_s=5.0)
         safe_at = next(t for t, e in efforts if t > killed_at and not any(e))
-        ctrl.communicate(timeout=10)
+        ctrl.wait(timeout=10)
         assert safe_at - killed_at < 0.1 + 0.5      # the timeout plus scheduling slack
         ctrl = start(prefix, env, "rbfnn_fuzzy_smc", "scara_rbfnn_fsmc", *realtime)
         procs = [plant, ctrl]
         assert h.spin_until(controlled, timeout_s=30.0), "control did not resume"
+    except AssertionError as err:
+        failed = err
     finally:
         results = stop(procs)
         h.close()
+    assert failed is None, (f"{failed}\n-- plant:\n{results[0][1][-4000:]}\n-- controller:\n"
+                            f"{results[1][1][-4000:]}")
     assert results[0][0] == 0, results[0][1]
     assert "applying the safe command 'zero'" in results[0][1]
     assert "commands resumed" in results[0][1]
