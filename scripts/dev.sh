@@ -5,7 +5,8 @@
 #   bash scripts/dev.sh test [PYTEST ARGS]   set up, run the test suite
 # plus `bash scripts/dev.sh lock` to regenerate requirements.lock from requirements.txt,
 # `bash scripts/dev.sh test-oldest [PYTEST ARGS]` (the suite on Python 3.12 with the oldest
-# supported versions, requirements-oldest.lock, in .venv-oldest) and `lock-oldest`.
+# supported versions, requirements-oldest.lock, in .venv-oldest), `setup-oldest` (that
+# environment alone) and `lock-oldest`.
 # Everything is installed into .venv (override with ROBOTCTL_VENV) from the pinned lock file.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -92,16 +93,15 @@ case "${1:-}" in
   test)
     shift
     if [ $# -gt 0 ]; then setup; exec "$VENV/bin/python" -m pytest "$@"; fi
-    # 1. the suite but its wall-clock tests on every core (pytest-xdist), and beside it, set up
-    #    at the same time, the quick subset on the oldest supported versions (its own venv,
-    #    kernel cache and DDS domains; skipped where there is no Python 3.12);
-    # 2. once both are done, with the machine to themselves, the tests paced and judged by the
-    #    wall clock (marker wallclock: realtime runs, the 1 kHz example driver, the watchdogs)
+    # 1. set up .venv, and beside it, at the lowest CPU priority, the oldest-versions
+    #    environment (.venv-oldest; skipped where there is no Python 3.12);
+    # 2. the tests paced and judged by the wall clock (marker wallclock: realtime runs, the
+    #    1 kHz example driver, the watchdogs), with no other test on the machine;
+    # 3. the rest of the suite on every core (pytest-xdist), and beside it the oldest versions'
+    #    subset (its own kernel cache and DDS domains), also on every core
     log=$(mktemp)
     if (python312) >/dev/null 2>&1; then
-      ( ROBOTCTL_TEST_DOMAIN_BASE=51 ROBOTCTL_KERNEL_CACHE=$PWD/$VENV_OLDEST/kernels \
-          bash "${BASH_SOURCE[0]}" test-oldest -q -p no:cacheprovider -n auto --dist loadfile \
-          -m "not slow and not claims" > "$log" 2>&1; echo $? > "$log.rc" ) &
+      ( nice -n 19 bash "${BASH_SOURCE[0]}" setup-oldest > "$log" 2>&1; echo $? > "$log.rc" ) &
       oldest=$!
       trap 'kill "$oldest" 2>/dev/null || true' EXIT   # (a failed setup stops it too)
     else
@@ -109,18 +109,35 @@ case "${1:-}" in
     fi
     setup
     rc=0
-    "$VENV/bin/python" -m pytest -n auto --dist loadfile -m "not wallclock" || rc=$?
+    echo "== the wall-clock tests, alone: pytest -m wallclock"
+    "$VENV/bin/python" -m pytest -m wallclock || rc=$?
+    subset="not slow and not claims and not compile_heavy"
     if [ -n "${oldest:-}" ]; then
-      wait "$oldest" || true     # (its status is in $log.rc)
+      wait "$oldest" || true
+      if [ "$(cat "$log.rc")" = 0 ]; then
+        ( ROBOTCTL_TEST_DOMAIN_BASE=51 ROBOTCTL_KERNEL_CACHE=$PWD/$VENV_OLDEST/kernels \
+            "$VENV_OLDEST/bin/python" -m pytest -q -p no:cacheprovider -n auto \
+            --dist loadfile -m "$subset" > "$log" 2>&1; echo $? > "$log.rc" ) &
+        oldest=$!
+      else
+        oldest=""
+      fi
+    fi
+    echo "== the rest, on every core: pytest -n auto -m 'not wallclock'"
+    "$VENV/bin/python" -m pytest -n auto --dist loadfile -m "not wallclock" || rc=$?
+    if [ -n "${oldest+set}" ]; then
+      [ -z "$oldest" ] || wait "$oldest" || true     # (its status is in $log.rc)
       echo "== oldest supported versions (Python 3.12, requirements-oldest.lock):" \
-        "pytest -m 'not slow and not claims'"
+        "pytest -m '$subset'"
       tail -n 25 "$log"
       [ "$(cat "$log.rc")" = 0 ] || rc=1
       rm -f "$log" "$log.rc"
     fi
-    echo "== the wall-clock tests, alone: pytest -m wallclock"
-    "$VENV/bin/python" -m pytest -m wallclock || rc=$?
     exit $rc
+    ;;
+  setup-oldest)
+    py312=$(python312) || exit 1
+    PY=$py312 install "$VENV_OLDEST" requirements-oldest.lock
     ;;
   test-oldest)
     py312=$(python312) || exit 1
@@ -138,7 +155,7 @@ case "${1:-}" in
     ;;
   *)
     echo "usage: bash scripts/dev.sh run [SCENARIO [robotctl args]] | test [pytest args] |" \
-      "test-oldest [pytest args] | lock | lock-oldest" >&2
+      "test-oldest [pytest args] | setup-oldest | lock | lock-oldest" >&2
     exit 2
     ;;
 esac

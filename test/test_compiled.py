@@ -51,8 +51,9 @@ FLEX_NOISE = {"plant_sim.faults.seed": 3, "plant_sim.faults.sensor_noise_std": [
     ("scara_rbfnn_fsmc", 2.0, FAULTS),
     ("scara_smc", 2.0, {"robotctl.controller_input": "ground_truth/joint_states",
                         "plant_sim.substeps": 3}),
-    ("flexible_absmc_blf_observer", 0.5, {}),
-    ("puma_fs_impedance", 0.4, {}),            # (the wall is touched at 0.27 s)
+    pytest.param("flexible_absmc_blf_observer", 0.5, {}, marks=pytest.mark.compile_heavy),
+    pytest.param("puma_fs_impedance", 0.4, {},  # (the wall is touched at 0.27 s)
+                 marks=pytest.mark.compile_heavy),
     # (slow: each compiles one more closed loop, which the oldest-versions subset skips; the
     # two-link arm's, the longest compile, there too: its kernels are compiled in the subset by
     # test_two_link_model.py and the lockstep test)
@@ -90,6 +91,7 @@ def same_failure(scenario, seconds, error, bag=None) -> str:
     return str(compiled.value)
 
 
+@pytest.mark.compile_heavy
 def test_a_barrier_violation_is_the_laws_error_in_both_loops():
     """BLF with a reference that runs away from the hub: |z1| reaches kb mid-run."""
     scenario = with_values(load_scenario(CONFIG / "flexible_absmc_blf.yaml"),
@@ -158,6 +160,7 @@ def test_divergence_is_reported_and_the_bag_keeps_the_samples(tmp_path):
     assert _messages(tmp_path / "bag")["/joint_states"]
 
 
+@pytest.mark.compile_heavy
 def test_flexible_bag_is_the_per_sample_bag_byte_for_byte(tmp_path):
     """With the observer, the plant's outputs and no velocity sensors."""
     scenario = with_values(load_scenario(CONFIG / "flexible_absmc_qf_observer.yaml"),
@@ -174,6 +177,7 @@ def test_puma_bag_is_the_per_sample_bag_byte_for_byte(tmp_path):
     assert {"/ground_truth/joint_states", "/wrench", "/plant/outputs"} <= set(compiled)
 
 
+@pytest.mark.compile_heavy
 def test_unsupported_scenarios_say_why_and_run_per_sample():
     """τ2 = lqr designed at the first sample's posture is a Python step of the law: such a run
     goes through the per-sample loop, with the same result as the design posture given."""

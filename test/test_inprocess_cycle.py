@@ -60,8 +60,10 @@ def test_the_guard_never_trips_when_disabled():
 
 # -- one sample of the loop == the offline run ----------------------------------------------
 
-SCENARIOS = ["scara_rbfnn_fsmc", "flexible_absmc_blf_observer", "puma_fs_impedance",
-             "two_link_flexible_impedance", "planar_afismc_perturbed"]
+HEAVY = pytest.mark.compile_heavy
+SCENARIOS = ["scara_rbfnn_fsmc", pytest.param("flexible_absmc_blf_observer", marks=HEAVY),
+             pytest.param("puma_fs_impedance", marks=HEAVY),
+             pytest.param("two_link_flexible_impedance", marks=HEAVY), "planar_afismc_perturbed"]
 
 
 @pytest.mark.parametrize("name", SCENARIOS)

@@ -3,5 +3,6 @@
 from __future__ import annotations
 
 from robotctl_ros.control.base import LAWS, ControlLaw, ControlLawError, Measured
+from robotctl_ros.control.state import StateField, StateLayout
 
-__all__ = ["LAWS", "ControlLaw", "ControlLawError", "Measured"]
+__all__ = ["LAWS", "ControlLaw", "ControlLawError", "Measured", "StateField", "StateLayout"]

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from robotctl_ros.control.base import ControlLaw
+from robotctl_ros.control.state import StateField, StateLayout
 from robotctl_ros.kernels.absmc import absmc_step
 from robotctl_ros.models.flexible_link import parameter_names
 from robotctl_ros.params import REQUIRED, ParameterError, require_size, spec
@@ -87,7 +88,8 @@ class AbsmcBase(ControlLaw):
                                  f"{len(params.gamma)}")
         self.scalar_signal_names = tuple(f"theta_hat.{n}" for n in self.theta_names) + (
             "theta_hat_norm",)
-        self.state_size = p
+        self.state_layout = StateLayout(StateField(
+            "theta_hat", p, "ϑ̂, the parameter estimates of theta_names, adapted by eq. (18)"))
         self.work_size = n * p + 7 * n
         kb = getattr(params, "kb", (1.0,) * n)
         require_size(f"{section}.kb", kb, n, "coordinate")
@@ -102,7 +104,7 @@ class AbsmcBase(ControlLaw):
         return self._packed
 
     def initial_state(self) -> np.ndarray:
-        return np.array(self.params.theta_hat0, dtype=float)
+        return self.state_layout.pack(theta_hat=self.params.theta_hat0)
 
 
 class AbsmcQf(AbsmcBase):

@@ -10,6 +10,7 @@ from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 
+from robotctl_ros.control.state import StateLayout
 from robotctl_ros.kernels import as_f64
 from robotctl_ros.models import Model
 from robotctl_ros.params import ParameterError, require_sizes
@@ -40,7 +41,7 @@ EXTRA_INPUTS = frozenset({"effort", "wrench"})
 class ControlLaw:
     """Base of the laws. Subclasses set ``Params`` and ``signal_names`` and either
     ``step_kernel`` (a compiled one-sample kernel of :mod:`robotctl_ros.kernels`, with
-    :meth:`pack`, ``state_size`` and ``work_size``) or :meth:`initial_state` and :meth:`step`.
+    :meth:`pack`, ``state_layout`` and ``work_size``) or :meth:`initial_state` and :meth:`step`.
 
     ``signal_names`` are per-joint internal signals (published as ``<name>.<joint>``);
     ``scalar_signal_names`` are signals that are not per joint (published as ``<name>``).
@@ -63,8 +64,11 @@ class ControlLaw:
     #: compiled ``step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u,
     #: signals)``, or None
     step_kernel: ClassVar = None
-    #: entries of the flat law state z and of the kernel's scratch array
-    state_size: int = 0
+    #: the law state z, typed (:class:`StateLayout`): its named blocks in the kernel's order;
+    #: per-joint sizes resolved for the law's joints (laws whose sizes depend on their
+    #: parameters set it in ``__init__``)
+    state_layout: StateLayout = StateLayout()
+    #: entries of the kernel's scratch array
     work_size: int = 0
 
     def __init_subclass__(cls, **kwargs) -> None:
@@ -88,7 +92,17 @@ class ControlLaw:
                                  f"law '{self.kind}' needs the {which} nominal model, got "
                                  f"'{model.kind}'")
         self.model = model
+        self.state_layout = type(self).state_layout.resolved(self.n)
         require_sizes(params, {"joint": self.n, "coordinate": self.n}, section)
+
+    @property
+    def state_size(self) -> int:
+        """Entries of the law state z."""
+        return self.state_layout.size
+
+    def state_view(self, z: np.ndarray) -> dict[str, np.ndarray]:
+        """The law state ``z`` by its fields' names (views)."""
+        return self.state_layout.view(np.asarray(z))
 
     @property
     def signal_labels(self) -> tuple[str, ...]:
@@ -101,8 +115,8 @@ class ControlLaw:
         raise NotImplementedError
 
     def initial_state(self) -> Any:
-        """z(0) of a kernel law: zeros."""
-        return np.zeros(self.state_size)
+        """z(0): zeros, unless the law says otherwise."""
+        return self.state_layout.pack()
 
     def warm_up(self, desired: Desired) -> None:
         """Load (or compile) the kernel now rather than at the first sample: one call on a zero

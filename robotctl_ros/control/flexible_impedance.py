@@ -39,6 +39,7 @@ import numpy as np
 from robotctl_ros.blocks.impedance import ImpedanceTrajectory, spd_matrix
 from robotctl_ros.blocks.lqr import LqrError, sampled_lqr_gain
 from robotctl_ros.control.base import ControlLaw, ControlLawError, Measured
+from robotctl_ros.control.state import StateField, StateLayout
 from robotctl_ros.kernels import as_f64
 from robotctl_ros.kernels.flexible_impedance import impedance_step, tracking_torque, work_size
 from robotctl_ros.models.two_link_flexible import TwoLinkFlexibleModel
@@ -94,7 +95,10 @@ class RigidImpedance(ControlLaw):
     reads = frozenset({"wrench"})
     flexible = False
     step_kernel = staticmethod(impedance_step)
-    state_size = 2 * TASK            # [ε, ε̇] = [x_d - x_c, ẋ_d - ẋ_c], zero at the start
+    state_layout = StateLayout(
+        StateField("epsilon", TASK, "ε = x_d - x_c, the impedance trajectory's offset (m), "
+                                    "zero at the start"),
+        StateField("depsilon", TASK, "ε̇ (m/s)"))
     scalar_signal_names = ("x_d.tip_x", "x_d.tip_y", "w1_norm", "w2_norm", "V", "det_J_theta",
                            "tau_saturated")
     #: τ2: 0 none, 1 scalar, 2 lqr (the kernel's switch)
@@ -188,7 +192,7 @@ class FlexibleImpedance(RigidImpedance):
         """[ε, ε̇] = 0; τ2 = lqr without a design posture is designed again at the first
         sample of every run."""
         self._design_pending = self.params.tau2 == "lqr" and not self.params.design_posture
-        return np.zeros(self.state_size)
+        return self.state_layout.pack()
 
     def compiled_unsupported(self) -> str | None:
         if self.params.tau2 == "lqr" and not self.params.design_posture:

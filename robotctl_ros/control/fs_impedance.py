@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from robotctl_ros.control.base import ControlLaw
+from robotctl_ros.control.state import StateField, StateLayout
 from robotctl_ros.kernels.task_impedance import KINEMATICS_WORK, fs_impedance_step
 from robotctl_ros.models.puma560 import TASK_COORDINATES, Puma560Model
 from robotctl_ros.params import REQUIRED, require_size, spec
@@ -76,7 +77,13 @@ class FsImpedance(ControlLaw):
         p = params
         P = lyapunov_2x2(p.k_p, p.k_d, tuple(p.Q))
         self.terms = 1 + 2 * p.harmonics
-        self.state_size = 1 + 2 * AXES + AXES * self.terms
+        self.state_layout = StateLayout(
+            StateField("started", 1, "0 before the first sample, then 1"),
+            StateField("x_r", AXES, "the target impedance's x_r (m, rad), x_d(0) at the first "
+                                    "sample"),
+            StateField("dx_r", AXES, "its rate ẋ_r (m/s, rad/s)"),
+            StateField("W", AXES * self.terms, "Ŵ, the Fourier-series weights, axis-major "
+                                                "(terms per axis)"))
         self.work_size = KINEMATICS_WORK + 2 * AXES + self.terms
         self._packed = np.concatenate([
             model.pack(), [period_s, p.k_p, p.k_d, p.harmonics, p.omega_f, p.gamma, P[0, 1],
@@ -93,7 +100,4 @@ class FsImpedance(ControlLaw):
 
     def initial_state(self) -> np.ndarray:
         """[started = 0, x_r (set to x_d(0) at the first sample), ẋ_r(0), Ŵ(0) (6 × terms)]."""
-        z = np.full(self.state_size, float(self.params.W0))
-        z[0] = 0.0
-        z[1:1 + 2 * AXES] = np.concatenate([np.zeros(AXES), self.params.dx_r0])
-        return z
+        return self.state_layout.pack(dx_r=self.params.dx_r0, W=float(self.params.W0))

@@ -24,6 +24,7 @@ import numpy as np
 
 from robotctl_ros.blocks.mamdani import Mamdani, TriangularSets
 from robotctl_ros.control.base import ControlLaw
+from robotctl_ros.control.state import StateField, StateLayout
 from robotctl_ros.kernels.planar import ismc_step
 from robotctl_ros.models.planar3 import Planar3Model
 from robotctl_ros.params import REQUIRED, ParameterError, check_rule_table, spec
@@ -43,17 +44,20 @@ class IsmcParams:
 
 class IntegralSmcBase(ControlLaw):
     """The integral-sliding-mode structure (kernel ``ismc_step``); subclasses choose the gains
-    and the switching. Law state: [z (n), started (0 until the first sample)]."""
+    and the switching."""
 
     model_type = Planar3Model
     signal_names = ("s", "Kp", "Ki", "tau_eq", "tau_1")
     step_kernel = staticmethod(ismc_step)
+    state_layout = StateLayout(
+        StateField("z", "joint", "the integral term of s = ė + z, ż = K_p ė + K_i e (rad/s), "
+                                 "-ė(0) at the first sample"),
+        StateField("started", 1, "0 before the first sample, then 1"))
 
     def _pack(self, adaptive: bool, phi: float, offsets: tuple[float, ...], kp, ki, ks,
               tuners: tuple) -> None:
         blocks = [t.pack() for t in tuners]
         sizes = [b.size for b in blocks] + [0] * (3 - len(blocks))
-        self.state_size = self.n + 1
         self.work_size = 3 * self.n + max([t.work_size for t in tuners], default=0)
         self._packed = np.concatenate([
             [self.n, float(adaptive), self.Ts, phi, *offsets], sizes,

@@ -22,6 +22,7 @@ import numpy as np
 from robotctl_ros.blocks.fuzzy import GaussianSingletonFuzzy
 from robotctl_ros.blocks.rbf import GaussianRBF
 from robotctl_ros.control.base import ControlLaw
+from robotctl_ros.control.state import StateField, StateLayout
 from robotctl_ros.kernels.sliding import rbfnn_fsmc_step
 from robotctl_ros.params import REQUIRED, ParameterError, check_rule_table, spec
 
@@ -81,7 +82,9 @@ class RbfnnFuzzySmc(ControlLaw):
                                                                       alpha.shape), theta)
         self.rbf = GaussianRBF(np.array(p.rbf_centres), np.array(p.rbf_spreads))
         f, rbf = self.fuzzy_k, self.rbf
-        self.state_size = rbf.c.size * self.n
+        self.state_layout = StateLayout(StateField(
+            "W", rbf.c.size * self.n, "the RBF network's output weights Ŵ (N·m), centre-major "
+                                      "(the joints' weights for each centre)"))
         self.work_size = rbf.c.size
         self._packed = np.concatenate([
             [self.n, rbf.c.size, f.alpha.shape[1], p.sigmoid_slope, period_s * p.eta],

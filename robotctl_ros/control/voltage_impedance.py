@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from robotctl_ros.control.base import ControlLaw
+from robotctl_ros.control.state import StateField, StateLayout
 from robotctl_ros.kernels.task_impedance import KINEMATICS_WORK, voltage_impedance_step
 from robotctl_ros.models.pmdc import PmdcDrives, PmdcParams
 from robotctl_ros.models.puma560 import Puma560Model
@@ -43,7 +44,10 @@ class VoltageImpedance(ControlLaw):
     reads = frozenset({"effort", "wrench"})   # the armature currents I_a [A]; the wrench
     scalar_signal_names = ("dI_est_norm",)
     step_kernel = staticmethod(voltage_impedance_step)
-    state_size = 7            # [started, I_a of the sample before]; I_a(t_-1) = I_a(0)
+    state_layout = StateLayout(
+        StateField("started", 1, "0 before the first sample, then 1"),
+        StateField("I_a_prev", "joint", "the armature currents of the sample before [A] "
+                                        "(I_a(t_-1) = I_a(0))"))
     work_size = KINEMATICS_WORK + 6
 
     def __init__(self, params: VoltageImpedanceParams, joint_names, period_s, section="law",

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robotctl_ros.control import ControlLaw, Measured
+from robotctl_ros.control import ControlLaw, Measured, StateField, StateLayout
 from robotctl_ros.params import REQUIRED, spec
 from robotctl_ros.reference import Desired
 
@@ -31,9 +31,8 @@ class PidParams:
 class Pid(ControlLaw):
     Params = PidParams
     signal_names = ("e", "integral")
-
-    def initial_state(self) -> np.ndarray:
-        return np.zeros(self.n)
+    state_layout = StateLayout(
+        StateField("integral", "joint", "∫e dt per joint (rad·s), within ±i_max"))
 
     def step(self, t: float, state: np.ndarray, measured: Measured,
              desired: Desired) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
