@@ -22,7 +22,9 @@ from plant_sim.simulator import (
     period_ns,
 )
 from robotctl_ros.bag import cdr
+from robotctl_ros.bag.contract import bag_topic
 from robotctl_ros.bag.offline import OfflineBag
+from robotctl_ros.bag.sample import plant_topics
 from robotctl_ros.bag.writer import BagWriter
 from robotctl_ros.control.base import ControlLawError, Measured
 from robotctl_ros.kernels.loop import COLUMNS
@@ -245,18 +247,19 @@ class CompiledLoop:
         n = len(rec)
         stamps = np.arange(n, dtype=np.int64) * self.period_ns
         js = cdr.joint_state_block
-        messages = [
-            ("/joint_states", js(stamps, plant.joint_names, rec[:, c["q"]],
-                                 rec[:, c["dq"]] if plant.velocity_sensors else None,
-                                 rec[:, c["effort"]])),
-            ("/wrench", cdr.wrench_stamped_block(stamps, rec[:, c["wrench"]],
-                                                 plant.wrench_frame)),
-            ("/ground_truth/joint_states", js(stamps, self.truth_names, *self.truth(rec),
-                                              rec[:, c["u_applied"]]))]
-        if plant.output_labels:
-            messages.append(("/plant/outputs", js(stamps, plant.output_labels,
-                                                  rec[:, c["outputs"]])))
-        messages.append(("/clock", cdr.clock_block(stamps)))
+        blocks = {
+            "joint_states": lambda: js(stamps, plant.joint_names, rec[:, c["q"]],
+                                       rec[:, c["dq"]] if plant.velocity_sensors else None,
+                                       rec[:, c["effort"]]),
+            "wrench": lambda: cdr.wrench_stamped_block(stamps, rec[:, c["wrench"]],
+                                                       plant.wrench_frame),
+            "ground_truth/joint_states": lambda: js(stamps, self.truth_names, *self.truth(rec),
+                                                    rec[:, c["u_applied"]]),
+            "plant/outputs": lambda: js(stamps, plant.output_labels, rec[:, c["outputs"]]),
+            "/clock": lambda: cdr.clock_block(stamps)}
+        # the plant's messages of each sample as the per-sample writers send them
+        # (bag.sample.plant_topics: one definition of which, in which order)
+        messages = [(bag_topic(t), blocks[t]()) for t in plant_topics(plant)]
         if self.observer is not None:
             messages.append(("/observer/joint_states", js(
                 stamps, self.observer.joint_names, rec[:, c["q"]], rec[:, c["dq_est"]],

@@ -115,7 +115,7 @@ def run_processes(scenario: Scenario, out: Path, duration_s: float | None = None
         if observer:
             plan.append(("flexible_observer", []))
         law = scenario.controller().law.kind
-        plan.append((law, [a for rule in scenario.remaps() for a in ("-r", rule)]))
+        plan.append((law, scenario.controller_remaps()))
         plan.append(("plant_sim", ["-p", f"plant_sim:mode:={mode}",
                                    "-p", f"plant_sim:duration_s:={duration!r}",
                                    "-p", "plant_sim:autostart:=true",

@@ -90,10 +90,11 @@ class Scenario:
                                  f"shorten the run or raise {RUN_NODE}.max_samples")
         return n
 
-    def remaps(self) -> list[str]:
-        """``-r`` rules of the controller node (empty: it reads joint_states)."""
+    def controller_remaps(self) -> list[str]:
+        """The controller node's remapping arguments (``-r joint_states:=...``; none when it
+        reads joint_states): the one place both the processes and the in-process run wire it."""
         target = self.run.controller_input
-        return [] if target == "joint_states" else [f"joint_states:={target}"]
+        return [] if target == "joint_states" else ["-r", f"joint_states:={target}"]
 
     def topics(self, mode: str = "lockstep") -> list[str]:
         """The contract topics this scenario's nodes publish in ``mode`` (what the recorder

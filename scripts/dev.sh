@@ -41,7 +41,9 @@ install() {  # VENV LOCK: the venv from the lock file and the package (editable)
   local stamp
   stamp="$1/.installed-$(cat "$2" setup.py | sha256sum | cut -c1-16)"
   if [ ! -f "$stamp" ]; then
-    pip "$1/bin/python" install -q --disable-pip-version-check -r "$2"
+    # (--no-deps: the lock is the whole closure, resolved already; pip check proves it)
+    pip "$1/bin/python" install -q --disable-pip-version-check --no-deps -r "$2"
+    "$1/bin/python" -m pip check -q >/dev/null || { "$1/bin/python" -m pip check >&2; exit 1; }
     pip "$1/bin/python" install -q --disable-pip-version-check --no-deps \
       --no-build-isolation --use-pep517 -e .
     rm -f "$1"/.installed-* && touch "$stamp"
@@ -94,14 +96,18 @@ case "${1:-}" in
     shift
     if [ $# -gt 0 ]; then setup; exec "$VENV/bin/python" -m pytest "$@"; fi
     # 1. set up .venv, and beside it, at the lowest CPU priority, the oldest-versions
-    #    environment (.venv-oldest; skipped where there is no Python 3.12);
-    # 2. the tests paced and judged by the wall clock (marker wallclock: realtime runs, the
-    #    1 kHz example driver, the watchdogs), with no other test on the machine;
-    # 3. the rest of the suite on every core (pytest-xdist), and beside it the oldest versions'
-    #    subset (its own kernel cache and DDS domains), also on every core
+    #    environment (.venv-oldest; skipped where there is no Python 3.12) and then its quick
+    #    subset (its own kernel cache and DDS domains): it takes what the suite leaves idle;
+    # 2. the suite but its wall-clock tests, on every core (pytest-xdist);
+    # 3. once the subset is done too, with the machine to themselves, the tests paced and
+    #    judged by the wall clock (marker wallclock: realtime runs, the 1 kHz example driver,
+    #    the watchdogs)
+    subset="not slow and not claims and not compile_heavy"
     log=$(mktemp)
     if (python312) >/dev/null 2>&1; then
-      ( nice -n 19 bash "${BASH_SOURCE[0]}" setup-oldest > "$log" 2>&1; echo $? > "$log.rc" ) &
+      ( ROBOTCTL_TEST_DOMAIN_BASE=51 ROBOTCTL_KERNEL_CACHE=$PWD/$VENV_OLDEST/kernels \
+          nice -n 19 bash "${BASH_SOURCE[0]}" test-oldest -q -p no:cacheprovider -n auto \
+          --dist loadfile -m "$subset" > "$log" 2>&1; echo $? > "$log.rc" ) &
       oldest=$!
       trap 'kill "$oldest" 2>/dev/null || true' EXIT   # (a failed setup stops it too)
     else
@@ -109,30 +115,19 @@ case "${1:-}" in
     fi
     setup
     rc=0
-    echo "== the wall-clock tests, alone: pytest -m wallclock"
-    "$VENV/bin/python" -m pytest -m wallclock || rc=$?
-    subset="not slow and not claims and not compile_heavy"
-    if [ -n "${oldest:-}" ]; then
-      wait "$oldest" || true
-      if [ "$(cat "$log.rc")" = 0 ]; then
-        ( ROBOTCTL_TEST_DOMAIN_BASE=51 ROBOTCTL_KERNEL_CACHE=$PWD/$VENV_OLDEST/kernels \
-            "$VENV_OLDEST/bin/python" -m pytest -q -p no:cacheprovider -n auto \
-            --dist loadfile -m "$subset" > "$log" 2>&1; echo $? > "$log.rc" ) &
-        oldest=$!
-      else
-        oldest=""
-      fi
-    fi
-    echo "== the rest, on every core: pytest -n auto -m 'not wallclock'"
+    echo "== the suite but its wall-clock tests, on every core (set up in ${SECONDS} s)"
     "$VENV/bin/python" -m pytest -n auto --dist loadfile -m "not wallclock" || rc=$?
-    if [ -n "${oldest+set}" ]; then
-      [ -z "$oldest" ] || wait "$oldest" || true     # (its status is in $log.rc)
+    if [ -n "${oldest:-}" ]; then
+      wait "$oldest" || true     # (its status is in $log.rc)
       echo "== oldest supported versions (Python 3.12, requirements-oldest.lock):" \
-        "pytest -m '$subset'"
+        "pytest -m '$subset' (done at ${SECONDS} s)"
       tail -n 25 "$log"
       [ "$(cat "$log.rc")" = 0 ] || rc=1
       rm -f "$log" "$log.rc"
     fi
+    echo "== the wall-clock tests, alone: pytest -m wallclock (from ${SECONDS} s)"
+    "$VENV/bin/python" -m pytest -m wallclock || rc=$?
+    echo "== done in ${SECONDS} s"
     exit $rc
     ;;
   setup-oldest)

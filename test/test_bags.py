@@ -180,3 +180,39 @@ def test_recover_keeps_everything_flushed(tmp_path):
     assert data == [float(i) for i in range(700)]
     assert stopped != "end of file"
     assert (killed / "killed.mcap").read_bytes() == snapshot + b"\x05\x10\x00"  # untouched
+
+
+class _Arm:
+    """What plant_messages reads of a plant (two joints; outputs or none)."""
+    joint_names = ("a", "b")
+    wrench_frame = "tool"
+
+    def __init__(self, outputs: bool):
+        self.output_labels = ("tip",) if outputs else ()
+
+    def measured_effort(self, x, u):
+        return u
+
+    def wrench(self, t, x):
+        return np.zeros(6)
+
+    def ground_truth(self, x):
+        return self.joint_names, x[:2], x[2:]
+
+    def outputs(self, t, x):
+        return x[:1]
+
+
+@pytest.mark.parametrize("outputs", [False, True])
+@pytest.mark.parametrize("wrench, truth, clock", [(True, True, True), (False, True, False),
+                                                  (True, False, True), (False, False, False)])
+def test_plant_topics_are_what_plant_messages_sends_in_its_order(outputs, wrench, truth, clock):
+    """The compiled loop's bulk encoder writes its blocks in plant_topics' order; the
+    per-sample writers (plant node, offline bag) send plant_messages: the same list."""
+    from robotctl_ros.bag.cdr import Templates
+    from robotctl_ros.bag.sample import plant_messages, plant_topics
+    arm, x = _Arm(outputs), np.arange(4.0)
+    sent = [topic for topic, _ in plant_messages(Templates(), arm, 5, 5, x, np.zeros(2), x[:2],
+                                                 x[2:], wrench=wrench, truth=truth,
+                                                 clock=clock)]
+    assert sent == plant_topics(arm, wrench=wrench, truth=truth, clock=clock)

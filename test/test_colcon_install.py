@@ -206,10 +206,13 @@ def test_watchdog_when_the_controller_process_is_killed_and_restarted(install):
                 "-p", "plant_sim:command_timeout_s:=0.1", *NO_OVERLOAD_GUARD)
     h = RosHarness()
     listener = h.add(Node("listener", context=h.context))
-    efforts: list[tuple[float, list[float]]] = []
+    # (the states' own stamps, the plant's wall clock: what the test judges does not depend on
+    # when this process gets round to taking them)
+    efforts: list[tuple[int, list[float]]] = []
     listener.create_subscription(
         JointState, "joint_states",
-        lambda m: efforts.append((time.monotonic(), list(m.effort))), 100)
+        lambda m: efforts.append((m.header.stamp.sec * 10**9 + m.header.stamp.nanosec,
+                                  list(m.effort))), 100)
     plant = start(prefix, env, "plant_sim", "scara_rbfnn_fsmc", *realtime)
     ctrl = start(prefix, env, "rbfnn_fuzzy_smc", "scara_rbfnn_fsmc", *realtime)
     procs = [plant, ctrl]
@@ -219,14 +222,12 @@ def test_watchdog_when_the_controller_process_is_killed_and_restarted(install):
             return bool(efforts) and any(efforts[-1][1])
         assert h.spin_until(controlled, timeout_s=30.0), "no command reached the plant"
         ctrl.kill()
-        killed_at = time.monotonic()
-        # (spinning from the kill on: the efforts' arrival times are the test's clock, and a
-        # wait for the killed process here once held them back 3 s; it is reaped afterwards)
+        killed_at = time.time_ns()
         assert h.spin_until(lambda: efforts[-1][0] > killed_at and not any(efforts[-1][1]),
                             timeout_s=5.0)
         safe_at = next(t for t, e in efforts if t > killed_at and not any(e))
         ctrl.wait(timeout=10)
-        assert safe_at - killed_at < 0.1 + 0.5      # the timeout plus scheduling slack
+        assert (safe_at - killed_at) * 1e-9 < 0.1 + 0.5   # the timeout plus scheduling slack
         ctrl = start(prefix, env, "rbfnn_fuzzy_smc", "scara_rbfnn_fsmc", *realtime)
         procs = [plant, ctrl]
         assert h.spin_until(controlled, timeout_s=30.0), "control did not resume"

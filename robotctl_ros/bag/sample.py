@@ -11,6 +11,15 @@ import numpy as np
 from robotctl_ros.bag import cdr
 
 
+def plant_topics(plant, *, wrench: bool = True, truth: bool = True,
+                 clock: bool = True) -> list[str]:
+    """The topics of :func:`plant_messages` for ``plant``, in its order (the compiled loop's
+    bulk encoder writes its blocks in this order)."""
+    return (["joint_states"] + ["wrench"] * wrench
+            + (["ground_truth/joint_states"] + ["plant/outputs"] * bool(plant.output_labels))
+            * truth + ["/clock"] * clock)
+
+
 def plant_messages(out: cdr.Templates, plant, t_ns: int, stamp_ns: int, x: np.ndarray,
                    u_applied: np.ndarray, q: np.ndarray, dq: np.ndarray | None, *,
                    wrench: bool = True, truth: bool = True,

@@ -66,7 +66,7 @@ def run_lockstep(scenario: Scenario, bag: str | Path, duration_s: float | None =
     executor = make_executor(context)
     try:
         plant = PlantNode(context=context)
-        remap = [a for rule in scenario.remaps() for a in ("-r", rule)]
+        remap = scenario.controller_remaps()
         controller = ControllerNode(context=context,
                                     cli_args=["--ros-args", *remap] if remap else None)
         recorder = RecorderNode(context=context)
