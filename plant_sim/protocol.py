@@ -1,7 +1,8 @@
 """The plant's side of the topic protocol, as small pure parts the plant node composes (the
 example driver, a plant's side too, uses the watchdog; their tests exercise them without DDS):
-the lockstep pairing of samples and commands, the realtime command count, the realtime watchdog
-and the message faults on ``joint_states``. Times are integers in nanoseconds (monotonic) or
+the lockstep pairing of samples and commands, the realtime command count, the realtime watchdog,
+the message faults on ``joint_states`` and the pairing of a robot_markers frame with its
+sample's reference. Times are integers in nanoseconds (monotonic) or
 floats in seconds, passed in by the caller: nothing here reads a clock, a topic or the
 simulator.
 """
@@ -149,3 +150,36 @@ class MessageFaults:
         lost = self.faults.lose_command()
         self.lost += lost
         return lost
+
+
+class FramePairing:
+    """A robot_markers frame waits for the reference of its own sample (so that every runner
+    draws the same reference point, whatever order the messages arrive in): the arm's pose of
+    a sample due a frame is held until the controller's reference with that sample's stamp
+    arrives, and a frame whose reference never comes is drawn without it when the next one is
+    due (or at the run's end)."""
+
+    def __init__(self):
+        self.sample = -1            # the sample of the frame held (if any)
+        self._held: tuple[int, Any, Any] | None = None
+
+    @property
+    def pending(self) -> bool:
+        return self._held is not None
+
+    def due(self, k: int, stamp_ns: int, q, wrench) -> tuple[int, Any, Any] | None:
+        """Sample ``k`` (stamped ``stamp_ns``) is due a frame of pose ``q`` and ``wrench``:
+        held; the frame held before it, if its reference never came, is returned to draw."""
+        previous, self._held, self.sample = self._held, (stamp_ns, q, wrench), k
+        return previous
+
+    def reference(self, stamp_ns: int) -> tuple[int, Any, Any] | None:
+        """A reference stamped ``stamp_ns`` arrived: the held frame it completes, or None."""
+        if self._held is None or self._held[0] != stamp_ns:
+            return None
+        return self.flush()
+
+    def flush(self) -> tuple[int, Any, Any] | None:
+        """The held frame, to draw without its reference (None if there is none)."""
+        held, self._held = self._held, None
+        return held

@@ -95,9 +95,10 @@ case "${1:-}" in
   test)
     shift
     if [ $# -gt 0 ]; then setup; exec "$VENV/bin/python" -m pytest "$@"; fi
-    # 1. set up .venv, and beside it, at the lowest CPU priority, the oldest-versions
-    #    environment (.venv-oldest; skipped where there is no Python 3.12) and then its quick
-    #    subset (its own kernel cache and DDS domains): it takes what the suite leaves idle;
+    # 1. set up .venv, and beside it the oldest-versions environment (.venv-oldest; skipped
+    #    where there is no Python 3.12; pip is one process, so each has a core), then its
+    #    subset (its own kernel cache and DDS domains) at the lowest CPU priority: it takes
+    #    what the suite leaves idle;
     # 2. the suite but its wall-clock tests, on every core (pytest-xdist);
     # 3. once the subset is done too, with the machine to themselves, the tests paced and
     #    judged by the wall clock (marker wallclock: realtime runs, the 1 kHz example driver,
@@ -105,9 +106,10 @@ case "${1:-}" in
     subset="not slow and not claims and not compile_heavy"
     log=$(mktemp)
     if (python312) >/dev/null 2>&1; then
-      ( ROBOTCTL_TEST_DOMAIN_BASE=51 ROBOTCTL_KERNEL_CACHE=$PWD/$VENV_OLDEST/kernels \
-          nice -n 19 bash "${BASH_SOURCE[0]}" test-oldest -q -p no:cacheprovider -n auto \
-          --dist loadfile -m "$subset" > "$log" 2>&1; echo $? > "$log.rc" ) &
+      ( { bash "${BASH_SOURCE[0]}" setup-oldest && \
+          ROBOTCTL_TEST_DOMAIN_BASE=51 ROBOTCTL_KERNEL_CACHE=$PWD/$VENV_OLDEST/kernels \
+          nice -n 19 "$VENV_OLDEST/bin/python" -m pytest -q -p no:cacheprovider -n auto \
+          --dist loadfile -m "$subset"; } > "$log" 2>&1; echo $? > "$log.rc" ) &
       oldest=$!
       trap 'kill "$oldest" 2>/dev/null || true' EXIT   # (a failed setup stops it too)
     else

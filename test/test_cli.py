@@ -114,7 +114,7 @@ def test_figures_sweeps_the_papers_laws_over_its_model_error(tmp_path):
 @pytest.mark.wallclock
 @pytest.mark.parametrize("name, seconds, nodes, recorded", [
     ("scara_smc", 2.0, {"plant_sim", "smc", "recorder"}, 1.0),
-    ("flexible_absmc_qf_observer", 0.2, {"plant_sim", "absmc_qf", "flexible_observer",
+    ("flexible_absmc_qf_observer", 0.5, {"plant_sim", "absmc_qf", "flexible_observer",
                                           "recorder"}, 0.98)])
 def test_run_realtime_starts_one_process_per_node_records_and_reports(
         tmp_path, scenario_file, capfd, name, seconds, nodes, recorded):

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from plant_sim.faults import FaultInjector, FaultParams
-from plant_sim.protocol import CommandCount, LockstepPairing, MessageFaults, Watchdog
+from plant_sim.protocol import CommandCount, FramePairing, LockstepPairing, MessageFaults, Watchdog
 
 
 def test_lockstep_pairs_one_command_per_outstanding_sample_and_resends():
@@ -65,3 +65,15 @@ def test_message_faults_drop_delay_and_lose_as_the_seeded_generator_says():
         assert delayed.due(k) == ([f"state {k - 2}"] if k >= 2 else [])
     assert delayed.delayed == 5 and delayed.pending == 2
     assert delayed.due(10) == ["state 3", "state 4"] and delayed.pending == 0
+
+
+def test_a_frame_waits_for_its_own_samples_reference():
+    frames = FramePairing()
+    assert not frames.pending and frames.flush() is None
+    assert frames.due(3, 3_000, "q3", "w3") is None and frames.pending and frames.sample == 3
+    assert frames.reference(2_000) is None and frames.pending        # another sample's
+    assert frames.reference(3_000) == (3_000, "q3", "w3") and not frames.pending
+    frames.due(6, 6_000, "q6", "w6")
+    # the next one is due before its reference came: the held one is drawn without it
+    assert frames.due(9, 9_000, "q9", "w9") == (6_000, "q6", "w6") and frames.sample == 9
+    assert frames.flush() == (9_000, "q9", "w9") and not frames.pending

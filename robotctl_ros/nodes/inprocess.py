@@ -108,7 +108,7 @@ def run_lockstep(scenario: Scenario, bag: str | Path, duration_s: float | None =
         spin_until(lambda: all(recorder.counts[t] >= c for t, c in wanted.items()),
                    "all samples recorded")
         if plant.scene.enabled:
-            if plant.frame_pending and plant.frame_sample % every:
+            if plant.frames.pending and plant.frames.sample % every:
                 plant.flush_frame()          # (its sample's reference is never published)
             frames = len(range(0, n, plant.scene.every))
             spin_until(lambda: recorder.counts.get("/robot_markers", 0) >= frames,

@@ -57,7 +57,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from visualization_msgs.msg import MarkerArray
 
-from plant_sim.protocol import CommandCount, LockstepPairing, MessageFaults, Watchdog
+from plant_sim.protocol import CommandCount, FramePairing, LockstepPairing, MessageFaults, Watchdog
 from plant_sim.simulator import (
     CommandError,
     PlantDiverged,
@@ -119,9 +119,8 @@ class PlantNode(Node):
         self._sub_command = self.create_subscription(Float64MultiArray, self.command_topic,
                                                      self._on_command, QOS_DEPTH)
         self.scene = RobotScene(plant, self.params.markers, self.sim.period_ns)
-        self.frame_sample = -1   # the sample of the frame awaiting its reference (if any)
-        self._frame: tuple[int, np.ndarray, np.ndarray] | None = None   # due, awaiting its
-        if self.scene.enabled:                                           # reference sample
+        self.frames = FramePairing()     # a due frame waits for its sample's reference
+        if self.scene.enabled:
             self.pub_markers = self.create_publisher(MarkerArray, "robot_markers", 10)
             self.create_subscription(JointState, "reference", self._on_reference, QOS_DEPTH,
                                      raw=True)   # decoded only for the samples due a frame
@@ -177,11 +176,10 @@ class PlantNode(Node):
             else:
                 self._telemetry_pubs[topic].publish(data)
         if self.scene.due(k):
-            if self._frame is not None:      # the last one's reference never came
-                self._publish_frame(None)
-            wrench = plant.wrench(seconds(t_ns), sim.x)
-            self._frame = (stamp, sim.x[:plant.n].copy(), wrench)
-            self.frame_sample = k
+            unanswered = self.frames.due(k, stamp, sim.x[:plant.n].copy(),
+                                         plant.wrench(seconds(t_ns), sim.x))
+            if unanswered is not None:      # the last one's reference never came
+                self._publish_frame(unanswered, None)
 
     def _publish_state(self, state: bytes) -> None:
         """joint_states of the sample (or of a delayed one), message faults applied."""
@@ -207,24 +205,22 @@ class PlantNode(Node):
         """The controller's reference of a sample that is due a frame completes it (so both
         runners draw the same reference point, whatever the order messages arrive in). Its
         stamp is read from the CDR header; only that sample is deserialised."""
-        if self._frame is not None and cdr.stamp_ns(raw) == self._frame[0]:
+        if not self.frames.pending:
+            return
+        frame = self.frames.reference(cdr.stamp_ns(raw))
+        if frame is not None:
             msg = deserialize_message(raw, JointState)
-            self._publish_frame((msg.name, msg.position))
-
-    @property
-    def frame_pending(self) -> bool:
-        """A robot_markers frame awaits its sample's reference."""
-        return self._frame is not None
+            self._publish_frame(frame, (msg.name, msg.position))
 
     def flush_frame(self) -> None:
         """Publish the frame still waiting for its reference without it (a run's end, for a
         sample whose reference the controller does not publish: decimated telemetry)."""
-        if self._frame is not None:
-            self._publish_frame(None)
+        frame = self.frames.flush()
+        if frame is not None:
+            self._publish_frame(frame, None)
 
-    def _publish_frame(self, reference) -> None:
-        t_ns, q, wrench = self._frame
-        self._frame = None
+    def _publish_frame(self, frame: tuple, reference) -> None:
+        t_ns, q, wrench = frame
         self.pub_markers.publish(self.scene.frame(t_ns, q, wrench, reference))
 
     def status(self) -> dict[str, str]:
