@@ -67,6 +67,12 @@ python312() {  # the interpreter of the oldest-versions environment
   exit 1
 }
 
+setup_oldest() {  # .venv-oldest, on Python 3.12, from requirements-oldest.lock
+  local py312
+  py312=$(python312) || exit 1
+  PY=$py312 install "$VENV_OLDEST" requirements-oldest.lock
+}
+
 lock_file() {  # REQUIREMENTS PYTHON OUT: resolve a requirements file into a pinned lock
   local tmp
   tmp=$(mktemp -d)
@@ -133,12 +139,10 @@ case "${1:-}" in
     exit $rc
     ;;
   setup-oldest)
-    py312=$(python312) || exit 1
-    PY=$py312 install "$VENV_OLDEST" requirements-oldest.lock
+    setup_oldest
     ;;
   test-oldest)
-    py312=$(python312) || exit 1
-    PY=$py312 install "$VENV_OLDEST" requirements-oldest.lock
+    setup_oldest
     shift
     exec "$VENV_OLDEST/bin/python" -m pytest "$@"
     ;;

@@ -91,7 +91,7 @@ class AbsmcBase(ControlLaw):
         self.state_layout = StateLayout(StateField(
             "theta_hat", p, "ϑ̂, the parameter estimates of theta_names, adapted by eq. (18)"))
         self.work_size = n * p + 7 * n
-        kb, cancel_coupling = self.barrier(params)
+        kb, cancel_coupling = self.barrier()
         require_size(f"{section}.kb", kb, n, "coordinate")
         self._kb2 = np.array(kb, dtype=float) ** 2
         self._packed = np.concatenate([
@@ -100,7 +100,7 @@ class AbsmcBase(ControlLaw):
             np.broadcast_to(np.array(params.gamma, dtype=float), (p,)),
             np.array(params.actuated, dtype=float), self._kb2])
 
-    def barrier(self, params) -> tuple[tuple[float, ...], bool]:
+    def barrier(self) -> tuple[tuple[float, ...], bool]:
         """(kb per coordinate, cancel_coupling) of the barrier form; the quadratic form has no
         barrier (kb packed as ones, which its kernel branch does not read)."""
         return (1.0,) * self.n, False
@@ -128,8 +128,8 @@ class AbsmcBlf(AbsmcBase):
     Params = AbsmcBlfParams
     form = 1.0
 
-    def barrier(self, params: AbsmcBlfParams) -> tuple[tuple[float, ...], bool]:
-        return params.kb, params.cancel_coupling
+    def barrier(self) -> tuple[tuple[float, ...], bool]:
+        return self.params.kb, self.params.cancel_coupling
 
     def __init__(self, params, joint_names, period_s, section="law", model=None):
         super().__init__(params, joint_names, period_s, section, model)

@@ -97,7 +97,7 @@ class ControlLaw:
 
     @property
     def state_size(self) -> int:
-        """Entries of the law state z."""
+        """Entries of the law state z (the layout's, computed when it was made)."""
         return self.state_layout.size
 
     def state_view(self, z: np.ndarray) -> dict[str, np.ndarray]:

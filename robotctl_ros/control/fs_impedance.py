@@ -99,5 +99,6 @@ class FsImpedance(ControlLaw):
         return self._packed
 
     def initial_state(self) -> np.ndarray:
-        """[started = 0, x_r (set to x_d(0) at the first sample), ẋ_r(0), Ŵ(0) (6 × terms)]."""
+        """ẋ_r(0) and every weight Ŵ(0) from the parameters; x_r is set to x_d(0) at the first
+        sample."""
         return self.state_layout.pack(dx_r=self.params.dx_r0, W=float(self.params.W0))

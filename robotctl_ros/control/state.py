@@ -29,11 +29,19 @@ class StateLayout:
     :meth:`resolved` (the law's base does it with its number of joints)."""
 
     def __init__(self, *fields: StateField) -> None:
-        names = [f.name for f in fields]
-        twice = sorted({n for n in names if names.count(n) > 1})
+        self.fields = fields
+        self.names = tuple(f.name for f in fields)
+        twice = sorted({n for n in self.names if self.names.count(n) > 1})
         if twice:
             raise TypeError(f"state fields named twice: {twice}")
-        self.fields = fields
+        # (the size and the blocks' slices once, where every size is known)
+        self._slices: dict[str, slice] | None = None
+        if all(f.size != "joint" for f in fields):
+            at, self._slices = 0, {}
+            for f in fields:
+                self._slices[f.name] = slice(at, at + f.size)
+                at += f.size
+            self._size = at
 
     def resolved(self, n_joints: int) -> StateLayout:
         return StateLayout(*(StateField(f.name, n_joints if f.size == "joint" else f.size, f.doc)
@@ -42,28 +50,16 @@ class StateLayout:
     @property
     def size(self) -> int:
         """Entries of z."""
-        sizes = [f.size for f in self.fields]
-        if "joint" in sizes:
+        if self._slices is None:
             raise TypeError("the layout has per-joint sizes: resolve it for a number of joints")
-        return sum(sizes)
-
-    def slices(self) -> dict[str, slice]:
-        out, at = {}, 0
-        for f in self.fields:
-            out[f.name] = slice(at, at + f.size)
-            at += f.size
-        return out
+        return self._size
 
     def view(self, z: np.ndarray) -> dict[str, np.ndarray]:
         """The blocks of ``z`` by name (views: writing one writes z)."""
         if np.shape(z) != (self.size,):
             raise ValueError(f"a law state of {self.size} entries "
                              f"({', '.join(self.names)}) was expected, got shape {np.shape(z)}")
-        return {name: z[s] for name, s in self.slices().items()}
-
-    @property
-    def names(self) -> tuple[str, ...]:
-        return tuple(f.name for f in self.fields)
+        return {name: z[s] for name, s in self._slices.items()}
 
     def pack(self, **values) -> np.ndarray:
         """z from values by field name (a scalar fills its block; a field not given is zero)."""
