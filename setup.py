@@ -35,6 +35,7 @@ PLUGINS = {
         "planar_circle": "robotctl_ros.reference.planar_circle:PlanarCircle",
         "task_circle": "robotctl_ros.reference.task_circle:TaskCircle",
         "task_line": "robotctl_ros.reference.task_line:TaskLine",
+        "hold": "robotctl_ros.reference.hold:Hold",
     },
     "models": {
         "scara": "robotctl_ros.models.scara:ScaraModel",

@@ -44,6 +44,8 @@ controller:
   ros__parameters:
     period_s: 0.0001                   # 10 kHz: at 1 kHz the FS loop saturates (README)
     joint_names: [joint1, joint2, joint3, joint4, joint5, joint6]
+    limits:                            # the amplifiers' ±60 V (seed 003), on the command too
+      effort: [60.0, 60.0, 60.0, 60.0, 60.0, 60.0]                 # V
     nominal:                           # the kinematics the law uses (J_a, φ)
       kind: puma560
       a: [0.0, 0.4318, 0.0203, 0.0, 0.0, 0.0]                 # m  (standard DH, Corke/Paul)

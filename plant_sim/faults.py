@@ -10,7 +10,8 @@ node, which draw the same way, agree sample for sample).
 - ``delay_samples``: state samples are published this many periods late (realtime only)
 - ``command_loss_probability``: an arriving command is lost; the previous one stays applied
   (realtime only)
-- ``saturation``: the actuator clamps |u_i| to this limit [N·m, N or V] (0: none)
+- ``saturation``: the actuator clamps |u_i| to this limit [N·m, N or V] (0: none; with the
+  plant's own ``limits.effort`` the lower one applies, :func:`plant_sim.simulator.actuator_limit`)
 Ground truth is never faulted: it is what the evaluation compares with.
 """
 from __future__ import annotations
@@ -65,12 +66,11 @@ class FaultInjector:
         self.resolution = _per_joint(f"{section}.encoder_resolution", p.encoder_resolution, n)
         limit = _per_joint(f"{section}.saturation", p.saturation, n)
         self.limit = np.where(limit > 0, limit, np.inf)
-        # decided once: with no fault set, measure() and saturate() cost nothing per sample
+        # decided once: with no fault set, measure() costs nothing per sample
         self._noisy_q, self._noisy_dq = bool(self.noise_q.any()), bool(self.noise_dq.any())
         self._quantised = self.resolution > 0
         self._step = np.where(self._quantised, self.resolution, 1.0)
         self._any_quantised = bool(self._quantised.any())
-        self._saturates = bool(np.isfinite(self.limit).any())
 
     def measure(self, q: np.ndarray, dq: np.ndarray | None):
         """The published (q, q̇): noise, then quantisation of q."""
@@ -88,6 +88,3 @@ class FaultInjector:
     def lose_command(self) -> bool:
         return (self.p.command_loss_probability > 0
                 and self.rng.random() < self.p.command_loss_probability)
-
-    def saturate(self, u: np.ndarray) -> np.ndarray:
-        return np.clip(u, -self.limit, self.limit) if self._saturates else u

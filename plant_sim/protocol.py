@@ -1,8 +1,8 @@
 """The plant's side of the topic protocol, as small pure parts the plant node composes (the
 example driver, a plant's side too, uses the watchdog; their tests exercise them without DDS):
 the lockstep pairing of samples and commands, the realtime command count, the realtime watchdog,
-the message faults on ``joint_states`` and the pairing of a robot_markers frame with its
-sample's reference. Times are integers in nanoseconds (monotonic) or
+the one-commander lock, the message faults on ``joint_states`` and the pairing of a
+robot_markers frame with its sample's reference. Times are integers in nanoseconds (monotonic) or
 floats in seconds, passed in by the caller: nothing here reads a clock, a topic or the
 simulator.
 """
@@ -49,15 +49,25 @@ class LockstepPairing:
 class CommandCount:
     """Realtime: each published state takes one command; commands beyond that are refused and
     counted (``flooded``: a second controller, or a flood). Commands carry no stamp, so this
-    count is how a command is matched to its sample."""
+    count is how a command is matched to its sample. At most ``outstanding`` states wait for
+    their command: a controller answers only its newest state (it drops those queued behind
+    it) and none while inactive, so older states are written off; otherwise the unanswered
+    states of a deactivation would admit a burst of commands later, and the loop would wait
+    for commands that never come."""
 
-    def __init__(self):
+    #: floods beyond which the commands are taken to come from two senders (a controller
+    #: answers each state once: one late command is no flood, the outstanding cap absorbs it)
+    TWO_SENDERS = 10
+
+    def __init__(self, outstanding: int = 2):
+        self.outstanding = outstanding
         self.states_out = 0
         self.commands_in = 0
         self.flooded = 0
 
     def state_published(self) -> None:
         self.states_out += 1
+        self.commands_in = max(self.commands_in, self.states_out - self.outstanding)
 
     def accept(self) -> bool:
         """A valid command arrived: True if a published state awaits one, else refused."""
@@ -66,6 +76,10 @@ class CommandCount:
             return False
         self.commands_in += 1
         return True
+
+    @property
+    def two_senders(self) -> bool:
+        return self.flooded > self.TWO_SENDERS
 
     @property
     def answered(self) -> bool:
@@ -105,6 +119,68 @@ class Watchdog:
     def safe_command(self, u_hold: np.ndarray) -> np.ndarray:
         """What to apply instead of ``u_hold``: zeros, or ``u_hold`` itself."""
         return np.zeros_like(u_hold) if self.safe == "zero" else u_hold
+
+
+#: the node name the ROS graph gives an endpoint whose node it does not know (yet, or any more)
+UNKNOWN_NODE = "_NODE_NAME_UNKNOWN_"
+
+
+class CommanderLock:
+    """One commander: the receiver locks onto the first publisher matched on its command topic
+    (its GID). rclpy's message info carries no publisher GID, so a second publisher's messages
+    cannot be refused one by one; instead:
+
+    - a second publisher while the commander is commanding is a violation, said once naming
+      it: the receiver applies its safe command and stops (a counter would go on applying the
+      mixture);
+    - one that appears while the commander is silent (the receiver's watchdog has tripped: a
+      killed controller, whose publisher the graph may show for many seconds more) takes over
+      the lock, said once;
+    - in realtime, a flood (more commands than published states, :class:`CommandCount`)
+      that persists is what two senders make: a violation too (the plant node's check).
+
+    The locked publisher gone from the graph, the lock is free again."""
+
+    def __init__(self):
+        self.gid: bytes | None = None
+        self.node = ""          # the commander's node name
+        self.violation = ""     # the line said about a second sender (once)
+        self._known: set[bytes] = set()
+        self._retired: set[bytes] = set()     # silent commanders handed over from
+
+    def update(self, publishers: list[tuple[str, bytes]], silent: bool = False
+               ) -> tuple[str, str] | None:
+        """The publishers (node name, GID) now matched on the command topic; ``silent``: the
+        commander has sent nothing for the receiver's command timeout. Returns ("stop", line)
+        the first time a second publisher is seen while the commander commands, ("handover",
+        line) when a newcomer takes over from a silent one, else None."""
+        # an endpoint the graph shows without its node (one being created or destroyed) is
+        # judged once its node is known, or gone
+        publishers = [(name, gid) for name, gid in publishers if name != UNKNOWN_NODE]
+        gids = {gid for _, gid in publishers}
+        new = [(name, gid) for name, gid in publishers if gid not in self._known]
+        self._known = gids
+        self._retired &= gids
+        publishers = [(name, gid) for name, gid in publishers if gid not in self._retired]
+        if self.gid is not None and self.gid not in gids:
+            self.gid, self.node = None, ""          # the commander left: free again
+        if self.gid is None and len(publishers) == 1:
+            self.node, self.gid = publishers[0]
+        self.node = next((name for name, gid in publishers if gid == self.gid), self.node)
+        others = [name for name, gid in publishers if gid != self.gid]
+        if self.violation or not others:
+            return None
+        if silent and self.gid is not None and len(new) == 1:
+            old = self.node
+            self._retired.add(self.gid)             # presumed dead (its graph entry lingers)
+            self.node, self.gid = new[0]
+            return "handover", (f"a new command publisher, node '{self.node}', while the "
+                                f"commander '{old}' is silent: it is the commander now")
+        commander = f"'{self.node}'" if self.gid is not None else "none locked yet"
+        self.violation = (f"a second command publisher: node{'s' if len(others) > 1 else ''} "
+                          f"{', '.join(repr(o) for o in sorted(others))} besides the commander "
+                          f"({commander}); one controller may command the arm")
+        return "stop", self.violation
 
 
 class MessageFaults:

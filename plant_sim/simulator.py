@@ -14,6 +14,7 @@ import numpy as np
 
 from plant_sim.faults import FaultInjector, FaultParams
 from plant_sim.plants import PLANTS, Plant
+from robotctl_ros.bag.cdr import JOINT_LABEL_SEPARATOR
 from robotctl_ros.params import (
     MAX_PERIOD_S,
     MIN_PERIOD_S,
@@ -43,9 +44,20 @@ def period_ns(period_s: float, key: str = "period_s") -> int:
     return ns
 
 
-def n_samples(duration_s: float, period_s: float) -> int:
-    """Number of control samples in a run of ``duration_s`` (at least one)."""
-    return max(1, round(duration_s / period_s))
+def n_samples(duration_s: float, period_s: float, key: str = "duration_s") -> int:
+    """Number of control samples in a run of ``duration_s``: a whole number of periods, at
+    least one; anything else is a ParameterError naming ``key`` (a run shorter than one period,
+    or one that would end between two samples, is not the run that was asked for)."""
+    samples = duration_s / period_s
+    n = round(samples)
+    if n < 1:
+        raise ParameterError(key, f"{duration_s} s is shorter than one period ({period_s} s): "
+                             f"not one sample would run")
+    if abs(samples - n) > 1e-6 * max(1.0, samples):
+        raise ParameterError(key, f"{duration_s} s is not a whole number of periods of "
+                             f"{period_s} s ({samples:.6g} samples): give a multiple of the "
+                             f"period, e.g. {n * period_s:.9g} s")
+    return n
 
 
 @dataclass(frozen=True)
@@ -54,12 +66,24 @@ class PlantTelemetry:
     publishes too); lockstep publishes everything every sample, and /clock."""
 
     sim_clock: bool = spec(False, "realtime: publish /clock and stamp with the simulated time "
-                           "(nodes on use_sim_time); false: stamp with the wall clock, no "
-                           "/clock, as a hardware driver")
+                           "(nodes on use_sim_time); false: stamp with the wall clock (each "
+                           "sample's deadline, skipped ones counted), no /clock, as a "
+                           "hardware driver")
     truth_every: int = spec(1, "realtime: ground_truth/joint_states and plant/outputs every "
                             "this many samples (1: every sample; 0: never)", low=0)
     wrench_every: int = spec(1, "realtime: wrench every this many samples (1: every sample; "
                              "0: never; a law that reads the wrench needs 1)", low=0)
+
+
+@dataclass(frozen=True)
+class ActuatorLimits:
+    """The simulated arm's actuators: what any amplifier or drive does to a command."""
+
+    effort: tuple[float, ...] = spec((), "the actuators saturate |u_i| at this, per joint (or "
+                                     "one for all; V for a voltage-driven plant), each "
+                                     "saturated sample counted; empty: none (a command too "
+                                     "large for the plant then stops the run)",
+                                     unit="N·m, N or V", low=0.0, strict_low=True)
 
 
 @dataclass(frozen=True)
@@ -91,6 +115,7 @@ class SimulatorParams:
     faults: FaultParams = spec(FaultParams, "seeded fault injection (sensors, network, "
                                "actuators); none by default")
     markers: MarkerParams = spec(MarkerParams, "the arm drawn on robot_markers")
+    limits: ActuatorLimits = spec(ActuatorLimits, "the actuators' limits")
 
 
 def parse_plant_node(flat: Mapping[str, Any], node: str = "plant_sim",
@@ -105,10 +130,24 @@ def parse_plant_node(flat: Mapping[str, Any], node: str = "plant_sim",
         with numerically_sound("plant"):
             plant = cls(params)
             plant.check_step(sim.period_s / sim.substeps, "substeps")
-        FaultInjector(sim.faults, plant.n, sim.mode == "realtime")   # refuse bad faults now
+        actuator_limit(sim, FaultInjector(sim.faults, plant.n, sim.mode == "realtime"))
+        if sim.duration_s > 0:
+            n_samples(sim.duration_s, sim.period_s)
     except ParameterError as err:
         raise err.under(node + ".") from None
     return sim, plant
+
+
+def actuator_limit(params: SimulatorParams, faults: FaultInjector) -> np.ndarray:
+    """|u_i| the actuators pass, per joint (inf: none): ``limits.effort``, and a fault's
+    ``saturation`` where lower; a ParameterError for a wrong count."""
+    values = params.limits.effort
+    n = faults.limit.size
+    if values and len(values) not in (1, n):
+        raise ParameterError("limits.effort", f"give 1 or {n} values (one per joint), got "
+                             f"{len(values)}")
+    limit = np.broadcast_to(np.array(values or (np.inf,), float), (n,))
+    return np.minimum(limit, faults.limit)
 
 
 class Simulator:
@@ -120,6 +159,10 @@ class Simulator:
         self.faults = FaultInjector(params.faults, plant.n, params.mode == "realtime")
         self.period_ns = period_ns(params.period_s)
         self.substeps = params.substeps
+        self.limit = actuator_limit(params, self.faults)
+        self.saturates = bool(np.isfinite(self.limit).any())
+        #: samples whose command the actuators saturated
+        self.saturated = 0
         self.k = 0
         self.x = plant.initial_state()
         self.u_applied = np.zeros(plant.n)  # the input held over the last period
@@ -134,10 +177,14 @@ class Simulator:
         return self.faults.measure(*self.plant.measure(self.x))
 
     def advance(self, u: np.ndarray) -> None:
-        """x_{k+1} from x_k with ``u`` held over [t_k, t_k+1] (after actuator saturation);
+        """x_{k+1} from x_k with ``u`` held over [t_k, t_k+1] (after actuator saturation at
+        :attr:`limit`, counted in :attr:`saturated`);
         ``u`` must already be checked. A state that leaves the finite numbers or grows past
         :data:`STATE_LIMIT` raises :class:`PlantDiverged` and is not taken: x stays x_k."""
-        u = self.faults.saturate(u)
+        if self.saturates:
+            clipped = np.clip(u, -self.limit, self.limit)
+            self.saturated += bool((clipped != u).any())
+            u = clipped
         try:
             x = self.plant.integrate(seconds(self.t_ns), self.x, u, seconds(self.period_ns),
                                      self.substeps)
@@ -167,10 +214,24 @@ class CommandError(ValueError):
     """A command message is unusable: wrong length or non-finite values."""
 
 
+def command_label(layout) -> str:
+    """The joint label of a received Float64MultiArray's ``layout`` (its first dimension's,
+    :func:`robotctl_ros.bag.cdr.joint_label`), or "" for an unlabelled command."""
+    return layout.dim[0].label if layout.dim else ""
+
+
 def check_command(data, joint_names: tuple[str, ...], topic: str,
-                  actuated: tuple[bool, ...] | None = None) -> np.ndarray:
+                  actuated: tuple[bool, ...] | None = None, label: str = "") -> np.ndarray:
     """The command as a float array, or :class:`CommandError` naming the topic and problem
-    (wrong length, non-finite, non-zero on a coordinate ``actuated`` marks as undriven)."""
+    (labelled for other joints or in another order than ``joint_names``, wrong length,
+    non-finite, non-zero on a coordinate ``actuated`` marks as undriven). Values are in the
+    receiver's ``joint_names`` order (ros2_control's forward-command convention); ``label``
+    (the command's ``layout.dim[0].label``, comma-separated joint names) makes it checkable."""
+    if label and tuple(label.split(JOINT_LABEL_SEPARATOR)) != tuple(joint_names):
+        raise CommandError(f"{topic}: command labelled for the joints "
+                           f"[{label.replace(JOINT_LABEL_SEPARATOR, ', ')}], this receiver "
+                           f"takes [{', '.join(joint_names)}] in that order; command refused "
+                           f"(set the controller's joint_names to the receiver's order)")
     u = np.asarray(data, dtype=float)
     if u.shape != (len(joint_names),):
         raise CommandError(f"{topic}: expected {len(joint_names)} values "

@@ -150,8 +150,11 @@ def _compare(args) -> int:
 
 
 def _recover(args) -> int:
-    path, counts, stopped = recover(args.bag, args.out)
-    print(f"recovered {sum(counts.values())} messages into {path} (scan stopped at: {stopped})")
+    path, counts, stopped, damaged = recover(args.bag, args.out)
+    for chunk in damaged:
+        print(f"left out: {chunk}", file=sys.stderr)
+    print(f"recovered {sum(counts.values())} messages into {path} (scan stopped at: {stopped}"
+          f"{f'; {len(damaged)} damaged chunks left out' if damaged else ''})")
     for topic, count in counts.items():
         print(f"  {topic}: {count}")
     return 0

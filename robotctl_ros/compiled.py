@@ -18,6 +18,7 @@ from plant_sim.simulator import (
     STATE_LIMIT,
     CommandError,
     PlantDiverged,
+    actuator_limit,
     check_command,
     period_ns,
 )
@@ -27,6 +28,7 @@ from robotctl_ros.bag.offline import OfflineBag
 from robotctl_ros.bag.sample import plant_topics
 from robotctl_ros.bag.writer import BagWriter
 from robotctl_ros.control.base import ControlLawError, Measured
+from robotctl_ros.control.limits import LimitExceeded, beyond_message
 from robotctl_ros.kernels.loop import COLUMNS
 from robotctl_ros.record import RunRecord
 from robotctl_ros.reference import Desired
@@ -73,6 +75,7 @@ class Packed:
     pl: np.ndarray
     pr: np.ndarray
     po: np.ndarray
+    pc: np.ndarray
     xh0: np.ndarray
     draws: np.ndarray
     noise_q: np.ndarray
@@ -93,11 +96,11 @@ def pack(scenario: Scenario, n_samples: int) -> Packed:
     return Packed(plant.initial_state().astype(float), plant.pack(),
                   np.asarray(loop.law.initial_state(), float).ravel(), loop.law.pack(),
                   loop.reference.pack(),
-                  observer.pack() if observer is not None else np.zeros(0),
+                  observer.pack() if observer is not None else np.zeros(0), loop.pc,
                   observer.x_hat.copy() if observer is not None else np.zeros(2 * plant.n),
                   faults.rng.standard_normal((n_samples, cols)), faults.noise_q, noise_dq,
                   np.where(faults.resolution > 0, faults.resolution, 1.0),
-                  (faults.resolution > 0).astype(float), faults.limit)
+                  (faults.resolution > 0).astype(float), actuator_limit(sim, faults))
 
 
 class CompiledLoop:
@@ -161,7 +164,7 @@ class CompiledLoop:
         p = packed or self.pack(n_samples)
         rec = np.zeros((n_samples, self.width))
         self._law_status = np.zeros(1, np.int64)
-        done, status = self.module.run(p.x0, p.pp, p.z0, p.pl, p.pr, p.po, p.xh0,
+        done, status = self.module.run(p.x0, p.pp, p.z0, p.pl, p.pr, p.po, p.pc, p.xh0,
                                        *self._args(n_samples), p.draws, p.noise_q, p.noise_dq,
                                        p.q_step, p.quantised, p.limit, *self._rest(), rec,
                                        self._law_status)
@@ -179,7 +182,7 @@ class CompiledLoop:
         status = np.zeros(len(runs), np.int64)
         self._batch_law_status = np.zeros((len(runs), 1), np.int64)
         run = self.module.run_batch if threads else self.module.run_serial
-        run(s["x0"], s["pp"], s["z0"], s["pl"], s["pr"], s["po"], s["xh0"],
+        run(s["x0"], s["pp"], s["z0"], s["pl"], s["pr"], s["po"], s["pc"], s["xh0"],
             *self._args(n_samples), s["draws"], s["noise_q"], s["noise_dq"], s["q_step"],
             s["quantised"], s["limit"], *self._rest(), rec, self._batch_law_status, done,
             status)
@@ -202,13 +205,24 @@ class CompiledLoop:
                 f"{STATE_LIMIT:g} or not a number) integrating from t = "
                 f"{done * self.period_ns * 1e-9:.6f} s with the command {u.tolist()}; the run "
                 f"stops (a command or gain too large, or a step too coarse: substeps)")
+        if status == 4:
+            row = rec[done]
+            q, dq = self._law_input(row)
+            return LimitExceeded(beyond_message(law_status, q, dq, self.loop.pc,
+                                                self.loop.joint_names))
         if status == 3:
             row = rec[done]
-            q, dq = ((row[c["q_true"]], row[c["dq_true"]]) if self.input_kind == 1 else
-                     (row[c["q"]], row[c["dq_est"]] if self.input_kind == 2 else row[c["dq"]]))
+            q, dq = self._law_input(row)
             return ControlLawError(self.loop.law.failure(
                 law_status, Measured(q, dq), Desired(row[c["qd"]], row[c["dqd"]], None)))
         return None
+
+    def _law_input(self, row: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The q, q̇ the law read in a record row (by the controller's input topic)."""
+        c = self.columns
+        if self.input_kind == 1:
+            return row[c["q_true"]], row[c["dq_true"]]
+        return row[c["q"]], row[c["dq_est"]] if self.input_kind == 2 else row[c["dq"]]
 
     def check(self, rec: np.ndarray, done: int, status: int) -> None:
         """Raise what the per-sample runner raises for this outcome (CommandError,
@@ -243,7 +257,8 @@ class CompiledLoop:
         frames between the samples they belong to."""
         plant, loop, c = self.plant, self.loop, self.columns
         topic = f"commands/{plant.input_kind}"
-        sink = OfflineBag(bag, topic, [t for t in self.scenario.topics() if t != "/diagnostics"])
+        sink = OfflineBag(bag, topic, [t for t in self.scenario.topics() if t != "/diagnostics"],
+                          loop.joint_names)
         n = len(rec)
         stamps = np.arange(n, dtype=np.int64) * self.period_ns
         js = cdr.joint_state_block
@@ -265,7 +280,8 @@ class CompiledLoop:
                 stamps, self.observer.joint_names, rec[:, c["q"]], rec[:, c["dq_est"]],
                 rec[:, c["effort"]])))
         messages += [
-            (sink.command_topic, cdr.float64_multi_array_block(rec[:, c["u"]])),
+            (sink.command_topic, cdr.float64_multi_array_block(rec[:, c["u"]],
+                                                                sink.command_label)),
             ("/reference", js(stamps, loop.reference_names, rec[:, c["qd"]], rec[:, c["dqd"]])),
             ("/controller/state", js(stamps, loop.signal_labels, rec[:, c["signals"]])),
         ]
@@ -301,13 +317,14 @@ class Stepper:
         self.row = np.zeros(loop.width)
         self._k = 0
         self.law_status = np.zeros(1, np.int64)
-        self._const = (p.pp, p.pl, p.pr, p.po, loop.period_ns, loop.sim_params.substeps,
+        self._const = (p.pp, p.pl, p.pr, p.po, p.pc, loop.period_ns, loop.sim_params.substeps,
                        loop.input_kind)
         self._faults = (p.noise_q, p.noise_dq, p.q_step, p.quantised, p.limit, STATE_LIMIT,
                         loop.n_outputs, loop.n_truth)
         e = np.empty
         self._state = (p.x0.copy(), e(nx), p.z0.copy(), e(p.z0.size), np.zeros(n),
-                       p.xh0.copy(), e(n), np.zeros(n), e(n), e(n), e(n), e(n), e(n), e(6),
+                       np.zeros(n), e(n), p.xh0.copy(), e(n), np.zeros(n), e(n), e(n), e(n),
+                       e(n), e(n), e(6),
                        e(loop.n_ref), e(loop.n_ref), e(loop.n_ref), e(n), e(loop.n_signals),
                        e(loop.n_outputs), e(loop.n_truth), e(loop.n_truth),
                        np.zeros((8, 2 * n)), np.zeros((5, nx)),

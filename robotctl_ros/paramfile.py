@@ -12,7 +12,7 @@ from typing import Any
 
 import yaml
 
-from robotctl_ros.params import ParameterError
+from robotctl_ros.params import MAX_LIST, ParameterError
 
 WILDCARD = "/**"
 #: a scenario is a few kB; a larger file is refused before it is parsed
@@ -60,6 +60,27 @@ RclLoader.add_constructor("tag:rcl,int", _strtol)
 RclLoader.add_constructor("tag:rcl,float", _strtod)
 
 
+def _check_unique_keys(node: yaml.Node, path: str, prefix: str = "") -> None:
+    """Every mapping of the composed document holds each key once (YAML takes the last of two
+    silently; rcl too): a repeated one is refused naming its dotted key, both lines and the
+    file. ``ros__parameters`` is not part of a dotted key."""
+    if isinstance(node, yaml.SequenceNode):
+        for item in node.value:
+            _check_unique_keys(item, path, prefix)
+    if not isinstance(node, yaml.MappingNode):
+        return
+    seen: dict[str, int] = {}
+    for key_node, value_node in node.value:
+        key = str(key_node.value)
+        line = key_node.start_mark.line + 1
+        dotted = prefix if key == "ros__parameters" else f"{prefix}.{key}" if prefix else key
+        if key in seen:
+            raise ParameterError(dotted, f"given twice in {path} (lines {seen[key]} and {line}); "
+                                 f"YAML would silently keep the second: keep one")
+        seen[key] = line
+        _check_unique_keys(value_node, path, dotted)
+
+
 def _flatten(prefix: str, value: Any, out: dict[str, Any]) -> None:
     if isinstance(value, dict):
         if not value:
@@ -73,6 +94,9 @@ def _flatten(prefix: str, value: Any, out: dict[str, Any]) -> None:
         kinds = {type(v) for v in value}
         if any(isinstance(v, (dict, list)) for v in value):
             raise ParameterError(prefix, "lists must hold scalars (ROS parameters are 1-D)")
+        if len(value) > MAX_LIST:
+            raise ParameterError(prefix, f"{len(value)} values; a parameter list holds at most "
+                                 f"{MAX_LIST}")
         if len(kinds) > 1 and kinds != {int, float}:
             raise ParameterError(prefix, f"list mixes types {sorted(k.__name__ for k in kinds)}")
         if kinds == {int, float}:
@@ -90,7 +114,14 @@ def load_params_file(path: str | Path) -> dict[str, dict[str, Any]]:
         if size > MAX_FILE_BYTES:
             raise ParameterError(str(path), f"{size} bytes: a params file over "
                                  f"{MAX_FILE_BYTES} bytes is refused (scenarios are a few kB)")
-        doc = yaml.load(path.read_text(), Loader=RclLoader)   # noqa: S506 (a SafeLoader)
+        loader = RclLoader(path.read_text())      # (parsed once: composed, checked, built)
+        try:
+            node = loader.get_single_node()
+            if node is not None:
+                _check_unique_keys(node, str(path))
+            doc = loader.construct_document(node) if node is not None else None
+        finally:
+            loader.dispose()
     except FileNotFoundError:
         raise ParameterError(str(path), "no such params file") from None
     except IsADirectoryError:
@@ -110,8 +141,11 @@ def load_params_file(path: str | Path) -> dict[str, dict[str, Any]]:
         params = body["ros__parameters"]
         if not isinstance(params, dict):
             raise ParameterError(f"{name}.ros__parameters", "must be a mapping")
-        for k, v in params.items():
-            _flatten(str(k), v, flat)
+        try:
+            for k, v in params.items():
+                _flatten(str(k), v, flat)
+        except ParameterError as err:
+            raise err.under(f"{name.lstrip('/') if name != WILDCARD else name}.") from None
         nodes[name.lstrip("/") if name != WILDCARD else name] = flat
     shared = nodes.pop(WILDCARD, {})
     return {name: {**shared, **flat} for name, flat in nodes.items()}

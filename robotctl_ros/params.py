@@ -167,6 +167,11 @@ def _coerce(key: str, value: Any, hint: Any, meta: Mapping[str, Any]) -> Any:
             raise ParameterError(key, f"{len(value)} values; a parameter list holds at most "
                                  f"{MAX_LIST}")
         items = list(value)
+        if elem is str:
+            for i, item in enumerate(items):
+                if isinstance(item, str) and not item.strip():
+                    raise ParameterError(f"{key}[{i}]", f"empty or blank name {item!r}: every "
+                                         f"entry must name something")
         size, min_size = meta.get("size"), meta.get("min_size", 0)
         if meta.get("unique") and len(set(items)) != len(items):
             repeated = sorted({v for v in items if items.count(v) > 1})

@@ -65,7 +65,7 @@ def simulate(scenario: Scenario, duration_s: float | None = None,
                         plant.output_labels, observer is not None, plant.joint_names)
     # (no /diagnostics offline: loop statistics belong to nodes running on a clock)
     offline_topics = [t for t in scenario.topics() if t != "/diagnostics"]
-    sink = OfflineBag(bag, topic, offline_topics) if bag is not None else None
+    sink = OfflineBag(bag, topic, offline_topics, loop.joint_names) if bag is not None else None
     scene = RobotScene(plant, sim_params.markers, sim.period_ns) if sink is not None else None
     every = max(1, n // 20)
     dq_est = None

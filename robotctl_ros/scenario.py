@@ -15,17 +15,26 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
 from plant_sim.plants import Plant
-from plant_sim.simulator import SimulatorParams, n_samples, parse_plant_node
+from plant_sim.simulator import (
+    PlantDiverged,
+    Simulator,
+    SimulatorParams,
+    n_samples,
+    parse_plant_node,
+)
 from robotctl_ros.bag.contract import CONTRACT_TOPICS, CONTROLLER_INPUTS
 from robotctl_ros.bag.recording import RecorderParams
+from robotctl_ros.control.base import ControlLawError
+from robotctl_ros.control.limits import LimitExceeded
 from robotctl_ros.control.loop import ControlLoop, parse_controller_node
 from robotctl_ros.hardware.cycle import LoopNodeParams
 from robotctl_ros.observers import Observer, parse_observer_node
 from robotctl_ros.paramfile import load_params_file
-from robotctl_ros.params import ParameterError, build, reject_unknown, spec
+from robotctl_ros.params import ParameterError, build, describe, reject_unknown, spec
 
 PLANT_NODE = "plant_sim"
 CONTROLLER_NODE = "controller"
@@ -83,7 +92,8 @@ class Scenario:
         if not (math.isfinite(duration) and duration > 0):
             raise ParameterError("--duration", f"must be a finite number of seconds > 0, got "
                                  f"{duration}")
-        n = n_samples(duration, sim.period_s)
+        n = n_samples(duration, sim.period_s,
+                      "--duration" if duration_s is not None else f"{RUN_NODE}.duration_s")
         if n > self.run.max_samples:
             raise ParameterError(f"{RUN_NODE}.max_samples", f"{duration} s at "
                                  f"{sim.period_s} s is {n} samples > {self.run.max_samples}: "
@@ -192,6 +202,7 @@ def validate(path: Path, nodes: dict[str, dict[str, Any]]) -> Scenario:
             raise err.under(node + ".") from None
     scenario = Scenario(path, nodes, run)
     sim, plant = scenario.plant()
+    scenario.samples()          # robotctl.duration_s: a whole number of periods, under the cap
     loop = scenario.controller()
     if loop.params.period_s != sim.period_s:
         raise ParameterError(f"{CONTROLLER_NODE}.period_s", f"{loop.params.period_s} differs "
@@ -212,6 +223,17 @@ def validate(path: Path, nodes: dict[str, dict[str, Any]]) -> Scenario:
         raise ParameterError(f"{RUN_NODE}.reach_band", f"give 1 or {len(loop.joint_names)} "
                              f"values, got {len(run.reach_band)}")
     return scenario
+
+
+def largest_value(params) -> tuple[str, float]:
+    """The parameter (dotted name) of a validated schema instance with the largest magnitude."""
+    best = ("", 0.0)
+    for info in describe(params):
+        values = info.default if isinstance(info.default, tuple) else (info.default,)
+        for v in values:
+            if isinstance(v, float) and abs(v) > abs(best[1]):
+                best = (f"law.{info.name}", v)
+    return best
 
 
 def _check_telemetry(sim: SimulatorParams, loop: ControlLoop, run: RunParams) -> None:
@@ -254,8 +276,43 @@ def _check_wiring(scenario: Scenario, plant: Plant, loop: ControlLoop) -> None:
         if source == "observer/joint_states" and unseen:
             raise ParameterError(f"{OBSERVER_NODE}.joint_names", f"the controller reads "
                                  f"{unseen} from the observer, which does not estimate them")
-    q0, _ = plant.measure(x0)
+    q0, dq0 = plant.measure(x0)
     try:
         loop.law.check_start(q0, loop.reference.sample(0.0))
     except ParameterError as err:
         raise err.under(f"{CONTROLLER_NODE}.") from None
+    _check_first_command(scenario, loop, plant, x0, q0, dq0)
+
+
+def _check_first_command(scenario: Scenario, loop: ControlLoop, plant: Plant, x0, q0,
+                         dq0) -> None:
+    """The controller's first sample from the plant's start: a start beyond the soft limits, a
+    command no float can hold (values so large the law's arithmetic overflows), or one that
+    throws the plant out of the finite range within its first period (a gain of 1e308), is an
+    error naming what made the run meaningless, not a diverged plant later."""
+    dq = dq0 if dq0 is not None else np.zeros_like(q0)
+    effort = plant.measured_effort(x0, np.zeros(plant.n))
+    try:
+        with np.errstate(all="ignore"):
+            u = loop.step(0.0, q0, dq, effort, plant.wrench(0.0, x0)).u
+    except LimitExceeded as err:
+        raise ParameterError(f"{CONTROLLER_NODE}.limits", f"the plant starts beyond them: "
+                             f"{err}") from None
+    except (ControlLawError, ArithmeticError, ValueError):
+        return          # (a law undefined at the start says so itself: check_start)
+    finally:
+        loop.reset()
+    problem = None
+    if not np.isfinite(u).all():
+        problem = "is not finite"
+    else:
+        sim_params = scenario.plant()[0]
+        try:
+            Simulator(plant, sim_params).advance(np.asarray(u))
+        except PlantDiverged:
+            problem = "throws the plant out of its finite range within one period"
+    if problem is not None:
+        name, value = largest_value(loop.law.params)
+        raise ParameterError(f"{CONTROLLER_NODE}.law", f"the first command from the plant's "
+                             f"start {np.asarray(u).tolist()} {problem}: a value too large "
+                             f"for the law (the largest: {name} = {value:g})")

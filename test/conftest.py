@@ -11,6 +11,7 @@ import sys
 import zlib
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
@@ -60,3 +61,31 @@ def write_yaml(tmp_path):
         path.write_text(text)
         return path
     return write
+
+
+#: the arrays of a RunRecord two loops must agree on bit for bit
+RECORD_FIELDS = ("t", "q", "dq", "u", "qd", "dqd", "signals", "outputs", "dq_est")
+
+
+def assert_records_equal(a, b):
+    for field in RECORD_FIELDS:
+        x, y = getattr(a, field), getattr(b, field)
+        if x is None or y is None:
+            assert x is None and y is None, field
+            continue
+        assert x.shape == y.shape, field
+        assert np.array_equal(x, y), f"{field}: max |Δ| {np.abs(x - y).max()}"
+    assert a.joint_names == b.joint_names and a.signal_labels == b.signal_labels
+    assert a.command_names == b.command_names
+
+
+def unchecked(scenario, values: dict):
+    """The scenario with ``values`` (``node.dotted.key``) set but not validated across nodes:
+    for tests of what a run does with values the joint validation refuses up front (a gain
+    that throws the plant out of range at once), as nodes started by hand would meet them."""
+    from robotctl_ros.scenario import Scenario
+    nodes = {node: dict(flat) for node, flat in scenario.nodes.items()}
+    for key, value in values.items():
+        node, _, rest = key.partition(".")
+        nodes[node][rest] = value
+    return Scenario(scenario.path, nodes, scenario.run)

@@ -174,7 +174,7 @@ def test_recover_keeps_everything_flushed(tmp_path):
     killed = tmp_path / "killed"
     killed.mkdir()
     (killed / "killed.mcap").write_bytes(snapshot + b"\x05\x10\x00")  # a torn record
-    path, counts, stopped = recover(killed)
+    path, counts, stopped, damaged = recover(killed)
     assert counts == {"/commands/effort": 700}
     data = [m.data[0] for m in read_topics(path)["/commands/effort"]]
     assert data == [float(i) for i in range(700)]
@@ -216,3 +216,54 @@ def test_plant_topics_are_what_plant_messages_sends_in_its_order(outputs, wrench
                                                  x[2:], wrench=wrench, truth=truth,
                                                  clock=clock)]
     assert sent == plant_topics(arm, wrench=wrench, truth=truth, clock=clock)
+
+
+def _chunked_bag(path, flush_every=100, n=1000):
+    """n commands at 1 ms apart, a chunk per ``flush_every``: the bag and its MCAP file."""
+    from robotctl_ros.bag import cdr
+    from robotctl_ros.bag.contract import CONTRACT_QOS
+    writer = BagWriter(path)
+    writer.add_topic("/commands/effort", "std_msgs/msg/Float64MultiArray", [CONTRACT_QOS])
+    for i in range(n):
+        writer.write("/commands/effort", i * 1_000_000, cdr.float64_multi_array([float(i)]))
+        if (i + 1) % flush_every == 0:
+            writer.flush()
+    writer.close()
+    (mcap,) = path.glob("*.mcap")
+    return mcap
+
+
+def test_every_chunk_carries_its_crc(tmp_path):
+    from mcap.records import Chunk
+    from mcap.stream_reader import StreamReader
+    mcap = _chunked_bag(tmp_path / "bag")
+    with mcap.open("rb") as f:
+        chunks = [r for r in StreamReader(f, emit_chunks=True, validate_crcs=True).records
+                  if isinstance(r, Chunk)]
+    assert len(chunks) == 10 and all(c.uncompressed_crc for c in chunks)
+
+
+def test_a_flipped_byte_inside_a_chunk_is_named_and_the_rest_recovered(tmp_path, capfd):
+    """rosbags wrote CRC 0, so a flipped bit was read back as data: now report and compare
+    refuse the bag naming the chunk and its time range, and bag recover keeps the rest."""
+    bag = tmp_path / "bag"
+    mcap = _chunked_bag(bag)
+    data = bytearray(mcap.read_bytes())
+    at = data.index(np.float64(345.0).tobytes())      # the value of message 345, chunk 4
+    data[at + 3] ^= 0x10
+    mcap.write_bytes(bytes(data))
+    with pytest.raises(BagError, match=r"chunk 4 \(messages 0.300000-0.399000 s\) fails its "
+                       r"CRC: damaged on disk; `robotctl bag recover"):
+        read_topics(bag)
+    for argv in (["report", str(bag)], ["compare", str(bag), str(bag), "--out",
+                                        str(tmp_path / "cmp")]):
+        assert main(argv) == 2
+        assert "chunk 4 (messages 0.300000-0.399000 s) fails its CRC" in capfd.readouterr().err
+    path, counts, _, damaged = recover(bag)
+    assert [str(d) for d in damaged] == [f"{mcap.name}: chunk 4 (messages 0.300000-0.399000 "
+                                         f"s) fails its CRC: damaged on disk"]
+    values = [m.data[0] for m in read_topics(path)["/commands/effort"]]
+    assert counts == {"/commands/effort": 900}
+    assert values == [float(i) for i in range(1000) if not 300 <= i < 400]
+    assert main(["bag", "recover", str(bag), "--out", str(tmp_path / "again")]) == 0
+    assert "left out: " in capfd.readouterr().err

@@ -64,3 +64,15 @@ def test_float64_multi_array(n):
     data = RNG.normal(size=n)
     assert cdr.float64_multi_array(data) == ref(_F64(layout=_LAYOUT(dim=[], data_offset=0),
                                                     data=data))
+
+
+@pytest.mark.parametrize("names", [("j1",), ("joint1", "joint2", "joint3"),
+                                   ("shoulder_pan_joint", "elbow_joint", "w1", "w2", "w3")])
+def test_a_labelled_command_names_its_joints_in_its_one_dimension(names):
+    data = RNG.normal(size=len(names))
+    label = cdr.joint_label(names)
+    dim = T["std_msgs/msg/MultiArrayDimension"](label=label, size=len(names), stride=len(names))
+    expected = ref(_F64(layout=_LAYOUT(dim=[dim], data_offset=0), data=data))
+    assert cdr.float64_multi_array(data, label) == expected
+    assert cdr.float64_multi_array_layout(len(names), label).encode(0, data) == expected
+    assert bytes(cdr.float64_multi_array_block(data[None], label)[0]) == expected

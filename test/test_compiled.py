@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from rosbags.rosbag2 import Reader
 
-from conftest import CONFIG, REPO
+from conftest import CONFIG, REPO, assert_records_equal, unchecked
 from plant_sim.simulator import CommandError, PlantDiverged
 from robotctl_ros.bag.writer import BagWriter
 from robotctl_ros.compiled import CompiledLoop, unsupported
@@ -20,24 +20,11 @@ from robotctl_ros.runner import simulate
 from robotctl_ros.scenario import load_scenario, with_values
 
 SCARA = load_scenario(CONFIG / "scara_rbfnn_fsmc.yaml")
-FIELDS = ("t", "q", "dq", "u", "qd", "dqd", "signals", "outputs", "dq_est")
 
 FAULTS = {"plant_sim.faults.seed": 7, "plant_sim.faults.sensor_noise_std": [1e-3],
           "plant_sim.faults.velocity_noise_std": [0.0, 0.01, 0.02],
           "plant_sim.faults.encoder_resolution": [1e-3, 0.0, 2e-3],
           "plant_sim.faults.saturation": [30.0, 25.0, 0.0]}
-
-
-def assert_records_equal(a, b):
-    for field in FIELDS:
-        x, y = getattr(a, field), getattr(b, field)
-        if x is None or y is None:
-            assert x is None and y is None, field
-            continue
-        assert x.shape == y.shape, field
-        assert np.array_equal(x, y), f"{field}: max |Δ| {np.abs(x - y).max()}"
-    assert a.joint_names == b.joint_names and a.signal_labels == b.signal_labels
-    assert a.command_names == b.command_names
 
 
 FLEX_NOISE = {"plant_sim.faults.seed": 3, "plant_sim.faults.sensor_noise_std": [1e-4],
@@ -146,14 +133,14 @@ def test_batch_equals_single_runs():
 
 
 def test_non_finite_command_is_the_plant_nodes_error():
-    scenario = with_values(SCARA, {"controller.reference.amplitude": [1e308, 0.1, 0.1],
-                                      "controller.reference.omega": [1e10, 3.0, 3.0]})
+    scenario = unchecked(SCARA, {"controller.reference.amplitude": [1e308, 0.1, 0.1],
+                                 "controller.reference.omega": [1e10, 3.0, 3.0]})
     assert "non-finite value" in same_failure(scenario, 0.5, CommandError)
 
 
 def test_divergence_is_reported_and_the_bag_keeps_the_samples(tmp_path):
-    scenario = with_values(SCARA, {"controller.law.k_max": [1e12, 1e12, 1e12],
-                                      "plant_sim.plant.model.m": [1e-6, 1e-6, 1e-6]})
+    scenario = unchecked(SCARA, {"controller.law.k_max": [1e12, 1e12, 1e12],
+                                 "plant_sim.plant.model.m": [1e-6, 1e-6, 1e-6]})
     bag = BagWriter(tmp_path / "bag")
     assert "left the finite range" in same_failure(scenario, 1.0, PlantDiverged, bag)
     bag.close()

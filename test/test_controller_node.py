@@ -49,8 +49,9 @@ def test_answers_each_stamp_once_and_matches_by_name(rig, scenario_file):
     pub.publish(joint_state_msg(MS, ("gripper", "joint3", "joint1", "joint2"),
                                 [9.0, 0.3, 0.1, 0.2], [0.0, 0.0, 0.0, 0.0]))
     assert h.spin_until(lambda: len(commands) == 2)
-    # ... and the command goes back in the publisher's order of those joints: 3, 1, 2
-    np.testing.assert_array_equal(commands[1], expected[[2, 0, 1]])
+    # ... and the command goes out in the controller's joint_names order (the receiver's,
+    # ros2_control's forward-command convention), whatever order joint_states had
+    np.testing.assert_array_equal(commands[1], expected)
 
 
 @pytest.mark.parametrize("msg, problem", [

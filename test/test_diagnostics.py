@@ -27,14 +27,19 @@ def test_every_loop_reports_its_statistics(scenario_file, tmp_path):
                    "qos_mismatches": "0"}
     extra = {"plant_sim: sample": {"rejected": "0", "unsolicited": "0", "flooded": "0",
                                    "command_publishers": "1", "watchdog_trips": "0",
-                                   "failure": "none"},
+                                   "saturated": "0", "failure": "none"},
              "observer: estimate": node_status,
              "controller: control": {**node_status, "time_origin_ns": "0",
-                                     "period_mismatches": "0", "telemetry_every": "1"}}
+                                     "period_mismatches": "0", "telemetry_every": "1",
+                                     "superseded": "0", "activations": "1",
+                                     "limited_samples": "0", "limit_stop": "none"}}
     for name, status in last.items():
         values = {kv.key: float(kv.value) for kv in status.values[:len(KEYS)]}
         assert list(values) == list(KEYS), name
-        assert {kv.key: kv.value for kv in status.values[len(KEYS):]} == extra[name], name
+        rest = {kv.key: kv.value for kv in status.values[len(KEYS):]}
+        if name == "controller: control":    # (how old the first state answered was)
+            assert float(rest.pop("first_answer_age_us")) >= 0.0
+        assert rest == extra[name], name
         assert values["samples"] >= 1999, name              # 2000 samples at 10 kHz
         assert 0 < values["compute_p50_us"] <= values["compute_p99_us"] \
             <= values["compute_max_us"] < 1e6, name

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import rclpy
+import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from rclpy.node import Node
@@ -32,6 +33,7 @@ from robotctl_ros.scenario import load_scenario, validate
 from ros_helpers import NO_OVERLOAD_GUARD, RosHarness
 
 SCARA = CONFIG / "scara_rbfnn_fsmc.yaml"
+SMALL = CONFIG / "scara_smc.yaml"
 NAMES = ("joint1", "joint2", "joint3")
 MS = 1_000_000
 
@@ -85,6 +87,20 @@ SCENARIO_CASES = [
     ("robotctl", "max_samples", 0, "robotctl.max_samples': must be >= 1"),
     ("controller", "qos.state.reliability", "sometimes", "must be one of"),
     ("controller", "autostart", "yes please", "expected true/false"),
+    # names: none empty or blank
+    ("controller", "joint_names", ["joint1", "", "joint3"],
+     "controller.joint_names[1]': empty or blank name ''"),
+    ("plant_sim", "plant.joint_names", ["joint1", "  ", "joint3"],
+     "plant_sim.plant.joint_names[1]': empty or blank name"),
+    # timing: a whole number of periods, at least one; rates no faster than the samples
+    ("robotctl", "duration_s", 0.0005, "robotctl.duration_s': 0.0005 s is shorter than one "
+     "period (0.001 s)"),
+    ("robotctl", "duration_s", 1.0005, "robotctl.duration_s': 1.0005 s is not a whole number "
+     "of periods of 0.001 s"),
+    ("plant_sim", "duration_s", 0.0025, "plant_sim.duration_s': 0.0025 s is not a whole"),
+    # a gain whose command makes the run meaningless: named, not "the state left the range"
+    ("controller", "law.k_max", [1e308, 1e308, 1e308], "controller.law': the first command from "
+     "the plant's start"),
 ]
 
 
@@ -116,6 +132,106 @@ def test_a_node_given_an_empty_list_names_the_key(tmp_path):
             ControllerNode("rbfnn_fuzzy_smc", context=h.context)
     finally:
         h.close()
+
+
+DUPLICATES = [
+    ("    law:\n", "    law:\n      k: [1.0, 1.0, 1.0]\n", "controller.law.k",
+     "lines 44 and 47"),                       # two k: lines under law:
+    ("    law:\n", "    law:\n      kind: smc\n    law:\n", "controller.law", "lines 43 and 45"),
+    ("controller:\n", "controller:\n  ros__parameters:\n    period_s: 0.001\ncontroller:\n",
+     "controller", "lines 33 and 36"),          # a second controller section
+    ("    use_sim_time: true\n", "    use_sim_time: true\n    use_sim_time: false\n",
+     "/**.use_sim_time", "lines 8 and 9"),
+]
+
+
+@pytest.mark.parametrize("anchor, text, key, lines", DUPLICATES,
+                         ids=[d[2] for d in DUPLICATES])
+def test_a_key_given_twice_is_refused_naming_it_its_two_lines_and_the_file(
+        tmp_path, anchor, text, key, lines):
+    """YAML (and rcl) keep the second of two equal keys without a word; robotctl and every
+    node refuse the file instead (the nodes check their --params-file before rcl reads it)."""
+    from robotctl_ros.nodes.spin import check_params_files
+    path = tmp_path / "dup.yaml"
+    path.write_text(SMALL.read_text().replace(anchor, text, 1))
+    for read in (load_params_file, lambda p: check_params_files(["--ros-args",
+                                                                 "--params-file", str(p)])):
+        with pytest.raises(ParameterError) as err:
+            read(path)
+        assert err.value.key == key and f"given twice in {path} ({lines})" in str(err.value)
+
+
+
+def test_a_node_refuses_an_oversized_params_file_in_one_line_at_once(tmp_path):
+    """By hand, ``smc --ros-args --params-file big.yaml``: refused before rcl parses it (rcl
+    took over 10 s on a multi-megabyte file), one line, exit 1."""
+    from robotctl_ros.launch import command
+    from robotctl_ros.nodes.spin import check_params_files
+    big = tmp_path / "big.yaml"
+    big.write_text(SMALL.read_text() + "# " + "x" * (2 << 20) + "\n")
+    t0 = time.monotonic()
+    with pytest.raises(ParameterError, match="bytes: a params file over"):
+        check_params_files(["--ros-args", "--params-file", str(big)])
+    assert time.monotonic() - t0 < 1.0
+    many = tmp_path / "many.yaml"
+    many.write_text("controller:\n  ros__parameters:\n    x: [" + ", ".join(["1.0"] * 10_001)
+                    + "]\n")
+    with pytest.raises(ParameterError, match=r"controller.x': 10001 values"):
+        check_params_files(["--params-file", str(many)])
+    proc = subprocess.run(command("smc") + ["--ros-args", "--params-file", str(big)],
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 1
+    assert proc.stderr.strip().count("\n") == 0 and "a params file over" in proc.stderr
+
+
+names = st.lists(st.sampled_from(["joint1", "joint2", "joint3", "", " ", "\t", "j"]),
+                 min_size=0, max_size=4)
+
+
+@settings(max_examples=100, deadline=None)
+@given(leaf=st.sampled_from(sorted((node, key) for node, flat in
+                                   load_params_file(SMALL).items() for key in flat)),
+       value=st.one_of(st.integers(0, 9), st.floats(allow_nan=False), names))
+def test_no_duplicated_key_gets_past_the_reading(tmp_path_factory, leaf, value):
+    """Fuzz: any leaf of the scenario written a second time, with any value, right after the
+    first: refused naming that key (the first the reading meets)."""
+    node, key = leaf
+    lines = SMALL.read_text().splitlines(keepends=True)
+    leaf_name = key.rsplit(".", 1)[-1]
+    depth = key.count(".") + 2                  # node, ros__parameters, the dotted parents
+    indent = "  " * depth
+    for i, line in enumerate(lines):
+        if line.startswith(indent + leaf_name + ":") and _section_of(lines, i) == node:
+            dup = f"{indent}{leaf_name}: {yaml.safe_dump(value, default_flow_style=True)}"
+            lines.insert(i + 1, dup.split("\n...")[0].rstrip("\n") + "\n")
+            break
+    else:
+        return                                  # (a leaf this reading cannot place)
+    path = tmp_path_factory.mktemp("dup") / "dup.yaml"
+    path.write_text("".join(lines))
+    with pytest.raises(ParameterError, match="given twice"):
+        load_params_file(path)
+
+
+def _section_of(lines: list[str], i: int) -> str:
+    """The top-level section the line i stands in."""
+    for line in reversed(lines[:i]):
+        if line and not line[0].isspace() and not line.startswith("#"):
+            return line.split(":")[0].strip()
+    return ""
+
+
+@settings(max_examples=100, deadline=None)
+@given(joints=names)
+def test_no_blank_name_gets_past_validation(joints):
+    """Fuzz: joint names with empty and blank entries: a named error, or (none blank) the
+    ordinary checks."""
+    try:
+        validate(SCARA, with_value("controller", "joint_names", joints))
+    except ParameterError as err:
+        if any(not j.strip() for j in joints):
+            assert "empty or blank name" in str(err) and err.key.startswith(
+                "controller.joint_names[")
 
 
 LEAVES = sorted((node, key) for node, flat in load_params_file(SCARA).items() for key in flat)
@@ -229,25 +345,56 @@ def test_no_joint_state_makes_the_controller_raise(controller, names, q, dq, eff
     assert controller.rejected >= before
 
 
-def test_a_flood_and_a_second_publisher_are_counted_and_refused(scenario_file):
+def realtime_plant(scenario_file):
     from robotctl_ros.nodes.plant_node import PlantNode
     h = RosHarness(["--ros-args", "--params-file", str(scenario_file("scara_smc")),
                     "-p", "plant_sim:mode:=realtime", "-p", "plant_sim:period_s:=0.01",
                     "-p", "use_sim_time:=false",
                     "-p", "controller:period_s:=0.01", *NO_OVERLOAD_GUARD])
+    return h, h.add(PlantNode(context=h.context))
+
+
+def test_a_flood_is_counted_and_refused_and_a_persisting_one_stops_the_plant(scenario_file):
+    h, plant = realtime_plant(scenario_file)
     try:
-        plant = h.add(PlantNode(context=h.context))
-        rogue = [h.add(Node(f"rogue{i}", context=h.context)).create_publisher(
-            Float64MultiArray, "commands/effort", 10) for i in range(2)]
-        assert h.spin_until(lambda: plant._check_publishers() >= 2)
-        assert int(plant.status()["command_publishers"]) >= 2
+        rogue = h.add(Node("rogue", context=h.context)).create_publisher(
+            Float64MultiArray, "commands/effort", 10)
+        assert h.spin_until(lambda: plant._check_publishers() == 1)
         plant.started = True
         plant.commands.states_out = 1               # one state out: one command taken
         for _ in range(5):
             plant._on_command(Float64MultiArray(data=[1.0, 2.0, 3.0]))
         assert plant.commands.commands_in == 1 and plant.commands.flooded == 4
-        assert plant.status()["flooded"] == "4"
+        assert plant.status()["flooded"] == "4" and not plant.done
+        for _ in range(10):                         # what two senders do: stop, safe command
+            plant._on_command(Float64MultiArray(data=[1.0, 2.0, 3.0]))
+        assert plant.done and "two senders" in plant.failure and not plant._u_hold.any()
         del rogue
+    finally:
+        h.close()
+
+
+def test_a_second_command_publisher_stops_the_plant_naming_it(scenario_file):
+    """One commander: the plant locks onto the first publisher; a second one means the safe
+    command and a stop, said once naming its node, not a counter."""
+    h, plant = realtime_plant(scenario_file)
+    try:
+        first = h.add(Node("commander", context=h.context)).create_publisher(
+            Float64MultiArray, "commands/effort", 10)
+        assert h.spin_until(lambda: plant.commander.node == "commander")
+        plant.started = True
+        plant.commands.states_out = 1
+        plant._on_command(Float64MultiArray(data=[1.0, 2.0, 3.0]))
+        np.testing.assert_array_equal(plant._u_hold, [1.0, 2.0, 3.0])
+        second = h.add(Node("intruder", context=h.context)).create_publisher(
+            Float64MultiArray, "commands/effort", 10)
+        assert h.spin_until(lambda: plant.done, timeout_s=5.0)
+        assert "node 'intruder' besides the commander ('commander')" in plant.failure
+        assert not plant._u_hold.any()               # the safe command 'zero'
+        plant.commands.states_out = 2
+        plant._on_command(Float64MultiArray(data=[9.0, 9.0, 9.0]))   # nothing more applied
+        assert not plant._u_hold.any()
+        del first, second
     finally:
         h.close()
 

@@ -72,3 +72,37 @@ def test_driver_refuses_bad_commands_and_its_watchdog_writes_the_safe_command():
         np.testing.assert_array_equal(driver.hw.u, [4.0, 5.0, 6.0])
     finally:
         h.close()
+
+
+def labelled(values, names) -> Float64MultiArray:
+    from std_msgs.msg import MultiArrayDimension
+    msg = Float64MultiArray(data=list(values))
+    msg.layout.dim = [MultiArrayDimension(label=",".join(names), size=len(names),
+                                          stride=len(names))]
+    return msg
+
+
+def test_driver_takes_commands_in_its_order_and_one_commander():
+    """A command labelled in another joint order is refused naming both orders (one labelled
+    in the driver's order is applied); a second command publisher writes the safe command and
+    stops the driver, naming its node."""
+    h = RosHarness(["--ros-args", "-p", f"toy_scenario:={SCARA}"])
+    try:
+        driver = h.add(DriverNode(context=h.context))
+        pub = h.add(Node("controller", context=h.context)).create_publisher(
+            Float64MultiArray, "commands/effort", 100)
+        assert h.spin_until(lambda: driver.commander.node == "controller")
+        pub.publish(labelled([1.0, 2.0, 3.0], ("joint3", "joint2", "joint1")))
+        assert h.spin_until(lambda: driver.rejected == 1) and driver.commands_in == 0
+        pub.publish(labelled([1.0, 2.0, 3.0], ("joint1", "joint2", "joint3")))
+        assert h.spin_until(lambda: driver.commands_in == 1)
+        np.testing.assert_array_equal(driver.hw.u, [1.0, 2.0, 3.0])
+        second = h.add(Node("teleop", context=h.context)).create_publisher(
+            Float64MultiArray, "commands/effort", 100)
+        assert h.spin_until(lambda: driver.done, timeout_s=5.0)
+        assert "node 'teleop' besides the commander ('controller')" in driver.failure
+        assert "the safe command [0.0, 0.0, 0.0] written" in driver.failure
+        np.testing.assert_array_equal(driver.hw.u, [0.0, 0.0, 0.0])
+        del second
+    finally:
+        h.close()

@@ -8,6 +8,7 @@ import multiprocessing
 import numpy as np
 import pytest
 
+from conftest import unchecked
 from plant_sim.simulator import Simulator, period_ns
 from robotctl_ros.bag import cdr
 from robotctl_ros.compiled import CompiledLoop, Stepper
@@ -125,8 +126,8 @@ def test_the_stepper_draws_sensor_noise_as_the_whole_run_does(scenario_file, mon
 
 
 def test_a_failed_compiled_sample_raises_what_the_offline_run_raises(scenario_file):
-    scen = with_overrides(load_scenario(scenario_file("scara_smc")), "controller",
-                          {"law.k": [1e308, 1e308, 1e308], "law.lam": [1e308, 1e308, 1e308]})
+    scen = unchecked(load_scenario(scenario_file("scara_smc")),
+                     {"controller.law.k": [1e308] * 3, "controller.law.lam": [1e308] * 3})
     with pytest.raises(Exception) as offline:
         simulate(scen, 0.01)
     cycle = CompiledCycle(scen)

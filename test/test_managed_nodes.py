@@ -109,7 +109,8 @@ def test_every_transition_on_the_standard_services(rig, scenario_file):
     assert r.transition("activate") and r.state() == "active"
     t1 = wall_ns()
     r.send(t1)
-    r.send(t1 + MS)
+    assert h.spin_until(lambda: len(r.commands) == 1)   # (one at a time: a state queued
+    r.send(t1 + MS)                                     # behind a newer one is dropped)
     assert h.spin_until(lambda: len(r.commands) == 2)
     np.testing.assert_array_equal(r.commands, expected)   # t = stamp - t1: 0 s, 1 ms
     assert ctrl.time_origin_ns == t1
@@ -189,6 +190,7 @@ def test_a_stamp_from_the_future_is_refused_and_the_next_ones_answered(rig):
     assert r.h.spin_until(lambda: r.node.rejected == 1)
     assert "from the future" in r.node.last_rejection
     r.send(wall_ns())
+    assert r.h.spin_until(lambda: len(r.commands) == 1)
     r.send(wall_ns())
     assert r.h.spin_until(lambda: len(r.commands) == 2)
 
@@ -271,3 +273,44 @@ def test_the_hardware_overlay_turns_sim_time_and_autostart_off(scenario_file):
         assert ctrl.lifecycle_state == "unconfigured" and ctrl.pub_command is None
     finally:
         h.close()
+
+
+def test_a_backlog_of_states_is_dropped_and_only_the_newest_answered(rig):
+    """States queued behind a newer one (a loop that fell behind, a reactivation) are never
+    answered: the controller answers the present, and counts what it dropped."""
+    r = rig()
+    h, ctrl = r.h, r.node
+    assert r.connected()
+    t0 = wall_ns()
+    for k in range(5):                       # published before the controller gets to them
+        r.send(t0 + k * MS, q=(0.1 + k, 0.2, 0.3))
+    time.sleep(0.2)
+    assert h.spin_until(lambda: len(r.commands) >= 1)
+    h.spin_for(0.2)
+    assert len(r.commands) == 1 and ctrl.superseded == 4
+    assert ctrl.time_origin_ns == t0 + 4 * MS          # the newest, answered first
+    assert ctrl.status()["superseded"] == "4"
+
+
+def test_a_state_beyond_a_soft_limit_sends_the_safe_command_once_and_deactivates(rig):
+    r = rig("-p", "controller:limits.position_lower:=[-1.0, -1.0, -1.0]",
+            "-p", "controller:limits.position_upper:=[1.0, 1.0, 1.0]",
+            "-p", "controller:limits.velocity:=[5.0, 5.0, 5.0]")
+    h, ctrl = r.h, r.node
+    assert r.connected()
+    t0 = wall_ns()
+    r.send(t0)
+    assert h.spin_until(lambda: len(r.commands) == 1) and any(r.commands[0])
+    r.send(t0 + MS, dq=(0.0, -6.0, 0.0))
+    assert h.spin_until(lambda: len(r.commands) == 2)
+    assert r.commands[1] == [0.0, 0.0, 0.0] and r.state() == "inactive"
+    assert ctrl.limit_stop.startswith("limits.velocity: joint2 measured at -6 rad/s or m/s, "
+                                      "beyond its soft limit ±5 at t = 0.001000 s")
+    r.send(t0 + 2 * MS, q=(0.1, 0.2, 1.5))
+    h.spin_for(0.2)
+    assert len(r.commands) == 2                           # nothing more while inactive
+    assert r.transition("activate")
+    r.send(wall_ns(), q=(0.1, 0.2, 1.5))
+    assert h.spin_until(lambda: len(r.commands) == 3)
+    assert r.commands[2] == [0.0, 0.0, 0.0] and r.state() == "inactive"
+    assert "limits.position: joint3 measured at 1.5" in ctrl.limit_stop

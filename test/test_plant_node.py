@@ -117,8 +117,12 @@ def test_realtime_mode_holds_the_latest_command(scenario_file):
         assert plant.sim.k == 50 and plant.rejected == 0
         stamps = [stamp_ns(s.header.stamp) for s in states]
         assert stamps == sorted(set(stamps))  # one state per tick, in order
-        # as a hardware driver: wall-clock stamps one period apart, no /clock
-        assert stamps[0] > 1_700_000_000 * 10**9 and set(np.diff(stamps)) == {10_000_000}
+        # as a hardware driver: wall-clock stamps, the deadlines' (one period apart, or more
+        # where deadlines were skipped: the controller built in this thread stalls the ticks),
+        # no /clock
+        gaps = np.diff(stamps)
+        assert stamps[0] > 1_700_000_000 * 10**9 and not (gaps % 10_000_000).any()
+        assert (gaps // 10_000_000 - 1).sum() <= plant.deadline.skipped
         assert plant.pub_clock is None and plant.count_publishers("/clock") == 0
         assert ctrl.rejected == 0 and np.any(plant.sim.u_applied != 0.0)  # commands applied
     finally:
@@ -201,5 +205,44 @@ def test_sustained_deadline_misses_stop_the_realtime_plant(scenario_file, safe):
         held = [0.0, 0.0, 0.0] if safe == "zero" else [1.0, 2.0, 3.0]
         assert f"the safe command '{safe}' {held} applied and the run stopped" in plant.failure
         assert plant._u_hold.tolist() == held
+    finally:
+        h.close()
+
+
+def test_a_labelled_command_in_another_order_is_refused_naming_both_orders(rig):
+    from std_msgs.msg import MultiArrayDimension
+    h, plant, pub, states, raw = rig
+    plant.start()
+    assert h.spin_until(lambda: len(states) == 1)
+    msg = Float64MultiArray(data=[1.0, 2.0, 3.0])
+    msg.layout.dim = [MultiArrayDimension(label="joint2,joint1,joint3", size=3, stride=3)]
+    pub.publish(msg)
+    assert h.spin_until(lambda: plant.rejected == 1) and plant.sim.k == 0
+    assert plant.last_rejection.startswith(
+        "commands/effort: command labelled for the joints [joint2, joint1, joint3], this "
+        "receiver takes [joint1, joint2, joint3] in that order")
+
+
+def test_the_actuators_saturate_a_huge_command_and_the_plant_keeps_running(scenario_file):
+    """One 1e308 command from anyone: applied at the actuators' limit, counted, no stop."""
+    h = RosHarness(["--ros-args", "--params-file", str(scenario_file("scara_rbfnn_fsmc")),
+                    "-p", "plant_sim:autostart:=false", "-p", "plant_sim:duration_s:=0.05",
+                    "-p", "plant_sim:limits.effort:=[80.0, 80.0, 40.0]"])
+    try:
+        plant = h.add(PlantNode(context=h.context))
+        fake = h.add(Node("fake_controller", context=h.context))
+        states: list[JointState] = []
+        fake.create_subscription(JointState, "joint_states", states.append, 100)
+        pub = fake.create_publisher(Float64MultiArray, "commands/effort", 100)
+        assert h.spin_until(lambda: pub.get_subscription_count() > 0 and
+                            plant.pub_state.get_subscription_count() > 0)
+        plant.start()
+        assert h.spin_until(lambda: len(states) >= 1)
+        send(pub, [1e308, -1e308, 1.0])
+        assert h.spin_until(lambda: plant.sim.k == 1)
+        np.testing.assert_array_equal(plant.sim.u_applied, [80.0, -80.0, 1.0])
+        assert plant.status()["saturated"] == "1" and not plant.failure
+        send(pub, [0.0, 0.0, 0.0])
+        assert h.spin_until(lambda: plant.sim.k == 2) and np.isfinite(plant.sim.x).all()
     finally:
         h.close()

@@ -32,6 +32,17 @@ def test_realtime_takes_one_command_per_published_state():
     assert not count.accept() and count.flooded == 2 and count.commands_in == 2
 
 
+def test_states_left_unanswered_are_written_off_beyond_two():
+    """A controller deactivated for 1000 states, or one that answers only its newest state:
+    at most two states wait for a command, so no burst is admitted afterwards."""
+    count = CommandCount()
+    for _ in range(1000):
+        count.state_published()
+    assert not count.answered and count.states_out - count.commands_in == 2
+    assert count.accept() and count.accept() and count.answered
+    assert not count.accept() and count.flooded == 1
+
+
 @pytest.mark.parametrize("safe", ["zero", "hold"])
 def test_the_watchdog_trips_once_after_the_timeout_and_the_next_command_releases_it(safe):
     dog = Watchdog(timeout_s=0.1, safe=safe)

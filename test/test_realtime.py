@@ -78,7 +78,7 @@ def test_fault_injector_is_seeded_quantises_and_saturates():
     qb, _ = b.measure(np.array([0.1234, -0.5]), None)
     np.testing.assert_array_equal(qa, qb)                      # same seed, same draws
     np.testing.assert_allclose(qa / 0.001, np.round(qa / 0.001), atol=1e-9)
-    np.testing.assert_array_equal(a.saturate(np.array([5.0, -5.0])), [1.0, -2.0])
+    np.testing.assert_array_equal(a.limit, [1.0, 2.0])
     with pytest.raises(ParameterError, match="faults.saturation"):
         FaultInjector(FaultParams(saturation=(1.0, 2.0, 3.0)), 2, True)
 

@@ -4,7 +4,8 @@ The offline runner writes seven messages per sample; rosbags' generic pure-Pytho
 made that the dominant cost. These encoders produce the same bytes (``test_cdr.py`` compares
 them with ``rosbags`` on random messages) for: builtin_interfaces/Time inside rosgraph_msgs/Clock,
 std_msgs/Header, sensor_msgs/JointState, geometry_msgs/WrenchStamped, std_msgs/Float64MultiArray
-(with an empty layout), and visualization_msgs/MarkerArray of :class:`MarkerSpec` (no per-point
+(its layout empty, or one dimension whose label names the joints: :func:`joint_label`), and
+visualization_msgs/MarkerArray of :class:`MarkerSpec` (no per-point
 colours, textures, UV coordinates, text or meshes).
 """
 from __future__ import annotations
@@ -106,16 +107,36 @@ def wrench_stamped(t_ns: int, wrench, frame_id: str) -> bytes:
     return _wrench_stamped(t_ns, wrench, frame_id).bytes()
 
 
-def _float64_multi_array(data) -> _Buffer:
+#: how a command's ``layout.dim[0].label`` lists the joints its values are for, in order
+JOINT_LABEL_SEPARATOR = ","
+
+
+def joint_label(joint_names) -> str:
+    """The label of a command's one layout dimension: its joints in order, comma-separated
+    (``joint1,joint2,joint3``); forward_command_controller ignores the layout, plant_sim and the
+    example driver refuse a command labelled in another order than theirs."""
+    return JOINT_LABEL_SEPARATOR.join(joint_names)
+
+
+def _float64_multi_array(data, label: str = "") -> _Buffer:
+    """std_msgs/Float64MultiArray: with ``label``, one layout dimension (label, size = stride =
+    the values' count); without, an empty layout."""
     b = _Buffer()
-    b.u32(0)  # layout.dim: empty
+    n = len(data)
+    if label:
+        b.u32(1)  # layout.dim: one MultiArrayDimension
+        b.string(label)
+        b.u32(n)  # size
+        b.u32(n)  # stride
+    else:
+        b.u32(0)  # layout.dim: empty
     b.u32(0)  # layout.data_offset
     b.doubles(data)
     return b
 
 
-def float64_multi_array(data) -> bytes:
-    return _float64_multi_array(data).bytes()
+def float64_multi_array(data, label: str = "") -> bytes:
+    return _float64_multi_array(data, label).bytes()
 
 
 # -- in bulk: N messages of one fixed layout (the same names and array sizes) at once --------
@@ -154,10 +175,10 @@ def wrench_stamped_block(stamps_ns, wrench, frame_id: str) -> np.ndarray:
     return _block(_wrench_stamped(0, np.zeros(6), frame_id), stamps_ns, [wrench])
 
 
-def float64_multi_array_block(data) -> np.ndarray:
-    """N std_msgs/Float64MultiArray at once, data (N, k)."""
+def float64_multi_array_block(data, label: str = "") -> np.ndarray:
+    """N std_msgs/Float64MultiArray at once, data (N, k), each with ``label`` (or none)."""
     data = np.asarray(data)
-    return _block(_float64_multi_array(np.zeros(data.shape[1])), None, [data])
+    return _block(_float64_multi_array(np.zeros(data.shape[1]), label), None, [data])
 
 
 def clock_block(stamps_ns) -> np.ndarray:
@@ -249,8 +270,8 @@ def wrench_stamped_layout(frame_id: str) -> Layout:
     return Layout(_wrench_stamped(0, np.zeros(6), frame_id))
 
 
-def float64_multi_array_layout(n: int) -> Layout:
-    return Layout(_float64_multi_array(np.zeros(n)), stamped=False)
+def float64_multi_array_layout(n: int, label: str = "") -> Layout:
+    return Layout(_float64_multi_array(np.zeros(n), label), stamped=False)
 
 
 class Templates:
@@ -276,9 +297,10 @@ class Templates:
             entry = self._layouts["wrench"] = (frame_id, wrench_stamped_layout(frame_id))
         return entry[1].encode(t_ns, wrench)
 
-    def command(self, u) -> bytes:
-        """A std_msgs/Float64MultiArray of ``u``."""
+    def command(self, u, label: str = "") -> bytes:
+        """A std_msgs/Float64MultiArray of ``u``, labelled ``label`` (:func:`joint_label`)."""
         entry = self._layouts.get("command")
-        if entry is None or entry[0] != len(u):
-            entry = self._layouts["command"] = (len(u), float64_multi_array_layout(len(u)))
+        if entry is None or entry[0] != (len(u), label):
+            entry = self._layouts["command"] = ((len(u), label),
+                                                float64_multi_array_layout(len(u), label))
         return entry[1].encode(0, u)

@@ -14,9 +14,12 @@ from robotctl_ros.bag.writer import BagWriter
 class OfflineBag:
     """Writes one sample's contract messages to a :class:`BagWriter` at the sample time."""
 
-    def __init__(self, bag: BagWriter, command_topic: str, topics: list[str]):
+    def __init__(self, bag: BagWriter, command_topic: str, topics: list[str],
+                 joint_names: tuple[str, ...]):
+        """``joint_names``: the controller's joints, the order (and label) of its commands."""
         self.bag = bag
         self.command_topic = bag_topic(command_topic)
+        self.command_label = cdr.joint_label(joint_names)
         self._out = cdr.Templates()
         for topic in topics:
             bag.add_topic(bag_topic(topic), CONTRACT_TOPICS[topic], [CONTRACT_QOS])
@@ -39,7 +42,7 @@ class OfflineBag:
     def controller_sample(self, t_ns: int, reference_names, signal_labels, out) -> None:
         """Command, reference and controller/state answering sample k (as the controller)."""
         write = self.bag.write
-        write(self.command_topic, t_ns, cdr.float64_multi_array(out.u))
+        write(self.command_topic, t_ns, cdr.float64_multi_array(out.u, self.command_label))
         write("/reference", t_ns, cdr.joint_state(t_ns, reference_names, out.desired.q,
                                                   out.desired.dq))
         write("/controller/state", t_ns, cdr.joint_state(t_ns, signal_labels, out.signals))

@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 from rosbags.rosbag2 import Reader
 
+from robotctl_ros.bag.integrity import check_chunks
 from robotctl_ros.bag.writer import TYPESTORE, BagError
 from robotctl_ros.record import RecordBuilder, RunRecord
 
@@ -22,6 +23,11 @@ def open_reader(path: str | Path) -> Reader:
     if not (path / "metadata.yaml").is_file():
         raise BagError(f"bag {path}: metadata.yaml is missing; "
                        + RECOVER_HINT.format(path=path))
+    damaged = check_chunks(sorted(path.glob("*.mcap")))
+    if damaged:
+        raise BagError(f"bag {path}: {damaged[0]}" + (f" (and {len(damaged) - 1} more damaged "
+                       f"chunks)" if len(damaged) > 1 else "") + f"; `robotctl bag recover "
+                       f"{path}` writes a bag of the intact chunks")
     reader = Reader(path)
     try:
         reader.open()

@@ -1,6 +1,7 @@
 """BagWriter: a rosbag2 MCAP bag that refuses to overwrite and can be flushed on demand."""
 from __future__ import annotations
 
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -10,6 +11,8 @@ from rosbags.typesys import Stores, get_typestore
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 BAG_VERSION = 8  # rosbag2 metadata version: read by Jazzy's ros2 bag and by rosbags
+#: where a chunk record's uncompressed_crc stands after the record's start (MCAP spec)
+CHUNK_CRC_AT = 1 + 8 + 8 + 8 + 8
 
 
 class BagError(RuntimeError):
@@ -32,6 +35,9 @@ class BagWriter:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._writer = Writer(self.path, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
         self._writer.open()
+        storage = self._writer.storage
+        close_chunk = storage.close_chunk
+        storage.close_chunk = lambda: self._close_chunk_with_crc(close_chunk)
         self._connections: dict[str, object] = {}
         self.counts: dict[str, int] = {}
 
@@ -105,6 +111,20 @@ class BagWriter:
                 storage.close_chunk()
         for topic, _ in messages:
             self.counts[topic] += n
+
+    def _close_chunk_with_crc(self, close_chunk) -> None:
+        """rosbags' chunk, with the CRC-32 of its uncompressed records that MCAP provides for
+        and rosbags leaves 0: written into the chunk record's ``uncompressed_crc`` field (9
+        bytes of opcode and length, then start, end and size, 8 bytes each), so a reader can
+        tell a damaged chunk (:func:`robotctl_ros.bag.integrity.check_chunks`)."""
+        storage = self._writer.storage
+        crc = zlib.crc32(storage.chunk.bio.getbuffer())
+        start = storage.bio.tell()
+        close_chunk()
+        end = storage.bio.tell()
+        storage.bio.seek(start + CHUNK_CRC_AT)
+        storage.bio.write(crc.to_bytes(4, "little"))
+        storage.bio.seek(end)
 
     def flush(self) -> None:
         """Close the pending chunk and hand it to the OS (rosbags has no public flush; this is

@@ -13,6 +13,8 @@ import numpy as np
 
 from robotctl_ros.control import LAWS, ControlLaw, Measured
 from robotctl_ros.control.base import ControlLawError
+from robotctl_ros.control.limits import CommandLimits, LimitExceeded, beyond_message, pack
+from robotctl_ros.kernels.safety import approach, limit_command, state_beyond_limits
 from robotctl_ros.models import MODELS
 from robotctl_ros.params import (
     MAX_PERIOD_S,
@@ -49,6 +51,12 @@ class ControllerParams:
     autostart: bool = spec(True, "configure and activate at start (false: wait for the "
                            "lifecycle transitions, as a hardware bring-up does)")
     qos: ControllerQos = spec(ControllerQos, "QoS of the controller's topics")
+    approach_s: float = spec(0.0, "soft start: at activation the reference starts at the "
+                             "measured posture and blends into the trajectory over this long "
+                             "(minimum jerk; 0: the trajectory from the first sample)",
+                             unit="s", low=0.0, high=3600.0)
+    limits: CommandLimits = spec(CommandLimits, "actuator limits on the command, soft "
+                                 "position and velocity limits on the measured state")
 
 
 class ControlOutput(NamedTuple):
@@ -57,8 +65,18 @@ class ControlOutput(NamedTuple):
     signals: np.ndarray    # law internal signals, labelled by ControlLoop.signal_labels
 
 
+#: the signal the law's signals end with where command limits apply: how many entries of
+#: the sample's command were limited
+LIMITED_SIGNAL = "limited"
+
+
 class ControlLoop:
-    """Steps a law against a reference, holding the law state between samples."""
+    """Steps a law against a reference, holding the law state between samples, inside the
+    safety layer (:mod:`robotctl_ros.kernels.safety`): the measured state checked against its
+    soft limits (:class:`LimitExceeded` beyond them, the law not stepped), the reference taken
+    from the posture at the first sample (``approach_s``, relative references), the law's
+    command limited (``limits.effort``, ``limits.effort_rate``; the count as the last signal,
+    ``limited``, and in :attr:`limited_samples`)."""
 
     def __init__(self, params: ControllerParams, law: ControlLaw, reference: Reference,
                  model=None):
@@ -67,24 +85,51 @@ class ControlLoop:
         self.reference = reference
         self.model = model  # the nominal model, if the scenario names one
         self.joint_names = tuple(params.joint_names)
-        self.state: Any = law.initial_state()
         self.reference_names = reference.names(self.joint_names)
+        #: the packed limits and approach of the safety kernels
+        self.pc = pack(params.limits, len(self.joint_names), params.approach_s,
+                       reference.relative)
+        self.reset()
         if law.step_kernel is not None:   # load (or compile) the kernels now, not at sample 0
             law.warm_up(reference.sample(0.0))
 
     def reset(self) -> None:
-        """The law state of a new run (a controller activated again starts afresh)."""
-        self.state = self.law.initial_state()
+        """A new run (a controller activated again starts afresh): the law state, the last
+        command (0: the slew limit starts from rest), the posture of the first sample."""
+        self.state: Any = self.law.initial_state()
+        self.u_prev = np.zeros(len(self.joint_names))
+        self.q_start: np.ndarray | None = None
+        #: samples whose command the limits changed, since the reset
+        self.limited_samples = 0
 
     @property
     def signal_labels(self) -> tuple[str, ...]:
-        return self.law.signal_labels
+        limited = (LIMITED_SIGNAL,) if self.params.limits.limits_command else ()
+        return self.law.signal_labels + limited
+
+    def desired(self, t: float) -> Desired:
+        """The reference sample the law tracks at t [s] (from the first sample's posture)."""
+        d = self.reference.sample(t)
+        if self.q_start is not None and self.reference.size == self.q_start.size:
+            approach(float(t), self.pc, self.q_start, d.q, d.dq, d.ddq)
+        return d
 
     def step(self, t: float, q: np.ndarray, dq: np.ndarray, effort: np.ndarray | None = None,
              wrench: np.ndarray | None = None) -> ControlOutput:
-        desired = self.reference.sample(t)
+        beyond = state_beyond_limits(np.asarray(q, float), np.asarray(dq, float), self.pc)
+        if beyond:
+            raise LimitExceeded(beyond_message(beyond, q, dq, self.pc, self.joint_names))
+        if self.q_start is None:
+            self.q_start = np.array(q, dtype=float)
+        desired = self.desired(t)
         self.state, u, signals = self.law.step(t, self.state, Measured(q, dq, effort, wrench),
                                                desired)
+        if self.params.limits.limits_command:
+            u = np.array(u, dtype=float)
+            limited = limit_command(u, self.u_prev, self.pc, self.params.period_s)
+            self.limited_samples += limited > 0
+            self.u_prev[:] = u
+            signals = np.append(signals, float(limited))
         return ControlOutput(u, desired, signals)
 
 
@@ -115,6 +160,13 @@ def parse_controller_node(flat: Mapping[str, Any], node: str = "controller",
             law = law_cls(law_params, params.joint_names, params.period_s, model=model)
         with numerically_sound("reference"):
             reference = ref_cls(ref_params, n, model=model)
+        params.limits.check_sizes(n, "limits")
+        if (params.approach_s > 0 or reference.relative) and \
+                reference.names(params.joint_names) != params.joint_names:
+            raise ParameterError("approach_s" if params.approach_s > 0 else "reference.kind",
+                                 f"the reference '{ref_cls.kind}' gives task coordinates "
+                                 f"{list(reference.names(params.joint_names))}; starting from "
+                                 f"the measured posture needs a joint-space reference")
     except ParameterError as err:
         raise err.under(node + ".") from None
     return ControlLoop(params, law, reference, model)

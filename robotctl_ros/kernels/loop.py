@@ -7,7 +7,10 @@ the first n columns when ``noise_q`` is set, then velocity noise; then encoder q
 the observer's estimate (where the scenario has one) from the measured positions and the
 applied hub torque, the reference at t_k, the law on the controller's input (measured, the true
 joint state with ``truth_input``, or the observer's rates with ``observer_input``), the command
-checked finite, actuator saturation to ±``limit``, RK4 to x_{k+1}, the state checked inside
+through the safety layer (:mod:`robotctl_ros.kernels.safety`: the controller's input
+against its soft limits, the reference from the first sample's posture, the command within the
+actuator limits ``pc``), checked finite, the plant's actuator saturation to ±``limit``, RK4
+to x_{k+1}, the state checked inside
 ±``state_limit``. Times are k·period_ns·1e-9 and periods period_ns·1e-9, as the simulator's.
 
 Row k of ``rec`` receives, in :data:`COLUMNS` order: x_k, the input applied over the last
@@ -16,7 +19,9 @@ signals, the plant's outputs, the plant's further ground-truth coordinates and t
 task pose, where the plant's ground truth has one), the observer's rate estimate. ``run``
 returns (samples done, status): 0 ok; 1 the command of sample ``done`` is not finite; 2 the
 state left the bound integrating from sample ``done``; 3 the law refused sample ``done`` (its
-status in ``law``); the row of sample ``done`` is recorded in every case. ``sample`` does one
+status in ``law``); 4 the controller's input of sample ``done`` is beyond a soft limit (the
+:func:`~robotctl_ros.kernels.safety.state_beyond_limits` code in ``law``); the row of sample
+``done`` is recorded in every case. ``sample`` does one
 k of it with the state kept by the caller, what the in-process control loop calls once per
 tick (:class:`robotctl_ros.compiled.Stepper`); both are instantiated from one text
 (:data:`BODY`), so they compute the same.
@@ -61,11 +66,21 @@ for i in range(n):
 {OBSERVE}
 ref_sample(t, pr, qd, dqd, ddqd)
 if input_kind == 1:
-    st = law_step(t, z, qs, dqs, eff, wr, qd, dqd, ddqd, pl, work_law, zn, u, sig)
+    qi, dqi = qs, dqs
 elif input_kind == 2:
-    st = law_step(t, z, qm, dqe, eff, wr, qd, dqd, ddqd, pl, work_law, zn, u, sig)
+    qi, dqi = qm, dqe
 else:
-    st = law_step(t, z, qm, dqm, eff, wr, qd, dqd, ddqd, pl, work_law, zn, u, sig)
+    qi, dqi = qm, dqm
+beyond = state_beyond_limits(qi, dqi, pc)
+if k == 0:
+    q0[:] = qi
+approach(t, pc, q0, qd, dqd, ddqd)
+st = law_step(t, z, qi, dqi, eff, wr, qd, dqd, ddqd, pl, work_law, zn, u,
+              sig[:sig.size - n_lim_sig])
+n_limited = limit_command(u, uc, pc, period)
+if n_lim_sig:
+    sig[sig.size - 1] = n_limited
+uc[:] = u
 if n_outputs:
     plant_outputs(t, x, pp, wp, outv)
 if n_truth:
@@ -83,6 +98,9 @@ c = put(row, c, tq, n_truth)
 c = put(row, c, tdq, n_truth)
 if c < row.size:
     put(row, c, dqe, n)
+if beyond != 0:
+    law_status[0] = beyond
+    {stop}4
 if st != 0:
     law_status[0] = st
     {stop}3
@@ -116,31 +134,32 @@ PREAMBLE = '''
     nq = noise_q.max() > 0.0
     ndq = noise_dq.max() > 0.0
     ndq_at = n if nq else 0
+    n_lim_sig = int(pc[5 * n + 2])
 '''
 
 #: one sample, what the in-process loop calls once per tick (the state x, z, u_applied, the
 #: observer's and the buffers kept by the caller); row: the record row; returns the status
 SAMPLE = '''
 @njit(cache=True, nogil=True)
-def sample(k, pp, pl, pr, po, period_ns, substeps, input_kind, draws, d, noise_q, noise_dq,
-           q_step, quantised, limit, state_limit, n_outputs, n_truth, x, xn, z, zn, ua, xh,
-           x1_prev, dqe, qs, dqs, qm, dqm, eff, wr, qd, dqd, ddqd, u, sig, outv, tq, tdq,
-           work_obs, work_plant, work_law, wp, row, law_status):
+def sample(k, pp, pl, pr, po, pc, period_ns, substeps, input_kind, draws, d, noise_q,
+           noise_dq, q_step, quantised, limit, state_limit, n_outputs, n_truth, x, xn, z, zn,
+           ua, uc, q0, xh, x1_prev, dqe, qs, dqs, qm, dqm, eff, wr, qd, dqd, ddqd, u, sig, outv,
+           tq, tdq, work_obs, work_plant, work_law, wp, row, law_status):
 ''' + PREAMBLE + "{BODY}" + '''
     return 0
 '''
 
 LOOP = '''
 @njit(cache=True, nogil=True)
-def run(x0, pp, z0, pl, pr, po, xh0, period_ns, substeps, n_samples, input_kind, n_ref, draws,
-        noise_q, noise_dq, q_step, quantised, limit, state_limit, n_signals, n_outputs, n_truth,
-        rec, law_status):
+def run(x0, pp, z0, pl, pr, po, pc, xh0, period_ns, substeps, n_samples, input_kind, n_ref,
+        draws, noise_q, noise_dq, q_step, quantised, limit, state_limit, n_signals, n_outputs,
+        n_truth, rec, law_status):
     x = x0.copy()
 ''' + PREAMBLE + '''
     xn = np.empty(nx)
     z = z0.copy()
     zn = np.empty(z0.size)
-    ua = np.zeros(n)
+    ua, uc, q0 = np.zeros(n), np.zeros(n), np.empty(n)
     qs, dqs, qm, dqm = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     eff, wr = np.empty(n), np.empty(6)
     qd, dqd, ddqd = np.empty(n_ref), np.empty(n_ref), np.empty(n_ref)
@@ -170,12 +189,12 @@ def instantiate(observer: bool) -> str:
 #: R runs of ``run``; instantiated as ``run_batch`` (numba threads) and ``run_serial``
 BATCH = '''
 @njit(cache=True, {flags})
-def {name}(x0, pp, z0, pl, pr, po, xh0, period_ns, substeps, n_samples, input_kind, n_ref,
-        draws,
+def {name}(x0, pp, z0, pl, pr, po, pc, xh0, period_ns, substeps, n_samples, input_kind,
+        n_ref, draws,
         noise_q, noise_dq, q_step, quantised, limit, state_limit, n_signals, n_outputs, n_truth,
         rec, law_status, done, status):
     for r in {loop}(x0.shape[0]):
-        d, s = run(x0[r], pp[r], z0[r], pl[r], pr[r], po[r], xh0[r], period_ns, substeps,
+        d, s = run(x0[r], pp[r], z0[r], pl[r], pr[r], po[r], pc[r], xh0[r], period_ns, substeps,
                    n_samples, input_kind, n_ref, draws[r], noise_q[r], noise_dq[r], q_step[r],
                    quantised[r], limit[r], state_limit, n_signals, n_outputs, n_truth, rec[r],
                    law_status[r])

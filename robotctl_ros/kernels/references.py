@@ -7,6 +7,15 @@ from numba import njit
 
 
 @njit(cache=True)
+def hold_sample(t, p, qd, dqd, ddqd):
+    """Zero offsets from the posture at the first sample (a relative reference: the safety
+    layer adds that posture, :func:`robotctl_ros.kernels.safety.approach`); p unused."""
+    qd[:] = 0.0
+    dqd[:] = 0.0
+    ddqd[:] = 0.0
+
+
+@njit(cache=True)
 def sinusoid_sample(t, p, qd, dqd, ddqd):
     """q_d,i = c_i + A_i sin(ω_i t + φ_i) and its derivatives; p = [c, A, ω, φ] (n each)."""
     n = qd.size

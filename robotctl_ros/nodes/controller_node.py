@@ -16,9 +16,14 @@ answered after activation (in simulation sample 0 at 0 s, so t is the simulated 
 hardware, wall-clock stamps from any epoch give the same trajectory); t0 is logged and on
 ``/diagnostics`` (``time_origin_ns``). QoS of every topic from the ``qos.*`` parameters.
 
-Commands are in the order the state's publisher lists the law's joints (a plant or driver
-commands its joints in the order it reports them), so a law configured with its joints in
-another order still drives each joint with its own torque. Each sample stamp is answered once;
+Commands are in the controller's ``joint_names`` order, which must be the receiver's configured
+order (ros2_control's forward-command convention: forward_command_controller reads the values in
+the order of its ``joints`` parameter), whatever order ``joint_states`` lists the joints in and
+whatever other joints it carries; ``layout.dim[0].label`` names them (``joint1,joint2,...``),
+so plant_sim and the example driver refuse a command in another order. Each sample stamp is
+answered once, and always the newest state received: states queued behind a newer one (a loop
+that fell behind, a reactivation) are dropped unanswered and counted (``superseded`` on
+``/diagnostics``);
 a state that repeats or precedes the last stamp is not answered again, and one older than
 ``state_timeout_s`` on the node clock or with missing / non-finite values is refused with an
 error naming the topic, and no command is sent for it; so is a sample where the law itself
@@ -39,10 +44,11 @@ from std_msgs.msg import Float64MultiArray
 from plant_sim.simulator import seconds
 from robotctl_ros.bag import cdr
 from robotctl_ros.control.base import ControlLawError
+from robotctl_ros.control.limits import LimitExceeded
 from robotctl_ros.control.loop import ControlLoop, parse_controller_node
 from robotctl_ros.nodes.conversions import StateError, stamp_ns
 from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns, set_up_realtime
-from robotctl_ros.nodes.intake import Intake, IntakeNode
+from robotctl_ros.nodes.intake import Intake, IntakeNode, newest
 from robotctl_ros.nodes.ros_params import declare_section, declare_validated, override_values
 from robotctl_ros.scenario import CONTROLLER_NODE, ROS_BUILTIN
 
@@ -71,11 +77,20 @@ class ControllerNode(IntakeNode):
         self._answered = 0       # samples answered since activation (telemetry decimation)
         self._telemetry_every = self.loop.params.telemetry_every
         self.period_mismatches = 0
+        #: states dropped unanswered because a newer one was already queued behind them
+        self.superseded = 0
+        self.activations = 0
+        #: why the controller last stopped itself at a soft limit ("" if it never did)
+        self.limit_stop = ""
+        #: the age [ns] on the node clock of the first state answered since the last
+        #: activation (None: none answered yet): how far behind a reactivation starts
+        self.first_answer_age_ns: int | None = None
         self._matched_at_answer = 0
         self._out = cdr.Templates()      # the messages, serialized from templates
         self._command = b""              # the last command published (serialized)
-        #: the last command published [N·m / N or V], in the driver's joint order
+        #: the last command published [N·m / N or V], in joint_names order
         self.last_command = np.zeros(0)
+        self._label = cdr.joint_label(self.joint_names)   # the command's layout label
         self._wrench: tuple[int, np.ndarray] | None = None
         self._waiting: JointState | None = None   # a state whose wrench has not arrived
         self._input_subs: list = []
@@ -84,7 +99,9 @@ class ControllerNode(IntakeNode):
                                            status=self.status)
         set_up_realtime(self, self.loop.params.realtime)
         self.get_logger().info(f"law '{law.kind}' on {list(self.joint_names)}, "
-                               f"reference '{ref.kind}', output commands/{law.output}")
+                               f"reference '{ref.kind}', output commands/{law.output}; "
+                               f"limits: {self.loop.params.limits.summary()}; approach_s "
+                               f"{self.loop.params.approach_s:g}")
         self.start(self.loop.params.autostart)
 
     def _parse(self) -> ControlLoop:
@@ -112,6 +129,8 @@ class ControllerNode(IntakeNode):
 
     def activate(self) -> None:
         self.loop.reset()
+        self.activations += 1
+        self.first_answer_age_ns = None
         self.time_origin_ns = None
         self._last_ns = -1
         self._answered = 0
@@ -119,7 +138,7 @@ class ControllerNode(IntakeNode):
 
     def deactivate(self) -> None:
         u = self.loop.law.safe_command()
-        self.pub_command.publish(self._out.command(u))
+        self.pub_command.publish(self._out.command(u, self._label))
         acked = self.pub_command.wait_for_all_acked(Duration(seconds=SAFE_ACK_S))
         self.get_logger().info(f"deactivated: safe command {u.tolist()} sent on "
                                f"{self.pub_command.topic_name}"
@@ -139,6 +158,13 @@ class ControllerNode(IntakeNode):
         out = super().status()
         out["time_origin_ns"] = "none" if self.time_origin_ns is None else str(self.time_origin_ns)
         out["period_mismatches"] = str(self.period_mismatches)
+        out["superseded"] = str(self.superseded)
+        out["activations"] = str(self.activations)
+        out["limited_samples"] = "none" if self.loop is None else str(
+            self.loop.limited_samples)
+        out["limit_stop"] = self.limit_stop or "none"
+        out["first_answer_age_us"] = ("none" if self.first_answer_age_ns is None else
+                                      f"{self.first_answer_age_ns * 1e-3:.1f}")
         out["telemetry_every"] = str(self._telemetry_every)
         return out
 
@@ -205,6 +231,14 @@ class ControllerNode(IntakeNode):
                     f"gaps): samples lost, or the driver runs at another rate",
                     throttle_duration_sec=1.0)
 
+    def _stop_at_limit(self, why: str) -> None:
+        """A measured state beyond a soft limit: the safe command once (the deactivation's),
+        deactivated, one line naming the joint, the value and the limit."""
+        self.limit_stop = why
+        self.get_logger().error(f"{why}: stopping (safe command, then inactive; activate "
+                                f"again once the arm is back within its limits)")
+        self.trigger_deactivate()
+
     def _refuse_waiting(self) -> None:
         t = stamp_ns(self._waiting.header.stamp)
         self._waiting = None
@@ -215,6 +249,8 @@ class ControllerNode(IntakeNode):
         if not self.active:
             return
         start = now_ns()
+        msg, dropped = newest(self._input_subs[0], msg)
+        self.superseded += dropped
         state = self.intake.read(msg, "no command sent")
         if state is None:
             return
@@ -242,6 +278,9 @@ class ControllerNode(IntakeNode):
         t = seconds(t_ns - origin)
         try:
             out = self.loop.step(t, q, dq, *inputs)
+        except LimitExceeded as err:
+            self._stop_at_limit(f"{err} at t = {t:.6f} s")
+            return
         except ControlLawError as err:
             self.intake.refuse(f"law '{self.loop.law.kind}' at t = {t:.6f} s: {err}; no "
                                f"command sent")
@@ -252,15 +291,15 @@ class ControllerNode(IntakeNode):
             return
         self._check_period(t_ns)
         if self.time_origin_ns is None:
+            self.first_answer_age_ns = self.get_clock().now().nanoseconds - t_ns
             self.time_origin_ns = origin
             self.get_logger().info(f"time origin: the laws' t = 0 is the stamp {origin} ns "
                                    f"({seconds(origin):.6f} s) of the first sample answered")
         self._last_ns = t_ns
         self._matched_at_answer = matched
         box = self._out
-        order = self.intake.reader.publisher_order   # commands go in the driver's joint order
-        self.last_command = out.u if order is None else out.u[order]
-        self._command = box.command(self.last_command)
+        self.last_command = out.u
+        self._command = box.command(out.u, self._label)
         self.pub_command.publish(self._command)
         if self._answered % self._telemetry_every == 0:
             self.pub_reference.publish(box.joint_state(

@@ -14,12 +14,19 @@ class StateError(ValueError):
     """An incoming JointState is unusable (missing joints, wrong sizes, non-finite values)."""
 
 
+def command_publishers(node, topic: str) -> list[tuple[str, bytes]]:
+    """(node name, GID) of every publisher the graph shows on ``topic`` (a command topic)."""
+    return [(info.node_name, bytes(info.endpoint_gid))
+            for info in node.get_publishers_info_by_topic(topic)]
+
+
 def stamp_ns(t: Time) -> int:
     return t.sec * 1_000_000_000 + t.nanosec
 
 
 class JointStateReader:
-    """Reads q, q̇ of ``joint_names`` from JointState messages, matching joints by name."""
+    """Reads q, q̇ of ``joint_names`` from JointState messages, matching joints by name (the
+    publisher's order and its other joints do not matter)."""
 
     def __init__(self, joint_names, topic: str, need_velocity: bool = True):
         self.joint_names = tuple(joint_names)
@@ -27,8 +34,6 @@ class JointStateReader:
         self.need_velocity = need_velocity
         self._names: list[str] | None = None
         self._idx: list[int] = []
-        #: the law's joints in the order the publisher lists them (None: the law's own order)
-        self.publisher_order: np.ndarray | None = None
 
     def _index(self, names: list[str]) -> list[int]:
         if names != self._names:
@@ -40,8 +45,6 @@ class JointStateReader:
                 raise StateError(f"{self.topic}: joints {repeated} named more than once "
                                  f"(message has {names})")
             self._names, self._idx = list(names), [names.index(j) for j in self.joint_names]
-            order = np.argsort(self._idx)
-            self.publisher_order = None if (order == np.arange(order.size)).all() else order
         return self._idx
 
     def read(self, msg: JointState) -> tuple[int, np.ndarray, np.ndarray]:

@@ -18,7 +18,8 @@ from robotctl_ros.realtime import setup_realtime
 
 TOPIC = "/diagnostics"
 #: status keys whose value, when the test holds, makes the level ERROR
-FAULTS = {"clock": lambda v: v == "missing", "failure": lambda v: v != "none"}
+FAULTS = {"clock": lambda v: v == "missing", "failure": lambda v: v != "none",
+          "limit_stop": lambda v: v != "none"}
 
 
 def now_ns() -> int:

@@ -5,10 +5,13 @@ toy arm; replace it by your arm's I/O, docs/hardware.md).
 Every tick of a deadline loop at ``rate_hz`` it reads the arm and publishes ``joint_states``
 (the joint names, positions, velocities and the applied effort) stamped with the **wall clock**
 (system time, whatever ``use_sim_time`` says), with its own QoS (best effort by default, the
-sensor-data convention). Each valid ``commands/<effort|voltage>`` (Float64MultiArray in joint
-order) is written to the arm at once and held; an invalid one is refused, counted and logged.
+sensor-data convention). Each valid ``commands/<effort|voltage>`` (Float64MultiArray in the
+arm's ``joint_names`` order; one labelled in another order is refused, naming both) is written
+to the arm at once and held; an invalid one is refused, counted and logged.
 Its watchdog writes the safe command after ``command_timeout_s`` without a valid command and
-says so once; the next valid command releases it. Sustained deadline misses
+says so once; the next valid command releases it. One commander: a second publisher on the
+command topic writes the safe command and stops the driver, naming it
+(:class:`plant_sim.protocol.CommanderLock`). Sustained deadline misses
 (:class:`~robotctl_ros.realtime.OverloadGuard`) write the safe command and stop the driver with
 the error (exit 1). Loop statistics go to ``/diagnostics``.
 """
@@ -17,15 +20,17 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from plant_sim.protocol import Watchdog
-from plant_sim.simulator import CommandError, check_command
+from plant_sim.protocol import CommanderLock, Watchdog
+from plant_sim.simulator import CommandError, check_command, command_label
 from robotctl_ros.bag import cdr
 from robotctl_ros.hardware.interface import DriverParams, HardwareError, HardwareInterface
 from robotctl_ros.hardware.toy_arm import ToyArm
+from robotctl_ros.nodes.conversions import command_publishers
 from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns, set_up_realtime
 from robotctl_ros.nodes.managed import qos_profile
 from robotctl_ros.nodes.ros_params import node_params
@@ -60,8 +65,11 @@ class DriverNode(Node):
         self.command_topic = f"commands/{hw.command_kind}"
         self.pub_state = self.create_publisher(JointState, "joint_states",
                                                qos_profile(p.qos.state))
+        self.commander = CommanderLock()
         self.create_subscription(Float64MultiArray, self.command_topic, self._on_command,
-                                 qos_profile(p.qos.command))
+                                 qos_profile(p.qos.command),
+                                 event_callbacks=SubscriptionEventCallbacks(
+                                     matched=lambda _info: self._check_commanders()))
         self.diagnostics = LoopDiagnostics(self, "driver", 1.0 / p.rate_hz, status=lambda: {
             "rejected": str(self.rejected), "watchdog_trips": str(self.watchdog.trips)})
         self._out = cdr.Templates()
@@ -100,6 +108,22 @@ class DriverNode(Node):
         self.diagnostics.stats.sample(start, self._sent_ns, self._latency_ns, lateness_ns)
         self._latency_ns = None
 
+    def _check_commanders(self) -> None:
+        """One commander (:class:`plant_sim.protocol.CommanderLock`): a second publisher on
+        the command topic writes the safe command and stops the driver, naming it once."""
+        verdict = self.commander.update(command_publishers(self, self.command_topic),
+                                        self.watchdog.tripped)
+        if verdict is not None:
+            self._commander_verdict(*verdict)
+
+    def _commander_verdict(self, what: str, line: str) -> None:
+        """A handover said; a second commander: the safe command written, the driver stops."""
+        if what == "handover":
+            self.get_logger().warning(f"{self.command_topic}: {line}")
+        elif not self.done:
+            t_ns = self.wall.now().nanoseconds
+            self._stop(f"{self.command_topic}: {line}; {self.hw.write_safe_command(t_ns)}")
+
     def _stop(self, why: str) -> None:
         """Stop the driver with the error (logged; the process exits 1)."""
         self.failure = f"{why}; the driver stopped"
@@ -108,8 +132,11 @@ class DriverNode(Node):
 
     def _on_command(self, msg: Float64MultiArray) -> None:
         received = now_ns()
+        if self.done:       # stopped: nothing more reaches the arm
+            return
         try:
-            u = check_command(msg.data, self.hw.joint_names, self.command_topic)
+            u = check_command(msg.data, self.hw.joint_names, self.command_topic,
+                              self.hw.actuated, command_label(msg.layout))
         except CommandError as err:
             self.rejected += 1
             self.get_logger().error(str(err), throttle_duration_sec=1.0)

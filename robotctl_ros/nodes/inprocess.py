@@ -84,6 +84,9 @@ def run_lockstep(scenario: Scenario, bag: str | Path, duration_s: float | None =
             while not cond():
                 if plant.failure:
                     raise RunFailed(f"lockstep run: {plant.failure}")
+                if controller.limit_stop:
+                    raise RunFailed(f"lockstep run: the controller stopped: "
+                                    f"{controller.limit_stop}")
                 if time.monotonic() > deadline:
                     raise RunTimeout(
                         f"lockstep run: {what} not reached within {timeout:.1f} s (plant at "

@@ -79,6 +79,21 @@ class Intake:
         return True
 
 
+def newest(subscription, msg):
+    """(the newest message of ``subscription``, how many older ones were dropped): ``msg`` (just
+    taken) and every message still queued behind it, taken now, the newest kept. A loop that
+    fell behind (a blocked executor, a burst) answers the present, never the backlog; the
+    executor's events for the messages taken here find nothing and are no-ops."""
+    dropped = 0
+    handle = subscription.handle
+    while True:
+        with handle:
+            taken = handle.take_message(subscription.msg_type, subscription.raw)
+        if taken is None:
+            return msg, dropped
+        msg, dropped = taken[0], dropped + 1
+
+
 class IntakeNode(ManagedNode):
     """Base of the managed nodes that own an :class:`Intake` (``self.intake``): their refusal
     count and last reason, for tests and diagnostics."""

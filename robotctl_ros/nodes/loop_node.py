@@ -111,11 +111,15 @@ class ControlLoopNode(Node):
                                           scenario.observer(), scenario.run.controller_input,
                                           period_ns(loop.params.period_s))
             cpus = _cpus(p.cpu)
+            period_s = self.cycle.loop.params.period_s
+            if p.telemetry_rate_hz * period_s > 1.0:
+                raise ParameterError("telemetry_rate_hz", f"{p.telemetry_rate_hz} Hz is faster "
+                                     f"than the sample rate {1 / period_s:g} Hz")
+            self.n_total = n_samples(p.duration_s, period_s) if p.duration_s else 0
         except ParameterError as err:
             raise err.under(self.get_name() + ".") from None
         self.hw, loop, self.period_ns = self.cycle.arm, self.cycle.loop, self.cycle.period_ns
         self.every = telemetry_every(p.telemetry_rate_hz, self.period_ns)
-        self.n_total = n_samples(p.duration_s, loop.params.period_s) if p.duration_s else 0
         self.deadline = DeadlineLoop(self.period_ns, self.period_ns // 2)
         self.guard = OverloadGuard(f"{self.get_name()}: control loop", self.period_ns,
                                    p.realtime)

@@ -6,8 +6,9 @@ that ended at the stamp; no velocity if the plant has no rate sensors),
 :mod:`robotctl_ros.visual.markers`: a frame per ``markers.rate_hz`` of sample time, completed by
 the controller's ``reference`` of that sample) and, for plants with extra outputs,
 ``plant/outputs`` (JointState: names = output labels, position = values); subscribes to
-``commands/<effort|voltage>`` (std_msgs/Float64MultiArray in joint order, the ros2_control
-forward-command convention).
+``commands/<effort|voltage>`` (std_msgs/Float64MultiArray in the plant's ``joint_names`` order,
+the ros2_control forward-command convention; a command whose ``layout.dim[0].label`` lists the
+joints in another order is refused, naming both orders).
 
 Lockstep pairing (Float64MultiArray has no stamp, so pairing is by protocol): at most one sample
 is outstanding; the first valid command received while sample k is outstanding answers k and
@@ -26,8 +27,10 @@ in-process runner) an rclpy timer wakes it and the same deadline accounting appl
 deadline misses and skipped deadlines go to ``/diagnostics``; ``realtime.priority`` /
 ``realtime.lock_memory`` request SCHED_FIFO and mlockall, and the log says what was granted.
 
-Command guard: more than one publisher on the command topic is an error (logged, counted on
-/diagnostics); in realtime each published state takes one command and further ones are refused
+Command guard: one commander (:class:`plant_sim.protocol.CommanderLock`): the plant locks onto the
+first publisher matched on its command topic, and a second one stops the run with the safe
+command, naming its node once (rclpy tells no sender per message, so its commands cannot be
+told apart); in realtime each published state takes one command and further ones are refused
 and counted (``flooded``). A state that leaves the finite numbers stops the run with an error.
 
 Realtime watchdog: when no valid command has arrived for ``command_timeout_s`` (wall time), the
@@ -50,6 +53,7 @@ from functools import partial
 import numpy as np
 from geometry_msgs.msg import WrenchStamped
 from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock as ClockMsg
@@ -57,19 +61,27 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from visualization_msgs.msg import MarkerArray
 
-from plant_sim.protocol import CommandCount, FramePairing, LockstepPairing, MessageFaults, Watchdog
+from plant_sim.protocol import (
+    CommandCount,
+    CommanderLock,
+    FramePairing,
+    LockstepPairing,
+    MessageFaults,
+    Watchdog,
+)
 from plant_sim.simulator import (
     CommandError,
     PlantDiverged,
     Simulator,
     check_command,
+    command_label,
     n_samples,
     parse_plant_node,
     seconds,
 )
 from robotctl_ros.bag import cdr
 from robotctl_ros.bag.sample import plant_messages
-from robotctl_ros.nodes.conversions import QOS_DEPTH
+from robotctl_ros.nodes.conversions import QOS_DEPTH, command_publishers
 from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns, set_up_realtime
 from robotctl_ros.nodes.ros_params import declare_section, declare_validated, override_values
 from robotctl_ros.nodes.spin import run_node
@@ -79,7 +91,8 @@ from robotctl_ros.visual.markers import RobotScene
 
 RESEND_S = 0.25
 SETTLE_S = 0.5
-GUARD_S = 0.5   # realtime: how often the command topic's publishers are counted
+GUARD_S = 0.5   # realtime: how often the command topic's publishers are checked besides the
+#                 matched events
 
 
 class PlantNode(Node):
@@ -109,6 +122,8 @@ class PlantNode(Node):
         #: clock at the first realtime tick, as a hardware driver stamps its samples
         self._epoch_ns = 0
         self._wall_stamps = realtime and not tele.sim_clock
+        #: wall-clock stamps: deadlines skipped before sample 0 (they are not the run's)
+        self._skipped_at_start = 0
         self.pub_clock = (None if self._wall_stamps else
                           self.create_publisher(ClockMsg, "/clock", QOS_DEPTH))
         self.pub_outputs = (self.create_publisher(JointState, "plant/outputs", QOS_DEPTH)
@@ -116,8 +131,11 @@ class PlantNode(Node):
         self._telemetry_pubs = {"wrench": self.pub_wrench, "ground_truth/joint_states":
                             self.pub_truth, "plant/outputs": self.pub_outputs,
                             "/clock": self.pub_clock}
-        self._sub_command = self.create_subscription(Float64MultiArray, self.command_topic,
-                                                     self._on_command, QOS_DEPTH)
+        self.commander = CommanderLock()
+        self._sub_command = self.create_subscription(
+            Float64MultiArray, self.command_topic, self._on_command, QOS_DEPTH,
+            event_callbacks=SubscriptionEventCallbacks(
+                matched=lambda _info: self._check_publishers()))
         self.scene = RobotScene(plant, self.params.markers, self.sim.period_ns)
         self.frames = FramePairing()     # a due frame waits for its sample's reference
         if self.scene.enabled:
@@ -157,7 +175,9 @@ class PlantNode(Node):
                                   lambda: self.realtime_tick(self.deadline.tick()), clock=steady)
         self.get_logger().info(
             f"plant '{plant.kind}' ({self.params.mode}, {1 / self.params.period_s:.0f} Hz, "
-            f"{self.params.substeps} RK4 substeps), input {self.command_topic}")
+            f"{self.params.substeps} RK4 substeps), input {self.command_topic}; actuator "
+            f"limits: " + (f"{self.sim.limit.tolist()} (saturated samples counted)"
+                           if self.sim.saturates else "none (limits.effort not set)"))
 
     # -- publishing -----------------------------------------------------------------------
     def _publish_sample(self) -> None:
@@ -166,6 +186,8 @@ class PlantNode(Node):
         sim, plant = self.sim, self.plant
         t_ns, k = sim.t_ns, sim.k
         stamp = self._epoch_ns + t_ns
+        if self._wall_stamps:      # the deadline's wall time: skipped deadlines passed too
+            stamp += (self.deadline.skipped - self._skipped_at_start) * sim.period_ns
         for topic, data in plant_messages(
                 self._out, plant, t_ns, stamp, sim.x, sim.u_applied, *sim.measure(),
                 wrench=bool(self._wrench_every) and k % self._wrench_every == 0,
@@ -228,7 +250,8 @@ class PlantNode(Node):
         return {"rejected": str(self.rejected), "unsolicited": str(self.pairing.unsolicited),
                 "flooded": str(self.commands.flooded),
                 "command_publishers": str(self.command_publishers),
-                "watchdog_trips": str(self.watchdog.trips), "failure": self.failure or "none"}
+                "watchdog_trips": str(self.watchdog.trips),
+                "saturated": str(self.sim.saturated), "failure": self.failure or "none"}
 
     def _say_fault(self, count: int, counter: str, what: str) -> None:
         if count == 1:
@@ -252,16 +275,32 @@ class PlantNode(Node):
             self.pub_state.get_subscription_count() > 0
 
     def _check_publishers(self) -> int:
-        """More than one publisher on the command topic is an error, said (at most every 2 s)
-        and on /diagnostics: only one controller may command the plant."""
-        publishers = self.command_publishers = self.count_publishers(
-            self._sub_command.topic_name)
-        if publishers > 1:
-            self.get_logger().error(
-                f"{self.command_topic}: {publishers} publishers; one controller may command "
-                f"the plant (lockstep pairs each sample with the next command; realtime takes "
-                f"one command per state and refuses the rest)", throttle_duration_sec=2.0)
-        return publishers
+        """One commander (:class:`plant_sim.protocol.CommanderLock`), checked whenever a
+        publisher is matched or unmatched and every GUARD_S: a second publisher on the command
+        topic stops the run (the safe command applied), said once naming its node."""
+        publishers = command_publishers(self, self._sub_command.topic_name)
+        self.command_publishers = len(publishers)
+        verdict = self.commander.update(publishers, self.watchdog.tripped)
+        if verdict is not None:
+            self._commander_verdict(*verdict)
+        return self.command_publishers
+
+    def _commander_verdict(self, what: str, line: str) -> None:
+        """A handover said; a second commander stops the run with the safe command."""
+        if what == "handover":
+            self.get_logger().warning(f"{self.command_topic}: {line}")
+        elif not self.done:
+            self._apply_safe_command()
+            self._stop(f"{self.command_topic}: {line}; the safe command "
+                       f"'{self.params.safe_command}' {self._u_hold.tolist()} applied and the "
+                       f"run stopped at sample {self.sim.k} (commands carry no sender here: "
+                       f"with two senders none can be trusted)")
+
+    def _stop(self, failure: str) -> None:
+        """The run ends with the error (logged; the node's process exits 1)."""
+        self.failure = failure
+        self.done = True
+        self.get_logger().error(failure)
 
     def _lockstep_watch(self) -> None:
         self._check_publishers()
@@ -273,9 +312,11 @@ class PlantNode(Node):
 
     def _on_command(self, msg: Float64MultiArray) -> None:
         start = now_ns()
+        if self.failure:    # stopped on an error: nothing more reaches the arm
+            return
         try:
             u = check_command(msg.data, self.plant.joint_names, self.command_topic,
-                              self.plant.actuated)
+                              self.plant.actuated, command_label(msg.layout))
         except CommandError as err:
             self.rejected += 1
             self.last_rejection = str(err)
@@ -283,6 +324,10 @@ class PlantNode(Node):
             return
         if self.params.mode == "realtime":
             if not self.commands.accept():
+                if self.commands.two_senders:
+                    self._commander_verdict("stop", f"{self.commands.flooded} commands beyond "
+                                            f"one per published state: two senders")
+                    return
                 self.get_logger().error(
                     f"{self.command_topic}: more commands than states published "
                     f"({self.commands.flooded} refused so far): a second controller, or a "
@@ -367,6 +412,7 @@ class PlantNode(Node):
             self.started = True
             if self._wall_stamps:
                 self._epoch_ns = time.time_ns()
+                self._skipped_at_start = self.deadline.skipped
             gc.freeze()          # what exists now is never collected: short gen-2 pauses
         elif not self._advance(self._u_hold):
             return
@@ -389,12 +435,10 @@ class PlantNode(Node):
         if not why:
             return False
         self._apply_safe_command()
-        self.failure = (f"{why}; the safe command '{self.params.safe_command}' "
-                        f"{self._u_hold.tolist()} applied and the run stopped at sample "
-                        f"{self.sim.k} (a failed run: lower the rate, or give the loop a core "
-                        f"and SCHED_FIFO, docs/realtime.md)")
-        self.done = True
-        self.get_logger().error(self.failure)
+        self._stop(f"{why}; the safe command '{self.params.safe_command}' "
+                   f"{self._u_hold.tolist()} applied and the run stopped at sample "
+                   f"{self.sim.k} (a failed run: lower the rate, or give the loop a core and "
+                   f"SCHED_FIFO, docs/realtime.md)")
         return True
 
 

@@ -15,6 +15,7 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from robotctl_ros.nodes.managed import ManagedNode
+from robotctl_ros.paramfile import load_params_file
 from robotctl_ros.params import ParameterError
 
 
@@ -22,6 +23,16 @@ def make_executor(context=None):
     """EventsExecutor: measured ~8x the round trips/s of SingleThreadedExecutor here
     (benchmarks/bench_foundation.py prints both)."""
     return EventsExecutor(context=context)
+
+
+def check_params_files(argv: list[str]) -> None:
+    """Every ``--params-file`` of the command line read as ``robotctl`` reads a scenario
+    (:func:`robotctl_ros.paramfile.load_params_file`: at most 1 MiB, refused before it is
+    parsed; no key given twice; lists of at most 10 000 values), before rcl parses it: rcl
+    takes the last of two keys silently and takes seconds over a multi-megabyte file."""
+    for i, arg in enumerate(argv[:-1]):
+        if arg == "--params-file":
+            load_params_file(argv[i + 1])
 
 
 def run_node(factory: Callable[[], Node], args=None, graceful: bool = False) -> None:
@@ -34,6 +45,11 @@ def run_node(factory: Callable[[], Node], args=None, graceful: bool = False) -> 
     closing its bag).
     """
     stop = threading.Event()
+    try:
+        check_params_files(sys.argv if args is None else args)
+    except ParameterError as err:
+        print(f"[ERROR] {err}", file=sys.stderr, flush=True)
+        raise SystemExit(1) from None
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())

@@ -86,7 +86,8 @@ class TelemetryPublisher:
             self.topics.append(("observer", pub(js, "observer/joint_states", QOS_DEPTH),
                                 spec.observer_joints, ("q", "dq_est", "effort")))
         self.command = (pub(Float64MultiArray, f"telemetry/commands/{spec.command_kind}",
-                            QOS_DEPTH), cdr.float64_multi_array_layout(f.n))
+                            QOS_DEPTH), cdr.float64_multi_array_layout(
+                                f.n, cdr.joint_label(spec.joint_names)))
         self.after = [("reference", pub(js, "reference", QOS_DEPTH), spec.reference_names,
                        ("qd", "dqd", None)),
                       ("signals", pub(js, "controller/state", QOS_DEPTH), spec.signal_labels,

@@ -25,6 +25,9 @@ class Reference:
     Params: ClassVar[type]
     kind: ClassVar[str]
     sample_kernel: ClassVar = None
+    #: the samples are offsets from the posture the controller measures at its first sample
+    #: (after each activation), not positions: ``hold`` (joint-space references only)
+    relative: ClassVar[bool] = False
 
     def __init__(self, params, n: int, section: str = "reference", model=None):
         self.params = params
