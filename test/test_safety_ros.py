@@ -87,8 +87,10 @@ def test_a_reactivation_at_1_khz_answers_the_newest_state_at_once(tmp_path):
     activation is at most two periods old on the controller's clock (the controller reports
     it on /diagnostics), and commands flow again. Before: from the second activation on the
     states were refused as stale (the plant's wall stamps had fallen behind by every skipped
-    deadline) or answered 40-130 ms late."""
-    params = _params(tmp_path, 1000.0)
+    deadline) or answered 40-130 ms late. (10 kHz does not fit a topic loop here: plant_sim's
+    own tick took 116 µs at p50 against the 100 µs period, and its overload guard stops it.)"""
+    rate_hz = 1000.0
+    params = _params(tmp_path, rate_hz)
     env = dict(os.environ)
     procs = [subprocess.Popen(command(exe) + ["--ros-args", "--params-file", params],
                               stdout=open(tmp_path / f"{exe}.log", "w"),
@@ -127,7 +129,7 @@ def test_a_reactivation_at_1_khz_answers_the_newest_state_at_once(tmp_path):
             before = int(float(status["samples"]))
             h.spin_for(1.5)
             assert int(float(status["samples"])) > before + 500, status   # commands flow
-        assert max(ages) <= 2000.0, ages             # two periods at 1 kHz
+        assert max(ages) <= 2e6 / rate_hz, ages      # two periods
     finally:
         h.close()
         for proc in procs:
