@@ -130,30 +130,45 @@ class CommanderLock:
     (its GID). rclpy's message info carries no publisher GID, so a second publisher's messages
     cannot be refused one by one; instead:
 
-    - a second publisher while the commander is commanding is a violation, said once naming
-      it: the receiver applies its safe command and stops (a counter would go on applying the
+    - a second publisher while the commander commands is a violation, said once naming it:
+      the receiver applies its safe command and stops (a counter would go on applying the
       mixture);
-    - one that appears while the commander is silent (the receiver's watchdog has tripped: a
-      killed controller, whose publisher the graph may show for many seconds more) takes over
-      the lock, said once;
+    - one that appears while the commander is silent (it has sent nothing since it was locked,
+      or for the receiver's command timeout: a killed controller, whose publisher the graph
+      may show for many seconds more) takes over the lock, said once, even if its own first
+      commands arrive before the graph gives its node's name;
+    - several before any is locked (the graph still shows a destroyed node's publisher for a
+      moment) are a violation only if they are still there ``grace_s`` later;
     - in realtime, a flood (more commands than published states, :class:`CommandCount`)
       that persists is what two senders make: a violation too (the plant node's check).
 
     The locked publisher gone from the graph, the lock is free again."""
 
-    def __init__(self):
+    def __init__(self, grace_s: float = 0.5):
+        self.grace_s = grace_s
         self.gid: bytes | None = None
         self.node = ""          # the commander's node name
         self.violation = ""     # the line said about a second sender (once)
+        self.commanded = False  # a command arrived since the lock
         self._known: set[bytes] = set()
         self._retired: set[bytes] = set()     # silent commanders handed over from
+        self._crowded_since: float | None = None
+        self._first_seen: dict[bytes, bool] = {}  # gid -> the commander was silent then
 
-    def update(self, publishers: list[tuple[str, bytes]], silent: bool = False
+    def command(self) -> None:
+        """A valid command arrived (from the commander, as far as anyone can tell)."""
+        self.commanded = True
+
+    def update(self, publishers: list[tuple[str, bytes]], now_s: float, silent: bool = False
                ) -> tuple[str, str] | None:
-        """The publishers (node name, GID) now matched on the command topic; ``silent``: the
-        commander has sent nothing for the receiver's command timeout. Returns ("stop", line)
-        the first time a second publisher is seen while the commander commands, ("handover",
-        line) when a newcomer takes over from a silent one, else None."""
+        """The publishers (node name, GID) now matched on the command topic at ``now_s``
+        [s, monotonic]; ``silent``: the commander has sent nothing for the receiver's command
+        timeout. Returns ("stop", line) the first time a second publisher is taken for one,
+        ("handover", line) when a newcomer takes over from a silent one, else None."""
+        # whether the commander was silent when each endpoint first showed (its node's name
+        # may come later, after its first commands)
+        quiet = silent or not self.commanded
+        self._first_seen = {gid: self._first_seen.get(gid, quiet) for _, gid in publishers}
         # an endpoint the graph shows without its node (one being created or destroyed) is
         # judged once its node is known, or gone
         publishers = [(name, gid) for name, gid in publishers if name != UNKNOWN_NODE]
@@ -166,14 +181,22 @@ class CommanderLock:
             self.gid, self.node = None, ""          # the commander left: free again
         if self.gid is None and len(publishers) == 1:
             self.node, self.gid = publishers[0]
-        self.node = next((name for name, gid in publishers if gid == self.gid), self.node)
+            self.commanded = False
         others = [name for name, gid in publishers if gid != self.gid]
+        if len(publishers) < 2 or self.gid is not None:
+            self._crowded_since = None
         if self.violation or not others:
             return None
-        if silent and self.gid is not None and len(new) == 1:
+        if self.gid is None:                        # several, none locked yet
+            if self._crowded_since is None:
+                self._crowded_since = now_s
+            if now_s - self._crowded_since < self.grace_s:
+                return None
+        elif len(new) == 1 and (quiet or self._first_seen[new[0][1]]):
             old = self.node
             self._retired.add(self.gid)             # presumed dead (its graph entry lingers)
             self.node, self.gid = new[0]
+            self.commanded = False
             return "handover", (f"a new command publisher, node '{self.node}', while the "
                                 f"commander '{old}' is silent: it is the commander now")
         commander = f"'{self.node}'" if self.gid is not None else "none locked yet"

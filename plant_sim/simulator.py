@@ -25,6 +25,7 @@ from robotctl_ros.params import (
     spec,
 )
 from robotctl_ros.realtime import RealtimeParams
+from robotctl_ros.retune import split_schedule
 from robotctl_ros.visual.markers import MarkerParams
 
 NS_PER_S = 1_000_000_000
@@ -123,6 +124,7 @@ def parse_plant_node(flat: Mapping[str, Any], node: str = "plant_sim",
     """Validate a plant node's flat parameters into simulator settings and a plant instance."""
     used: set[str] = set()
     try:
+        flat = split_schedule(flat, "plant_sim")[0]      # (the node's scheduled changes)
         sim = build(SimulatorParams, flat, "", used)
         cls, params = PLANTS.build_section(flat, "plant", used)
         reject_unknown(flat, used, "", ignore)
@@ -171,6 +173,15 @@ class Simulator:
     @property
     def t_ns(self) -> int:
         return self.k * self.period_ns
+
+    def adopt(self, plant: Plant) -> None:
+        """Integrate on with ``plant`` (values changed while running, the same kind: a step in
+        the true plant), from the state reached; a state of another size is refused."""
+        if plant.initial_state().size != self.x.size or plant.n != self.plant.n:
+            raise ParameterError("plant", f"the new values change the plant's state size "
+                                 f"({self.x.size} -> {plant.initial_state().size}): they "
+                                 f"cannot change while it runs")
+        self.plant = plant
 
     def measure(self):
         """What the sensors publish at x_k: (q, q̇ or None), faults applied."""

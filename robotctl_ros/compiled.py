@@ -62,6 +62,8 @@ def unsupported(scenario: Scenario) -> str | None:
         return "an observer of other joints than the plant's"
     if any(getattr(sim.faults, key) for key in REALTIME_ONLY):
         return "message faults (realtime only)"
+    if scenario.events:
+        return "scheduled changes (robotctl.events) swap values between samples"
     return None
 
 
@@ -330,6 +332,12 @@ class Stepper:
                        np.zeros((8, 2 * n)), np.zeros((5, nx)),
                        np.zeros(loop.loop.law.work_size), np.zeros(plant.work_size),
                        self.row, self.law_status)
+
+    def adopt(self, p: Packed) -> None:
+        """Values changed while running (:mod:`robotctl_ros.retune`): the plant's, the law's,
+        the reference's, the observer's and the limits' packed parameters from the next
+        sample on; the states and buffers carry over."""
+        self._const = (p.pp, p.pl, p.pr, p.po, p.pc) + self._const[5:]
 
     def step(self, k: int) -> int:
         """Sample k into :attr:`row`; its status (0: done, x at k + 1; else see

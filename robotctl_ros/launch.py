@@ -21,8 +21,11 @@ from dataclasses import dataclass
 from importlib.metadata import entry_points
 from pathlib import Path
 
-from robotctl_ros.rundir import INPROCESS
 from robotctl_ros.scenario import Scenario
+
+#: the mode that runs the in-process control loop (its node, its telemetry process, the
+#: recorder) instead of one process per node
+INPROCESS = "realtime-inprocess"
 
 
 class ProcessRunError(RuntimeError):

@@ -11,7 +11,7 @@ from plant_sim.simulator import SimulatorParams
 from robotctl_ros.bag.recording import RecorderParams
 from robotctl_ros.control import LAWS
 from robotctl_ros.control.loop import ControllerParams
-from robotctl_ros.hardware.cycle import LoopNodeParams
+from robotctl_ros.hardware.loop_params import LoopNodeParams
 from robotctl_ros.models import MODELS
 from robotctl_ros.observers import OBSERVERS, ObserverNodeParams
 from robotctl_ros.params import describe

@@ -78,6 +78,8 @@ class ParamInfo:
     description: str
     unit: str
     constraints: str = ""
+    low: float | None = None     # the bounds every element is checked against
+    high: float | None = None
 
 
 def _hints(cls: type) -> dict[str, Any]:
@@ -100,7 +102,8 @@ def describe(schema: Any, prefix: str = "") -> list[ParamInfo]:
         unit = f.metadata.get("unit", "")
         doc = f.metadata.get("doc", "")
         out.append(ParamInfo(name, getattr(defaults, f.name), f"{doc} [{unit}]" if unit else doc,
-                             unit, _constraints(f.metadata)))
+                             unit, _constraints(f.metadata), f.metadata.get("low"),
+                             f.metadata.get("high")))
     return out
 
 
@@ -236,7 +239,10 @@ def numerically_sound(section: str, *also: type[Exception]):
     section, not a traceback."""
     try:
         yield
-    except (ArithmeticError, np.linalg.LinAlgError, *also) as err:
+    except ParameterError:
+        raise                          # (already names its key)
+    except (ArithmeticError, ValueError, np.linalg.LinAlgError, *also) as err:
+        # (a ValueError of a block: e.g. a width that underflows to 0 from a 5e-324)
         raise ParameterError(section, f"these values cannot be used ({type(err).__name__}: "
                              f"{err}); check their magnitudes") from None
 

@@ -13,11 +13,10 @@ from typing import Any
 
 from robotctl_ros.analysis.report import BAG, RUN_INFO, SCENARIO, write_report
 from robotctl_ros.bag.writer import BagWriter
+from robotctl_ros.launch import INPROCESS, run_processes
 from robotctl_ros.params import ParameterError
 from robotctl_ros.scenario import load_scenario
 
-#: the in-process control loop's mode (robotctl_ros.launch.INPROCESS; not imported: rclpy)
-INPROCESS = "realtime-inprocess"
 MODES = {"offline": "offline", "lockstep": "ros_lockstep", "realtime": "ros_realtime_processes",
          INPROCESS: "ros_realtime_inprocess"}
 
@@ -59,7 +58,6 @@ def _execute(scenario, out: Path, bag: Path, duration: float | None, mode: str,
              live: int | None, progress) -> None:
     """The run itself, in ``mode``; the bag written to ``bag``."""
     if mode in ("realtime", INPROCESS):
-        from robotctl_ros.launch import run_processes
         what = "one process per node" if mode == "realtime" else "the in-process control loop"
         print(f"{mode}: {what}, {duration or scenario.run.duration_s} s of wall time (logs in "
               f"{out / 'logs'})", file=sys.stderr)

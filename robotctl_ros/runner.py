@@ -11,6 +11,7 @@ from robotctl_ros.bag.writer import BagWriter
 from robotctl_ros.compiled import CompiledLoop, unsupported
 from robotctl_ros.params import ParameterError
 from robotctl_ros.record import RecordBuilder, RunRecord
+from robotctl_ros.retune import Schedule
 from robotctl_ros.scenario import Scenario
 from robotctl_ros.visual.markers import RobotScene
 
@@ -69,8 +70,23 @@ def simulate(scenario: Scenario, duration_s: float | None = None,
     scene = RobotScene(plant, sim_params.markers, sim.period_ns) if sink is not None else None
     every = max(1, n // 20)
     dq_est = None
+    schedule = Schedule([e for _, e in scenario.events], sim_params.period_s)
+    applied: list = []
     for k in range(n):
         t = seconds(sim.t_ns)
+        due = schedule.due(k)
+        if due:         # scheduled changes: swapped in before anything of sample k
+            applied += [(node, e) for node, e in scenario.events if e in due]
+            variant = scenario.changed(applied)
+            sim.adopt(variant.plant()[1])
+            plant = sim.plant
+            loop.adopt(variant.controller())
+            if observer is not None:
+                observer.adopt(variant.observer())
+            if sink is not None:
+                for node, e in scenario.events:
+                    if e in due:
+                        sink.parameter_change(sim.t_ns, node, e.values)
         q, dq = sim.measure()
         if sink is not None:
             sink.plant_sample(sim.t_ns, plant, sim.x, sim.u_applied, q, dq)

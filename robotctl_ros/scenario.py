@@ -31,10 +31,11 @@ from robotctl_ros.bag.recording import RecorderParams
 from robotctl_ros.control.base import ControlLawError
 from robotctl_ros.control.limits import LimitExceeded
 from robotctl_ros.control.loop import ControlLoop, parse_controller_node
-from robotctl_ros.hardware.cycle import LoopNodeParams
+from robotctl_ros.hardware.loop_params import LoopNodeParams
 from robotctl_ros.observers import Observer, parse_observer_node
 from robotctl_ros.paramfile import load_params_file
 from robotctl_ros.params import ParameterError, build, describe, reject_unknown, spec
+from robotctl_ros.retune import EVENTS, ScheduledChange, schedule_flat, split_schedule
 
 PLANT_NODE = "plant_sim"
 CONTROLLER_NODE = "controller"
@@ -66,11 +67,24 @@ class RunParams:
 
 @dataclass(frozen=True)
 class Scenario:
-    """A validated scenario file. :meth:`plant` and :meth:`controller` build fresh instances."""
+    """A validated scenario file. :meth:`plant` and :meth:`controller` build fresh instances.
+    ``events``: its scheduled changes (``robotctl.events``), (node, change) in time order."""
 
     path: Path
     nodes: dict[str, dict[str, Any]]
     run: RunParams
+    events: tuple[tuple[str, ScheduledChange], ...] = ()
+
+    def node_events(self, node: str) -> list[ScheduledChange]:
+        return [e for n, e in self.events if n == node]
+
+    def changed(self, upto: list[tuple[str, ScheduledChange]]) -> Scenario:
+        """The scenario with these changes applied and no events left: what runs from the
+        sample the last of them takes effect at (the offline loops swap it in there)."""
+        nodes = {n: _without_events(flat) for n, flat in self.nodes.items()}
+        for node, change in upto:
+            nodes[node].update(change.values)
+        return validate(self.path, nodes)
 
     def plant(self) -> tuple[SimulatorParams, Plant]:
         return parse_plant_node(self.nodes[PLANT_NODE], PLANT_NODE, ROS_BUILTIN)
@@ -134,8 +148,11 @@ class Scenario:
         form ``--params-file`` takes; returns the path."""
         doc: dict[str, Any] = {}
         for node, flat in self.nodes.items():
+            if node == RUN_NODE:      # (its events are written to their nodes' sections)
+                flat = _without_events(flat)
             tree: dict[str, Any] = {}
-            for key, value in flat.items():
+            # a node's scheduled changes in its own section (robotctl's copy is for the CLI)
+            for key, value in {**flat, **schedule_flat(self.node_events(node))}.items():
                 *parents, leaf = key.split(".")
                 branch = tree
                 for part in parents:
@@ -181,7 +198,7 @@ def validate(path: Path, nodes: dict[str, dict[str, Any]]) -> Scenario:
     if extra:
         raise ParameterError(extra[0], f"{path}: unknown node section (expected one of "
                              f"{', '.join(known)})")
-    run_flat = nodes.get(RUN_NODE, {})
+    run_flat = _without_events(nodes.get(RUN_NODE, {}))
     used: set[str] = set()
     try:
         run = build(RunParams, run_flat, "", used)
@@ -213,6 +230,9 @@ def validate(path: Path, nodes: dict[str, dict[str, Any]]) -> Scenario:
                              f"in the plant's joint order")
     _check_wiring(scenario, plant, loop)
     _check_telemetry(sim, loop, run)
+    events = _events(scenario, nodes.get(RUN_NODE, {}), sim.period_s)
+    if events:
+        scenario = Scenario(path, nodes, run, events)
     if loop.law.output != plant.input_kind:
         raise ParameterError(f"{CONTROLLER_NODE}.law.kind", f"'{loop.law.kind}' commands "
                              f"{loop.law.output}, the plant takes {plant.input_kind}")
@@ -234,6 +254,53 @@ def largest_value(params) -> tuple[str, float]:
             if isinstance(v, float) and abs(v) > abs(best[1]):
                 best = (f"law.{info.name}", v)
     return best
+
+
+def _without_events(flat: dict[str, Any]) -> dict[str, Any]:
+    return {k: v for k, v in flat.items() if not k.startswith(EVENTS)}
+
+
+def _events(scenario: Scenario, run_flat: dict[str, Any], period_s: float
+            ) -> tuple[tuple[str, ScheduledChange], ...]:
+    """``robotctl.events.<name>.{node, t_s, set.<key>}``, each checked: a live key of a node
+    the scenario has, at a sample time, and the scenario valid with it (cumulatively)."""
+    per_node: dict[str, dict[str, Any]] = {}
+    for key, value in run_flat.items():
+        if not key.startswith(EVENTS):
+            continue
+        name = key[len(EVENTS):].partition(".")[0]
+        node = run_flat.get(f"{EVENTS}{name}.node")
+        hosts = [n for n in (PLANT_NODE, CONTROLLER_NODE, OBSERVER_NODE) if n in scenario.nodes]
+        if node not in hosts:
+            raise ParameterError(f"{RUN_NODE}.{EVENTS}{name}.node", f"the node the change is "
+                                 f"for, one of {', '.join(hosts)} (got {node!r})")
+        if not key.endswith(".node"):
+            per_node.setdefault(node, {})[key] = value
+    found: list[tuple[str, ScheduledChange]] = []
+    for node in (PLANT_NODE, CONTROLLER_NODE, OBSERVER_NODE):   # a node section's own
+        if node in scenario.nodes:
+            found += [(node, e) for e in split_schedule(scenario.nodes[node], node)[1]]
+    names = [e.name for _, e in found]
+    for node, flat in per_node.items():
+        try:
+            found += [(node, e) for e in split_schedule(flat, node)[1]]
+        except ParameterError as err:
+            raise err.under(f"{RUN_NODE}.") from None
+    names += [e.name for _, e in found[len(names):]]
+    repeated = sorted({n for n in names if names.count(n) > 1})
+    if repeated:
+        raise ParameterError(f"{RUN_NODE}.{EVENTS}{repeated[0]}", "two events of this name (in "
+                             "robotctl.events and a node's own events)")
+    found.sort(key=lambda ne: (ne[1].t_s, ne[1].name))
+    for i, (_, change) in enumerate(found):
+        where = f"{RUN_NODE}.{EVENTS}{change.name}"
+        try:
+            change.sample(period_s)
+            scenario.changed(found[:i + 1])
+        except ParameterError as err:
+            raise ParameterError(f"{where}.set" if "t_s" not in err.key else f"{where}.t_s",
+                                 str(err)) from None
+    return tuple(found)
 
 
 def _check_telemetry(sim: SimulatorParams, loop: ControlLoop, run: RunParams) -> None:

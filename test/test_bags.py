@@ -48,11 +48,13 @@ def test_ros_and_offline_bags_decode_to_the_same_values_with_rosbags(bags):
     offline, ros = (read_topics(b) for b in bags)
     assert set(offline) == set(ros) - {"/diagnostics"} == {
         "/clock", "/joint_states", "/ground_truth/joint_states", "/wrench", "/commands/effort",
-        "/reference", "/controller/state", "/robot_markers"}  # loop statistics: only over ROS
+        "/reference", "/controller/state", "/robot_markers", "/parameter_changes"}
+    # (loop statistics: only over ROS)
     for topic in offline:
-        # 30 frames/s of sample time: every 33rd of the 500 samples
+        # 30 frames/s of sample time: every 33rd of the 500 samples; no value changed
         assert len(offline[topic]) == len(ros[topic]) == (
-            16 if topic == "/robot_markers" else 500), topic
+            16 if topic == "/robot_markers" else 0 if topic == "/parameter_changes" else 500), \
+            topic
         for a, b in zip(offline[topic], ros[topic], strict=True):
             assert values(a) == values(b), topic
 
@@ -77,7 +79,8 @@ def plain(msg):
 def test_mcap_ros2_support_decodes_the_same(bags):
     offline, ros = (mcap_messages(b) for b in bags)
     via_rosbags = read_topics(bags[0])
-    assert set(offline) == set(ros) - {"/diagnostics"} == set(via_rosbags)
+    assert set(offline) == set(ros) - {"/diagnostics"} == {t for t, m in via_rosbags.items()
+                                                            if m}
     for topic in offline:
         assert [plain(m) for m in offline[topic]] == [plain(m) for m in ros[topic]], topic
     js = offline["/joint_states"][7]
@@ -97,7 +100,8 @@ def test_metadata_counts_match_the_file(bags, which):
             counted[channel.topic] = counted.get(channel.topic, 0) + 1
     listed = {t["topic_metadata"]["name"]: t["message_count"]
               for t in meta["topics_with_message_count"]}
-    assert listed == counted
+    assert {t: c for t, c in listed.items() if c} == counted
+    assert listed["/parameter_changes"] == 0          # (recorded, and nothing changed)
     assert meta["message_count"] == sum(counted.values())
     assert sum(c for t, c in counted.items() if t != "/diagnostics") == 3500 + 16  # + markers
     assert meta["storage_identifier"] == "mcap" and meta["version"] == 8

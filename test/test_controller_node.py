@@ -86,16 +86,18 @@ def test_stale_state_refused(rig):
     assert h.spin_until(lambda: len(commands) == 1)
 
 
-def test_parameters_declared_read_only_with_units(rig):
-    """Every schema parameter is a declared, read-only ROS parameter carrying its unit."""
+def test_parameters_declared_with_units_read_only_but_the_live_ones(rig):
+    """Every schema parameter is a declared ROS parameter carrying its unit; those that fix
+    the node's structure are read-only (docs/tuning.md: the live ones)."""
     from rclpy.parameter import Parameter
     _, ctrl, _, _, _ = rig
     assert list(ctrl.get_parameter("law.lam").value) == [2.5, 3.0, 14.0]
     assert ctrl.get_parameter("law.kind").value == "rbfnn_fuzzy_smc"
-    (desc,) = ctrl.describe_parameters(["law.lam"])
-    assert desc.read_only and "[1/s]" in desc.description
-    result = ctrl.set_parameters([Parameter("law.eta", value=1.0)])[0]
-    assert not result.successful and ctrl.get_parameter("law.eta").value == 1000.0
+    lam, kind, period = ctrl.describe_parameters(["law.lam", "law.kind", "period_s"])
+    assert not lam.read_only and "[1/s]" in lam.description
+    assert kind.read_only and period.read_only and "[s]" in period.description
+    result = ctrl.set_parameters([Parameter("period_s", value=0.002)])[0]
+    assert not result.successful and ctrl.get_parameter("period_s").value == 0.001
 
 
 def test_discovery_races_lose_no_command_and_duplicate_none(scenario_file):

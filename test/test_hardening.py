@@ -292,59 +292,8 @@ def test_an_absurd_command_stops_the_plant_instead_of_making_nan():
 
 
 # -- messages into the nodes ---------------------------------------------------------------------
-@pytest.fixture(scope="module")
-def controller():
-    h = RosHarness(["--ros-args", "--params-file", str(SCARA), "-p", "use_sim_time:=false",
-                    "-p", "controller:state_timeout_s:=1.0e9"])
-    ctrl = h.add(ControllerNode("rbfnn_fuzzy_smc", context=h.context))
-    sink = h.add(Node("sink", context=h.context))
-    sink.create_subscription(Float64MultiArray, "commands/effort", lambda m: None, 10)
-    assert h.spin_until(lambda: ctrl.pub_command.get_subscription_count() > 0)
-    yield ctrl
-    h.close()
-
-
-MESSAGE_CASES = [
-    (("joint1", "joint2", "joint3", "joint1"), [0.0] * 4, [0.0] * 4, "named more than once"),
-    (("joint1", "joint2"), [0.0] * 2, [0.0] * 2, "joints ['joint3'] missing"),
-    (NAMES, [0.0, 1e400, 0.0], [0.0] * 3, "non-finite position"),
-    (NAMES, [0.0] * 3, [], "3 names but 3 positions and 0 velocities"),
-]
-
-
-@pytest.mark.parametrize("names, q, dq, problem", MESSAGE_CASES,
-                         ids=[c[3] for c in MESSAGE_CASES])
-def test_unusable_states_are_refused_naming_the_problem(controller, names, q, dq, problem):
-    before = controller.rejected
-    t = time.time_ns() + (len(problem) << 20)   # a new stamp for each case
-    msg = JointState(name=list(names), position=list(q), velocity=list(dq))
-    msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(t, 1_000_000_000)
-    controller._on_state(msg)
-    assert controller.rejected == before + 1 and problem in controller.last_rejection
-
-
-finite = st.floats(allow_nan=True, allow_infinity=True, width=64)
-
-
-@settings(max_examples=150, deadline=None,
-          suppress_health_check=[HealthCheck.function_scoped_fixture])
-@given(names=st.lists(st.sampled_from(["joint1", "joint2", "joint3", "gripper", ""]),
-                      max_size=6),
-       q=st.lists(finite, max_size=6), dq=st.lists(finite, max_size=6),
-       effort=st.lists(finite, max_size=6),
-       stamp=st.integers(min_value=0, max_value=2**62))
-def test_no_joint_state_makes_the_controller_raise(controller, names, q, dq, effort, stamp):
-    """Fuzz: any JointState is answered or refused with a reason; the callback never raises
-    and never publishes a non-finite command."""
-    msg = JointState(name=names, position=q, velocity=dq, effort=effort)
-    msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp % (2**31 * 10**9),
-                                                            1_000_000_000)
-    before = controller.rejected
-    controller._on_state(msg)
-    assert np.all(np.isfinite(controller.last_command))
-    assert controller.rejected >= before
-
-
+# (before the module's controller fixture: its node publishes commands on this domain until
+# the module ends, a second commander for any plant here)
 def realtime_plant(scenario_file):
     from robotctl_ros.nodes.plant_node import PlantNode
     h = RosHarness(["--ros-args", "--params-file", str(scenario_file("scara_smc")),
@@ -397,6 +346,61 @@ def test_a_second_command_publisher_stops_the_plant_naming_it(scenario_file):
         del first, second
     finally:
         h.close()
+
+
+
+
+@pytest.fixture(scope="module")
+def controller():
+    h = RosHarness(["--ros-args", "--params-file", str(SCARA), "-p", "use_sim_time:=false",
+                    "-p", "controller:state_timeout_s:=1.0e9"])
+    ctrl = h.add(ControllerNode("rbfnn_fuzzy_smc", context=h.context))
+    sink = h.add(Node("sink", context=h.context))
+    sink.create_subscription(Float64MultiArray, "commands/effort", lambda m: None, 10)
+    assert h.spin_until(lambda: ctrl.pub_command.get_subscription_count() > 0)
+    yield ctrl
+    h.close()
+
+
+MESSAGE_CASES = [
+    (("joint1", "joint2", "joint3", "joint1"), [0.0] * 4, [0.0] * 4, "named more than once"),
+    (("joint1", "joint2"), [0.0] * 2, [0.0] * 2, "joints ['joint3'] missing"),
+    (NAMES, [0.0, 1e400, 0.0], [0.0] * 3, "non-finite position"),
+    (NAMES, [0.0] * 3, [], "3 names but 3 positions and 0 velocities"),
+]
+
+
+@pytest.mark.parametrize("names, q, dq, problem", MESSAGE_CASES,
+                         ids=[c[3] for c in MESSAGE_CASES])
+def test_unusable_states_are_refused_naming_the_problem(controller, names, q, dq, problem):
+    before = controller.rejected
+    t = time.time_ns() + (len(problem) << 20)   # a new stamp for each case
+    msg = JointState(name=list(names), position=list(q), velocity=list(dq))
+    msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(t, 1_000_000_000)
+    controller._on_state(msg)
+    assert controller.rejected == before + 1 and problem in controller.last_rejection
+
+
+finite = st.floats(allow_nan=True, allow_infinity=True, width=64)
+
+
+@settings(max_examples=150, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(names=st.lists(st.sampled_from(["joint1", "joint2", "joint3", "gripper", ""]),
+                      max_size=6),
+       q=st.lists(finite, max_size=6), dq=st.lists(finite, max_size=6),
+       effort=st.lists(finite, max_size=6),
+       stamp=st.integers(min_value=0, max_value=2**62))
+def test_no_joint_state_makes_the_controller_raise(controller, names, q, dq, effort, stamp):
+    """Fuzz: any JointState is answered or refused with a reason; the callback never raises
+    and never publishes a non-finite command."""
+    msg = JointState(name=names, position=q, velocity=dq, effort=effort)
+    msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp % (2**31 * 10**9),
+                                                            1_000_000_000)
+    before = controller.rejected
+    controller._on_state(msg)
+    assert np.all(np.isfinite(controller.last_command))
+    assert controller.rejected >= before
 
 
 # -- the CLI: one line, no traceback, 2 for what was given (flags, scenario, bags, --out), 1 for

@@ -15,7 +15,7 @@ LAYERS = (
     ("core", ("robotctl_ros", "robotctl_ros.params", "robotctl_ros.paramfile",
               "robotctl_ros.registry", "robotctl_ros.qos", "robotctl_ros.realtime",
               "robotctl_ros.loopstats", "robotctl_ros.kernels", "robotctl_ros.models",
-              "robotctl_ros.record")),
+              "robotctl_ros.record", "robotctl_ros.retune")),
     ("messages and drawing", ("robotctl_ros.bag", "robotctl_ros.visual")),
     ("plants, laws, references, observers", (
         "plant_sim", "robotctl_ros.blocks", "robotctl_ros.control", "robotctl_ros.reference",
@@ -68,3 +68,32 @@ def test_imports_point_down(module, path):
                                               f"({LAYERS[layer_of(name)][0]})")
         if top in ROS:
             assert level >= FIRST_ROS_LAYER, f"{module} ({LAYERS[level][0]}) imports {name}"
+
+
+def test_no_module_imports_itself_round_a_circle():
+    """Within a layer too, imports point one way: no circle of this repository's modules
+    (deferred imports included), e.g. scenario -> hardware.cycle -> compiled -> scenario."""
+    known = dict(modules())
+    graph = {}
+    for module, path in known.items():
+        targets = set()
+        for name in imported(path):
+            while name and name not in known:     # `from a.b import c`: the module a.b
+                name = name.rpartition(".")[0]
+            if name and name != module:
+                targets.add(name)
+        graph[module] = targets
+    state: dict[str, int] = {}       # 1: on the path, 2: done
+
+    def visit(module, path):
+        state[module] = 1
+        for target in sorted(graph[module]):
+            if state.get(target) == 1:
+                circle = path[path.index(target):] + [target]
+                pytest.fail("import circle: " + " -> ".join(circle))
+            if target not in state:
+                visit(target, path + [target])
+        state[module] = 2
+    for module in sorted(graph):
+        if module not in state:
+            visit(module, [module])

@@ -20,7 +20,8 @@ ROSDEP = {"numpy": "python3-numpy", "yaml": "python3-yaml", "matplotlib": "pytho
           # pip only (rosdistro has no key): the live view, the sweep table, the Dask engine
           "foxglove": None, "pyarrow": None, "distributed": None}
 ROS = {"rclpy", "ament_index_python", "builtin_interfaces", "rcl_interfaces"}
-OWN = {"robotctl_ros", "plant_sim", "conftest", "ros_helpers", "parallel", "test_lockstep_ros"}
+OWN = {"robotctl_ros", "plant_sim", "conftest", "ros_helpers", "parallel", "test_lockstep_ros",
+       "test_retune"}
 
 
 def imports(*roots: str) -> set[str]:

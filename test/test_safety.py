@@ -45,35 +45,55 @@ def test_the_label_is_read_from_the_first_layout_dimension():
 # -- one commander -------------------------------------------------------------------------------
 def test_the_first_publisher_is_the_commander_and_a_second_stops_the_arm():
     lock = CommanderLock()
-    assert lock.update([]) is None and lock.gid is None
-    assert lock.update([("controller", b"A")]) is None and lock.node == "controller"
-    what, line = lock.update([("controller", b"A"), ("rogue", b"B")])
+    assert lock.update([], 0.0) is None and lock.gid is None
+    assert lock.update([("controller", b"A")], 0.0) is None and lock.node == "controller"
+    lock.command()
+    what, line = lock.update([("controller", b"A"), ("rogue", b"B")], 0.1)
     assert what == "stop" and "'rogue' besides the commander ('controller')" in line
-    assert lock.update([("controller", b"A"), ("rogue", b"B")]) is None     # said once
+    assert lock.update([("controller", b"A"), ("rogue", b"B")], 0.2) is None    # said once
 
 
 def test_a_newcomer_takes_over_only_from_a_silent_commander_and_a_gone_one_frees_the_lock():
     lock = CommanderLock()
-    lock.update([("controller", b"A")])
+    lock.update([("controller", b"A")], 0.0)
+    lock.command()
     # the commander was killed (its graph entry lingers), the watchdog tripped: a restart
-    what, line = lock.update([("controller", b"A"), ("controller", b"C")], silent=True)
+    what, line = lock.update([("controller", b"A"), ("controller", b"C")], 1.0, silent=True)
     assert what == "handover" and lock.gid == b"C"
-    assert lock.update([("controller", b"A"), ("controller", b"C")]) is None
-    assert lock.update([("controller", b"C")]) is None                     # the ghost gone
-    assert lock.update([]) is None and lock.gid is None                    # free again
-    assert lock.update([("other", b"D")]) is None and lock.node == "other"
-    # two at once before any lock: neither is trusted
-    assert CommanderLock().update([("a", b"1"), ("b", b"2")])[0] == "stop"
+    assert lock.update([("controller", b"A"), ("controller", b"C")], 1.1) is None
+    assert lock.update([("controller", b"C")], 1.2) is None                # the ghost gone
+    assert lock.update([], 1.3) is None and lock.gid is None               # free again
+    assert lock.update([("other", b"D")], 1.4) is None and lock.node == "other"
+    # one that never commanded is silent: a newcomer takes over (a stale graph entry)
+    assert lock.update([("other", b"D"), ("controller", b"E")], 1.5)[0] == "handover"
+    # a restart whose first commands come before the graph names its node: still a handover
+    lock.command()
+    assert lock.update([("controller", b"E"), ("_NODE_NAME_UNKNOWN_", b"F")], 2.0,
+                       silent=True) is None
+    lock.command()                                    # (F's commands, the watchdog released)
+    assert lock.update([("controller", b"E"), ("controller", b"F")], 2.1)[0] == "handover"
+
+
+def test_several_before_any_lock_are_a_violation_only_if_they_stay():
+    """The graph shows a destroyed node's publisher for a moment: two at once before any lock
+    stop the arm only once they have both been there for grace_s."""
+    lock = CommanderLock(grace_s=0.5)
+    assert lock.update([("ghost", b"G"), ("controller", b"A")], 0.0) is None
+    assert lock.update([("controller", b"A")], 0.2) is None and lock.node == "controller"
+    crowded = CommanderLock(grace_s=0.5)
+    assert crowded.update([("a", b"1"), ("b", b"2")], 0.0) is None
+    assert crowded.update([("a", b"1"), ("b", b"2")], 0.6)[0] == "stop"
 
 
 def test_an_endpoint_without_its_node_is_judged_once_its_node_is_known():
     """The graph shows a publisher being created or destroyed without its node for a moment:
     neither a commander nor a second one until it has a name."""
     lock = CommanderLock()
-    assert lock.update([("_NODE_NAME_UNKNOWN_", b"G")]) is None and lock.gid is None
-    assert lock.update([("_NODE_NAME_UNKNOWN_", b"G"), ("controller", b"A")]) is None
-    assert lock.node == "controller"
-    assert lock.update([("intruder", b"G"), ("controller", b"A")])[0] == "stop"
+    assert lock.update([("_NODE_NAME_UNKNOWN_", b"G")], 0.0) is None and lock.gid is None
+    assert lock.update([("controller", b"A")], 0.1) is None and lock.node == "controller"
+    lock.command()
+    assert lock.update([("_NODE_NAME_UNKNOWN_", b"H"), ("controller", b"A")], 0.2) is None
+    assert lock.update([("intruder", b"H"), ("controller", b"A")], 0.3)[0] == "stop"
 
 
 # -- the kernels ---------------------------------------------------------------------------------

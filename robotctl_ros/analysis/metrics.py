@@ -92,6 +92,22 @@ def clean(x: Any) -> Any:
     return x
 
 
+def segment_metrics(rec: RunRecord, cuts: list[float]) -> list[dict[str, Any]]:
+    """The run split at the times ``cuts`` [s] (where values changed while it ran): per
+    segment its span, RMS and peak tracking error per joint and peak |u| per command."""
+    edges = [rec.t[0]] + sorted(cuts) + [rec.t[-1] + rec.period_s]
+    out = []
+    for a, b in zip(edges[:-1], edges[1:], strict=True):
+        part = (rec.t >= a) & (rec.t < b)
+        if not part.any():
+            continue
+        e = rec.error[part]
+        out.append({"from_s": a, "to_s": b, "rms_error": rms(e),
+                    "max_abs_error": np.max(np.abs(e), axis=0),
+                    "max_abs_u": np.max(np.abs(rec.u[part]), axis=0)})
+    return clean(out)
+
+
 def compute_metrics(rec: RunRecord, reach_band: tuple[float, ...] = (0.02,),
                     window_start_s: float = 3.0) -> dict[str, Any]:
     """The metrics dictionary of a run (see the README for every key)."""

@@ -10,9 +10,10 @@ import json
 from pathlib import Path
 from typing import Any, NamedTuple
 
-from robotctl_ros.analysis.metrics import clean, compute_metrics, loop_summary
+from robotctl_ros.analysis.metrics import clean, compute_metrics, loop_summary, segment_metrics
 from robotctl_ros.analysis.plots import arm_figure, compare_figures, run_figures
-from robotctl_ros.bag.reader import read_topics, record_from_topics
+from robotctl_ros.bag import changes
+from robotctl_ros.bag.reader import read_topics, record_from_topics, time_origin_ns
 from robotctl_ros.bag.writer import BagError
 from robotctl_ros.paramfile import load_params_file
 from robotctl_ros.record import RunRecord
@@ -53,6 +54,12 @@ def analyse(path: str | Path, progress=None) -> Analysis:
     rec = record_from_topics(topics, bag)
     settings = run_settings(out)
     metrics = compute_metrics(rec, settings.reach_band, settings.window_start_s)
+    origin = time_origin_ns(topics)
+    changed = [changes.decode(m) for m in topics.get(f"/{changes.TOPIC}", [])]
+    if changed:
+        metrics["changes"] = [{"t_s": (t - origin) * 1e-9, "node": node, "values": values}
+                              for t, node, values in changed]
+        metrics["segments"] = segment_metrics(rec, [c["t_s"] for c in metrics["changes"]])
     loops = loop_summary(topics.get("/diagnostics", []))
     if loops:
         metrics["loops"] = clean(loops)
@@ -88,7 +95,8 @@ def write_report(path: str | Path, title: str | None = None, progress=None) -> P
     out.mkdir(parents=True, exist_ok=True)
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     title = title or out.name
-    figures = run_figures(rec, out, title)
+    figures = run_figures(rec, out, title,
+                          [c["t_s"] for c in metrics.get("changes", [])])
     if markers:
         figures.append(arm_figure(markers, out / "arm.png", title))
     md = [f"# {title}", "", f"- samples: {metrics['samples']} at {metrics['dt_s']} s "
@@ -100,11 +108,28 @@ def write_report(path: str | Path, title: str | None = None, progress=None) -> P
                 if h == header]
         md += ["", _table(rows, ["metric"] + metrics[header])]
     md += [""]
+    md += _change_tables(metrics)
     md += _extra_tables({title: metrics})
     md += [f"![{f.stem}]({f.name})" for f in figures]
     report = out / "report.md"
     report.write_text("\n".join(md) + "\n")
     return report
+
+
+def _change_tables(metrics: dict[str, Any]) -> list[str]:
+    """The values changed while the run ran (dotted lines on the figures) and the metrics of
+    each segment between them."""
+    if "changes" not in metrics:
+        return []
+    md = ["## values changed while running", ""]
+    md += [f"- {c['t_s']:.6f} s, {c['node']}: {c['values']}" for c in metrics["changes"]]
+    rows = [(f"{s['from_s']:.3f}-{s['to_s']:.3f} s: {key}", s[key])
+            for s in metrics["segments"] for key in ("rms_error", "max_abs_error")]
+    md += ["", _table(rows, ["segment"] + metrics["joints"]), ""]
+    rows = [(f"{s['from_s']:.3f}-{s['to_s']:.3f} s: max_abs_u", s["max_abs_u"])
+            for s in metrics["segments"]]
+    md += [_table(rows, ["segment"] + metrics["commands"]), ""]
+    return md
 
 
 def _extra_tables(metrics: dict[str, dict[str, Any]]) -> list[str]:
@@ -160,6 +185,10 @@ def write_comparison(paths: list[str | Path], out: str | Path) -> Path:
         rows = [(name, m[group][key]) for name, m in metrics.items()]
         md += [f"## {group}.{key}", "", _table(rows, ["run"] + next(iter(metrics.values()))[
             header]), ""]
+    for name, m in metrics.items():
+        table = _change_tables(m)
+        if table:
+            md += [f"{table[0]} ({name})"] + table[1:]
     md += _extra_tables(metrics)
     md += [f"![{f.stem}]({f.name})" for f in figures]
     (out / "compare.md").write_text("\n".join(md) + "\n")

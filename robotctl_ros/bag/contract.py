@@ -28,6 +28,8 @@ CONTRACT_TOPICS: dict[str, str] = {
     "observer/joint_states": "sensor_msgs/msg/JointState",
     "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
     "robot_markers": "visualization_msgs/msg/MarkerArray",
+    # values changed while running, stamped with the sample they took effect at
+    "parameter_changes": "rcl_interfaces/msg/ParameterEvent",
 }
 
 #: topics a controller node's ``joint_states`` subscription may be remapped to: the measured

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from robotctl_ros.bag import cdr
+from robotctl_ros.bag import cdr, changes
 from robotctl_ros.bag.contract import CONTRACT_QOS, CONTRACT_TOPICS, bag_topic
 from robotctl_ros.bag.sample import plant_messages
 from robotctl_ros.bag.writer import BagWriter
@@ -29,6 +29,11 @@ class OfflineBag:
         """What the plant node publishes for sample k (:func:`.sample.plant_messages`)."""
         for topic, data in plant_messages(self._out, plant, t_ns, t_ns, x, u_applied, q, dq):
             self.bag.write(bag_topic(topic), t_ns, data)
+
+    def parameter_change(self, t_ns: int, node: str, values: dict) -> None:
+        """A scheduled change taking effect at sample time ``t_ns`` (as the node publishes
+        it, :mod:`.changes`)."""
+        self.bag.write(bag_topic(changes.TOPIC), t_ns, changes.encode(t_ns, f"/{node}", values))
 
     def markers(self, t_ns: int, frame: bytes) -> None:
         """A robot_markers frame (as the plant node)."""

@@ -85,6 +85,14 @@ def _diagnostic(diagnostics: list[Any], key: str, fallback: int) -> int:
     return fallback
 
 
+def time_origin_ns(topics: dict[str, list[Any]]) -> int:
+    """The stamp a run's time counts from: the controller's time origin (its first answered
+    sample's stamp, on /diagnostics), else the first reference's stamp."""
+    refs = topics.get("/reference") or []
+    return _diagnostic(topics.get("/diagnostics", []), "time_origin_ns",
+                       stamp_ns(refs[0]) if refs else 0)
+
+
 def record_from_topics(topics: dict[str, list[Any]], path: str | Path = "") -> RunRecord:
     """The RunRecord of a bag's contract topics: sample k = the k-th reference the controller
     published (one per answered state); its command is the k-th command, its true state,

@@ -29,6 +29,7 @@ from robotctl_ros.params import (
 from robotctl_ros.qos import ControllerQos
 from robotctl_ros.realtime import RealtimeParams
 from robotctl_ros.reference import REFERENCES, Desired, Reference
+from robotctl_ros.retune import split_schedule
 
 
 @dataclass(frozen=True)
@@ -102,6 +103,17 @@ class ControlLoop:
         #: samples whose command the limits changed, since the reset
         self.limited_samples = 0
 
+    def adopt(self, new: ControlLoop) -> None:
+        """Run on with ``new``'s law, reference and limits (values changed while running,
+        :mod:`robotctl_ros.retune`), keeping the law state, the last command and the first
+        posture; a law state of another size is a ParameterError (such values stay fixed)."""
+        if new.law.state_size != self.law.state_size or new.signal_labels != self.signal_labels:
+            raise ParameterError("law", f"the new values change the law state's size "
+                                 f"({self.law.state_size} -> {new.law.state_size}) or its "
+                                 f"signals: they cannot change while it runs")
+        self.params, self.law, self.reference, self.pc = (new.params, new.law, new.reference,
+                                                          new.pc)
+
     @property
     def signal_labels(self) -> tuple[str, ...]:
         limited = (LIMITED_SIGNAL,) if self.params.limits.limits_command else ()
@@ -143,6 +155,7 @@ def parse_controller_node(flat: Mapping[str, Any], node: str = "controller",
     """
     used: set[str] = set()
     try:
+        flat = split_schedule(flat, "controller")[0]     # (the node's scheduled changes)
         params = build(ControllerParams, flat, "", used)
         law_cls, law_params = LAWS.build_section(flat, "law", used, default_kind=law_kind)
         if law_kind is not None and law_cls.kind != law_kind:

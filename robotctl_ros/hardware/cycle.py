@@ -16,31 +16,8 @@ from robotctl_ros.control.loop import ControlLoop, ControlOutput
 from robotctl_ros.hardware.interface import HardwareInterface
 from robotctl_ros.hardware.simulated import SimulatedArm
 from robotctl_ros.observers import Observer
-from robotctl_ros.params import REQUIRED, ParameterError, spec
-from robotctl_ros.realtime import RealtimeParams
+from robotctl_ros.params import ParameterError
 from robotctl_ros.reference import Desired
-
-#: the ``hardware`` of the in-process loop that is the scenario's simulated plant
-SIMULATED = "simulated"
-
-
-@dataclass(frozen=True)
-class LoopNodeParams:
-    scenario: str = spec(REQUIRED, "the scenario params file: its controller (and observer) "
-                         "sections give the law, its plant_sim section the simulated arm")
-    hardware: str = spec(SIMULATED, "simulated: the scenario's plant; or module:Class, a "
-                         "HardwareInterface subclass built by Class.from_scenario(scenario)")
-    duration_s: float = spec(0.0, "stop after this long (0: run until stopped)", unit="s",
-                             low=0.0)
-    telemetry_rate_hz: float = spec(200.0, "telemetry rate: every round(sample rate / this) "
-                                    "samples (at most the sample rate)", unit="Hz", low=0.0,
-                                    strict_low=True)
-    wait_for_subscribers: int = spec(0, "start once joint_states has this many subscribers "
-                                     "(a recorder: 1), matched for 0.5 s", low=0)
-    cpu: int = spec(-1, "pin the loop's process to this CPU and its telemetry process to the "
-                    "others (-1: no pinning)", low=-1)
-    realtime: RealtimeParams = spec(RealtimeParams, "OS real-time setup and the overload "
-                                    "guard (spin_us unused: the loop busy-waits)")
 
 
 @dataclass
@@ -92,6 +69,22 @@ class ControlCycle:
     def stop(self, stamp_ns: int) -> str:
         """Write the hardware's safe command; what was done, said."""
         return self.hw.write_safe_command(stamp_ns)
+
+    def prepare(self, scenario) -> tuple:
+        """What :meth:`adopt` swaps in for a scenario of changed values, built now (outside
+        the loop's deadlines): its controller, its simulated plant, its observer."""
+        simulated = isinstance(self.hw, SimulatedArm)
+        return (scenario.controller(), scenario.plant()[1] if simulated else None,
+                scenario.observer())
+
+    def adopt(self, prepared: tuple) -> None:
+        """Run on with changed values from the next sample (states kept)."""
+        loop, plant, observer = prepared
+        self.loop.adopt(loop)
+        if plant is not None:
+            self.hw.adopt(plant)
+        if observer is not None:
+            self.observer.adopt(observer)
 
     def warm_up(self) -> None:
         """One sample on copies of the law, the observer and (a simulator) the arm, so that
@@ -172,6 +165,15 @@ class CompiledCycle:
 
     def stop(self, stamp_ns: int) -> str:
         return "the simulated arm stopped"
+
+    def prepare(self, scenario):
+        """The packed values of a scenario of changed values, built now (outside the loop's
+        deadlines)."""
+        return self.compiled.pack(0, scenario)
+
+    def adopt(self, packed) -> None:
+        """Run on with changed values from the next sample (states kept)."""
+        self.stepper.adopt(packed)
 
     def put_telemetry(self, ring, fields, k: int, flags: int, sample=None) -> None:
         """Sample k's telemetry row, gathered from the record row in one go."""

@@ -24,6 +24,11 @@ class SimulatedArm(HardwareInterface):
         self.output_labels = self.plant.output_labels
         self.velocity_sensors = self.plant.velocity_sensors
 
+    def adopt(self, plant) -> None:
+        """The simulated arm's values changed (a step in the true plant), its state kept."""
+        self.sim.adopt(plant)
+        self.plant = plant
+
     @classmethod
     def from_scenario(cls, path: str) -> SimulatedArm:
         from robotctl_ros.scenario import load_scenario

@@ -35,6 +35,8 @@ command is lost and none is duplicated.
 """
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 from geometry_msgs.msg import WrenchStamped
 from rclpy.duration import Duration
@@ -49,7 +51,14 @@ from robotctl_ros.control.loop import ControlLoop, parse_controller_node
 from robotctl_ros.nodes.conversions import StateError, stamp_ns
 from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns, set_up_realtime
 from robotctl_ros.nodes.intake import Intake, IntakeNode, newest
-from robotctl_ros.nodes.ros_params import declare_section, declare_validated, override_values
+from robotctl_ros.nodes.ros_params import (
+    LiveParameters,
+    declare_section,
+    declare_validated,
+    override_values,
+)
+from robotctl_ros.params import ParameterError
+from robotctl_ros.retune import is_live, split_schedule
 from robotctl_ros.scenario import CONTROLLER_NODE, ROS_BUILTIN
 
 #: how long deactivation waits for reliable subscribers to acknowledge the safe command
@@ -61,11 +70,13 @@ class ControllerNode(IntakeNode):
         node_kwargs.setdefault("node_name", CONTROLLER_NODE)
         super().__init__(**node_kwargs)
         self._law_kind = law_kind
+        self.live: LiveParameters | None = None
         self.loop: ControlLoop | None = self._parse()
         law, ref = self.loop.law, self.loop.reference
-        declare_validated(self, self.loop.params)
-        declare_section(self, "law", law.kind, law.params)
-        declare_section(self, "reference", ref.kind, ref.params)
+        live = partial(is_live, CONTROLLER_NODE)
+        declare_validated(self, self.loop.params, live=live)
+        declare_section(self, "law", law.kind, law.params, live)
+        declare_section(self, "reference", ref.kind, ref.params, live)
         if self.loop.model is not None:
             declare_section(self, "nominal", self.loop.model.kind, self.loop.model.p)
         self.joint_names = self.loop.joint_names
@@ -98,16 +109,31 @@ class ControllerNode(IntakeNode):
         self.diagnostics = LoopDiagnostics(self, "control", self.loop.params.period_s,
                                            status=self.status)
         set_up_realtime(self, self.loop.params.realtime)
+        flat, events = split_schedule(override_values(self), CONTROLLER_NODE)
+        self.live = LiveParameters(self, CONTROLLER_NODE, flat, self._retuned,
+                                   self.loop.params.period_s, events)
         self.get_logger().info(f"law '{law.kind}' on {list(self.joint_names)}, "
                                f"reference '{ref.kind}', output commands/{law.output}; "
                                f"limits: {self.loop.params.limits.summary()}; approach_s "
                                f"{self.loop.params.approach_s:g}")
         self.start(self.loop.params.autostart)
 
-    def _parse(self) -> ControlLoop:
-        """The validated parameters as a ready loop (one-off design work included)."""
-        return parse_controller_node(override_values(self), self.get_name(), self._law_kind,
-                                     ROS_BUILTIN)
+    def _parse(self, flat: dict | None = None) -> ControlLoop:
+        """The validated parameters as a ready loop (one-off design work included): the
+        node's overrides, or the values changed since (``live``)."""
+        if flat is None:
+            flat = self.live.flat if self.live is not None else override_values(self)
+        return parse_controller_node(flat, self.get_name(), self._law_kind, ROS_BUILTIN)
+
+    def _retuned(self, flat: dict) -> ControlLoop:
+        """The loop of changed values, checked to fit the running one (same state size and
+        signals), or a ParameterError."""
+        new = self._parse(flat)
+        if self.loop is not None and (new.law.state_size != self.loop.law.state_size or
+                                      new.signal_labels != self.loop.signal_labels):
+            raise ParameterError("law", "these values change the law state's size or its "
+                                 "signals: they cannot change while it runs")
+        return new
 
     # -- lifecycle --------------------------------------------------------------------------
     def configure(self) -> None:
@@ -276,6 +302,9 @@ class ControllerNode(IntakeNode):
             return
         origin = t_ns if self.time_origin_ns is None else self.time_origin_ns
         t = seconds(t_ns - origin)
+        for values, new in self.live.due(round(t / self.loop.params.period_s)):
+            self.loop.adopt(new)       # at this sample boundary, before the law steps
+            self.live.took_effect(t_ns, values)
         try:
             out = self.loop.step(t, q, dq, *inputs)
         except LimitExceeded as err:

@@ -17,6 +17,7 @@ the error (exit 1). Loop statistics go to ``/diagnostics``.
 """
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 
 from rclpy.clock import Clock, ClockType
@@ -39,6 +40,7 @@ from robotctl_ros.params import ParameterError
 from robotctl_ros.realtime import DeadlineLoop, OverloadGuard
 
 DRIVER_NODE = "example_driver"
+GUARD_S = 0.5   # how often the command topic's publishers are checked besides the matched events
 
 
 class DriverNode(Node):
@@ -70,6 +72,8 @@ class DriverNode(Node):
                                  qos_profile(p.qos.command),
                                  event_callbacks=SubscriptionEventCallbacks(
                                      matched=lambda _info: self._check_commanders()))
+        self.create_timer(GUARD_S, self._check_commanders,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.diagnostics = LoopDiagnostics(self, "driver", 1.0 / p.rate_hz, status=lambda: {
             "rejected": str(self.rejected), "watchdog_trips": str(self.watchdog.trips)})
         self._out = cdr.Templates()
@@ -112,7 +116,7 @@ class DriverNode(Node):
         """One commander (:class:`plant_sim.protocol.CommanderLock`): a second publisher on
         the command topic writes the safe command and stops the driver, naming it once."""
         verdict = self.commander.update(command_publishers(self, self.command_topic),
-                                        self.watchdog.tripped)
+                                        time.monotonic(), self.watchdog.tripped)
         if verdict is not None:
             self._commander_verdict(*verdict)
 
@@ -148,6 +152,7 @@ class DriverNode(Node):
             self._stop(f"{self.get_name()}: {err}")
             return
         self.commands_in += 1
+        self.commander.command()
         self._latency_ns = received - self._sent_ns
         if self.watchdog.command(t_ns * 1e-9):
             self.get_logger().info(f"{self.command_topic}: commands resumed; watchdog released")

@@ -39,20 +39,16 @@ import importlib
 import multiprocessing
 import os
 import time
+from functools import partial
 
 from rclpy.node import Node
 
 from plant_sim.simulator import CommandError, PlantDiverged, n_samples, period_ns
 from robotctl_ros.compiled import unsupported
 from robotctl_ros.control.base import ControlLawError
-from robotctl_ros.hardware.cycle import (
-    SIMULATED,
-    CompiledCycle,
-    ControlCycle,
-    LoopNodeParams,
-    telemetry_every,
-)
+from robotctl_ros.hardware.cycle import CompiledCycle, ControlCycle, telemetry_every
 from robotctl_ros.hardware.interface import HardwareError, HardwareInterface
+from robotctl_ros.hardware.loop_params import SIMULATED, LoopNodeParams
 from robotctl_ros.hardware.simulated import SimulatedArm
 from robotctl_ros.hardware.telemetry import (
     FRAME,
@@ -64,11 +60,17 @@ from robotctl_ros.hardware.telemetry import (
 )
 from robotctl_ros.nodes import telemetry_node
 from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns, set_up_realtime
-from robotctl_ros.nodes.ros_params import node_params
+from robotctl_ros.nodes.ros_params import (
+    LiveParameters,
+    declare_section,
+    declare_validated,
+    node_params,
+)
 from robotctl_ros.nodes.spin import run_node
 from robotctl_ros.params import ParameterError
 from robotctl_ros.realtime import DeadlineLoop, OverloadGuard, Settling
-from robotctl_ros.scenario import load_scenario
+from robotctl_ros.retune import is_live
+from robotctl_ros.scenario import CONTROLLER_NODE, load_scenario, validate
 from robotctl_ros.visual.markers import RobotScene
 
 LOOP_NODE = "control_loop"
@@ -138,6 +140,7 @@ class ControlLoopNode(Node):
         self._start_telemetry(p.scenario if isinstance(self.hw, SimulatedArm) else "",
                               cpus[1])
         self.cycle.warm_up()
+        self._set_up_changes(scenario)
         self.diagnostics = LoopDiagnostics(self, "control", loop.params.period_s,
                                            status=self.status)
         if cpus[0]:
@@ -148,6 +151,35 @@ class ControlLoopNode(Node):
             f"'{loop.law.kind}', {1e9 / self.period_ns:.0f} Hz, telemetry every "
             f"{self.every} samples ({1e9 / (self.period_ns * self.every):g} Hz)"
             + (f", loop on CPU {p.cpu}" if cpus[0] else ""))
+
+    def _set_up_changes(self, scenario) -> None:
+        """Values that change while the loop runs (:mod:`robotctl_ros.retune`): the law's,
+        the reference's and the limits' by ``ros2 param set`` on this node (declared under
+        their controller names, validated by the scenario's own checks), and the scenario's
+        scheduled changes; each prepared outside the deadlines, swapped in at a sample."""
+        self.scenario = scenario
+        base = scenario.changed([])             # (its values, events taken out)
+        self._base = base
+        loop = self.cycle.loop
+        live = partial(is_live, CONTROLLER_NODE)
+        declare_section(self, "law", loop.law.kind, loop.law.params, live)
+        declare_section(self, "reference", loop.reference.kind, loop.reference.params, live)
+        declare_validated(self, loop.params.limits, "limits.", live)
+        self.live = LiveParameters(self, CONTROLLER_NODE, base.nodes[CONTROLLER_NODE],
+                                   self._prepared, loop.params.period_s)
+        self._plant_changes: dict = {}
+        self.scheduled: list[tuple[int, dict, object]] = []
+        applied = []
+        for node, change in scenario.events:       # prepared now, in order
+            applied.append((node, change))
+            self.scheduled.append((change.sample(loop.params.period_s), change.values,
+                                   self.cycle.prepare(scenario.changed(applied))))
+
+    def _prepared(self, controller_flat: dict):
+        """A change of the controller's values, validated with the scenario's checks and
+        prepared for the cycle (a ParameterError says why not)."""
+        nodes = {**self._base.nodes, CONTROLLER_NODE: controller_flat}
+        return self.cycle.prepare(validate(self.scenario.path, nodes))
 
     def _start_telemetry(self, scenario: str, cpus: tuple[int, ...]) -> None:
         """The shared-memory ring and the telemetry process that publishes it."""
@@ -232,6 +264,13 @@ class ControlLoopNode(Node):
         """Run sample k; its telemetry row into the ring."""
         flags = (TELEMETRY if k % self.every == 0 else 0) | (
             FRAME if self.scene is not None and self.scene.due(k) else 0)
+        stamp = self._epoch_ns + k * self.period_ns
+        changes = self.live.due(k)
+        while self.scheduled and self.scheduled[0][0] <= k:
+            changes.append(self.scheduled.pop(0)[1:])
+        for values, prepared in changes:       # at this sample boundary
+            self.cycle.adopt(prepared)
+            self.live.took_effect(stamp, values)
         try:
             sample = self.cycle.step(k, self._epoch_ns + k * self.period_ns, bool(flags))
         except (CommandError, ControlLawError, PlantDiverged, HardwareError) as err:

@@ -15,15 +15,18 @@ estimates only while active, and starts again from x̂0 when activated again.
 """
 from __future__ import annotations
 
+from functools import partial
+
 from sensor_msgs.msg import JointState
 
 from robotctl_ros.bag import cdr
 from robotctl_ros.nodes.conversions import StateError
 from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns
 from robotctl_ros.nodes.intake import Intake, IntakeNode
-from robotctl_ros.nodes.ros_params import declare_validated, override_values
+from robotctl_ros.nodes.ros_params import LiveParameters, declare_validated, override_values
 from robotctl_ros.nodes.spin import run_node
 from robotctl_ros.observers import parse_observer_node
+from robotctl_ros.retune import is_live, split_schedule
 from robotctl_ros.scenario import OBSERVER_NODE, ROS_BUILTIN
 
 
@@ -31,11 +34,16 @@ class ObserverNode(IntakeNode):
     def __init__(self, **node_kwargs):
         node_kwargs.setdefault("node_name", OBSERVER_NODE)
         super().__init__(**node_kwargs)
-        self.settings, self.observer = parse_observer_node(override_values(self),
-                                                           self.get_name(), ROS_BUILTIN)
+        flat, events = split_schedule(override_values(self), OBSERVER_NODE)
+        self.settings, self.observer = parse_observer_node(flat, self.get_name(), ROS_BUILTIN)
         settings = self.settings
         declare_validated(self, settings)
-        declare_validated(self, self.observer.params)
+        declare_validated(self, self.observer.params, live=partial(is_live, OBSERVER_NODE))
+        # (the observer knows no period: its changes are timed in ns from its first sample)
+        self.live = LiveParameters(
+            self, OBSERVER_NODE, flat,
+            lambda f: parse_observer_node(f, self.get_name(), ROS_BUILTIN)[1], 1e-9, events)
+        self._origin_ns: int | None = None
         self.joint_names = self.observer.joint_names
         self.intake = Intake(self, self.joint_names, settings.state_timeout_s,
                              need_velocity=False)
@@ -57,6 +65,7 @@ class ObserverNode(IntakeNode):
     def activate(self) -> None:
         self.observer.reset()
         self._last_ns = -1
+        self._origin_ns = None
 
     def deactivate(self) -> None:
         pass   # nothing to send: the estimate simply stops
@@ -84,6 +93,11 @@ class ObserverNode(IntakeNode):
             return  # out of order: the estimate has moved past it
         if not self.intake.fresh(t_ns, skipped):
             return
+        if self._origin_ns is None:
+            self._origin_ns = t_ns
+        for values, new in self.live.due(t_ns - self._origin_ns):
+            self.observer.adopt(new)          # at this sample, before the estimate moves
+            self.live.took_effect(t_ns, values)
         x_hat = self.observer.step(t_ns, q, u[0])
         self._last_ns = t_ns
         self.pub.publish(self._out.joint_state("estimate", self.joint_names, t_ns, q,

@@ -83,9 +83,16 @@ from robotctl_ros.bag import cdr
 from robotctl_ros.bag.sample import plant_messages
 from robotctl_ros.nodes.conversions import QOS_DEPTH, command_publishers
 from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns, set_up_realtime
-from robotctl_ros.nodes.ros_params import declare_section, declare_validated, override_values
+from robotctl_ros.nodes.ros_params import (
+    LiveParameters,
+    declare_section,
+    declare_validated,
+    override_values,
+)
 from robotctl_ros.nodes.spin import run_node
+from robotctl_ros.params import ParameterError
 from robotctl_ros.realtime import DeadlineLoop, OverloadGuard, Settling
+from robotctl_ros.retune import is_live, split_schedule
 from robotctl_ros.scenario import PLANT_NODE, ROS_BUILTIN
 from robotctl_ros.visual.markers import RobotScene
 
@@ -101,10 +108,10 @@ class PlantNode(Node):
         after ``self.deadline.wait`` (``main``), not from an rclpy timer."""
         node_kwargs.setdefault("node_name", PLANT_NODE)
         super().__init__(**node_kwargs)
-        self.params, plant = parse_plant_node(override_values(self), self.get_name(),
-                                              ROS_BUILTIN)
+        flat, events = split_schedule(override_values(self), PLANT_NODE)
+        self.params, plant = parse_plant_node(flat, self.get_name(), ROS_BUILTIN)
         declare_validated(self, self.params)
-        declare_section(self, "plant", plant.kind, plant.params)
+        declare_section(self, "plant", plant.kind, plant.params, partial(is_live, PLANT_NODE))
         self.plant = plant
         self.sim = Simulator(plant, self.params)
         self.n_total = (n_samples(self.params.duration_s, self.params.period_s)
@@ -137,6 +144,8 @@ class PlantNode(Node):
             event_callbacks=SubscriptionEventCallbacks(
                 matched=lambda _info: self._check_publishers()))
         self.scene = RobotScene(plant, self.params.markers, self.sim.period_ns)
+        self.live = LiveParameters(self, PLANT_NODE, flat, self._retuned, self.params.period_s,
+                                   events)
         self.frames = FramePairing()     # a due frame waits for its sample's reference
         if self.scene.enabled:
             self.pub_markers = self.create_publisher(MarkerArray, "robot_markers", 10)
@@ -179,15 +188,29 @@ class PlantNode(Node):
             f"limits: " + (f"{self.sim.limit.tolist()} (saturated samples counted)"
                            if self.sim.saturates else "none (limits.effort not set)"))
 
+    def _retuned(self, flat: dict):
+        """The plant of changed values (a step in the true plant), checked to fit the state
+        reached, or a ParameterError."""
+        plant = parse_plant_node(flat, self.get_name(), ROS_BUILTIN)[1]
+        if plant.initial_state().size != self.sim.x.size:
+            raise ParameterError("plant", "these values change the plant state's size: they "
+                                 "cannot change while it runs")
+        return plant
+
     # -- publishing -----------------------------------------------------------------------
     def _publish_sample(self) -> None:
         """Sample k: the controller's inputs first (joint_states, then the wrench), then the
         telemetry (ground truth, outputs, /clock), each at its rate in realtime."""
-        sim, plant = self.sim, self.plant
+        sim = self.sim
         t_ns, k = sim.t_ns, sim.k
         stamp = self._epoch_ns + t_ns
         if self._wall_stamps:      # the deadline's wall time: skipped deadlines passed too
             stamp += (self.deadline.skipped - self._skipped_at_start) * sim.period_ns
+        for values, new in self.live.due(k):      # changed values, from sample k on
+            sim.adopt(new)
+            self.plant = self.scene.plant = new
+            self.live.took_effect(stamp, values)
+        plant = self.plant
         for topic, data in plant_messages(
                 self._out, plant, t_ns, stamp, sim.x, sim.u_applied, *sim.measure(),
                 wrench=bool(self._wrench_every) and k % self._wrench_every == 0,
@@ -280,7 +303,7 @@ class PlantNode(Node):
         topic stops the run (the safe command applied), said once naming its node."""
         publishers = command_publishers(self, self._sub_command.topic_name)
         self.command_publishers = len(publishers)
-        verdict = self.commander.update(publishers, self.watchdog.tripped)
+        verdict = self.commander.update(publishers, time.monotonic(), self.watchdog.tripped)
         if verdict is not None:
             self._commander_verdict(*verdict)
         return self.command_publishers
@@ -322,6 +345,7 @@ class PlantNode(Node):
             self.last_rejection = str(err)
             self.get_logger().error(str(err), throttle_duration_sec=1.0)
             return
+        self.commander.command()
         if self.params.mode == "realtime":
             if not self.commands.accept():
                 if self.commands.two_senders:

@@ -17,6 +17,7 @@ import numpy as np
 from robotctl_ros.params import ParameterError, build, numerically_sound, reject_unknown, spec
 from robotctl_ros.qos import ObserverQos
 from robotctl_ros.registry import Registry
+from robotctl_ros.retune import split_schedule
 
 
 @dataclass(frozen=True)
@@ -57,6 +58,16 @@ class Observer:
         """The packed parameters of ``advance_kernel``."""
         raise NotImplementedError
 
+    #: what the estimate carries from sample to sample (kept when values change while running)
+    state_fields: ClassVar[tuple[str, ...]] = ("x_hat", "_last")
+
+    def adopt(self, new: Observer) -> None:
+        """Estimate on with ``new``'s values (changed while running, :mod:`robotctl_ros.retune`),
+        from the estimate reached: its state fields kept, everything else ``new``'s."""
+        kept = {k: self.__dict__[k] for k in self.state_fields if k in self.__dict__}
+        self.__dict__.update(new.__dict__)
+        self.__dict__.update(kept)
+
 
 OBSERVERS: Registry[Observer] = Registry("observer", "observers", Observer)
 
@@ -66,6 +77,7 @@ def parse_observer_node(flat: Mapping[str, Any], node: str = "observer",
     """Validate an observer node's flat parameters into its settings and a ready observer."""
     used: set[str] = set()
     try:
+        flat = split_schedule(flat, "observer")[0]       # (the node's scheduled changes)
         settings = build(ObserverNodeParams, flat, "", used)
         cls = OBSERVERS.get(settings.kind, "kind")
         params = build(cls.Params, flat, "", used)
