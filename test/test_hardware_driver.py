@@ -151,8 +151,9 @@ def test_example_driver_at_1khz_tracks_as_the_offline_run(tmp_path, scenario, la
     rec = record_from_topics(topics, run_dir / "bag")
     run = load_scenario(path).run
     hw = compute_metrics(rec, run.reach_band, run.window_start_s)
-    offline = compute_metrics(simulate(load_scenario(path), rec.t[-1]), run.reach_band,
-                              run.window_start_s)
+    period = load_scenario(path).plant()[0].period_s   # (the run's length in whole periods)
+    offline = compute_metrics(simulate(load_scenario(path), round(rec.t[-1] / period) * period),
+                              run.reach_band, run.window_start_s)
     print(f"\n{law}: {len(refs)} commands for {len(states)} states ({answered:.1%}) over "
           f"{(last - first) * 1e-9:.2f} s")
     for group, key in (("per_joint", "reach_time_s"), ("window", "max_abs_error"),
