@@ -9,6 +9,7 @@ import numpy as np
 import rclpy
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import WrenchStamped
+from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
@@ -90,3 +91,23 @@ def wrench_msg(t_ns: int, w, frame_id: str) -> WrenchStamped:
     f, tq = msg.wrench.force, msg.wrench.torque
     f.x, f.y, f.z, tq.x, tq.y, tq.z = (float(v) for v in w)
     return msg
+
+
+def plant_rig(params_file, *extra: str):
+    """A lockstep plant node (not started) and a fake controller that records the plant's
+    ``joint_states`` and publishes ``commands/effort``, discovered: (harness, plant, fake node,
+    states received, command publisher)."""
+    from sensor_msgs.msg import JointState
+    from std_msgs.msg import Float64MultiArray
+
+    from robotctl_ros.nodes.plant_node import PlantNode
+    h = RosHarness(["--ros-args", "--params-file", str(params_file),
+                    "-p", "plant_sim:autostart:=false", *extra])
+    plant = h.add(PlantNode(context=h.context))
+    fake = h.add(Node("fake_controller", context=h.context))
+    states: list = []
+    fake.create_subscription(JointState, "joint_states", states.append, 100)
+    pub = fake.create_publisher(Float64MultiArray, "commands/effort", 100)
+    assert h.spin_until(lambda: pub.get_subscription_count() > 0 and
+                        plant.pub_state.get_subscription_count() > 0)
+    return h, plant, fake, states, pub

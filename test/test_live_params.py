@@ -17,10 +17,9 @@ from robotctl_ros.bag.changes import decode
 from robotctl_ros.bag.reader import read_topics
 from robotctl_ros.nodes.controller_node import ControllerNode
 from robotctl_ros.nodes.inprocess import run_lockstep
-from robotctl_ros.nodes.plant_node import PlantNode
 from robotctl_ros.runner import simulate
 from robotctl_ros.scenario import load_scenario, with_values
-from ros_helpers import RosHarness, clock_msg, joint_state_msg
+from ros_helpers import RosHarness, clock_msg, joint_state_msg, plant_rig
 
 NAMES = ("joint1", "joint2", "joint3")
 MS = 1_000_000
@@ -116,18 +115,11 @@ def test_descriptors_show_the_schema_and_only_live_values_are_writable(controlle
 
 
 def test_a_plant_value_set_while_running_is_a_step_in_the_true_plant():
-    h = RosHarness(["--ros-args", "--params-file", str(SMC), "-p", "plant_sim:autostart:=false",
-                    "-p", "plant_sim:duration_s:=0.01"])
+    h, plant, fake, states, pub = plant_rig(SMC, "-p", "plant_sim:duration_s:=0.01")
     try:
-        plant = h.add(PlantNode(context=h.context))
-        fake = h.add(Node("fake_controller", context=h.context))
-        states: list[JointState] = []
-        fake.create_subscription(JointState, "joint_states", states.append, 100)
         changes: list[ParameterEvent] = []
         fake.create_subscription(ParameterEvent, "parameter_changes", changes.append, 10)
-        pub = fake.create_publisher(Float64MultiArray, "commands/effort", 100)
         tune = Tuner(h, fake, "plant_sim")
-        assert h.spin_until(lambda: pub.get_subscription_count() > 0)
         plant.start()
         assert h.spin_until(lambda: len(states) >= 1)
         refused = tune(doubles("plant.model.m", [1.0, 0.0, 1.0]))

@@ -12,7 +12,7 @@ from std_msgs.msg import Float64MultiArray
 from robotctl_ros.nodes.conversions import stamp_ns
 from robotctl_ros.nodes.plant_node import PlantNode
 from robotctl_ros.scenario import load_scenario
-from ros_helpers import NO_OVERLOAD_GUARD, RosHarness
+from ros_helpers import NO_OVERLOAD_GUARD, RosHarness, plant_rig
 
 
 @pytest.fixture
@@ -225,17 +225,10 @@ def test_a_labelled_command_in_another_order_is_refused_naming_both_orders(rig):
 
 def test_the_actuators_saturate_a_huge_command_and_the_plant_keeps_running(scenario_file):
     """One 1e308 command from anyone: applied at the actuators' limit, counted, no stop."""
-    h = RosHarness(["--ros-args", "--params-file", str(scenario_file("scara_rbfnn_fsmc")),
-                    "-p", "plant_sim:autostart:=false", "-p", "plant_sim:duration_s:=0.05",
-                    "-p", "plant_sim:limits.effort:=[80.0, 80.0, 40.0]"])
+    h, plant, _, states, pub = plant_rig(scenario_file("scara_rbfnn_fsmc"),
+                                         "-p", "plant_sim:duration_s:=0.05",
+                                         "-p", "plant_sim:limits.effort:=[80.0, 80.0, 40.0]")
     try:
-        plant = h.add(PlantNode(context=h.context))
-        fake = h.add(Node("fake_controller", context=h.context))
-        states: list[JointState] = []
-        fake.create_subscription(JointState, "joint_states", states.append, 100)
-        pub = fake.create_publisher(Float64MultiArray, "commands/effort", 100)
-        assert h.spin_until(lambda: pub.get_subscription_count() > 0 and
-                            plant.pub_state.get_subscription_count() > 0)
         plant.start()
         assert h.spin_until(lambda: len(states) >= 1)
         send(pub, [1e308, -1e308, 1.0])

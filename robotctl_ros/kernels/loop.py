@@ -71,16 +71,15 @@ elif input_kind == 2:
     qi, dqi = qm, dqe
 else:
     qi, dqi = qm, dqm
-beyond = state_beyond_limits(qi, dqi, pc)
+beyond = state_beyond_limits(qi, dqi, pc) if state_limited else 0
 if k == 0:
     q0[:] = qi
-approach(t, pc, q0, qd, dqd, ddqd)
-st = law_step(t, z, qi, dqi, eff, wr, qd, dqd, ddqd, pl, work_law, zn, u,
-              sig[:sig.size - n_lim_sig])
-n_limited = limit_command(u, uc, pc, period)
+if from_posture:
+    approach(t, pc, q0, qd, dqd, ddqd)
+st = law_step(t, z, qi, dqi, eff, wr, qd, dqd, ddqd, pl, work_law, zn, u, sig_law)
 if n_lim_sig:
-    sig[sig.size - 1] = n_limited
-uc[:] = u
+    sig[sig.size - 1] = limit_command(u, uc, pc, period)
+    uc[:] = u
 if n_outputs:
     plant_outputs(t, x, pp, wp, outv)
 if n_truth:
@@ -134,6 +133,13 @@ PREAMBLE = '''
     nq = noise_q.max() > 0.0
     ndq = noise_dq.max() > 0.0
     ndq_at = n if nq else 0
+    # the safety layer's parts this run has (decided once): soft state limits, a reference
+    # from the first posture, command limits (with their count as the last signal)
+    state_limited = False
+    for i in range(2 * n, 5 * n):
+        if np.isfinite(pc[i]):
+            state_limited = True
+    from_posture = pc[5 * n] > 0.0 or pc[5 * n + 1] != 0.0
     n_lim_sig = int(pc[5 * n + 2])
 '''
 
@@ -145,7 +151,9 @@ def sample(k, pp, pl, pr, po, pc, period_ns, substeps, input_kind, draws, d, noi
            noise_dq, q_step, quantised, limit, state_limit, n_outputs, n_truth, x, xn, z, zn,
            ua, uc, q0, xh, x1_prev, dqe, qs, dqs, qm, dqm, eff, wr, qd, dqd, ddqd, u, sig, outv,
            tq, tdq, work_obs, work_plant, work_law, wp, row, law_status):
-''' + PREAMBLE + "{BODY}" + '''
+''' + PREAMBLE + '''
+    sig_law = sig[:sig.size - n_lim_sig]
+''' + "{BODY}" + '''
     return 0
 '''
 
@@ -164,6 +172,7 @@ def run(x0, pp, z0, pl, pr, po, pc, xh0, period_ns, substeps, n_samples, input_k
     eff, wr = np.empty(n), np.empty(6)
     qd, dqd, ddqd = np.empty(n_ref), np.empty(n_ref), np.empty(n_ref)
     u, sig, outv = np.empty(n), np.empty(n_signals), np.empty(n_outputs)
+    sig_law = sig[:n_signals - n_lim_sig]
     tq, tdq = np.empty(n_truth), np.empty(n_truth)
     xh, x1_prev, dqe = xh0.copy(), np.empty(n), np.zeros(n)
     work_obs = np.zeros((8, 2 * n))
