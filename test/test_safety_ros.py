@@ -87,8 +87,9 @@ def test_a_reactivation_at_1_khz_answers_the_newest_state_at_once(tmp_path):
     activation is two periods old or less on the controller's clock (the median of three; the
     controller reports each on /diagnostics), and commands flow again. Before: from the
     second activation on the states were refused as stale (the plant's wall stamps had
-    fallen behind by every skipped deadline) or answered 40-130 ms late. (10 kHz does not fit a topic loop here: plant_sim's
-    own tick took 116 µs at p50 against the 100 µs period, and its overload guard stops it.)"""
+    fallen behind by every skipped deadline) or answered 40-130 ms late. (10 kHz does not
+    fit a topic loop here: plant_sim's own tick took 116 µs at p50 against the 100 µs period,
+    and its overload guard stops it.)"""
     rate_hz = 1000.0
     params = _params(tmp_path, rate_hz)
     env = dict(os.environ)
