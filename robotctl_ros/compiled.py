@@ -23,7 +23,7 @@ from plant_sim.simulator import (
     period_ns,
 )
 from robotctl_ros.bag import cdr
-from robotctl_ros.bag.contract import bag_topic
+from robotctl_ros.bag.contract import NODE_ONLY_TOPICS, bag_topic
 from robotctl_ros.bag.offline import OfflineBag
 from robotctl_ros.bag.sample import plant_topics
 from robotctl_ros.bag.writer import BagWriter
@@ -259,7 +259,8 @@ class CompiledLoop:
         frames between the samples they belong to."""
         plant, loop, c = self.plant, self.loop, self.columns
         topic = f"commands/{plant.input_kind}"
-        sink = OfflineBag(bag, topic, [t for t in self.scenario.topics() if t != "/diagnostics"],
+        sink = OfflineBag(bag, topic, [t for t in self.scenario.topics()
+                                       if t not in NODE_ONLY_TOPICS],
                           loop.joint_names)
         n = len(rec)
         stamps = np.arange(n, dtype=np.int64) * self.period_ns

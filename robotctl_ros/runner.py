@@ -6,6 +6,7 @@ from collections.abc import Callable
 
 from plant_sim.faults import REALTIME_ONLY
 from plant_sim.simulator import Simulator, check_command, seconds
+from robotctl_ros.bag.contract import NODE_ONLY_TOPICS
 from robotctl_ros.bag.offline import OfflineBag
 from robotctl_ros.bag.writer import BagWriter
 from robotctl_ros.compiled import CompiledLoop, unsupported
@@ -64,8 +65,8 @@ def simulate(scenario: Scenario, duration_s: float | None = None,
     tracked = [truth_names.index(c) for c in loop.reference_names]
     rec = RecordBuilder(loop.reference_names, sim_params.period_s, loop.signal_labels, n,
                         plant.output_labels, observer is not None, plant.joint_names)
-    # (no /diagnostics offline: loop statistics belong to nodes running on a clock)
-    offline_topics = [t for t in scenario.topics() if t != "/diagnostics"]
+    # (no /diagnostics nor /parameter_events offline: they are the running nodes' own)
+    offline_topics = [t for t in scenario.topics() if t not in NODE_ONLY_TOPICS]
     sink = OfflineBag(bag, topic, offline_topics, loop.joint_names) if bag is not None else None
     scene = RobotScene(plant, sim_params.markers, sim.period_ns) if sink is not None else None
     every = max(1, n // 20)

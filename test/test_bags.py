@@ -46,10 +46,11 @@ def values(msg):
 
 def test_ros_and_offline_bags_decode_to_the_same_values_with_rosbags(bags):
     offline, ros = (read_topics(b) for b in bags)
-    assert set(offline) == set(ros) - {"/diagnostics"} == {
+    assert set(offline) == set(ros) - {"/diagnostics", "/parameter_events"} == {
         "/clock", "/joint_states", "/ground_truth/joint_states", "/wrench", "/commands/effort",
         "/reference", "/controller/state", "/robot_markers", "/parameter_changes"}
-    # (loop statistics: only over ROS)
+    # (loop statistics and rclpy's parameter events: only over ROS; nothing was set here, and
+    # the nodes' declarations came before the recorder matched)
     for topic in offline:
         # 30 frames/s of sample time: every 33rd of the 500 samples; no value changed
         assert len(offline[topic]) == len(ros[topic]) == (
@@ -79,8 +80,9 @@ def plain(msg):
 def test_mcap_ros2_support_decodes_the_same(bags):
     offline, ros = (mcap_messages(b) for b in bags)
     via_rosbags = read_topics(bags[0])
-    assert set(offline) == set(ros) - {"/diagnostics"} == {t for t, m in via_rosbags.items()
-                                                            if m}
+    assert set(offline) == set(ros) - {"/diagnostics", "/parameter_events"} == {
+        t for t, m in via_rosbags.items()
+        if m}
     for topic in offline:
         assert [plain(m) for m in offline[topic]] == [plain(m) for m in ros[topic]], topic
     js = offline["/joint_states"][7]
@@ -103,7 +105,8 @@ def test_metadata_counts_match_the_file(bags, which):
     assert {t: c for t, c in listed.items() if c} == counted
     assert listed["/parameter_changes"] == 0          # (recorded, and nothing changed)
     assert meta["message_count"] == sum(counted.values())
-    assert sum(c for t, c in counted.items() if t != "/diagnostics") == 3500 + 16  # + markers
+    assert sum(c for t, c in counted.items()
+               if t not in ("/diagnostics", "/parameter_events")) == 3500 + 16   # + markers
     assert meta["storage_identifier"] == "mcap" and meta["version"] == 8
     for t in meta["topics_with_message_count"]:
         assert t["topic_metadata"]["offered_qos_profiles"]  # stored for replay

@@ -66,18 +66,20 @@ def controller_rig():
                              lambda m: commands.append(list(m.data)), 100)
     changes: list[ParameterEvent] = []
     fake.create_subscription(ParameterEvent, "parameter_changes", changes.append, 10)
+    announced: list[ParameterEvent] = []      # rclpy's own, what a recorder records as well
+    fake.create_subscription(ParameterEvent, "/parameter_events", announced.append, 100)
     pub = fake.create_publisher(JointState, "joint_states", 100)
     clock = fake.create_publisher(type(clock_msg(0)), "/clock", 10)
     assert h.spin_until(lambda: pub.get_subscription_count() > 0 and
                         ctrl.pub_command.get_subscription_count() > 0)
-    yield h, ctrl, Tuner(h, fake, "controller"), pub, clock, commands, changes
+    yield h, ctrl, Tuner(h, fake, "controller"), pub, clock, commands, changes, announced
     h.close()
 
 
 def test_a_gain_set_while_running_changes_the_command_from_the_next_sample(controller_rig):
     """The sign-SMC's |u| = K: 60/40/100 before, 30/20/50 from the first sample after the set;
     a bad value is refused with the reason and changes nothing; a structural one is read-only."""
-    h, ctrl, tune, pub, clock, commands, changes = controller_rig
+    h, ctrl, tune, pub, clock, commands, changes, announced = controller_rig
 
     def sample(k: int) -> list[float]:
         clock.publish(clock_msg(k * MS))
@@ -100,6 +102,8 @@ def test_a_gain_set_while_running_changes_the_command_from_the_next_sample(contr
     fixed = tune(double("period_s", 0.002))
     assert not fixed.successful and "read-only" in fixed.reason
     assert ctrl.live.accepted == 1 and ctrl.live.refused == 2
+    sets = [p.name for e in announced if e.node == "/controller" for p in e.changed_parameters]
+    assert sets == ["law.k"]                  # the accepted set only, on /parameter_events
 
 
 def test_descriptors_show_the_schema_and_only_live_values_are_writable(controller_rig):

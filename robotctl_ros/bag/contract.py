@@ -28,9 +28,14 @@ CONTRACT_TOPICS: dict[str, str] = {
     "observer/joint_states": "sensor_msgs/msg/JointState",
     "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
     "robot_markers": "visualization_msgs/msg/MarkerArray",
-    # values changed while running, stamped with the sample they took effect at
+    # values changed while running, stamped with the sample they took effect at; and rclpy's
+    # own announcements of every declaration and accepted set (no sample index)
     "parameter_changes": "rcl_interfaces/msg/ParameterEvent",
+    "/parameter_events": "rcl_interfaces/msg/ParameterEvent",
 }
+
+#: topics only running nodes publish: an offline run writes neither
+NODE_ONLY_TOPICS = ("/diagnostics", "/parameter_events")
 
 #: topics a controller node's ``joint_states`` subscription may be remapped to: the measured
 #: state, the simulator's full true state, or the observer's estimate
