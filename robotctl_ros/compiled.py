@@ -9,7 +9,7 @@ compiled run equals the per-sample run bit for bit (``test_compiled.py``).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import make_dataclass
 
 import numpy as np
 
@@ -29,7 +29,14 @@ from robotctl_ros.bag.sample import plant_topics
 from robotctl_ros.bag.writer import BagWriter
 from robotctl_ros.control.base import ControlLawError, Measured
 from robotctl_ros.control.limits import LimitExceeded, beyond_message
-from robotctl_ros.kernels.loop import COLUMNS
+from robotctl_ros.kernels.loop import (
+    COLUMNS,
+    JOINT_ROWS,
+    PACKED,
+    RUN_INPUTS,
+    SAMPLE_INPUTS,
+    LoopStatus,
+)
 from robotctl_ros.record import RunRecord
 from robotctl_ros.reference import Desired
 from robotctl_ros.scenario import Scenario
@@ -67,24 +74,9 @@ def unsupported(scenario: Scenario) -> str | None:
     return None
 
 
-@dataclass
-class Packed:
-    """One run's packed inputs of the compiled loop."""
-
-    x0: np.ndarray
-    pp: np.ndarray
-    z0: np.ndarray
-    pl: np.ndarray
-    pr: np.ndarray
-    po: np.ndarray
-    pc: np.ndarray
-    xh0: np.ndarray
-    draws: np.ndarray
-    noise_q: np.ndarray
-    noise_dq: np.ndarray
-    q_step: np.ndarray
-    quantised: np.ndarray
-    limit: np.ndarray
+#: one run's packed inputs of the compiled loop: the per-run inputs of ``run``, by name
+#: (:data:`~robotctl_ros.kernels.loop.RUN_INPUTS` declares them, with what each holds)
+Packed = make_dataclass("Packed", [(name, np.ndarray) for name in PACKED])
 
 
 def pack(scenario: Scenario, n_samples: int) -> Packed:
@@ -95,14 +87,15 @@ def pack(scenario: Scenario, n_samples: int) -> Packed:
     faults = FaultInjector(sim.faults, plant.n, False)
     noise_dq = faults.noise_dq if plant.velocity_sensors else np.zeros(plant.n)
     cols = plant.n * (bool(faults.noise_q.any()) + bool(noise_dq.any()))
-    return Packed(plant.initial_state().astype(float), plant.pack(),
-                  np.asarray(loop.law.initial_state(), float).ravel(), loop.law.pack(),
-                  loop.reference.pack(),
-                  observer.pack() if observer is not None else np.zeros(0), loop.pc,
-                  observer.x_hat.copy() if observer is not None else np.zeros(2 * plant.n),
-                  faults.rng.standard_normal((n_samples, cols)), faults.noise_q, noise_dq,
-                  np.where(faults.resolution > 0, faults.resolution, 1.0),
-                  (faults.resolution > 0).astype(float), actuator_limit(sim, faults))
+    return Packed(
+        x0=plant.initial_state().astype(float), plant_p=plant.pack(),
+        z0=np.asarray(loop.law.initial_state(), float).ravel(), law_p=loop.law.pack(),
+        ref_p=loop.reference.pack(),
+        obs_p=observer.pack() if observer is not None else np.zeros(0), safety_p=loop.pc,
+        x_hat0=observer.x_hat.copy() if observer is not None else np.zeros(2 * plant.n),
+        draws=faults.rng.standard_normal((n_samples, cols)), noise_q=faults.noise_q,
+        noise_dq=noise_dq, q_step=np.where(faults.resolution > 0, faults.resolution, 1.0),
+        quantised=(faults.resolution > 0).astype(float), limit=actuator_limit(sim, faults))
 
 
 class CompiledLoop:
@@ -152,12 +145,17 @@ class CompiledLoop:
         """A run's packed inputs: of this scenario, or of a variant of it (same structure)."""
         return pack(scenario or self.scenario, n_samples)
 
-    def _args(self, n_samples: int) -> tuple:
-        return (self.period_ns, self.sim_params.substeps, n_samples, self.input_kind,
-                self.n_ref)
-
-    def _rest(self) -> tuple:
-        return (STATE_LIMIT, self.n_signals, self.n_outputs, self.n_truth)
+    def _inputs(self, n_samples: int, packed: dict[str, np.ndarray], rec: np.ndarray,
+                law_status: np.ndarray) -> list:
+        """``run``'s arguments in :data:`~robotctl_ros.kernels.loop.RUN_INPUTS` order: the
+        packed inputs (one run's, or a batch's stacked), the loop's constants, the outputs."""
+        values = {**packed, "period_ns": self.period_ns,
+                  "substeps": self.sim_params.substeps, "n_samples": n_samples,
+                  "input_kind": self.input_kind, "n_ref": self.n_ref,
+                  "state_limit": STATE_LIMIT, "n_signals": self.n_signals,
+                  "n_outputs": self.n_outputs, "n_truth": self.n_truth, "rec": rec,
+                  "law_status": law_status}
+        return [values[a.name] for a in RUN_INPUTS]
 
     def run_rows(self, n_samples: int, packed: Packed | None = None
                  ) -> tuple[np.ndarray, int, int]:
@@ -166,10 +164,8 @@ class CompiledLoop:
         p = packed or self.pack(n_samples)
         rec = np.zeros((n_samples, self.width))
         self._law_status = np.zeros(1, np.int64)
-        done, status = self.module.run(p.x0, p.pp, p.z0, p.pl, p.pr, p.po, p.pc, p.xh0,
-                                       *self._args(n_samples), p.draws, p.noise_q, p.noise_dq,
-                                       p.q_step, p.quantised, p.limit, *self._rest(), rec,
-                                       self._law_status)
+        done, status = self.module.run(*self._inputs(n_samples, vars(p), rec,
+                                                     self._law_status))
         return rec, int(done), int(status)
 
     def run_batch(self, n_samples: int, runs: Sequence[Packed], threads: bool = True
@@ -177,42 +173,39 @@ class CompiledLoop:
         """R runs in one compiled call: (records (R, n_samples, width), samples done (R,),
         status (R,)); a run that failed stops at its ``done`` with its status. ``threads``:
         on numba's threads (all cores), else one after the other with the GIL released."""
-        s = {f: np.ascontiguousarray(np.stack([getattr(p, f) for p in runs]))
-             for f in Packed.__dataclass_fields__}
+        s = {f: np.ascontiguousarray(np.stack([getattr(p, f) for p in runs])) for f in PACKED}
         rec = np.zeros((len(runs), n_samples, self.width))
         done = np.zeros(len(runs), np.int64)
         status = np.zeros(len(runs), np.int64)
         self._batch_law_status = np.zeros((len(runs), 1), np.int64)
         run = self.module.run_batch if threads else self.module.run_serial
-        run(s["x0"], s["pp"], s["z0"], s["pl"], s["pr"], s["po"], s["pc"], s["xh0"],
-            *self._args(n_samples), s["draws"], s["noise_q"], s["noise_dq"], s["q_step"],
-            s["quantised"], s["limit"], *self._rest(), rec, self._batch_law_status, done,
-            status)
+        run(*self._inputs(n_samples, s, rec, self._batch_law_status), done, status)
         return rec, done, status
 
     def error(self, rec: np.ndarray, done: int, status: int,
               law_status: int = 1) -> Exception | None:
         """The exception the per-sample runner raises for this outcome, or None."""
         c = self.columns
-        if status == 1:
+        status = LoopStatus(status)
+        if status is LoopStatus.NON_FINITE_COMMAND:
             try:       # the plant node's check and message, on the offending command
                 check_command(rec[done, c["u"]], self.plant.joint_names,
                               f"commands/{self.plant.input_kind}", self.plant.actuated)
             except CommandError as err:
                 return err
-        if status == 2:
+        if status is LoopStatus.DIVERGED:
             u = rec[done, c["u"]]
             return PlantDiverged(
                 f"plant '{self.plant.kind}': the state left the finite range (|x| > "
                 f"{STATE_LIMIT:g} or not a number) integrating from t = "
                 f"{done * self.period_ns * 1e-9:.6f} s with the command {u.tolist()}; the run "
                 f"stops (a command or gain too large, or a step too coarse: substeps)")
-        if status == 4:
+        if status is LoopStatus.BEYOND_LIMITS:
             row = rec[done]
             q, dq = self._law_input(row)
             return LimitExceeded(beyond_message(law_status, q, dq, self.loop.pc,
                                                 self.loop.joint_names))
-        if status == 3:
+        if status is LoopStatus.LAW_REFUSED:
             row = rec[done]
             q, dq = self._law_input(row)
             return ControlLawError(self.loop.law.failure(
@@ -303,9 +296,10 @@ class CompiledLoop:
 
 class Stepper:
     """The compiled loop one sample at a time (the in-process control loop on the simulated
-    arm): the ``sample`` function ``run`` calls per k, its state and buffers kept here between
-    calls, so sample k equals row k of :meth:`CompiledLoop.run_rows` bit for bit. Sensor noise
-    is drawn in blocks of :data:`DRAW_BLOCK` samples from the generator the run would use."""
+    arm): the ``sample`` function ``run`` calls per k, its state and scratch kept here between
+    calls (:data:`~robotctl_ros.kernels.loop.SAMPLE_INPUTS`), so sample k equals row k of
+    :meth:`CompiledLoop.run_rows` bit for bit. Sensor noise is drawn in blocks of
+    :data:`DRAW_BLOCK` samples from the generator the run would use."""
 
     DRAW_BLOCK = 65536
 
@@ -320,35 +314,49 @@ class Stepper:
         self.row = np.zeros(loop.width)
         self._k = 0
         self.law_status = np.zeros(1, np.int64)
-        self._const = (p.pp, p.pl, p.pr, p.po, p.pc, loop.period_ns, loop.sim_params.substeps,
-                       loop.input_kind)
-        self._faults = (p.noise_q, p.noise_dq, p.q_step, p.quantised, p.limit, STATE_LIMIT,
-                        loop.n_outputs, loop.n_truth)
         e = np.empty
-        self._state = (p.x0.copy(), e(nx), p.z0.copy(), e(p.z0.size), np.zeros(n),
-                       np.zeros(n), e(n), p.xh0.copy(), e(n), np.zeros(n), e(n), e(n), e(n),
-                       e(n), e(n), e(6),
-                       e(loop.n_ref), e(loop.n_ref), e(loop.n_ref), e(n), e(loop.n_signals),
-                       e(loop.n_outputs), e(loop.n_truth), e(loop.n_truth),
-                       np.zeros((8, 2 * n)), np.zeros((5, nx)),
-                       np.zeros(loop.loop.law.work_size), np.zeros(plant.work_size),
-                       self.row, self.law_status)
+        #: every argument of ``sample`` but k, the draws and their row, by name
+        self._inputs = {
+            **{f: getattr(p, f) for f in ("plant_p", "law_p", "ref_p", "obs_p", "safety_p",
+                                          "noise_q", "noise_dq", "q_step", "quantised",
+                                          "limit")},
+            "period_ns": loop.period_ns, "substeps": loop.sim_params.substeps,
+            "input_kind": loop.input_kind, "state_limit": STATE_LIMIT,
+            "n_outputs": loop.n_outputs, "n_truth": loop.n_truth,
+            "x": p.x0.copy(), "x_next": e(nx), "z": p.z0.copy(), "z_next": e(p.z0.size),
+            "x_hat": p.x_hat0.copy(), "joint_buf": np.zeros((len(JOINT_ROWS), n)),
+            "wrench": e(6), "ref_buf": e((3, loop.n_ref)), "signals": e(loop.n_signals),
+            "outputs": e(loop.n_outputs), "truth_buf": e((2, loop.n_truth)),
+            "obs_work": np.zeros((8, 2 * n)), "rk4_work": np.zeros((5, nx)),
+            "law_work": np.zeros(loop.loop.law.work_size),
+            "plant_work": np.zeros(plant.work_size), "row": self.row,
+            "law_status": self.law_status}
+        self._bind()
+
+    def _bind(self) -> None:
+        """``sample``'s arguments in order, around k (first) and the draws and their row."""
+        at = SAMPLE_INPUTS.index("draws")
+        self._consts = [self._inputs[name] for name in SAMPLE_INPUTS[1:at]]
+        self._args = [self._inputs[name] for name in SAMPLE_INPUTS[at + 2:]]
 
     def adopt(self, p: Packed) -> None:
         """Values changed while running (:mod:`robotctl_ros.retune`): the plant's, the law's,
         the reference's, the observer's and the limits' packed parameters from the next
-        sample on; the states and buffers carry over."""
-        self._const = (p.pp, p.pl, p.pr, p.po, p.pc) + self._const[5:]
+        sample on; the states and scratch carry over."""
+        self._inputs.update({f: getattr(p, f) for f in ("plant_p", "law_p", "ref_p", "obs_p",
+                                                         "safety_p")})
+        self._bind()
 
     def step(self, k: int) -> int:
-        """Sample k into :attr:`row`; its status (0: done, x at k + 1; else see
-        :meth:`CompiledLoop.error`). Samples must come in order 0, 1, 2, ..."""
+        """Sample k into :attr:`row`; its :class:`~robotctl_ros.kernels.loop.LoopStatus` (OK:
+        done, x at k + 1; else see :meth:`CompiledLoop.error`). Samples must come in order
+        0, 1, 2, ..."""
         self._k = k
         if self._cols and k - self._base >= len(self._draws):
             self._base = k
             self._draws = self._rng.standard_normal((self.DRAW_BLOCK, self._cols))
-        return self.loop.module.sample(k, *self._const, self._draws, k - self._base,
-                                       *self._faults, *self._state)
+        return self.loop.module.sample(k, *self._consts, self._draws, k - self._base,
+                                       *self._args)
 
     def error(self, status: int) -> Exception | None:
         """The exception of a failed :meth:`step`, as the offline run raises it."""
