@@ -115,7 +115,7 @@ def test_discovery_races_lose_no_command_and_duplicate_none(scenario_file):
         state0 = joint_state_msg(0, NAMES, [0.1, 0.2, 0.3], [0.0, 0.0, 0.0])
         pub.publish(state0)
         h.spin_for(0.2)
-        assert ctrl._last_ns == -1  # nobody listens: not answered, law not stepped
+        assert ctrl.answering.last_ns == -1  # nobody listens: not answered, law not stepped
         first: list[list[float]] = []
         fake.create_subscription(Float64MultiArray, "commands/effort",
                                  lambda m: first.append(list(m.data)), 100)

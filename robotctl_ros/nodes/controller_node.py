@@ -48,6 +48,14 @@ from robotctl_ros.bag import cdr
 from robotctl_ros.control.base import ControlLawError
 from robotctl_ros.control.limits import LimitExceeded
 from robotctl_ros.control.loop import ControlLoop, parse_controller_node
+from robotctl_ros.control.protocol import (
+    Answering,
+    Decimation,
+    PeriodCheck,
+    TimeOrigin,
+    Verdict,
+    WrenchPairing,
+)
 from robotctl_ros.nodes.conversions import StateError, stamp_ns
 from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns, set_up_realtime
 from robotctl_ros.nodes.intake import Intake, IntakeNode, newest
@@ -82,12 +90,12 @@ class ControllerNode(IntakeNode):
         self.joint_names = self.loop.joint_names
         self.signal_labels = list(self.loop.signal_labels)
         self.intake = Intake(self, self.joint_names, self.loop.params.state_timeout_s)
-        self.time_origin_ns: int | None = None   # stamp of the first sample answered since
-        self._last_ns = -1                        # activation: the laws' t = 0
-        self._period_ns = round(self.loop.params.period_s * 1e9)
-        self._answered = 0       # samples answered since activation (telemetry decimation)
-        self._telemetry_every = self.loop.params.telemetry_every
-        self.period_mismatches = 0
+        # the protocol's pure parts (robotctl_ros.control.protocol)
+        self.origin = TimeOrigin()
+        self.answering = Answering()
+        self.wrench = WrenchPairing()
+        self.period = PeriodCheck(round(self.loop.params.period_s * 1e9))
+        self.telemetry = Decimation(self.loop.params.telemetry_every)
         #: states dropped unanswered because a newer one was already queued behind them
         self.superseded = 0
         self.activations = 0
@@ -96,14 +104,11 @@ class ControllerNode(IntakeNode):
         #: the age [ns] on the node clock of the first state answered since the last
         #: activation (None: none answered yet): how far behind a reactivation starts
         self.first_answer_age_ns: int | None = None
-        self._matched_at_answer = 0
         self._out = cdr.Templates()      # the messages, serialized from templates
         self._command = b""              # the last command published (serialized)
         #: the last command published [N·m / N or V], in joint_names order
         self.last_command = np.zeros(0)
         self._label = cdr.joint_label(self.joint_names)   # the command's layout label
-        self._wrench: tuple[int, np.ndarray] | None = None
-        self._waiting: JointState | None = None   # a state whose wrench has not arrived
         self._input_subs: list = []
         self.pub_command = self.pub_reference = self.pub_signals = None
         self.diagnostics = LoopDiagnostics(self, "control", self.loop.params.period_s,
@@ -139,7 +144,7 @@ class ControllerNode(IntakeNode):
     def configure(self) -> None:
         if self.loop is None:       # configured again after a cleanup: a fresh loop
             self.loop = self._parse()
-            self._telemetry_every = self.loop.params.telemetry_every
+            self.telemetry = Decimation(self.loop.params.telemetry_every)
         law, qos = self.loop.law, self.loop.params.qos
         self.pub_command = self.advertise(Float64MultiArray, f"commands/{law.output}",
                                           qos.command, "qos.command.reliability")
@@ -157,10 +162,19 @@ class ControllerNode(IntakeNode):
         self.loop.reset()
         self.activations += 1
         self.first_answer_age_ns = None
-        self.time_origin_ns = None
-        self._last_ns = -1
-        self._answered = 0
-        self._wrench = self._waiting = None
+        self.origin = TimeOrigin()
+        self.answering = Answering()
+        self.telemetry.answered = 0
+        self.wrench.reset()
+
+    @property
+    def time_origin_ns(self) -> int | None:
+        """The stamp of the first sample answered since activation: the laws' t = 0."""
+        return self.origin.origin_ns
+
+    @property
+    def period_mismatches(self) -> int:
+        return self.period.mismatches
 
     def deactivate(self) -> None:
         u = self.loop.law.safe_command()
@@ -191,33 +205,20 @@ class ControllerNode(IntakeNode):
         out["limit_stop"] = self.limit_stop or "none"
         out["first_answer_age_us"] = ("none" if self.first_answer_age_ns is None else
                                       f"{self.first_answer_age_ns * 1e-3:.1f}")
-        out["telemetry_every"] = str(self._telemetry_every)
+        out["telemetry_every"] = str(self.telemetry.every)
         return out
-
-    def _answer_again(self) -> None:
-        """A re-send of the sample answered last. Reliable delivery reached every subscriber
-        matched when the command was published; if more are matched now, one of them (the
-        plant, after a discovery race) missed it: publish the same command again, the law is
-        not stepped twice. If none was added, the plant has it, and re-publishing would make
-        it pair a duplicate with its next sample."""
-        matched = self.pub_command.get_subscription_count()
-        if matched > self._matched_at_answer:
-            self._matched_at_answer = matched
-            self.pub_command.publish(self._command)
 
     def _on_wrench(self, msg: WrenchStamped) -> None:
         f, tq = msg.wrench.force, msg.wrench.torque
-        self._wrench = (stamp_ns(msg.header.stamp),
-                        np.array([f.x, f.y, f.z, tq.x, tq.y, tq.z]))
-        waiting = self._waiting
-        if waiting is not None and stamp_ns(waiting.header.stamp) == self._wrench[0]:
-            self._waiting = None
+        waiting = self.wrench.wrench(stamp_ns(msg.header.stamp),
+                                     np.array([f.x, f.y, f.z, tq.x, tq.y, tq.z]))
+        if waiting is not None:
             self._on_state(waiting)
 
     def _inputs(self, msg: JointState, t_ns: int):
-        """(effort, wrench) for the law, as it needs them, or None: the wrench must carry the
-        same stamp as the state. Published first, it may still arrive second (two topics have
-        no common order): the state then waits for it, until the next state (refused then)."""
+        """(effort, wrench) for the law, as it needs them, or None: the effort of the state,
+        the wrench of the state's stamp (:class:`~robotctl_ros.control.protocol.WrenchPairing`:
+        the state waits for it)."""
         law = self.loop.law
         effort = wrench = None
         try:
@@ -227,35 +228,12 @@ class ControllerNode(IntakeNode):
             self.intake.refuse(f"{err}; no command sent")
             return None
         if "wrench" in law.reads:
-            if self._wrench is None or self._wrench[0] != t_ns:
-                if self._waiting is not None:
-                    self._refuse_waiting()
-                if self._wrench is not None and self._wrench[0] > t_ns:
-                    self.intake.refuse(f"wrench: no sample stamped {t_ns * 1e-9:.6f} s (the "
-                                       f"latest is later: {self._wrench[0] * 1e-9:.6f} s); "
-                                       f"no command sent")
-                else:
-                    self._waiting = msg    # answered when its wrench arrives
-                return None
-            self._waiting = None
-            wrench = self._wrench[1]
-            if not np.isfinite(wrench).all():
-                self.intake.refuse(f"wrench: non-finite {wrench.tolist()}; no command sent")
+            wrench, refusals = self.wrench.for_state(t_ns, msg)
+            for problem in refusals:
+                self.intake.refuse(problem)
+            if wrench is None:
                 return None
         return effort, wrench
-
-    def _check_period(self, t_ns: int) -> None:
-        """States should come every period_s (the law is discretised with it): a gap off by
-        more than half a period is counted and said (a dropped sample, or another rate)."""
-        if self._last_ns >= 0:
-            gap = t_ns - self._last_ns
-            if abs(gap - self._period_ns) * 2 > self._period_ns:
-                self.period_mismatches += 1
-                self.get_logger().warning(
-                    f"joint_states: {gap * 1e-9:.6f} s since the last state answered, "
-                    f"period_s is {self._period_ns * 1e-9:g} s ({self.period_mismatches} such "
-                    f"gaps): samples lost, or the driver runs at another rate",
-                    throttle_duration_sec=1.0)
 
     def _stop_at_limit(self, why: str) -> None:
         """A measured state beyond a soft limit: the safe command once (the deactivation's),
@@ -264,12 +242,6 @@ class ControllerNode(IntakeNode):
         self.get_logger().error(f"{why}: stopping (safe command, then inactive; activate "
                                 f"again once the arm is back within its limits)")
         self.trigger_deactivate()
-
-    def _refuse_waiting(self) -> None:
-        t = stamp_ns(self._waiting.header.stamp)
-        self._waiting = None
-        self.intake.refuse(f"wrench: no sample stamped {t * 1e-9:.6f} s arrived before the "
-                           f"next state; no command sent for it")
 
     def _on_state(self, msg: JointState) -> None:
         if not self.active:
@@ -281,13 +253,14 @@ class ControllerNode(IntakeNode):
         if state is None:
             return
         t_ns, q, dq = state
-        if t_ns <= self._last_ns:
-            if t_ns == self._last_ns:
-                self._answer_again()
-            return  # out of order, or answered already
+        matched = self.pub_command.get_subscription_count()
+        verdict = self.answering.verdict(t_ns, matched)
+        if verdict is Verdict.REPUBLISH:       # a re-send a new subscriber may have missed
+            self.pub_command.publish(self._command)
+        if verdict is not Verdict.ANSWER:
+            return
         if not self.intake.fresh(t_ns, "no command sent"):
             return
-        matched = self.pub_command.get_subscription_count()
         if matched == 0:
             # nobody would receive the command: leave the sample unanswered (and the law
             # unstepped) until a re-send of it finds the plant listening
@@ -300,8 +273,7 @@ class ControllerNode(IntakeNode):
         inputs = self._inputs(msg, t_ns)
         if inputs is None:
             return
-        origin = t_ns if self.time_origin_ns is None else self.time_origin_ns
-        t = seconds(t_ns - origin)
+        t = self.origin.t(t_ns)
         for values, new in self.live.due(round(t / self.loop.params.period_s)):
             self.loop.adopt(new)       # at this sample boundary, before the law steps
             self.live.took_effect(t_ns, values)
@@ -318,22 +290,24 @@ class ControllerNode(IntakeNode):
             self.intake.refuse(f"law '{self.loop.law.kind}' produced a non-finite command "
                                f"{out.u.tolist()} at t = {t:.6f} s; not sent")
             return
-        self._check_period(t_ns)
-        if self.time_origin_ns is None:
+        gap = self.period.gap(self.answering.last_ns, t_ns)
+        if gap is not None:
+            self.get_logger().warning(
+                f"joint_states: {gap * 1e-9:.6f} s since the last state answered, period_s "
+                f"is {self.period.period_ns * 1e-9:g} s ({self.period.mismatches} such gaps): "
+                f"samples lost, or the driver runs at another rate", throttle_duration_sec=1.0)
+        if self.origin.set(t_ns):
             self.first_answer_age_ns = self.get_clock().now().nanoseconds - t_ns
-            self.time_origin_ns = origin
-            self.get_logger().info(f"time origin: the laws' t = 0 is the stamp {origin} ns "
-                                   f"({seconds(origin):.6f} s) of the first sample answered")
-        self._last_ns = t_ns
-        self._matched_at_answer = matched
+            self.get_logger().info(f"time origin: the laws' t = 0 is the stamp {t_ns} ns "
+                                   f"({seconds(t_ns):.6f} s) of the first sample answered")
+        self.answering.answered(t_ns, matched)
         box = self._out
         self.last_command = out.u
         self._command = box.command(out.u, self._label)
         self.pub_command.publish(self._command)
-        if self._answered % self._telemetry_every == 0:
+        if self.telemetry.due():
             self.pub_reference.publish(box.joint_state(
                 "reference", self.loop.reference_names, t_ns, out.desired.q, out.desired.dq))
             self.pub_signals.publish(box.joint_state("signals", self.signal_labels, t_ns,
                                                      out.signals))
-        self._answered += 1
         self.diagnostics.stats.sample(start, now_ns())
