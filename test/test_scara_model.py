@@ -7,7 +7,7 @@ import pytest
 from conftest import CONFIG
 from parallel import simulate_all
 from plant_sim.integrators import rk4_zoh
-from robotctl_ros.kernels.rigid import SCARA_MODEL_SIZE, rigid_input
+from robotctl_ros.kernels.rigid import SCARA_PLANT, rigid_input
 from robotctl_ros.scenario import load_scenario, with_overrides
 
 SCENARIO = load_scenario(CONFIG / "scara_rbfnn_fsmc.yaml")
@@ -24,7 +24,7 @@ def test_unit_vector_of_models_file():
     np.testing.assert_allclose(MODEL.gravity(q), [0, 0, 9.8])
     # the plant's input τ = u - f(q̇, t) - τ_d(t) at u = 0: friction f and disturbance τ_d
     tau = np.empty(3)
-    rigid_input(0.1, np.concatenate([q, dq]), np.zeros(3), PLANT.pack(), SCARA_MODEL_SIZE, 3,
+    rigid_input(0.1, np.concatenate([q, dq]), np.zeros(3), PLANT.pack(), SCARA_PLANT.offsets, 3,
                 tau, 0)
     np.testing.assert_allclose(-tau, np.array([13.086561, 7.086561, -2.913439]) + 0.993347,
                                atol=1e-6)

@@ -8,6 +8,7 @@ import numpy as np
 from plant_sim.integrators import rk4_zoh
 from robotctl_ros.kernels import as_f64
 from robotctl_ros.kernels.integrate import work_array
+from robotctl_ros.kernels.layout import ParamLayout
 from robotctl_ros.params import ParameterError
 from robotctl_ros.registry import Registry
 
@@ -70,6 +71,8 @@ class Plant:
     truth_labels: ClassVar[tuple[str, ...]] = ()
     #: entries of the scratch array ``w`` the plant's kernels write their intermediates to
     work_size: ClassVar[int] = 0
+    #: the fields of the kernels' packed parameters (:meth:`pack`), declared beside the kernels
+    param_layout: ClassVar[ParamLayout | None] = None
     #: whether joint_states carries velocities
     velocity_sensors: bool = True
 
@@ -77,8 +80,9 @@ class Plant:
         raise NotImplementedError
 
     def pack(self) -> np.ndarray:
-        """The packed parameters ``p`` of ``derivative_kernel``."""
-        raise NotImplementedError
+        """The packed parameters ``p`` of ``derivative_kernel`` (laid out by ``param_layout``;
+        packed once, in ``__init__``)."""
+        return self._packed
 
     def derivative(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """ẋ = f(t, x, u) (the kernel's, where the plant has one)."""

@@ -47,6 +47,7 @@ class FlexibleLinkPlant(Plant):
     Params = FlexibleLinkPlantParams
     output_labels = ("tip_deflection", "tip_deflection_rate", "tip_x", "tip_y")
     derivative_kernel = staticmethod(kernels.derivative)
+    param_layout = kernels.FLEXIBLE_LINK_PLANT
     sensors_kernel = staticmethod(joint_sensors)
     outputs_kernel = staticmethod(kernels.outputs)
 
@@ -57,12 +58,8 @@ class FlexibleLinkPlant(Plant):
                     f"hub + {params.model.modes} modes")
         self.actuated = (True,) + (False,) * params.model.modes
         self.velocity_sensors = params.velocity_sensors
-        self._packed = np.concatenate([self.model.pack(), [params.model.L],
-                                       self.model.phi_tip])
-
-    def pack(self) -> np.ndarray:
-        """[model, L, φ(L)] (:mod:`robotctl_ros.kernels.flexible`)."""
-        return self._packed
+        self._packed = self.param_layout.pack(model=self.model.pack(), L=params.model.L,
+                                              phi_L=self.model.phi_tip)
 
     def check_step(self, step_s: float, key: str) -> None:
         check_modes_resolved(self.model, step_s, 1, key)

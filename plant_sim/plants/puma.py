@@ -55,6 +55,7 @@ class PumaPmdcPlant(Plant):
     #: (what a task-space reference is compared with)
     truth_labels = TASK_COORDINATES
     derivative_kernel = staticmethod(kernels.pmdc_derivative)
+    param_layout = kernels.PUMA_PLANT
     sensors_kernel = staticmethod(kernels.pmdc_sensors)
     outputs_kernel = staticmethod(kernels.pmdc_outputs)
     truth_kernel = staticmethod(kernels.pmdc_truth)
@@ -70,14 +71,10 @@ class PumaPmdcPlant(Plant):
             raise ParameterError("plant.q0", f"puts the end effector at x = {p0[0]:.4f} m, "
                                  f"inside the wall (x_e = {wall.x_e} m): start in free space")
         d = self.drives
-        self._packed = np.concatenate([self.model.pack(), d.R, d.L, d.emf_per_rate,
-                                       d.torque_per_amp, d.viscous, d.armature,
-                                       [params.motors.v_max, wall.x_e, wall.k_e]])
-
-    def pack(self) -> np.ndarray:
-        """[model, R, L, K_b r⁻¹, K_m r⁻¹, B_m r⁻², J_m r⁻², v_max, x_e, k_e]
-        (:mod:`robotctl_ros.kernels.puma`)."""
-        return self._packed
+        self._packed = self.param_layout.pack(
+            model=self.model.pack(), R=d.R, L=d.L, emf=d.emf_per_rate,
+            torque_per_amp=d.torque_per_amp, viscous=d.viscous, armature=d.armature,
+            v_max=params.motors.v_max, x_e=wall.x_e, k_e=wall.k_e)
 
     def contact(self, q: np.ndarray) -> tuple[float, np.ndarray]:
         """(f_e [N], the joint torques J_vᵀ [f_e, 0, 0] it causes [N·m])."""

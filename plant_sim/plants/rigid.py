@@ -16,7 +16,13 @@ from typing import ClassVar
 import numpy as np
 
 from plant_sim.plants.base import Plant, Skeleton
-from robotctl_ros.kernels.rigid import joint_sensors, planar3_derivative, scara_derivative
+from robotctl_ros.kernels.rigid import (
+    PLANAR3_PLANT,
+    SCARA_PLANT,
+    joint_sensors,
+    planar3_derivative,
+    scara_derivative,
+)
 from robotctl_ros.models.planar3 import Planar3Model, Planar3Params
 from robotctl_ros.models.scara import ScaraModel, ScaraModelParams
 from robotctl_ros.params import REQUIRED, ParameterError, spec
@@ -65,12 +71,9 @@ class RigidArmPlant(Plant):
         self._fv, self._fc = np.array(fr.viscous), np.array(fr.coulomb)
         self._ft, self._wf = np.array(fr.time_amplitude), fr.time_omega
         self._da, self._wd = np.array(di.amplitude), di.omega
-        self._packed = np.concatenate([self.model.pack(), self._fv, self._fc, self._ft,
-                                       [self._wf], self._da, [self._wd]])
-
-    def pack(self) -> np.ndarray:
-        """[model, F_v, F_c, F_t, ω_f, D, ω_d] (:mod:`robotctl_ros.kernels.rigid`)."""
-        return self._packed
+        self._packed = self.param_layout.pack(model=self.model.pack(), F_v=self._fv,
+                                              F_c=self._fc, F_t=self._ft, omega_f=self._wf,
+                                              D=self._da, omega_d=self._wd)
 
     def initial_state(self) -> np.ndarray:
         return np.concatenate([self.params.q0, self.params.dq0]).astype(float)
@@ -105,6 +108,7 @@ class ScaraPlant(RigidArmPlant):
 
     Model = ScaraModel
     derivative_kernel = staticmethod(scara_derivative)
+    param_layout = SCARA_PLANT
     Params = _plant_params("Scara", ScaraModelParams, 3)
 
 
@@ -114,4 +118,5 @@ class Planar3Plant(RigidArmPlant):
 
     Model = Planar3Model
     derivative_kernel = staticmethod(planar3_derivative)
+    param_layout = PLANAR3_PLANT
     Params = _plant_params("Planar3", Planar3Params, 3)

@@ -56,6 +56,7 @@ class TwoLinkFlexiblePlant(Plant):
     output_labels = ("tip_deflection_1", "tip_deflection_2", "force_x", "force_y")
     truth_labels = TwoLinkFlexibleModel.TASK       # the end effector, after φ
     derivative_kernel = staticmethod(kernels.plant_derivative)
+    param_layout = kernels.TWO_LINK_PLANT
     sensors_kernel = staticmethod(kernels.plant_sensors)
     outputs_kernel = staticmethod(kernels.plant_outputs)
     truth_kernel = staticmethod(kernels.plant_truth)
@@ -70,13 +71,10 @@ class TwoLinkFlexiblePlant(Plant):
             raise ParameterError("plant.external.off_s", f"{ext.off_s} s is before on_s + 2 "
                                  f"ramp_s = {ext.on_s + 2 * ext.ramp_s} s")
         self.actuated = (True, True) + (False,) * self.model.n_modes
-        self._packed = np.concatenate([self.model.pack(), ext.force,
-                                       [ext.on_s, ext.off_s, ext.ramp_s]]).astype(float)
+        self._packed = self.param_layout.pack(model=self.model.pack(), F=ext.force,
+                                              on_s=ext.on_s, off_s=ext.off_s,
+                                              ramp_s=ext.ramp_s)
         self.work_size = kernels.scratch_size(params.model.modes, self.model.n_points)
-
-    def pack(self) -> np.ndarray:
-        """[model, F, on_s, off_s, ramp_s] (:mod:`robotctl_ros.kernels.two_link`)."""
-        return self._packed
 
     def force(self, t: float) -> np.ndarray:
         """F(t) [N], the force on the end effector."""

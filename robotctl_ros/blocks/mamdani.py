@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from robotctl_ros.kernels.planar import mamdani_many
+from robotctl_ros.kernels.planar import MAMDANI, mamdani_many
 
 
 def triangular(x: np.ndarray, centres: np.ndarray, half_width: float) -> np.ndarray:
@@ -54,13 +54,11 @@ class Mamdani:
         self.y = np.linspace(output.centres[0], output.centres[-1], points)
         sets = triangular(self.y, output.centres, output.half_width).T       # (K, P)
         second = inputs[1] if len(inputs) > 1 else None
-        self._packed = np.concatenate([
-            [inputs[0].centres.size, 0 if second is None else second.centres.size,
-             output.centres.size, points, inputs[0].half_width,
-             1.0 if second is None else second.half_width], inputs[0].centres,
-            [] if second is None else second.centres, self.rules.ravel(), self.y,
-            sets.ravel(), np.argmax(sets > 0, axis=1),
-            points - 1 - np.argmax(sets[:, ::-1] > 0, axis=1)])
+        self._packed = MAMDANI.pack(
+            hw1=inputs[0].half_width, hw2=1.0 if second is None else second.half_width,
+            c1=inputs[0].centres, c2=[] if second is None else second.centres,
+            rules=self.rules, y=self.y, sets=sets, first=np.argmax(sets > 0, axis=1),
+            last=points - 1 - np.argmax(sets[:, ::-1] > 0, axis=1))
         self.work_size = sum(s.centres.size for s in inputs) + 2 * output.centres.size + points
 
     def pack(self) -> np.ndarray:

@@ -27,7 +27,7 @@ import numpy as np
 
 from robotctl_ros.control.base import ControlLaw
 from robotctl_ros.control.state import StateField, StateLayout
-from robotctl_ros.kernels.absmc import absmc_step
+from robotctl_ros.kernels.absmc import ABSMC, absmc_step
 from robotctl_ros.models.flexible_link import parameter_names
 from robotctl_ros.params import REQUIRED, ParameterError, require_size, spec
 from robotctl_ros.reference import Desired
@@ -74,6 +74,7 @@ class AbsmcBase(ControlLaw):
 
     signal_names = ("z1", "s")
     step_kernel = staticmethod(absmc_step)
+    param_layout = ABSMC
     form = 0.0            # QF; 1.0 BLF
 
     def __init__(self, params, joint_names, period_s, section="law", model=None):
@@ -94,19 +95,16 @@ class AbsmcBase(ControlLaw):
         kb, cancel_coupling = self.barrier()
         require_size(f"{section}.kb", kb, n, "coordinate")
         self._kb2 = np.array(kb, dtype=float) ** 2
-        self._packed = np.concatenate([
-            [n, p, self.form, float(cancel_coupling), params.delta,
-             params.sigma, period_s], params.c1, params.lam, params.k, params.eta,
-            np.broadcast_to(np.array(params.gamma, dtype=float), (p,)),
-            np.array(params.actuated, dtype=float), self._kb2])
+        self._packed = ABSMC.pack(
+            n, form=self.form, cancel_coupling=float(cancel_coupling), Delta=params.delta,
+            sigma=params.sigma, Ts=period_s, c1=params.c1, lam=params.lam, k=params.k,
+            eta=params.eta, Gamma=np.broadcast_to(np.array(params.gamma, dtype=float), (p,)),
+            mask=np.array(params.actuated, dtype=float), kb2=self._kb2)
 
     def barrier(self) -> tuple[tuple[float, ...], bool]:
         """(kb per coordinate, cancel_coupling) of the barrier form; the quadratic form has no
         barrier (kb packed as ones, which its kernel branch does not read)."""
         return (1.0,) * self.n, False
-
-    def pack(self) -> np.ndarray:
-        return self._packed
 
     def initial_state(self) -> np.ndarray:
         return self.state_layout.pack(theta_hat=self.params.theta_hat0)

@@ -12,6 +12,7 @@ import numpy as np
 
 from robotctl_ros.control.state import StateLayout
 from robotctl_ros.kernels import as_f64
+from robotctl_ros.kernels.layout import ParamLayout
 from robotctl_ros.models import Model
 from robotctl_ros.params import ParameterError, require_sizes
 from robotctl_ros.reference import Desired
@@ -70,6 +71,9 @@ class ControlLaw:
     state_layout: StateLayout = StateLayout()
     #: entries of the kernel's scratch array
     work_size: int = 0
+    #: the fields of the kernel's packed parameters (:meth:`pack`), declared once beside the
+    #: kernel (:class:`~robotctl_ros.kernels.layout.ParamLayout`)
+    param_layout: ClassVar[ParamLayout | None] = None
 
     def __init_subclass__(cls, **kwargs) -> None:
         super().__init_subclass__(**kwargs)
@@ -111,8 +115,9 @@ class ControlLaw:
             self.scalar_signal_names
 
     def pack(self) -> np.ndarray:
-        """The packed parameters ``p`` of ``step_kernel``."""
-        raise NotImplementedError
+        """The packed parameters ``p`` of ``step_kernel`` (laid out by ``param_layout``;
+        packed once, in ``__init__``)."""
+        return self._packed
 
     def initial_state(self) -> Any:
         """z(0): zeros, unless the law says otherwise."""

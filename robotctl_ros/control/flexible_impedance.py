@@ -41,7 +41,12 @@ from robotctl_ros.blocks.lqr import LqrError, sampled_lqr_gain
 from robotctl_ros.control.base import ControlLaw, ControlLawError, Measured
 from robotctl_ros.control.state import StateField, StateLayout
 from robotctl_ros.kernels import as_f64
-from robotctl_ros.kernels.flexible_impedance import impedance_step, tracking_torque, work_size
+from robotctl_ros.kernels.flexible_impedance import (
+    FLEXIBLE_IMPEDANCE,
+    impedance_step,
+    tracking_torque,
+    work_size,
+)
 from robotctl_ros.models.two_link_flexible import TwoLinkFlexibleModel
 from robotctl_ros.params import REQUIRED, ParameterError, require_size, spec
 
@@ -95,6 +100,7 @@ class RigidImpedance(ControlLaw):
     reads = frozenset({"wrench"})
     flexible = False
     step_kernel = staticmethod(impedance_step)
+    param_layout = FLEXIBLE_IMPEDANCE
     state_layout = StateLayout(
         StateField("epsilon", TASK, "ε = x_d - x_c, the impedance trajectory's offset (m), "
                                     "zero at the start"),
@@ -127,16 +133,13 @@ class RigidImpedance(ControlLaw):
     def _pack(self) -> np.ndarray:
         p, imp = self.params, self.impedance
         epsilon, link_rows = self._law_values()
-        return np.concatenate([
-            self.model.pack(),
-            [float(self.flexible), self.tau2_mode, p.det_min, p.tau_max, epsilon], p.Lambda1,
-            p.K_p, imp.M_inv.ravel(), imp.D_d.ravel(), imp.K_d.ravel(), imp.Phi.ravel(),
-            imp.Gamma.ravel(), np.linalg.inv(imp.K_d).ravel(), *link_rows,
-            self._gain.ravel()]).astype(float)
-
-    def pack(self) -> np.ndarray:
-        """[nominal model, the law's values] (``kernels.flexible_impedance.offsets``)."""
-        return self._packed
+        Lambda2, K_v, K_ee_inv = link_rows
+        return FLEXIBLE_IMPEDANCE.pack(
+            model=self.model.pack(), flexible=float(self.flexible), tau2=self.tau2_mode,
+            det_min=p.det_min, tau_max=p.tau_max, epsilon=epsilon, Lambda1=p.Lambda1, K_p=p.K_p,
+            M_d_inv=imp.M_inv, D_d=imp.D_d, K_d=imp.K_d, Phi=imp.Phi, Gamma=imp.Gamma,
+            K_d_inv=np.linalg.inv(imp.K_d), Lambda2=Lambda2, K_v=K_v, K_ee_inv=K_ee_inv,
+            G=self._gain)
 
     def tau1(self, phi, dphi, x_d, dx_d, ddx_d, F) -> np.ndarray:
         """τ1 of eq. (32) for the impedance trajectory (x_d, ẋ_d, ẍ_d) and the force F."""

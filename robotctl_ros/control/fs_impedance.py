@@ -23,7 +23,11 @@ import numpy as np
 
 from robotctl_ros.control.base import ControlLaw
 from robotctl_ros.control.state import StateField, StateLayout
-from robotctl_ros.kernels.task_impedance import KINEMATICS_WORK, fs_impedance_step
+from robotctl_ros.kernels.task_impedance import (
+    FS_IMPEDANCE,
+    KINEMATICS_WORK,
+    fs_impedance_step,
+)
 from robotctl_ros.models.puma560 import TASK_COORDINATES, Puma560Model
 from robotctl_ros.params import REQUIRED, require_size, spec
 
@@ -69,6 +73,7 @@ class FsImpedance(ControlLaw):
     model_type = Puma560Model
     reads = frozenset({"wrench"})
     step_kernel = staticmethod(fs_impedance_step)
+    param_layout = FS_IMPEDANCE
 
     def __init__(self, params: FsImpedanceParams, joint_names, period_s, section="law",
                  model=None):
@@ -85,18 +90,14 @@ class FsImpedance(ControlLaw):
             StateField("W", AXES * self.terms, "Ŵ, the Fourier-series weights, axis-major "
                                                 "(terms per axis)"))
         self.work_size = KINEMATICS_WORK + 2 * AXES + self.terms
-        self._packed = np.concatenate([
-            model.pack(), [period_s, p.k_p, p.k_d, p.harmonics, p.omega_f, p.gamma, P[0, 1],
-                           P[1, 1], p.sigma], p.M_r, p.B_r, p.K_r]).astype(float)
+        self._packed = FS_IMPEDANCE.pack(
+            model=model.pack(), Ts=period_s, k_p=p.k_p, k_d=p.k_d, omega_f=p.omega_f,
+            Gamma=p.gamma, P12=P[0, 1], P22=P[1, 1], sigma=p.sigma, harmonics=p.harmonics,
+            M_r=p.M_r, B_r=p.B_r, K_r=p.K_r)
         self.scalar_signal_names = (
             tuple(f"{s}.{a}" for s in ("x_r", "x_err") for a in TASK_COORDINATES)
             + tuple(f"W.{a}.{k}" for a in TASK_COORDINATES for k in range(self.terms))
             + ("W_norm",))
-
-    def pack(self) -> np.ndarray:
-        """[nominal kinematics, T_s, k_p, k_d, N, ω_f, Γ, P12, P22, σ, M_r, B_r, K_r]
-        (``fs_impedance_step``)."""
-        return self._packed
 
     def initial_state(self) -> np.ndarray:
         """ẋ_r(0) and every weight Ŵ(0) from the parameters; x_r is set to x_d(0) at the first

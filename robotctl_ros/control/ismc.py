@@ -25,7 +25,7 @@ import numpy as np
 from robotctl_ros.blocks.mamdani import Mamdani, TriangularSets
 from robotctl_ros.control.base import ControlLaw
 from robotctl_ros.control.state import StateField, StateLayout
-from robotctl_ros.kernels.planar import ismc_step
+from robotctl_ros.kernels.planar import ISMC, ismc_step
 from robotctl_ros.models.planar3 import Planar3Model
 from robotctl_ros.params import REQUIRED, ParameterError, check_rule_table, spec
 
@@ -49,22 +49,21 @@ class IntegralSmcBase(ControlLaw):
     model_type = Planar3Model
     signal_names = ("s", "Kp", "Ki", "tau_eq", "tau_1")
     step_kernel = staticmethod(ismc_step)
+    param_layout = ISMC
     state_layout = StateLayout(
         StateField("z", "joint", "the integral term of s = ė + z, ż = K_p ė + K_i e (rad/s), "
                                  "-ė(0) at the first sample"),
         StateField("started", 1, "0 before the first sample, then 1"))
 
-    def _pack(self, adaptive: bool, phi: float, offsets: tuple[float, ...], kp, ki, ks,
-              tuners: tuple) -> None:
-        blocks = [t.pack() for t in tuners]
-        sizes = [b.size for b in blocks] + [0] * (3 - len(blocks))
+    def _pack(self, phi: float, kp, ki, ks, tuners: tuple = (), kp_offset=0.0, kp_scale=0.0,
+              ki_offset=0.0, ki_scale=0.0) -> None:
+        """Pack :data:`~robotctl_ros.kernels.planar.ISMC`: adaptive (AFISMC) with tuners."""
+        blocks = [t.pack() for t in tuners] or [()] * 3
         self.work_size = 3 * self.n + max([t.work_size for t in tuners], default=0)
-        self._packed = np.concatenate([
-            [self.n, float(adaptive), self.Ts, phi, *offsets], sizes,
-            self.model.pack(), kp, ki, ks, *blocks])
-
-    def pack(self) -> np.ndarray:
-        return self._packed
+        self._packed = ISMC.pack(
+            self.n, adaptive=float(bool(tuners)), Ts=self.Ts, Phi=phi, kp_offset=kp_offset,
+            kp_scale=kp_scale, ki_offset=ki_offset, ki_scale=ki_scale, model=self.model.pack(),
+            K_p=kp, K_i=ki, K_s=ks, kp_tuner=blocks[0], ki_tuner=blocks[1], ks_tuner=blocks[2])
 
 
 class Ismc(IntegralSmcBase):
@@ -73,8 +72,7 @@ class Ismc(IntegralSmcBase):
 
     def __init__(self, params: IsmcParams, joint_names, period_s, section="law", model=None):
         super().__init__(params, joint_names, period_s, section, model)
-        self._pack(False, params.phi, (0.0, 0.0, 0.0, 0.0), params.kp, params.ki, params.ks,
-                   ())
+        self._pack(params.phi, params.kp, params.ki, params.ks)
 
 
 @dataclass(frozen=True)
@@ -142,8 +140,8 @@ class Afismc(IntegralSmcBase):
                                  f"{p.ks_centres[-1]} is {y_max}, not > 0")
         self._ks_gain = np.array(p.ks_bar) / y_max
         zeros = np.zeros(self.n)
-        self._pack(True, 1.0, (p.kp_offset, p.kp_scale, p.ki_offset, p.ki_scale), zeros, zeros,
-                   self._ks_gain, (self.kp_tuner, self.ki_tuner, self.ks_tuner))
+        self._pack(1.0, zeros, zeros, self._ks_gain, (self.kp_tuner, self.ki_tuner, self.ks_tuner),
+                   p.kp_offset, p.kp_scale, p.ki_offset, p.ki_scale)
 
     def gains(self, e, de):
         """(K_p, K_i) the tuners give at errors e, ė (what the kernel computes)."""

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from robotctl_ros.control.base import ControlLawError
+from robotctl_ros.kernels.safety import SAFETY
 from robotctl_ros.params import ParameterError, spec
 
 
@@ -71,15 +72,16 @@ class CommandLimits:
 
 
 def pack(limits: CommandLimits, n: int, approach_s: float, relative: bool) -> np.ndarray:
-    """The packed ``pc`` of :mod:`robotctl_ros.kernels.safety`."""
+    """The packed ``pc``: :data:`robotctl_ros.kernels.safety.SAFETY`."""
     def block(values, absent):
         return np.array(values, float) if values else np.full(n, absent)
     m = limits.position_margin
-    return np.concatenate([block(limits.effort, np.inf), block(limits.effort_rate, np.inf),
-                           block(limits.position_lower, -np.inf) + m,
-                           block(limits.position_upper, np.inf) - m,
-                           block(limits.velocity, np.inf),
-                           [approach_s, float(relative), float(limits.limits_command)]])
+    return SAFETY.pack(n, effort=block(limits.effort, np.inf),
+                       effort_rate=block(limits.effort_rate, np.inf),
+                       lower=block(limits.position_lower, -np.inf) + m,
+                       upper=block(limits.position_upper, np.inf) - m,
+                       velocity=block(limits.velocity, np.inf), approach_s=approach_s,
+                       relative=float(relative), limited_signal=float(limits.limits_command))
 
 
 def beyond_message(code: int, q, dq, pc: np.ndarray, joint_names) -> str:
@@ -87,9 +89,10 @@ def beyond_message(code: int, q, dq, pc: np.ndarray, joint_names) -> str:
     :func:`~robotctl_ros.kernels.safety.state_beyond_limits`)."""
     n = len(joint_names)
     i = (code - 1) % n
+    pc = SAFETY.view(pc)
     if code <= n:
-        lo, hi = pc[2 * n + i], pc[3 * n + i]
+        lo, hi = pc["lower"][i], pc["upper"][i]
         return (f"limits.position: {joint_names[i]} measured at {q[i]:.6g} rad or m, outside "
                 f"its soft limits [{lo:.6g}, {hi:.6g}] (margin included)")
     return (f"limits.velocity: {joint_names[i]} measured at {dq[i]:.6g} rad/s or m/s, beyond "
-            f"its soft limit ±{pc[4 * n + i]:.6g}")
+            f"its soft limit ±{pc['velocity'][i]:.6g}")

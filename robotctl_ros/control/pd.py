@@ -7,10 +7,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
 from robotctl_ros.control.base import ControlLaw
-from robotctl_ros.kernels.sliding import pd_step
+from robotctl_ros.kernels.sliding import PD, pd_step
 from robotctl_ros.params import REQUIRED, spec
 
 
@@ -26,11 +24,8 @@ class Pd(ControlLaw):
     kind = "pd"
     Params = PdParams
     step_kernel = staticmethod(pd_step)
+    param_layout = PD
 
     def __init__(self, params: PdParams, joint_names, period_s, section="law", model=None):
         super().__init__(params, joint_names, period_s, section, model)
-        self._packed = np.concatenate([params.kp, params.kv]).astype(float)
-
-    def pack(self) -> np.ndarray:
-        """[k_p, k_v] (kernel ``pd_step``)."""
-        return self._packed
+        self._packed = PD.pack(self.n, k_p=params.kp, k_v=params.kv)

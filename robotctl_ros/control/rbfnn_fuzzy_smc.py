@@ -23,7 +23,7 @@ from robotctl_ros.blocks.fuzzy import GaussianSingletonFuzzy
 from robotctl_ros.blocks.rbf import GaussianRBF
 from robotctl_ros.control.base import ControlLaw
 from robotctl_ros.control.state import StateField, StateLayout
-from robotctl_ros.kernels.sliding import rbfnn_fsmc_step
+from robotctl_ros.kernels.sliding import RBFNN_FSMC, rbfnn_fsmc_step
 from robotctl_ros.params import REQUIRED, ParameterError, check_rule_table, spec
 
 
@@ -68,6 +68,7 @@ class RbfnnFuzzySmc(ControlLaw):
     signal_names = ("s", "K", "u_eq", "u_c")
     scalar_signal_names = ("W_norm",)
     step_kernel = staticmethod(rbfnn_fsmc_step)
+    param_layout = RBFNN_FSMC
 
     def __init__(self, params: RbfnnFuzzySmcParams, joint_names, period_s, section="law",
                  model=None):
@@ -86,11 +87,8 @@ class RbfnnFuzzySmc(ControlLaw):
             "W", rbf.c.size * self.n, "the RBF network's output weights Ŵ (N·m), centre-major "
                                       "(the joints' weights for each centre)"))
         self.work_size = rbf.c.size
-        self._packed = np.concatenate([
-            [self.n, rbf.c.size, f.alpha.shape[1], p.sigmoid_slope, period_s * p.eta],
-            self._lam, f.alpha.ravel(), f.sigma.ravel(), f.theta.ravel(), f.lo, f.hi, rbf.c,
-            rbf.inv_two_sigma2])
-
-    def pack(self) -> np.ndarray:
-        """The kernel's layout (``rbfnn_fsmc_step``)."""
-        return self._packed
+        self._packed = RBFNN_FSMC.pack(
+            self.n, a=p.sigmoid_slope, Ts_eta=period_s * p.eta, M=f.alpha.size // self.n,
+            lam=self._lam, alpha=f.alpha,
+            sigma=f.sigma, theta=f.theta, lo=f.lo, hi=f.hi, c=rbf.c,
+            inv_two_sigma2=rbf.inv_two_sigma2)

@@ -6,10 +6,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
 from robotctl_ros.control.base import ControlLaw
-from robotctl_ros.kernels.sliding import smc_step
+from robotctl_ros.kernels.sliding import SMC, smc_step
 from robotctl_ros.params import REQUIRED, spec
 
 
@@ -26,11 +24,8 @@ class SignSmc(ControlLaw):
     Params = SmcParams
     signal_names = ("s",)
     step_kernel = staticmethod(smc_step)
+    param_layout = SMC
 
     def __init__(self, params: SmcParams, joint_names, period_s, section="law", model=None):
         super().__init__(params, joint_names, period_s, section, model)
-        self._packed = np.concatenate([params.lam, params.k]).astype(float)
-
-    def pack(self) -> np.ndarray:
-        """[λ, K] (kernel ``smc_step``)."""
-        return self._packed
+        self._packed = SMC.pack(self.n, lam=params.lam, K=params.k)

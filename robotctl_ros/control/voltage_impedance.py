@@ -20,7 +20,11 @@ import numpy as np
 
 from robotctl_ros.control.base import ControlLaw
 from robotctl_ros.control.state import StateField, StateLayout
-from robotctl_ros.kernels.task_impedance import KINEMATICS_WORK, voltage_impedance_step
+from robotctl_ros.kernels.task_impedance import (
+    KINEMATICS_WORK,
+    VOLTAGE_IMPEDANCE,
+    voltage_impedance_step,
+)
 from robotctl_ros.models.pmdc import PmdcDrives, PmdcParams
 from robotctl_ros.models.puma560 import Puma560Model
 from robotctl_ros.params import REQUIRED, require_size, spec
@@ -44,6 +48,7 @@ class VoltageImpedance(ControlLaw):
     reads = frozenset({"effort", "wrench"})   # the armature currents I_a [A]; the wrench
     scalar_signal_names = ("dI_est_norm",)
     step_kernel = staticmethod(voltage_impedance_step)
+    param_layout = VOLTAGE_IMPEDANCE
     state_layout = StateLayout(
         StateField("started", 1, "0 before the first sample, then 1"),
         StateField("I_a_prev", "joint", "the armature currents of the sample before [A] "
@@ -55,12 +60,8 @@ class VoltageImpedance(ControlLaw):
         super().__init__(params, joint_names, period_s, section, model)
         require_size("joint_names", self.joint_names, 6, "task axis")
         d = PmdcDrives(params.motors, self.n, f"{section}.motors")
-        self._packed = np.concatenate([model.pack(), [period_s], params.B_r, params.K_r, d.R,
-                                       d.L, d.emf_per_rate]).astype(float)
-
-    def pack(self) -> np.ndarray:
-        """[nominal kinematics, T_s, B_r, K_r, R, L, K_b r⁻¹] (``voltage_impedance_step``)."""
-        return self._packed
+        self._packed = VOLTAGE_IMPEDANCE.pack(model=model.pack(), Ts=period_s, B_r=params.B_r,
+                                              K_r=params.K_r, R=d.R, L=d.L, emf=d.emf_per_rate)
 
     def failure(self, status, measured, desired) -> str:
         return (f"law 'voltage_impedance': J_a(q) is singular at q = "

@@ -2,8 +2,7 @@
 equations are written out in ``robotctl_ros.control.absmc``), QF and BLF forms, and the
 regressor W of eq. (13) (``robotctl_ros.models.flexible_link.regressor``).
 
-p = [n, P, form (0 QF, 1 BLF), cancel_coupling, Δ, σ, Ts, c1 (n), λ (n), k (n), η (n), Γ (P),
-mask (n), kb² (n)], P = len(ϑ); work: W ((n) × P, row-major) and α, α̇, s, z1, ż1, a, v
+p: :data:`ABSMC`, P = len(ϑ); work: W ((n) × P, row-major) and α, α̇, s, z1, ż1, a, v
 (n each). A sample with |z1_i| ≥ kb_i (BLF) returns status 1: the law is undefined there.
 """
 from __future__ import annotations
@@ -11,6 +10,24 @@ from __future__ import annotations
 import math
 
 from numba import njit
+
+from robotctl_ros.kernels.layout import ParamField, ParamLayout
+
+ABSMC = ParamLayout(
+    "absmc",
+    ParamField("form", 1, "the Lyapunov form: 0 quadratic (QF), 1 barrier (BLF)"),
+    ParamField("cancel_coupling", 1, "1: add -z1/(kb² - z1²) to U (BLF only)"),
+    ParamField("Delta", 1, "boundary-layer width Δ of sat(s/Δ) [unit of s]"),
+    ParamField("sigma", 1, "σ-modification of the adaptation [1]"),
+    ParamField("Ts", 1, "sample period T_s [s]"),
+    ParamField("c1", "joint", "backstepping gain c1 [1/s]"),
+    ParamField("lam", "joint", "sliding-surface slope λ [1/s]"),
+    ParamField("k", "joint", "proportional reaching gain k"),
+    ParamField("eta", "joint", "switching gain η"),
+    ParamField("mask", "joint", "1 on an actuated coordinate, 0 on a modal one"),
+    ParamField("kb2", "joint", "the barrier's kb² per coordinate (ones for QF, unread)"),
+    ParamField("Gamma", "any", "adaptation gains Γ (one per parameter of ϑ)"))
+_B, _J = ABSMC.base, ABSMC.per_joint
 
 
 @njit(cache=True)
@@ -48,14 +65,15 @@ def regressor(x1, x2, a, v, W):
 def absmc_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u, signals):
     """One sample of U = W ϑ̂ - η Δ sat(s/Δ) - k s (- Δ_b z1), τ = mask U,
     ϑ̂_{k+1} = ϑ̂_k - Ts Γ (Wᵀ s + σ ϑ̂_k); signals z1, s, ϑ̂, ||ϑ̂||."""
-    n, P = int(p[0]), int(p[1])
-    blf, cancel = p[2] != 0.0, p[3] != 0.0
-    delta, sigma, ts = p[4], p[5], p[6]
-    o = 7
-    c, lam, k, eta = p[o:o + n], p[o + n:o + 2 * n], p[o + 2 * n:o + 3 * n], \
-        p[o + 3 * n:o + 4 * n]
-    o += 4 * n
-    gamma, mask, kb2 = p[o:o + P], p[o + P:o + P + n], p[o + P + n:o + P + 2 * n]
+    B, J, n = _B, _J, q.size
+    gamma = p[B.Gamma + J.Gamma * n:]
+    P = gamma.size
+    blf, cancel = p[B.form] != 0.0, p[B.cancel_coupling] != 0.0
+    delta, sigma, ts = p[B.Delta], p[B.sigma], p[B.Ts]
+    oc, ol, ok, oe = B.c1 + J.c1 * n, B.lam + J.lam * n, B.k + J.k * n, B.eta + J.eta * n
+    om, ob = B.mask + J.mask * n, B.kb2 + J.kb2 * n
+    c, lam, k, eta = p[oc:oc + n], p[ol:ol + n], p[ok:ok + n], p[oe:oe + n]
+    mask, kb2 = p[om:om + n], p[ob:ob + n]
     W = work[:n * P].reshape((n, P))
     b = n * P
     alpha, dalpha, s = work[b:b + n], work[b + n:b + 2 * n], work[b + 2 * n:b + 3 * n]

@@ -77,7 +77,7 @@ def loop_module(tag: str, derivative, sensors, outputs, truth, plant_work: int, 
     return load(f"loop_{tag}", "import numpy as np\n" + imports(**names) +
                 "from robotctl_ros.kernels.integrate import axpy, put, rk4_combine\n" +
                 "from robotctl_ros.kernels.safety import approach, limit_command, "
-                "state_beyond_limits\n" +
+                "safety_parts, state_beyond_limits\n" +
                 f"LAW_WORK = {int(law_work)}\nPLANT_WORK = {int(plant_work)}\n" + ADVANCE +
                 instantiate(observer is not None) +
                 batch("run_batch", "parallel=True", "prange") +

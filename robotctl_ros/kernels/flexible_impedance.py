@@ -1,8 +1,8 @@
 """The impedance laws of the two-link flexible arm (seed 000 b, eq. 7-35), one sample each: the
 flexible law and its rigid-model baseline (equations in
 ``robotctl_ros.control.flexible_impedance``; law kernel signature as in
-:mod:`robotctl_ros.kernels.sliding`). The nominal model (:mod:`robotctl_ros.kernels.two_link`)
-is packed at the start of ``p``, the law's values after it (:func:`offsets`).
+:mod:`robotctl_ros.kernels.sliding`). ``p``: :data:`FLEXIBLE_IMPEDANCE`, the nominal model
+(:mod:`robotctl_ros.kernels.two_link`) its field ``model``.
 
 Status 1: |det J_θ| < det_min (not compensable, eq. 22); 2: a non-finite torque.
 """
@@ -12,8 +12,10 @@ import math
 
 from numba import njit
 
+from robotctl_ros.kernels.layout import ParamField, ParamLayout, field
 from robotctl_ros.kernels.two_link import (
     TASK,
+    TWO_LINK_MODEL,
     coriolis_times,
     kinematics,
     layout,
@@ -21,23 +23,29 @@ from robotctl_ros.kernels.two_link import (
     scratch_size,
 )
 
-#: law values after the model: flexible, τ2 (0 none, 1 scalar, 2 lqr), det_min, τ_max, ε,
-#: Λ1 (2), K_p (2), M_d⁻¹, D_d, K_d (4 each), Φ (16), Γ (8) of the impedance trajectory, K_d⁻¹
-#: (4), then Λ2 (2m), K_v (2m), K_ee⁻¹ (2m × 2m), G (2 × (2N + 4))
-_FLEX, _TAU2, _DETMIN, _TAUMAX, _EPS, _L1, _KP, _MINV, _DD, _KD, _PHI, _GAM, _KDINV, _L2 = (
-    0, 1, 2, 3, 4, 5, 7, 9, 13, 17, 21, 37, 45, 49)
-
-
-@njit(cache=True)
-def offsets(p):
-    """(model size S, N, 2m, offsets from S of K_v, K_ee⁻¹, G, size of the law values)."""
-    S = layout(p)[-1]
-    N = 2 + 2 * int(p[0])
-    e = N - TASK
-    kv = _L2 + e
-    kee = kv + e
-    g = kee + e * e
-    return S, N, e, kv, kee, g, g + TASK * (2 * N + 4)
+FLEXIBLE_IMPEDANCE = ParamLayout(
+    "flexible_impedance",
+    ParamField("flexible", 1, "1: the flexible law; 0: its rigid-model baseline"),
+    ParamField("tau2", 1, "τ2: 0 none, 1 scalar (33), 2 lqr"),
+    ParamField("det_min", 1, "|det J_θ| below which the law is not compensable (22)"),
+    ParamField("tau_max", 1, "torque saturation τ_max [N·m]"),
+    ParamField("epsilon", 1, "ε of the scalar τ2 (33)"),
+    ParamField("Lambda1", TASK, "Λ1 of r1 = ẋ_d - Λ1 x̃ [1/s]"),
+    ParamField("K_p", TASK, "K_p of τ1 (32)"),
+    ParamField("M_d_inv", 4, "M_d⁻¹ of the impedance trajectory (2 × 2, row-major) [1/kg]"),
+    ParamField("D_d", 4, "D_d (2 × 2) [N·s/m]"),
+    ParamField("K_d", 4, "K_d (2 × 2) [N/m]"),
+    ParamField("Phi", 16, "Φ of [ε, ε̇]_{k+1} = Φ [ε, ε̇]_k + Γ F (4 × 4)"),
+    ParamField("Gamma", 8, "Γ (4 × 2)"),
+    ParamField("K_d_inv", 4, "K_d⁻¹ (2 × 2) [m/N]"),
+    ParamField("model", "any", "the nominal two-link flexible arm (m modes per link)",
+               TWO_LINK_MODEL),
+    ParamField("Lambda2", "any", "Λ2 of the link rows (2m) [1/s]"),
+    ParamField("K_v", "any", "K_v of the scalar τ2 (2m)"),
+    ParamField("K_ee_inv", "any", "K_ee⁻¹ (2m × 2m)"),
+    ParamField("G", "any", "the lqr τ2's gain G (2 × (2N + 4))"))
+# (the fixed-size fields come first: their offsets are constants, read without the header)
+FLEXIBLE_IMPEDANCE_AT, _LEAD = FLEXIBLE_IMPEDANCE.at, FLEXIBLE_IMPEDANCE.lead
 
 
 @njit(cache=True)
@@ -57,17 +65,19 @@ def _mv2(p, o, a0, a1):
 def tracking(p, phi, dphi, xd0, xd1, dxd0, dxd1, ddxd0, ddxd1, fx, fy, w):
     """τ1 of eq. (32) for the impedance trajectory x_d, ẋ_d, ẍ_d and the force F on the arm,
     with the quantities τ2 and the signals need in w (:func:`_vectors`); (status, det J_θ)."""
-    S, N, e, _, kee, _, _ = offsets(p)
-    m_, K1, K2, _, K, _, _, _, _, _, _, _, odd, okk, _, _, _ = layout(p)
-    L = S
-    B, PH, DPH, DR, DDR, H, Y, W1, W2, ET, XT, TAU = _vectors(p)
-    flexible = p[L + _FLEX] != 0.0
+    F = FLEXIBLE_IMPEDANCE_AT
+    mp = field(p, F.model)
+    m_, K1, K2, N, K, _, _, _, _, _, _, _, odd, okk, _, _, _ = layout(mp)
+    e = N - TASK
+    kee, l2 = int(p[F.K_ee_inv]), int(p[F.Lambda2])
+    B, PH, DPH, DR, DDR, H, Y, W1, W2, ET, XT, TAU = _vectors(mp)
+    flexible = p[_LEAD.flexible] != 0.0
     for i in range(N):
         rigid_mode = i >= TASK and not flexible      # the rigid model: e ≡ 0, ė ≡ 0
         w[PH + i] = 0.0 if rigid_mode else phi[i]
         w[DPH + i] = 0.0 if rigid_mode else dphi[i]
-    kinematics(p, w, PH, w, DPH, w)
-    mass_matrix(p, w)
+    kinematics(mp, w, PH, w, DPH, w)
+    mass_matrix(mp, w)
     oJ = 2 * K
     T = oJ + 2 * N * (K - 1)                 # the tip's J (2 × N)
     Td = T + 2 * K * N                       # and J̇
@@ -75,7 +85,7 @@ def tracking(p, phi, dphi, xd0, xd1, dxd0, dxd1, ddxd0, ddxd1, fx, fy, w):
     oC = oM + N * N
     j00, j01, j10, j11 = w[T], w[T + 1], w[T + N], w[T + N + 1]
     det = j00 * j11 - j01 * j10
-    if abs(det) < p[L + _DETMIN]:
+    if abs(det) < p[_LEAD.det_min]:
         return 1, det
     i00, i01, i10, i11 = j11 / det, -j01 / det, -j10 / det, j00 / det    # J_θ⁻¹
     xt0 = w[2 * (K - 1)] - xd0
@@ -86,7 +96,7 @@ def tracking(p, phi, dphi, xd0, xd1, dxd0, dxd1, ddxd0, ddxd1, fx, fy, w):
         v0 += w[T + i] * w[DPH + i]
         v1 += w[T + N + i] * w[DPH + i]
     dxt0, dxt1 = v0 - dxd0, v1 - dxd1
-    l0, l1 = p[L + _L1], p[L + _L1 + 1]
+    l0, l1 = p[_LEAD.Lambda1], p[_LEAD.Lambda1 + 1]
     r10, r11 = dxd0 - l0 * xt0, dxd1 - l1 * xt1
     dr10, dr11 = ddxd0 - l0 * dxt0, ddxd1 - l1 * dxt1
     w[W1], w[W1 + 1] = dxt0 + l0 * xt0, dxt1 + l1 * xt1
@@ -96,9 +106,9 @@ def tracking(p, phi, dphi, xd0, xd1, dxd0, dxd1, ddxd0, ddxd1, fx, fy, w):
         if flexible:
             s = 0.0
             for b in range(e):
-                s += p[L + kee + e * a + b] * (w[T + TASK + b] * fx + w[T + N + TASK + b] * fy)
+                s += p[kee + e * a + b] * (w[T + TASK + b] * fx + w[T + N + TASK + b] * fy)
             et = w[PH + TASK + a] - s
-            la = p[L + _L2 + a]
+            la = p[l2 + a]
             w[ET + a] = et
             w[DR + TASK + a] = -la * et
             w[DDR + TASK + a] = -la * w[DPH + TASK + a]
@@ -120,12 +130,12 @@ def tracking(p, phi, dphi, xd0, xd1, dxd0, dxd1, ddxd0, ddxd1, fx, fy, w):
         a1 -= w[T + N + TASK + b] * w[DDR + TASK + b]
     w[DDR], w[DDR + 1] = i00 * a0 + i01 * a1, i10 * a0 + i11 * a1
     # H = M φ̈_r + (C + D) φ̇_r + K φ   (29)
-    coriolis_times(p, w, w, DR, w, oC)
+    coriolis_times(mp, w, w, DR, w, oC)
     for i in range(N):
         s = 0.0
         for j in range(N):
             s += w[oM + N * i + j] * w[DDR + j]
-        w[H + i] = s + (w[oC + i] + p[odd + i] * w[DR + i]) + p[okk + i] * w[PH + i]
+        w[H + i] = s + (w[oC + i] + mp[odd + i] * w[DR + i]) + mp[okk + i] * w[PH + i]
     # y = J_θ⁻¹ (w1 - J_e w2), τ1 = H_θ - J_θᵀ F - K_p y   (32)
     a0, a1 = w[W1], w[W1 + 1]
     for b in range(e):
@@ -133,16 +143,17 @@ def tracking(p, phi, dphi, xd0, xd1, dxd0, dxd1, ddxd0, ddxd1, fx, fy, w):
         a1 -= w[T + N + TASK + b] * w[W2 + b]
     y0, y1 = i00 * a0 + i01 * a1, i10 * a0 + i11 * a1
     w[Y], w[Y + 1] = y0, y1
-    w[TAU] = w[H] - (j00 * fx + j10 * fy) - p[L + _KP] * y0
-    w[TAU + 1] = w[H + 1] - (j01 * fx + j11 * fy) - p[L + _KP + 1] * y1
+    kp = _LEAD.K_p
+    w[TAU] = w[H] - (j00 * fx + j10 * fy) - p[kp] * y0
+    w[TAU + 1] = w[H + 1] - (j01 * fx + j11 * fy) - p[kp + 1] * y1
     return 0, det
 
 
 @njit(cache=True)
-def _vectors(p):
-    """Offsets in the law's scratch of: base, φ and φ̇ seen by the model, φ̇_r, φ̈_r, H (N each),
-    y (2), w1 (2), w2 (2m), e - e_d (2m), [x̃, ẋ̃] (4), τ1 (2)."""
-    m, _, _, N, K, _, _, _, _, _, _, _, _, _, _, _, _ = layout(p)
+def _vectors(mp):
+    """Offsets in the law's scratch of: base, φ and φ̇ seen by the model mp, φ̇_r, φ̈_r, H (N
+    each), y (2), w1 (2), w2 (2m), e - e_d (2m), [x̃, ẋ̃] (4), τ1 (2)."""
+    m, _, _, N, K, _, _, _, _, _, _, _, _, _, _, _, _ = layout(mp)
     B = scratch_size(m, K)
     PH, DPH, DR, DDR, H = B, B + N, B + 2 * N, B + 3 * N, B + 4 * N
     Y = B + 5 * N
@@ -159,32 +170,35 @@ def impedance_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, 
     """τ = sat(τ1 + τ2, τ_max) on the impedance trajectory x_d = x_c + ε (eq. 7, 31-33).
     z = [ε, ε̇] (2 each); qd, q̇_d, q̈_d: the commanded motion x_c. Signals: x_d, ‖w1‖, ‖w2‖,
     V = ½ [y; w2]ᵀ M [y; w2], det J_θ, whether τ saturated."""
-    S, N, e, kv, _, g, _ = offsets(p)
-    L = S
+    F = FLEXIBLE_IMPEDANCE_AT
+    mp = field(p, F.model)
     w = work
     fx, fy = -wrench[0], -wrench[1]                  # the force on the arm, eq. (4)-(6)
     e0, e1, de0, de1 = z[0], z[1], z[2], z[3]
-    b0, b1 = _mv2(p, L + _DD, de0, de1)
-    k0, k1 = _mv2(p, L + _KD, e0, e1)
-    a0, a1 = _mv2(p, L + _MINV, fx - b0 - k0, fy - b1 - k1)         # ε̈ = M_d⁻¹ (F - D ε̇ - K ε)
+    b0, b1 = _mv2(p, _LEAD.D_d, de0, de1)
+    k0, k1 = _mv2(p, _LEAD.K_d, e0, e1)
+    # ε̈ = M_d⁻¹ (F - D ε̇ - K ε)
+    a0, a1 = _mv2(p, _LEAD.M_d_inv, fx - b0 - k0, fy - b1 - k1)
     xd0, xd1 = qd[0] + e0, qd[1] + e1
     st, det = tracking(p, q, dq, xd0, xd1, dqd[0] + de0, dqd[1] + de1, ddqd[0] + a0,
                        ddqd[1] + a1, fx, fy, w)
     if st != 0:
         return st
-    B, PH, DPH, DR, DDR, H, Y, W1, W2, ET, XT, TAU = _vectors(p)
-    m_, K1, K2, _, K, _, _, _, _, _, _, _, _, _, _, _, _ = layout(p)
+    B, PH, DPH, DR, DDR, H, Y, W1, W2, ET, XT, TAU = _vectors(mp)
+    m_, K1, K2, N, K, _, _, _, _, _, _, _, _, _, _, _, _ = layout(mp)
+    e = N - TASK
     T = 2 * K + 2 * N * (K - 1)
     oM = 2 * K + 4 * K * N
     y0, y1 = w[Y], w[Y + 1]
     t20 = t21 = 0.0
-    mode = p[L + _TAU2]
+    mode = p[_LEAD.tau2]
     if mode == 1.0:        # τ2 = β y / (yᵀy + ε), β = w2ᵀ (H_e - J_eᵀ F - K_v w2)
+        kv = int(p[F.K_v])
         beta = 0.0
         for a in range(e):
             je = w[T + TASK + a] * fx + w[T + N + TASK + a] * fy
-            beta += w[W2 + a] * (w[H + TASK + a] - je - p[L + kv + a] * w[W2 + a])
-        den = y0 * y0 + y1 * y1 + p[L + _EPS]
+            beta += w[W2 + a] * (w[H + TASK + a] - je - p[kv + a] * w[W2 + a])
+        den = y0 * y0 + y1 * y1 + p[_LEAD.epsilon]
         t20, t21 = beta * y0 / den, beta * y1 / den
     elif mode == 2.0:      # τ2 = -G [δφ; δφ̇; ξ]
         dl = TAU + 2                                    # δ (2N + 4)
@@ -199,17 +213,18 @@ def impedance_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, 
             w[o], w[o + 1] = (j11 * a0 - j01 * a1) / det, (j00 * a1 - j10 * a0) / det
             for b in range(e):
                 w[o + TASK + b] = w[ET + b] if r == 0 else w[DPH + TASK + b]
-        c0, c1 = _mv2(p, L + _KDINV, fx, fy)
+        c0, c1 = _mv2(p, _LEAD.K_d_inv, fx, fy)
         w[dl + 2 * N], w[dl + 2 * N + 1] = e0 - c0, e1 - c1
         w[dl + 2 * N + 2], w[dl + 2 * N + 3] = de0, de1
         cols = 2 * N + 4
+        g = int(p[F.G])
         for c in range(cols):
-            t20 -= p[L + g + c] * w[dl + c]
-            t21 -= p[L + g + cols + c] * w[dl + c]
+            t20 -= p[g + c] * w[dl + c]
+            t21 -= p[g + cols + c] * w[dl + c]
     tau0, tau1 = w[TAU] + t20, w[TAU + 1] + t21
     if not (math.isfinite(tau0) and math.isfinite(tau1)):
         return 2
-    tm = p[L + _TAUMAX]
+    tm = p[_LEAD.tau_max]
     for i in range(N):
         u[i] = 0.0
     u[0], u[1] = min(max(tau0, -tm), tm), min(max(tau1, -tm), tm)
@@ -228,10 +243,11 @@ def impedance_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, 
     signals[0], signals[1], signals[2], signals[3] = xd0, xd1, n1, math.sqrt(s2)
     signals[4], signals[5] = 0.5 * V, det
     signals[6] = 1.0 if abs(tau0) > tm or abs(tau1) > tm else 0.0
+    ph, gm = _LEAD.Phi, _LEAD.Gamma
     for r in range(4):                                   # [ε, ε̇] ← Φ [ε, ε̇] + Γ F
-        z_next[r] = (p[L + _PHI + 4 * r] * e0 + p[L + _PHI + 4 * r + 1] * e1
-                     + p[L + _PHI + 4 * r + 2] * de0 + p[L + _PHI + 4 * r + 3] * de1
-                     + p[L + _GAM + 2 * r] * fx + p[L + _GAM + 2 * r + 1] * fy)
+        z_next[r] = (p[ph + 4 * r] * e0 + p[ph + 4 * r + 1] * e1
+                     + p[ph + 4 * r + 2] * de0 + p[ph + 4 * r + 3] * de1
+                     + p[gm + 2 * r] * fx + p[gm + 2 * r + 1] * fy)
     return 0
 
 
@@ -240,6 +256,6 @@ def tracking_torque(p, phi, dphi, x_d, dx_d, ddx_d, F, work, out):
     """τ1 of eq. (32) into out (2) (what the lqr design linearises); the tracking status."""
     st, _ = tracking(p, phi, dphi, x_d[0], x_d[1], dx_d[0], dx_d[1], ddx_d[0], ddx_d[1],
                      F[0], F[1], work)
-    TAU = _vectors(p)[-1]
+    TAU = _vectors(field(p, FLEXIBLE_IMPEDANCE_AT.model))[-1]
     out[0], out[1] = work[TAU], work[TAU + 1]
     return st

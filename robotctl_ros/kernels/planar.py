@@ -11,7 +11,45 @@ import math
 import numpy as np
 from numba import njit
 
-from robotctl_ros.kernels.rigid import planar3_inverse_dynamics
+from robotctl_ros.kernels.layout import ParamField, ParamLayout, field, scalar, size
+from robotctl_ros.kernels.rigid import PLANAR3_MODEL, planar3_inverse_dynamics
+
+MAMDANI = ParamLayout(
+    "mamdani",
+    ParamField("hw1", 1, "half width of the first input's triangles"),
+    ParamField("hw2", 1, "half width of the second input's (1 with one input)"),
+    ParamField("c1", "any", "the first input's centres (M1)"),
+    ParamField("c2", "any", "the second input's centres (M2; none with one input)"),
+    ParamField("rules", "any", "output-set index of each rule (M1 × max(M2, 1), row-major)"),
+    ParamField("y", "any", "the sampled output universe (P points)"),
+    ParamField("sets", "any", "each output set's membership at each point (K × P)"),
+    ParamField("first", "any", "the first point where each set is non-zero (K)"),
+    ParamField("last", "any", "and the last (K)"))
+ISMC = ParamLayout(
+    "ismc",
+    ParamField("adaptive", 1, "0: ISMC (fixed gains, sat switching); 1: AFISMC (tuners)"),
+    ParamField("Ts", 1, "sample period T_s [s]"),
+    ParamField("Phi", 1, "boundary layer Φ of sat(s/Φ) [rad/s]"),
+    ParamField("kp_offset", 1, "K_p = kp_offset + kp_scale y_Kp (AFISMC) [1/s]"),
+    ParamField("kp_scale", 1, "[1/s]"),
+    ParamField("ki_offset", 1, "K_i = ki_offset + ki_scale y_Ki (AFISMC) [1/s²]"),
+    ParamField("ki_scale", 1, "[1/s²]"),
+    ParamField("model", PLANAR3_MODEL.size, "the nominal planar RRR arm", PLANAR3_MODEL),
+    ParamField("K_p", "joint", "fixed K_p (ISMC) [1/s]"),
+    ParamField("K_i", "joint", "fixed K_i (ISMC) [1/s²]"),
+    ParamField("K_s", "joint", "K_s (ISMC), or K̄_s / y_max (AFISMC) [N·m]"),
+    ParamField("kp_tuner", "any", "the K_p tuner (AFISMC only)", MAMDANI),
+    ParamField("ki_tuner", "any", "the K_i tuner", MAMDANI),
+    ParamField("ks_tuner", "any", "the K_s tuner", MAMDANI))
+PLANAR_CIRCLE = ParamLayout(
+    "planar_circle",
+    ParamField("centre", 2, "the circle's centre (c_x, c_y) [m]"),
+    ParamField("radius", 1, "r [m]"),
+    ParamField("omega", 1, "ω [rad/s]"),
+    ParamField("phi", 1, "the tool's orientation φ0 held [rad]"),
+    ParamField("elbow", 1, "the inverse kinematics' branch: +1 or -1"),
+    ParamField("L", 3, "the link lengths L1, L2, L3 [m]"))
+MAMDANI_AT, ISMC_AT, _CIRCLE = MAMDANI.at, ISMC.at, PLANAR_CIRCLE.offsets
 
 
 @njit(cache=True)
@@ -83,9 +121,11 @@ def jacobian_dot_times(L, th, dth, v):
 @njit(cache=True)
 def circle_sample(t, p, qd, dqd, ddqd):
     """θ_d = IK(x_d), θ̇_d = J⁻¹ ẋ_d, θ̈_d = J⁻¹ (ẍ_d - J̇ θ̇_d) on the circle
-    x_d = (cx + r cos ωt, cy + r sin ωt, φ0); p = [cx, cy, r, ω, φ0, elbow, L1, L2, L3]."""
-    cx, cy, r, w, phi, elbow = p[0], p[1], p[2], p[3], p[4], p[5]
-    L = p[6:9]
+    x_d = (cx + r cos ωt, cy + r sin ωt, φ0); p: :data:`PLANAR_CIRCLE`."""
+    O = _CIRCLE
+    cx, cy, r, w = p[O.centre], p[O.centre + 1], p[O.radius], p[O.omega]
+    phi, elbow = p[O.phi], p[O.elbow]
+    L = p[O.L:O.L + 3]
     c, s = math.cos(w * t), math.sin(w * t)
     inverse_kinematics(L, cx + r * c, cy + r * s, phi, elbow, qd)
     J = np.empty((3, 3))
@@ -111,28 +151,22 @@ def triangles(x, p, co, M, hw, mu, mo):
 
 
 @njit(cache=True)
-def mamdani(x1, x2, p, po, work, wo):
+def mamdani(x1, x2, p, work, wo):
     """One channel of a Mamdani system: rule strengths min(μ1, μ2) (one input: μ1), grouped by
     output set (max), min implication, max aggregation over the sampled universe y, centroid.
-    p[po:] = [M1, M2 (0: one input), K, P, hw1, hw2, c1 (M1), c2 (M2), rules (M1·max(M2,1)),
-    y (P), output-set memberships (K × P), first and last point where each set is non-zero
-    (K each)]; work[wo:]: at least M1 + M2 + 2K + P entries. Skipping what is zero is exact
+    p: :data:`MAMDANI` (M1, M2 input sets, M2 = 0 with one input; K output sets sampled at P
+    points); work[wo:]: at least M1 + M2 + 2K + P entries. Skipping what is zero is exact
     (every term of the max is ≥ 0, and a zero adds nothing to the centroid's sums): the sets
     that do not fire, and the points outside the supports of those that do."""
-    M1, M2, K, P = int(p[po]), int(p[po + 1]), int(p[po + 2]), int(p[po + 3])
-    c1 = po + 6
-    c2 = c1 + M1
-    R = M1 * max(M2, 1)
-    ro = c2 + M2
-    yo = ro + R
-    so = yo + P
-    fo = so + K * P
-    la = fo + K
+    F = MAMDANI_AT
+    M1, M2, K, P = size(p, F.c1), size(p, F.c2), size(p, F.first), size(p, F.y)
+    c1, c2, ro, yo = int(p[F.c1]), int(p[F.c2]), int(p[F.rules]), int(p[F.y])
+    so, fo, la = int(p[F.sets]), int(p[F.first]), int(p[F.last])
     mu1, mu2 = wo, wo + M1
     strength, used = wo + M1 + M2, wo + M1 + M2 + K
-    triangles(x1, p, c1, M1, p[po + 4], work, mu1)
+    triangles(x1, p, c1, M1, scalar(p, F.hw1), work, mu1)
     if M2:
-        triangles(x2, p, c2, M2, p[po + 5], work, mu2)
+        triangles(x2, p, c2, M2, scalar(p, F.hw2), work, mu2)
     for k in range(K):
         work[strength + k] = 0.0
         work[used + k] = 0.0
@@ -172,20 +206,16 @@ def ismc_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u, si
     z(0) = -ė(0) (seed 001, 3.46-3.60). ISMC: fixed K_p, K_i, τ_1 = -K_s sat(s/Φ); AFISMC:
     K_p, K_i from Mamdani tuners on (ė, e) and τ_1 = -(K̄_s / y_max) y_Ks(s).
 
-    z = [z (n), started]; p = [n, adaptive, Ts, Φ, kp_offset, kp_scale, ki_offset, ki_scale,
-    sizes of the three tuners' blocks (3), nominal model (9), K_p (n), K_i (n), K_s or
-    K̄_s/y_max (n), the K_p, K_i and K_s tuners]; signals s, K_p, K_i, τ_eq, τ_1."""
+    z = [z (n), started]; p: :data:`ISMC`; signals s, K_p, K_i, τ_eq, τ_1."""
+    F = ISMC_AT
     n = q.size
-    adaptive = p[1] != 0.0
-    ts, phi = p[2], p[3]
-    kp_off, kp_scale, ki_off, ki_scale = p[4], p[5], p[6], p[7]
-    nb1, nb2 = int(p[8]), int(p[9])                 # (p[10]: the K_s tuner's size)
-    o = 11
-    mp = p[o:o + 9]
-    o += 9
-    kp0, ki0, ks = p[o:o + n], p[o + n:o + 2 * n], p[o + 2 * n:o + 3 * n]
-    o += 3 * n
-    tkp, tki, tks = o, o + nb1, o + nb1 + nb2     # the tuners' blocks in p
+    adaptive = scalar(p, F.adaptive) != 0.0
+    ts, phi = scalar(p, F.Ts), scalar(p, F.Phi)
+    kp_off, kp_scale = scalar(p, F.kp_offset), scalar(p, F.kp_scale)
+    ki_off, ki_scale = scalar(p, F.ki_offset), scalar(p, F.ki_scale)
+    mp = field(p, F.model)
+    kp0, ki0, ks = field(p, F.K_p), field(p, F.K_i), field(p, F.K_s)
+    tkp, tki, tks = field(p, F.kp_tuner), field(p, F.ki_tuner), field(p, F.ks_tuner)
     s, kp, ki = signals[:n], signals[n:2 * n], signals[2 * n:3 * n]
     tau_eq, tau_1 = signals[3 * n:4 * n], signals[4 * n:5 * n]
     e, de, acc = work[:n], work[n:2 * n], work[2 * n:3 * n]
@@ -196,8 +226,8 @@ def ismc_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u, si
         zi = z[i] if started else -de[i]
         s[i] = de[i] + zi
         if adaptive:
-            kp[i] = kp_off + kp_scale * mamdani(de[i], e[i], p, tkp, work, 3 * n)
-            ki[i] = ki_off + ki_scale * mamdani(de[i], e[i], p, tki, work, 3 * n)
+            kp[i] = kp_off + kp_scale * mamdani(de[i], e[i], tkp, work, 3 * n)
+            ki[i] = ki_off + ki_scale * mamdani(de[i], e[i], tki, work, 3 * n)
         else:
             kp[i], ki[i] = kp0[i], ki0[i]
         acc[i] = ddqd[i] - kp[i] * de[i] - ki[i] * e[i]
@@ -206,7 +236,7 @@ def ismc_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u, si
     planar3_inverse_dynamics(mp, q, dq, acc, tau_eq)
     for i in range(n):
         if adaptive:
-            tau_1[i] = -ks[i] * mamdani(s[i], 0.0, p, tks, work, 3 * n)
+            tau_1[i] = -ks[i] * mamdani(s[i], 0.0, tks, work, 3 * n)
         else:
             tau_1[i] = -ks[i] * min(max(s[i] / phi, -1.0), 1.0)
         u[i] = tau_eq[i] + tau_1[i]
@@ -217,4 +247,4 @@ def ismc_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u, si
 def mamdani_many(x1, x2, p, work, out):
     """:func:`mamdani` on every channel of x1 (and x2)."""
     for i in range(x1.size):
-        out[i] = mamdani(x1[i], x2[i], p, 0, work, 0)
+        out[i] = mamdani(x1[i], x2[i], p, work, 0)

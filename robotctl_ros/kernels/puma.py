@@ -14,8 +14,8 @@ checks these kernels against it at random states.
   acceleration;
 - q̈ from (D + J_m r⁻²) q̈ = τ - C q̇ - g by a Cholesky solve.
 
-Packed model ``mp`` (:data:`MODEL_SIZE`, ``Puma560Model.pack``): a (6), d (6), cos α (6),
-sin α (6), m (6), r_c (18, 3 per link), principal inertias (18, 3 per link), g.
+Packed model ``mp``: :data:`PUMA_MODEL` (``Puma560Model.pack``); the plant's ``p``:
+:data:`PUMA_PLANT`, the model first (the model kernels read it from ``p`` directly).
 Scratch ``w``: frames 0..6 (rotation row-major, then origin: 12 each) at ``wo``; the plant
 kernels use :data:`PLANT_WORK` entries from 0.
 """
@@ -25,11 +25,24 @@ import math
 
 from numba import njit
 
+from robotctl_ros.kernels.layout import ParamField, ParamLayout
 from robotctl_ros.kernels.linalg import cholesky_solve
 
 JOINTS = 6
-A, D, CA, SA, M, RC, IN, G = 0, 6, 12, 18, 24, 30, 48, 66
-MODEL_SIZE = 67
+PUMA_MODEL = ParamLayout(
+    "puma560_model",
+    ParamField("a", JOINTS, "DH link lengths a_j [m]"),
+    ParamField("d", JOINTS, "DH link offsets d_j [m]"),
+    ParamField("cos_alpha", JOINTS, "cos of the DH twists α_j"),
+    ParamField("sin_alpha", JOINTS, "sin of the DH twists α_j"),
+    ParamField("m", JOINTS, "link masses [kg]"),
+    ParamField("r_c", 3 * JOINTS, "centres of mass in their link frames (3 per link) [m]"),
+    ParamField("inertia", 3 * JOINTS, "principal inertias about the centres (3 per link) "
+                                      "[kg·m²]"),
+    ParamField("g", 1, "gravity [m/s²]"))
+# (the fields' offsets, the constants the kernels read)
+A, D, CA, SA, M, RC, IN, G = PUMA_MODEL.offsets
+MODEL_SIZE = PUMA_MODEL.size
 #: scratch entries of the frames 0..6
 FRAMES = 12 * (JOINTS + 1)
 # plant scratch: frames, per link centre of mass (3) and world inertia (9), per link force and
@@ -37,10 +50,20 @@ FRAMES = 12 * (JOINTS + 1)
 _COM, _FN, _MM = FRAMES, FRAMES + 12 * JOINTS, FRAMES + 18 * JOINTS
 _BIAS = _MM + JOINTS * JOINTS
 PLANT_WORK = _BIAS + JOINTS
-# packed plant: model, R, L, K_b r⁻¹, K_m r⁻¹, B_m r⁻², J_m r⁻² (6 each), v_max, x_e, k_e
-_R, _L, _EMF, _KT, _BV, _ARM = (MODEL_SIZE + 6 * i for i in range(6))
-_VMAX, _XE, _KE = MODEL_SIZE + 36, MODEL_SIZE + 37, MODEL_SIZE + 38
-PLANT_SIZE = MODEL_SIZE + 39
+PUMA_PLANT = ParamLayout(
+    "puma_pmdc_plant",
+    ParamField("model", MODEL_SIZE, "the true arm", PUMA_MODEL),
+    ParamField("R", JOINTS, "armature resistance R [Ω]"),
+    ParamField("L", JOINTS, "armature inductance L [H]"),
+    ParamField("emf", JOINTS, "back-EMF per joint rate K_b r⁻¹ [V·s/rad]"),
+    ParamField("torque_per_amp", JOINTS, "joint torque per ampere K_m r⁻¹ [N·m/A]"),
+    ParamField("viscous", JOINTS, "motor viscous friction at the joint B_m r⁻² [N·m·s/rad]"),
+    ParamField("armature", JOINTS, "rotor inertia at the joint J_m r⁻² [kg·m²]"),
+    ParamField("v_max", 1, "supply voltage: |u| clamped to it [V]"),
+    ParamField("x_e", 1, "the wall's plane x = x_e [m]"),
+    ParamField("k_e", 1, "the wall's stiffness [N/m]"))
+_MODEL0, _R, _L, _EMF, _KT, _BV, _ARM, _VMAX, _XE, _KE = PUMA_PLANT.offsets
+PLANT_SIZE = PUMA_PLANT.size
 
 
 @njit(cache=True)

@@ -5,6 +5,30 @@ import math
 
 from numba import njit
 
+from robotctl_ros.kernels.layout import ParamField, ParamLayout
+
+HOLD = ParamLayout("hold")
+SINUSOID = ParamLayout(
+    "sinusoid",
+    ParamField("offset", "joint", "c, the centre of the motion [rad, m]"),
+    ParamField("amplitude", "joint", "A [rad, m]"),
+    ParamField("omega", "joint", "ω [rad/s]"),
+    ParamField("phase", "joint", "φ [rad]"))
+TASK_CIRCLE = ParamLayout(
+    "task_circle",
+    ParamField("centre", 3, "the circle's centre c [m]"),
+    ParamField("radius", 1, "ρ [m]"),
+    ParamField("omega", 1, "ω [rad/s]"),
+    ParamField("orientation", 3, "the tool's orientation φ held [rad]"))
+TASK_LINE = ParamLayout(
+    "task_line",
+    ParamField("t0", 1, "the motion starts at t0 [s]"),
+    ParamField("T", 1, "and lasts T [s]"),
+    ParamField("start", "any", "the start of each coordinate moved (k) [m, rad]"),
+    ParamField("delta", "any", "end - start (k) [m, rad]"))
+_SIN_B, _SIN_J = SINUSOID.base, SINUSOID.per_joint
+_CIRCLE, _LINE = TASK_CIRCLE.offsets, TASK_LINE.at
+
 
 @njit(cache=True)
 def hold_sample(t, p, qd, dqd, ddqd):
@@ -17,10 +41,12 @@ def hold_sample(t, p, qd, dqd, ddqd):
 
 @njit(cache=True)
 def sinusoid_sample(t, p, qd, dqd, ddqd):
-    """q_d,i = c_i + A_i sin(ω_i t + φ_i) and its derivatives; p = [c, A, ω, φ] (n each)."""
-    n = qd.size
+    """q_d,i = c_i + A_i sin(ω_i t + φ_i) and its derivatives; p: :data:`SINUSOID`."""
+    B, J, n = _SIN_B, _SIN_J, qd.size
+    oc, oa = B.offset + J.offset * n, B.amplitude + J.amplitude * n
+    ow, oph = B.omega + J.omega * n, B.phase + J.phase * n
     for i in range(n):
-        c, a, w, ph = p[i], p[n + i], p[2 * n + i], p[3 * n + i]
+        c, a, w, ph = p[oc + i], p[oa + i], p[ow + i], p[oph + i]
         arg = w * t + ph
         s, co = math.sin(arg), math.cos(arg)
         qd[i] = c + a * s
@@ -31,12 +57,13 @@ def sinusoid_sample(t, p, qd, dqd, ddqd):
 @njit(cache=True)
 def task_circle_sample(t, p, qd, dqd, ddqd):
     """x_d = [c_x + ρ sin ωt, c_y - ρ cos ωt, c_z, φ] and its derivatives (task coordinates);
-    p = [c (3), ρ, ω, φ (3)]."""
-    rho, w = p[3], p[4]
+    p: :data:`TASK_CIRCLE`."""
+    O = _CIRCLE
+    rho, w = p[O.radius], p[O.omega]
     s, c = math.sin(w * t), math.cos(w * t)
-    qd[0], qd[1], qd[2] = p[0] + rho * s, p[1] - rho * c, p[2]
+    qd[0], qd[1], qd[2] = p[O.centre] + rho * s, p[O.centre + 1] - rho * c, p[O.centre + 2]
     for i in range(3):
-        qd[3 + i] = p[5 + i]
+        qd[3 + i] = p[O.orientation + i]
     dqd[:] = 0.0
     ddqd[:] = 0.0
     dqd[0], dqd[1] = rho * w * c, rho * w * s
@@ -46,15 +73,17 @@ def task_circle_sample(t, p, qd, dqd, ddqd):
 @njit(cache=True)
 def task_line_sample(t, p, qd, dqd, ddqd):
     """x_c = start + (end - start) s(τ), s = 10τ³ - 15τ⁴ + 6τ⁵, τ = clip((t - t0)/T, 0, 1), and
-    its derivatives; p = [t0, T, start (k), end - start (k)]."""
+    its derivatives; p: :data:`TASK_LINE` (k coordinates)."""
+    F = _LINE
     k = qd.size
-    t0, T = p[0], p[1]
+    t0, T = p[int(p[F.t0])], p[int(p[F.T])]
+    start, delta = int(p[F.start]), int(p[F.delta])
     tau = min(max((t - t0) / T, 0.0), 1.0)
     s = tau**3 * (10 - 15 * tau + 6 * tau**2)
     ds = 30 * tau**2 * (1 - tau) ** 2 / T
     dds = 60 * tau * (1 - tau) * (1 - 2 * tau) / T**2
     for i in range(k):
-        d = p[2 + k + i]
-        qd[i] = p[2 + i] + d * s
+        d = p[delta + i]
+        qd[i] = p[start + i] + d * s
         dqd[i] = d * ds
         ddqd[i] = d * dds

@@ -2,12 +2,10 @@
 with friction and disturbance (the equations are written out in ``robotctl_ros.models.scara``,
 ``robotctl_ros.models.planar3`` and ``plant_sim.plants.rigid``).
 
-Packed model parameters ``mp``:
-    SCARA  (5):  a = (m1+m2+m3) l1² + (m2+m3) l2², b = (m2+m3) l1 l2, c = (m2+m3) l2², m3, m3 g
-    planar (9):  a, b, c, β1, β2, β3, γ1, γ2, γ3 (eqs. 3.33-3.42 of seed 001)
-Packed plant parameters ``p`` = [mp, F_v (n), F_c (n), F_t (n), ω_f, D (n), ω_d].
-Vectors are passed as (array, offset) and read element by element: an array view per call
-costs more than these 3-joint equations.
+Packed model parameters ``mp``: :data:`SCARA_MODEL`, :data:`PLANAR3_MODEL`; packed plant
+parameters ``p``: :data:`SCARA_PLANT`, :data:`PLANAR3_PLANT` (the model first, then friction
+and disturbance). Vectors are passed as (array, offset) and read element by element: an
+array view per call costs more than these 3-joint equations.
 """
 from __future__ import annotations
 
@@ -16,15 +14,48 @@ import math
 import numpy as np
 from numba import njit
 
-SCARA_MODEL_SIZE = 5
-PLANAR3_MODEL_SIZE = 9
+from robotctl_ros.kernels.layout import ParamField, ParamLayout
+
+JOINTS = 3
+SCARA_MODEL = ParamLayout(
+    "scara_model",
+    ParamField("a", 1, "(m1 + m2 + m3) l1² + (m2 + m3) l2² [kg·m²]"),
+    ParamField("b", 1, "(m2 + m3) l1 l2 [kg·m²]"),
+    ParamField("c", 1, "(m2 + m3) l2² [kg·m²]"),
+    ParamField("m3", 1, "the prismatic link's mass m3 [kg]"),
+    ParamField("g3", 1, "its weight m3 g [N]"))
+PLANAR3_MODEL = ParamLayout(
+    "planar3_model",
+    ParamField("a", 1, "a of eqs. 3.33-3.42 (seed 001) [kg·m²]"),
+    ParamField("b", 1, "b [kg·m²]"),
+    ParamField("c", 1, "c [kg·m²]"),
+    ParamField("beta", JOINTS, "β1, β2, β3 [kg·m²]"),
+    ParamField("gamma", JOINTS, "γ1, γ2, γ3 [N·m]"))
+
+
+def _rigid_plant(name: str, model: ParamLayout) -> ParamLayout:
+    return ParamLayout(
+        name, ParamField("model", model.size, "the true arm", model),
+        ParamField("F_v", JOINTS, "viscous friction F_v [N·m·s/rad, N·s/m]"),
+        ParamField("F_c", JOINTS, "Coulomb friction F_c [N·m, N]"),
+        ParamField("F_t", JOINTS, "amplitude F_t of the friction's time term [N·m, N]"),
+        ParamField("omega_f", 1, "its angular frequency ω_f [rad/s]"),
+        ParamField("D", JOINTS, "disturbance amplitude D [N·m, N]"),
+        ParamField("omega_d", 1, "its angular frequency ω_d [rad/s]"))
+
+
+SCARA_PLANT = _rigid_plant("scara_plant", SCARA_MODEL)
+PLANAR3_PLANT = _rigid_plant("planar3_plant", PLANAR3_MODEL)
+# (the fields' offsets, constants the kernels read)
+_SC, _PL = SCARA_MODEL.offsets, PLANAR3_MODEL.offsets
+_SCARA_PLANT, _PLANAR3_PLANT = SCARA_PLANT.offsets, PLANAR3_PLANT.offsets
 
 
 @njit(cache=True)
 def scara_forward_dynamics(mp, q, qo, dq, dqo, tau, to, ddq, do):
     """q̈ = M⁻¹ (τ - C q̇ - G) of the SCARA, using the block structure of M (2×2 block + m3),
     from q, q̇, τ at offsets qo, dqo, to into ddq at do (which may be τ's: τ is read first)."""
-    a, b, c, m3, g3 = mp[0], mp[1], mp[2], mp[3], mp[4]
+    a, b, c, m3, g3 = mp[_SC.a], mp[_SC.b], mp[_SC.c], mp[_SC.m3], mp[_SC.g3]
     t0, t1, t2 = tau[to], tau[to + 1], tau[to + 2]
     dq0, dq1 = dq[dqo], dq[dqo + 1]
     c2, s2 = math.cos(q[qo + 1]), math.sin(q[qo + 1])
@@ -60,8 +91,9 @@ def solve3_sym(m11, m12, m13, m22, m23, m33, r0, r1, r2, out, at):
 def planar3_terms(mp, th, tho, dth, dtho):
     """M(θ) (upper triangle m11, m12, m13, m22, m23, m33), C(θ, θ̇) θ̇ and G(θ) of the planar
     RRR arm (eqs. 3.33-3.42), θ and θ̇ at offsets tho, dtho."""
-    a, b, c, b1, b2, b3, g1, g2, g3 = (mp[0], mp[1], mp[2], mp[3], mp[4], mp[5], mp[6],
-                                       mp[7], mp[8])
+    a, b, c = mp[_PL.a], mp[_PL.b], mp[_PL.c]
+    b1, b2, b3 = mp[_PL.beta], mp[_PL.beta + 1], mp[_PL.beta + 2]
+    g1, g2, g3 = mp[_PL.gamma], mp[_PL.gamma + 1], mp[_PL.gamma + 2]
     q0, q1, q2 = th[tho], th[tho + 1], th[tho + 2]
     d1, d2, d3 = dth[dtho], dth[dtho + 1], dth[dtho + 2]
     c2, c3, c23 = math.cos(q1), math.cos(q2), math.cos(q1 + q2)
@@ -106,24 +138,25 @@ def planar3_inverse_dynamics(mp, th, dth, acc, tau):
     tau[2] = (m13 * a0 + m23 * a1 + m33 * a2) + cd2 + G2
 
 
-@njit(cache=True)
-def rigid_input(t, x, u, p, off, n, tau, at):
+@njit(cache=True, inline="always")   # (the offsets O then constants)
+def rigid_input(t, x, u, p, O, n, tau, at):
     """τ = u - f(q̇, t) - τ_d(t) into tau[at:at+n], f_i = F_v,i q̇_i + F_c,i sgn(q̇_i) +
-    F_t,i sin(ω_f t), τ_d,i = D_i sin(ω_d t); friction and disturbance parameters at p[off:]."""
-    sf = math.sin(p[off + 3 * n] * t)
-    sd = math.sin(p[off + 4 * n + 1] * t)
+    F_t,i sin(ω_f t), τ_d,i = D_i sin(ω_d t); p a rigid plant's, its fields at the offsets
+    O."""
+    sf = math.sin(p[O.omega_f] * t)
+    sd = math.sin(p[O.omega_d] * t)
     for i in range(n):
         dq = x[n + i]
-        f = p[off + i] * dq + p[off + n + i] * np.sign(dq) + p[off + 2 * n + i] * sf
-        tau[at + i] = u[i] - f - p[off + 3 * n + 1 + i] * sd
+        f = p[O.F_v + i] * dq + p[O.F_c + i] * np.sign(dq) + p[O.F_t + i] * sf
+        tau[at + i] = u[i] - f - p[O.D + i] * sd
 
 
 @njit(cache=True)
 def scara_derivative(t, x, u, p, w, out):
     """ẋ = [q̇, q̈] of the SCARA plant (seed 000)."""
-    n = 3
-    rigid_input(t, x, u, p, SCARA_MODEL_SIZE, n, out, n)
-    scara_forward_dynamics(p, x, 0, x, n, out, n, out, n)
+    n = JOINTS
+    rigid_input(t, x, u, p, _SCARA_PLANT, n, out, n)
+    scara_forward_dynamics(p, x, 0, x, n, out, n, out, n)       # (the model is at p[0:])
     for i in range(n):
         out[i] = x[n + i]
 
@@ -131,9 +164,9 @@ def scara_derivative(t, x, u, p, w, out):
 @njit(cache=True)
 def planar3_derivative(t, x, u, p, w, out):
     """ẋ = [θ̇, θ̈] of the planar RRR plant (seed 001)."""
-    n = 3
-    rigid_input(t, x, u, p, PLANAR3_MODEL_SIZE, n, out, n)
-    planar3_forward_dynamics(p, x, 0, x, n, out, n, out, n)
+    n = JOINTS
+    rigid_input(t, x, u, p, _PLANAR3_PLANT, n, out, n)
+    planar3_forward_dynamics(p, x, 0, x, n, out, n, out, n)     # (the model is at p[0:])
     for i in range(n):
         out[i] = x[n + i]
 

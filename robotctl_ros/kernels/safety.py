@@ -4,20 +4,46 @@ actuator limits. Every loop calls these (the controller node and the in-process 
 :class:`robotctl_ros.control.loop.ControlLoop`, the compiled loop inline), so they agree bit for
 bit.
 
-Packed limits ``pc`` (:func:`robotctl_ros.control.limits.pack`), n joints:
-``[effort (n), effort_rate (n), lower (n), upper (n), velocity (n), approach_s, relative,
-limited_signal]``, an absent limit as +inf (lower: -inf). ``relative``: the reference gives
-offsets from the posture at the first sample (``hold``); ``limited_signal``: the law's signals
-end with the count of limited command entries.
+Packed limits ``pc``: :data:`SAFETY` (:func:`robotctl_ros.control.limits.pack`), an absent
+limit as +inf (lower: -inf).
 """
 from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
-#: where approach_s, relative and limited_signal stand after the five per-joint blocks
-APPROACH_AT, RELATIVE_AT, LIMITED_AT = 0, 1, 2
+from robotctl_ros.kernels.layout import ParamField, ParamLayout
+
+SAFETY = ParamLayout(
+    "safety",
+    ParamField("effort", "joint", "|u| limit [N·m, N or V] (inf: none)"),
+    ParamField("effort_rate", "joint", "|u̇| limit [N·m/s, N/s or V/s] (inf: none)"),
+    ParamField("lower", "joint", "soft lower position limit, margin included [rad, m]"),
+    ParamField("upper", "joint", "soft upper position limit, margin included [rad, m]"),
+    ParamField("velocity", "joint", "soft |q̇| limit [rad/s, m/s] (inf: none)"),
+    ParamField("approach_s", 1, "the reference's approach from the first posture [s] (0: "
+                                "none)"),
+    ParamField("relative", 1, "1: the reference gives offsets from the first posture (hold)"),
+    ParamField("limited_signal", 1, "1: the law's signals end with the count of limited "
+                                    "command entries"))
+_B, _J = SAFETY.base, SAFETY.per_joint
+
+
+@njit(cache=True, nogil=True, inline="always")
+def safety_parts(pc):
+    """(state_limited, from_posture, limited_signal): which parts of the layer a run has
+    (soft state limits; a reference from the first posture; command limits, counted in the
+    last signal)."""
+    n = (pc.size - _B.limited_signal - 1) // _J.limited_signal
+    state_limited = False
+    for i in range(_B.lower + _J.lower * n, _B.approach_s + _J.approach_s * n):
+        if np.isfinite(pc[i]):
+            state_limited = True
+    from_posture = (pc[_B.approach_s + _J.approach_s * n] > 0.0
+                    or pc[_B.relative + _J.relative * n] != 0.0)
+    return state_limited, from_posture, pc[_B.limited_signal + _J.limited_signal * n] != 0.0
 
 
 @njit(cache=True, nogil=True)
@@ -26,12 +52,14 @@ def state_beyond_limits(q, dq, pc):
     joint; else i + 1 (joint i's position) or n + i + 1 (joint i's velocity), the first found.
     A non-finite rate (no rate sensors) is not checked."""
     n = q.size
+    lower, upper = _B.lower + _J.lower * n, _B.upper + _J.upper * n
+    velocity = _B.velocity + _J.velocity * n
     for i in range(n):
-        if not pc[2 * n + i] <= q[i] <= pc[3 * n + i]:
+        if not pc[lower + i] <= q[i] <= pc[upper + i]:
             return i + 1
     for i in range(n):
         v = dq[i]
-        if math.isfinite(v) and abs(v) > pc[4 * n + i]:
+        if math.isfinite(v) and abs(v) > pc[velocity + i]:
             return n + i + 1
     return 0
 
@@ -44,11 +72,10 @@ def approach(t, pc, q0, qd, dqd, ddqd):
     τ = t/T, with its first and second derivatives (so q, q̇, q̈ start at q0, 0, 0 and join
     the trajectory continuously at T). Joint-space references only."""
     n = q0.size
-    base = 5 * n
-    if pc[base + RELATIVE_AT] != 0.0:
+    if pc[_B.relative + _J.relative * n] != 0.0:
         for i in range(n):
             qd[i] = q0[i] + qd[i]
-    big_t = pc[base + APPROACH_AT]
+    big_t = pc[_B.approach_s + _J.approach_s * n]
     if big_t > 0.0 and t < big_t:
         tau = t / big_t
         s = tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau))
@@ -69,18 +96,19 @@ def limit_command(u, u_prev, pc, period):
     returns how many entries were changed. Entries that are not finite are left for the
     caller's check (a command that cannot be represented is an error, not a saturation)."""
     n = u.size
+    effort, rate = _B.effort + _J.effort * n, _B.effort_rate + _J.effort_rate * n
     changed = 0
     for i in range(n):
         v = u[i]
         if not math.isfinite(v):
             continue
-        step = pc[n + i] * period
+        step = pc[rate + i] * period
         d = v - u_prev[i]
         if d > step:
             v = u_prev[i] + step
         elif d < -step:
             v = u_prev[i] - step
-        lim = pc[i]
+        lim = pc[effort + i]
         if v > lim:
             v = lim
         elif v < -lim:

@@ -16,16 +16,41 @@ import numpy as np
 from numba import njit
 
 from robotctl_ros.kernels.blocks import rbf_hidden, singleton_fuzzy
+from robotctl_ros.kernels.layout import ParamField, ParamLayout, size
+
+SMC = ParamLayout("smc", ParamField("lam", "joint", "sliding-surface slope λ [1/s]"),
+                  ParamField("K", "joint", "switching gain K [N·m or N]"))
+PD = ParamLayout("pd", ParamField("k_p", "joint", "proportional gain [N·m/rad or N/m]"),
+                 ParamField("k_v", "joint", "derivative gain [N·m·s/rad or N·s/m]"))
+RBFNN_FSMC = ParamLayout(
+    "rbfnn_fuzzy_smc",
+    ParamField("a", 1, "slope of the shifted sigmoid h(s) [1/(unit of s)]"),
+    ParamField("Ts_eta", 1, "the sample period times the learning rate, T_s η"),
+    ParamField("M", 1, "fuzzy sets per joint, the size of α, σ, θ over n (packed: the kernel "
+                       "then needs no integer division)"),
+    ParamField("lam", "joint", "sliding-surface slope λ [1/s]"),
+    ParamField("alpha", "any", "the fuzzy gain's input centres α (n × M, joint-major) "
+                               "[unit of s]"),
+    ParamField("sigma", "any", "their widths σ (n × M) [unit of s]"),
+    ParamField("theta", "any", "the singletons θ of each rule (n × M) [N·m or N]"),
+    ParamField("lo", "joint", "s clipped from below to lo [unit of s]"),
+    ParamField("hi", "joint", "and from above to hi [unit of s]"),
+    ParamField("c", "any", "the RBF centres c_j (J) [unit of s]"),
+    ParamField("inv_two_sigma2", "any", "1/(2 σ_j²) of each centre (J)"))
+# (the fields' header indices, module constants the kernels read)
+RBFNN_FSMC_AT, _RBFNN_FSMC_LEAD = RBFNN_FSMC.at, RBFNN_FSMC.lead
+_SMC_B, _SMC_J, _PD_B, _PD_J = SMC.base, SMC.per_joint, PD.base, PD.per_joint
 
 
 @njit(cache=True)
 def smc_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u, signals):
-    """u = -K sgn(s), s = (q̇ - q̇_d) + λ (q - q_d) (seed 000, eq. (5)); p = [λ (n), K (n)];
+    """u = -K sgn(s), s = (q̇ - q̇_d) + λ (q - q_d) (seed 000, eq. (5)); p: :data:`SMC`;
     signals: s."""
     n = q.size
+    lam, K = _SMC_B.lam + _SMC_J.lam * n, _SMC_B.K + _SMC_J.K * n
     for i in range(n):
-        signals[i] = (dq[i] - dqd[i]) + p[i] * (q[i] - qd[i])
-        u[i] = -p[n + i] * np.sign(signals[i])
+        signals[i] = (dq[i] - dqd[i]) + p[lam + i] * (q[i] - qd[i])
+        u[i] = -p[K + i] * np.sign(signals[i])
     return 0
 
 
@@ -34,18 +59,14 @@ def rbfnn_fsmc_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next,
     """u = u_eq + u_c (seed 000, eq. (4)): u_c,i = -K_i(s_i) tanh(a s_i / 2) with the fuzzy gain
     K_i, u_eq = Wᵀ g(s) with W_k (hidden × n, z row-major), W_{k+1} = W_k - Ts η g sᵀ.
 
-    p = [n, J, M, a, Ts η, λ (n), α (n M), σ (n M), θ (n M), lo (n), hi (n), c (J),
-    1/(2σ_j²) (J)]; work: g (J); signals: s, K, u_eq, u_c (n each), ||W||_F.
+    p: :data:`RBFNN_FSMC` (J centres, M fuzzy sets per joint); work: g (J); signals: s, K,
+    u_eq, u_c (n each), ||W||_F.
     """
-    n, J, M = int(p[0]), int(p[1]), int(p[2])
-    a, ts_eta = p[3], p[4]
-    lam = 5
-    alpha = lam + n
-    sigma, theta = alpha + n * M, alpha + 2 * n * M
-    lo = alpha + 3 * n * M
-    hi = lo + n
-    c = hi + n
-    inv2s2 = c + J
+    F, L = RBFNN_FSMC_AT, _RBFNN_FSMC_LEAD
+    n, J = q.size, size(p, F.c)
+    a, ts_eta, M, lam = p[L.a], p[L.Ts_eta], int(p[L.M]), L.lam
+    alpha, sigma, theta = int(p[F.alpha]), int(p[F.sigma]), int(p[F.theta])
+    lo, hi, c, inv2s2 = int(p[F.lo]), int(p[F.hi]), int(p[F.c]), int(p[F.inv_two_sigma2])
     s, g = signals, work
     for i in range(n):
         s[i] = (dq[i] - dqd[i]) + p[lam + i] * (q[i] - qd[i])
@@ -73,8 +94,9 @@ def rbfnn_fsmc_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next,
 
 @njit(cache=True)
 def pd_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u, signals):
-    """u = -k_p (q - q_d) - k_v (q̇ - q̇_d) per coordinate; p = [k_p (n), k_v (n)]."""
+    """u = -k_p (q - q_d) - k_v (q̇ - q̇_d) per coordinate; p: :data:`PD`."""
     n = q.size
+    kp, kv = _PD_B.k_p + _PD_J.k_p * n, _PD_B.k_v + _PD_J.k_v * n
     for i in range(n):
-        u[i] = -p[i] * (q[i] - qd[i]) - p[n + i] * (dq[i] - dqd[i])
+        u[i] = -p[kp + i] * (q[i] - qd[i]) - p[kv + i] * (dq[i] - dqd[i])
     return 0

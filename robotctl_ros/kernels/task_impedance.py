@@ -1,7 +1,7 @@
 """The task-space impedance laws of seed 003 with voltage commands, one sample each (equations in
 ``robotctl_ros.control.fs_impedance`` and ``.voltage_impedance``; law kernel signature as in
 :mod:`robotctl_ros.kernels.sliding`). Both read the pose x(q) and J_a(q) of the nominal PUMA
-kinematics (:mod:`robotctl_ros.kernels.puma`), packed at the start of ``p``.
+kinematics (:mod:`robotctl_ros.kernels.puma`), the field ``model`` of their ``p``.
 
 Status 1: J_a(q) is singular (a kinematic singularity; the voltage law cannot invert it).
 """
@@ -11,25 +11,51 @@ import math
 
 from numba import njit
 
+from robotctl_ros.kernels.layout import ParamField, ParamLayout
 from robotctl_ros.kernels.linalg import lu_solve
-from robotctl_ros.kernels.puma import FRAMES, MODEL_SIZE, analytical_jacobian, frames, pose
+from robotctl_ros.kernels.puma import (
+    FRAMES,
+    MODEL_SIZE,
+    PUMA_MODEL,
+    analytical_jacobian,
+    frames,
+    pose,
+)
 
 AXES = 6
 #: scratch of the kinematics: frames, x (6), J_a (36)
 _X, _J = FRAMES, FRAMES + AXES
 KINEMATICS_WORK = _J + AXES * AXES
 
-_P = MODEL_SIZE
-# fs_impedance p: model, Ts, k_p, k_d, harmonics N, ω_f, Γ, P12, P22, σ, M_r, B_r, K_r (6 each)
-_FS_MR, _FS_BR, _FS_KR = _P + 9, _P + 15, _P + 21
-# voltage_impedance p: model, Ts, B_r, K_r, R, L, K_b r⁻¹ (6 each)
-_V_BR, _V_KR, _V_R, _V_L, _V_EMF = _P + 1, _P + 7, _P + 13, _P + 19, _P + 25
+_MODEL = ParamField("model", MODEL_SIZE, "the nominal PUMA 560", PUMA_MODEL)
+_TS = ParamField("Ts", 1, "sample period T_s [s]")
+FS_IMPEDANCE = ParamLayout(
+    "fs_impedance", _MODEL, _TS,
+    ParamField("k_p", 1, "position gain k_p of the inner loop (20) [1/s²]"),
+    ParamField("k_d", 1, "velocity gain k_d (20) [1/s]"),
+    ParamField("omega_f", 1, "the Fourier series' base frequency ω_f [rad/s]"),
+    ParamField("Gamma", 1, "adaptation gain Γ (31)"),
+    ParamField("P12", 1, "P₁₂ of the Lyapunov matrix P (31)"),
+    ParamField("P22", 1, "P₂₂ of P (31)"),
+    ParamField("sigma", 1, "σ-modification of the adaptation (31)"),
+    ParamField("harmonics", 1, "harmonics N of the Fourier series Z(t) (1 + 2N terms)"),
+    ParamField("M_r", AXES, "target inertia M_r (17) [kg, kg·m²]"),
+    ParamField("B_r", AXES, "target damping B_r (17) [N·s/m, N·m·s/rad]"),
+    ParamField("K_r", AXES, "target stiffness K_r (17) [N/m, N·m/rad]"))
+VOLTAGE_IMPEDANCE = ParamLayout(
+    "voltage_impedance", _MODEL, _TS,
+    ParamField("B_r", AXES, "target damping B_r [N·s/m, N·m·s/rad]"),
+    ParamField("K_r", AXES, "target stiffness K_r [N/m, N·m/rad]"),
+    ParamField("R", AXES, "armature resistance R [Ω]"),
+    ParamField("L", AXES, "armature inductance L [H]"),
+    ParamField("emf", AXES, "back-EMF per joint rate K_b r⁻¹ [V·s/rad]"))
+_FS, _V = FS_IMPEDANCE.offsets, VOLTAGE_IMPEDANCE.offsets     # (fixed layouts)
 
 
 @njit(cache=True)
-def _kinematics(p, q, work):
-    """x(q) at work[_X:] and J_a(q) at work[_J:] of the model packed at the start of p."""
-    frames(p, q, 0, work, 0)
+def _kinematics(mp, q, work):
+    """x(q) at work[_X:] and J_a(q) at work[_J:] of the PUMA model mp."""
+    frames(mp, q, 0, work, 0)
     pose(work, 0, work, _X)
     analytical_jacobian(work, 0, work, _X, work, _J)
 
@@ -39,12 +65,14 @@ def fs_impedance_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_nex
                       signals):
     """Fourier-series robust impedance control (seed 003 eqs. 16, 17, 20, 31). z = [started,
     x_r (6), ẋ_r (6), Ŵ (6 × terms, row-major)]; x_r starts at x_d(0). work: kinematics, then
-    ẋ (6), Z (terms), u (6). Signals: x_r, x - x_r, Ŵ, ||Ŵ||."""
-    Ts, k_p, k_d, N, w_f, gamma = p[_P], p[_P + 1], p[_P + 2], int(p[_P + 3]), p[_P + 4], \
-        p[_P + 5]
-    P12, P22, sigma = p[_P + 6], p[_P + 7], p[_P + 8]
+    ẋ (6), Z (terms), u (6). Signals: x_r, x - x_r, Ŵ, ||Ŵ||. p: :data:`FS_IMPEDANCE`."""
+    O = _FS
+    Ts, k_p, k_d, w_f, gamma = p[O.Ts], p[O.k_p], p[O.k_d], p[O.omega_f], p[O.Gamma]
+    P12, P22, sigma = p[O.P12], p[O.P22], p[O.sigma]
+    M_r, B_r, K_r = O.M_r, O.B_r, O.K_r
+    N = int(p[O.harmonics])
     T = 1 + 2 * N
-    _kinematics(p, q, work)
+    _kinematics(p[O.model:O.model + MODEL_SIZE], q, work)
     DX, Z, U = KINEMATICS_WORK, KINEMATICS_WORK + AXES, KINEMATICS_WORK + AXES + T
     for i in range(AXES):
         s = 0.0
@@ -63,8 +91,8 @@ def fs_impedance_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_nex
         x_r = z[1 + i] if started else qd[i]
         dx_r = z[1 + AXES + i]
         x, dx = work[_X + i], work[DX + i]
-        ddx_r = ddqd[i] + (-wrench[i] - p[_FS_BR + i] * (dx_r - dqd[i])
-                           - p[_FS_KR + i] * (x_r - qd[i])) / p[_FS_MR + i]       # (17)
+        ddx_r = ddqd[i] + (-wrench[i] - p[B_r + i] * (dx_r - dqd[i])
+                           - p[K_r + i] * (x_r - qd[i])) / p[M_r + i]             # (17)
         wz = 0.0
         for k in range(T):
             wz += z[W + T * i + k] * work[Z + k]
@@ -96,13 +124,16 @@ def voltage_impedance_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, 
     """The voltage-based impedance law of seed 003's reference [1] (seed eq. 9):
     v = R I_a + L İ_a + K_b r⁻¹ J_a⁻¹ [ẋ_d - B_r⁻¹ F_e + B_r⁻¹ K_r (x_d - x)], İ_a the backward
     difference of the measured currents (effort). z = [started, I_a of the sample before].
-    work: kinematics, then the right-hand side (6). Signals: ||İ_a||. Status 1: J_a singular."""
-    Ts = p[_P]
-    _kinematics(p, q, work)
+    work: kinematics, then the right-hand side (6). Signals: ||İ_a||. Status 1: J_a singular.
+    p: :data:`VOLTAGE_IMPEDANCE`."""
+    O = _V
+    Ts = p[O.Ts]
+    B_r, K_r, R, L, emf = O.B_r, O.K_r, O.R, O.L, O.emf
+    _kinematics(p[O.model:O.model + MODEL_SIZE], q, work)
     B = KINEMATICS_WORK
     for i in range(AXES):
-        work[B + i] = dqd[i] + (-wrench[i] + p[_V_KR + i] * (qd[i] - work[_X + i])) \
-            / p[_V_BR + i]
+        work[B + i] = dqd[i] + (-wrench[i] + p[K_r + i] * (qd[i] - work[_X + i])) \
+            / p[B_r + i]
     if not lu_solve(work, _J, work, B, AXES):
         return 1
     started = z[0] != 0.0
@@ -111,7 +142,7 @@ def voltage_impedance_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, 
         I = effort[i]
         dI = (I - (z[1 + i] if started else I)) / Ts
         n2 += dI * dI
-        u[i] = p[_V_R + i] * I + p[_V_L + i] * dI + p[_V_EMF + i] * work[B + i]
+        u[i] = p[R + i] * I + p[L + i] * dI + p[emf + i] * work[B + i]
         z_next[1 + i] = I
     z_next[0] = 1.0
     signals[0] = math.sqrt(n2)

@@ -8,10 +8,8 @@ Coordinates φ = [θ1, θ2, δ11..δ1m, δ21..δ2m], N = 2 + 2m. The arm is K = 
 kinematics write, per point k, its position p_k (2), J_k = ∂p_k/∂φ and J̇_k (2 × N each,
 row-major) into the scratch ``w`` from 0.
 
-Packed model ``mp`` (``TwoLinkFlexibleModel.pack``): m, K1, K2, x1 (K1), x2 (K2) [m], the mode
-shapes at the points φ1 (m × K1), φ2 (m × K2), the point masses (K) [kg], a2 = ∂α2/∂φ (N), the
-rotor inertia matrix M_rot (N × N) [kg·m²], the diagonals of D and K (N each), φ1(l1), φ2(l2)
-(m each).
+Packed model ``mp`` (``TwoLinkFlexibleModel.pack``): :data:`TWO_LINK_MODEL` (read through
+:func:`layout`); the plant's ``p``: :data:`TWO_LINK_PLANT`.
 """
 from __future__ import annotations
 
@@ -19,30 +17,43 @@ import math
 
 from numba import njit
 
+from robotctl_ros.kernels.layout import ParamField, ParamLayout, field, scalar, size
 from robotctl_ros.kernels.linalg import cholesky_solve
 from robotctl_ros.kernels.rigid import joint_sensors
 
 TASK = 2
+TWO_LINK_MODEL = ParamLayout(
+    "two_link_flexible_model",
+    ParamField("x1", "any", "link 1's mass points along it (K1) [m]"),
+    ParamField("x2", "any", "link 2's (K2) [m]"),
+    ParamField("phi1", "any", "link 1's m mode shapes at its points (m × K1)"),
+    ParamField("phi2", "any", "link 2's (m × K2)"),
+    ParamField("masses", "any", "the point masses (K = K1 + K2) [kg]"),
+    ParamField("a2", "any", "a2 = ∂α2/∂φ (N = 2 + 2m)"),
+    ParamField("M_rot", "any", "the rotors' inertia matrix (N × N) [kg·m²]"),
+    ParamField("D", "any", "the diagonal of the damping D (N)"),
+    ParamField("K", "any", "the diagonal of the stiffness K (N)"),
+    ParamField("phi1_l1", "any", "link 1's mode shapes at its tip φ1(l1) (m)"),
+    ParamField("phi2_l2", "any", "link 2's φ2(l2) (m)"))
+TWO_LINK_PLANT = ParamLayout(
+    "two_link_flexible_plant",
+    ParamField("model", "any", "the true arm", TWO_LINK_MODEL),
+    ParamField("F", TASK, "the external force on the end effector [N]"),
+    ParamField("on_s", 1, "applied from [s]"),
+    ParamField("off_s", 1, "until [s]"),
+    ParamField("ramp_s", 1, "its edges ramped over [s]"))
+_MODEL, _PLANT = TWO_LINK_MODEL.at, TWO_LINK_PLANT.at
 
 
 @njit(cache=True)
 def layout(mp):
     """(m, K1, K2, N, K, offsets of x1, x2, φ1, φ2, masses, a2, M_rot, D, K, φ1(l1), φ2(l2),
-    size of mp)."""
-    m, K1, K2 = int(mp[0]), int(mp[1]), int(mp[2])
-    N, K = 2 + 2 * m, K1 + K2
-    x1 = 3
-    x2 = x1 + K1
-    f1 = x2 + K2
-    f2 = f1 + m * K1
-    ms = f2 + m * K2
-    a2 = ms + K
-    mr = a2 + N
-    dd = mr + N * N
-    kk = dd + N
-    t1 = kk + N
-    t2 = t1 + m
-    return m, K1, K2, N, K, x1, x2, f1, f2, ms, a2, mr, dd, kk, t1, t2, t2 + m
+    size of mp) of the packed model mp (:data:`TWO_LINK_MODEL`)."""
+    F = _MODEL
+    m, K1, K2 = size(mp, F.phi1_l1), size(mp, F.x1), size(mp, F.x2)
+    return (m, K1, K2, 2 + 2 * m, K1 + K2, int(mp[F.x1]), int(mp[F.x2]), int(mp[F.phi1]),
+            int(mp[F.phi2]), int(mp[F.masses]), int(mp[F.a2]), int(mp[F.M_rot]), int(mp[F.D]),
+            int(mp[F.K]), int(mp[F.phi1_l1]), int(mp[F.phi2_l2]), mp.size)
 
 
 @njit(cache=True)
@@ -170,15 +181,16 @@ def forward_dynamics(mp, phi, po, dphi, dpo, tau, fx, fy, w, out, oo):
     cholesky_solve(w, oM, out, oo, N)
 
 
-# -- the plant: p = [mp, F (2), on_s, off_s, ramp_s] -------------------------------------------
+# -- the plant: p = TWO_LINK_PLANT ------------------------------------------------------------
 
 @njit(cache=True)
 def external_force(p, t):
     """(F_x, F_y)(t) [N]: F while on_s <= t < off_s, its edges ramped by a half cosine."""
-    o = layout(p)[-1]
-    on, off, ramp = p[o + 2], p[o + 3], p[o + 4]
+    F = _PLANT
+    on, off, ramp = scalar(p, F.on_s), scalar(p, F.off_s), scalar(p, F.ramp_s)
     if not on <= t < off:
         return 0.0, 0.0
+    o = int(p[F.F])
     edge = min(t - on, off - t)
     if ramp > 0 and edge < ramp:
         g = 1.0 - math.cos(math.pi * edge / ramp)
@@ -193,7 +205,7 @@ def plant_derivative(t, x, u, p, w, out):
     fx, fy = external_force(p, t)
     for i in range(N):
         out[i] = x[N + i]
-    forward_dynamics(p, x, 0, x, N, u, fx, fy, w, out, N)
+    forward_dynamics(field(p, _PLANT.model), x, 0, x, N, u, fx, fy, w, out, N)
 
 
 @njit(cache=True)
@@ -207,12 +219,13 @@ def plant_sensors(t, x, u_applied, p, w, q, dq, effort, wrench):
 @njit(cache=True)
 def plant_outputs(t, x, p, w, out):
     """[w1(l1), w2(l2)] [m], the tip deflections, and F(t) [N]."""
-    m, _, _, _, _, _, _, _, _, _, _, _, _, _, ot1, ot2, _ = layout(p)
+    mp = field(p, _PLANT.model)
+    m, _, _, _, _, _, _, _, _, _, _, _, _, _, ot1, ot2, _ = layout(mp)
     w1 = 0.0
     w2 = 0.0
     for j in range(m):
-        w1 += p[ot1 + j] * x[2 + j]
-        w2 += p[ot2 + j] * x[2 + m + j]
+        w1 += mp[ot1 + j] * x[2 + j]
+        w2 += mp[ot2 + j] * x[2 + m + j]
     out[0], out[1] = w1, w2
     out[2], out[3] = external_force(p, t)
 
@@ -221,8 +234,9 @@ def plant_outputs(t, x, p, w, out):
 def plant_truth(x, p, w, pos, vel):
     """The end effector (the payload point): x_ee [m] and ẋ_ee = J φ̇."""
     N = x.size // 2
-    kinematics(p, x, 0, x, N, w)
-    K = int(p[1]) + int(p[2])
+    mp = field(p, _PLANT.model)
+    kinematics(mp, x, 0, x, N, w)
+    K = layout(mp)[4]
     T = 2 * K + 2 * N * (K - 1)
     pos[0], pos[1] = w[2 * (K - 1)], w[2 * (K - 1) + 1]
     for a in range(TASK):

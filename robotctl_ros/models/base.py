@@ -6,6 +6,8 @@ from typing import ClassVar
 
 import numpy as np
 
+from robotctl_ros.kernels.layout import ParamLayout
+
 
 class Model:
     """Base of the models. ``Params`` is the schema of the values, ``n`` the coordinates (joints
@@ -16,10 +18,12 @@ class Model:
     kind: ClassVar[str]
     Params: ClassVar[type]
     n: int
+    #: the fields of :meth:`pack`'s vector, declared beside the model's kernels
+    param_layout: ClassVar[ParamLayout | None] = None
 
     def __init__(self, p) -> None:
         self.p = p
 
     def pack(self) -> np.ndarray:
-        """The packed parameters of the model's kernels."""
+        """The packed parameters of the model's kernels (laid out by ``param_layout``)."""
         raise NotImplementedError

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from robotctl_ros.kernels.absmc import regressor as regressor_kernel
-from robotctl_ros.kernels.flexible import accelerations
+from robotctl_ros.kernels.flexible import FLEXIBLE_LINK_MODEL, accelerations
 from robotctl_ros.models.base import Model
 from robotctl_ros.models.beam_modes import ClampedBeamModes
 from robotctl_ros.params import REQUIRED, ParameterError, spec
@@ -41,6 +41,8 @@ class FlexibleLinkParams:
 class FlexibleLinkModel(Model):
     """Assumed-modes model of the flexible link (pure numpy); state x = [θ, q, θ̇, q̇]."""
 
+    param_layout = FLEXIBLE_LINK_MODEL
+
     def __init__(self, p: FlexibleLinkParams):
         self.p = p
         self.n_modes = p.modes
@@ -54,8 +56,8 @@ class FlexibleLinkModel(Model):
         self.D_q = p.gamma0 * self.beam_mass + p.gamma1 * np.diag(self.omega**2)
         self._k = self.omega**2
         self._hh = float(self.h @ self.h)
-        self._packed = np.concatenate([[p.modes, self.J_t, p.b, self._hh], self.h,
-                                       self.D_q.ravel(), self._k])
+        self._packed = FLEXIBLE_LINK_MODEL.pack(J_t=self.J_t, b=p.b, hh=self._hh, h=self.h,
+                                                D_q=self.D_q, omega2=self._k)
 
     def mode_shapes(self, x: np.ndarray, derivative: int = 0) -> np.ndarray:
         """φ_i^(derivative)(x), the normalised shapes, (modes, len(x)) [kg^-½ · m^-derivative]."""
@@ -114,7 +116,7 @@ class FlexibleLinkModel(Model):
         every q, so M is positive definite everywhere, docs/models/flexible_arms.md A.5.2); kernel
         ``accelerations``."""
         out = np.empty(self.n)
-        accelerations(self._packed, np.asarray(x1, float), 0, np.asarray(x2, float), 0,
+        accelerations(self._packed, 0, np.asarray(x1, float), 0, np.asarray(x2, float), 0,
                       float(tau), out, 0)
         return out
 

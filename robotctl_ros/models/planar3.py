@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robotctl_ros.kernels.rigid import planar3_forward_dynamics
+from robotctl_ros.kernels.rigid import PLANAR3_MODEL, planar3_forward_dynamics
 from robotctl_ros.models.base import Model
 from robotctl_ros.params import REQUIRED, spec
 
@@ -55,6 +55,7 @@ class Planar3Model(Model):
     """Kinematics and dynamics of the planar RRR arm (pure numpy)."""
 
     kind = "planar3"
+    param_layout = PLANAR3_MODEL
 
     n = 3
     Params = Planar3Params
@@ -177,7 +178,8 @@ class Planar3Model(Model):
 
     def pack(self) -> np.ndarray:
         """The kernels' model parameters (:mod:`robotctl_ros.kernels.rigid`)."""
-        return np.array([self._a, self._b, self._c, *self._beta, *self._gamma])
+        return PLANAR3_MODEL.pack(a=self._a, b=self._b, c=self._c, beta=self._beta,
+                                  gamma=self._gamma)
 
     def forward_dynamics(self, th: np.ndarray, dth: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """θ̈ = M⁻¹ (τ - C θ̇ - G) (kernel ``planar3_forward_dynamics``)."""

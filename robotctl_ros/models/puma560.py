@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from robotctl_ros.kernels.puma import PUMA_MODEL
 from robotctl_ros.models.base import Model
 from robotctl_ros.params import REQUIRED, spec
 
@@ -79,6 +80,7 @@ class Puma560Model(Model):
     is that frame times the fixed Tz(d_j) Tx(a_j) Rx(α_j)."""
 
     kind = "puma560"
+    param_layout = PUMA_MODEL
 
     Params = Puma560Params
 
@@ -108,11 +110,11 @@ class Puma560Model(Model):
         self.data = model.createData()
 
     def pack(self) -> np.ndarray:
-        """The packed model ``mp`` of :mod:`robotctl_ros.kernels.puma` (link values only)."""
+        """The packed model ``mp``: :data:`~robotctl_ros.kernels.puma.PUMA_MODEL` (link values)."""
         p = self.p
-        return np.concatenate([p.a, p.d, [math.cos(a) for a in p.alpha],
-                               [math.sin(a) for a in p.alpha], p.m, p.r_c, p.inertia,
-                               [p.g]]).astype(float)
+        return PUMA_MODEL.pack(a=p.a, d=p.d, cos_alpha=[math.cos(a) for a in p.alpha],
+                               sin_alpha=[math.sin(a) for a in p.alpha], m=p.m, r_c=p.r_c,
+                               inertia=p.inertia, g=p.g)
 
     # -- kinematics -------------------------------------------------------------------------
     def fk(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robotctl_ros.kernels.rigid import scara_forward_dynamics
+from robotctl_ros.kernels.rigid import SCARA_MODEL, scara_forward_dynamics
 from robotctl_ros.models.base import Model
 from robotctl_ros.params import REQUIRED, spec
 
@@ -38,6 +38,7 @@ class ScaraModel(Model):
     """M(q), C(q, q̇), G of the SCARA (pure numpy)."""
 
     kind = "scara"
+    param_layout = SCARA_MODEL
 
     n = 3
     Params = ScaraModelParams
@@ -72,7 +73,7 @@ class ScaraModel(Model):
 
     def pack(self) -> np.ndarray:
         """The kernels' model parameters (:mod:`robotctl_ros.kernels.rigid`)."""
-        return np.array([self._a, self._b, self._c, self._m3, self._G[2]])
+        return SCARA_MODEL.pack(a=self._a, b=self._b, c=self._c, m3=self._m3, g3=self._G[2])
 
     def forward_dynamics(self, q: np.ndarray, dq: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """q̈ = M⁻¹ (τ - C q̇ - G) (kernel ``scara_forward_dynamics``)."""

@@ -68,6 +68,7 @@ class TwoLinkFlexibleModel(Model):
     mass points are set up here, the equations run as kernels."""
 
     kind = "two_link_flexible"
+    param_layout = kernels.TWO_LINK_MODEL
 
     Params = TwoLinkFlexibleParams
     TASK = ("tip_x", "tip_y")
@@ -109,14 +110,14 @@ class TwoLinkFlexibleModel(Model):
         self._M_rot[0, 0] += p.J_m[0]
         self._M_rot[1, 1] += p.J_m[1]
         self.n_points = len(self._mass)
-        self._packed = np.concatenate([
-            [m, len(self._x1), len(self._x2)], self._x1, self._x2, self._phi1.ravel(),
-            self._phi2.ravel(), self._mass, self._a2, self._M_rot.ravel(), np.diag(self.D),
-            np.diag(self.K), self.link1.phi_tip, self.link2.phi_tip]).astype(float)
+        self._packed = kernels.TWO_LINK_MODEL.pack(
+            x1=self._x1, x2=self._x2, phi1=self._phi1, phi2=self._phi2, masses=self._mass,
+            a2=self._a2, M_rot=self._M_rot, D=np.diag(self.D), K=np.diag(self.K),
+            phi1_l1=self.link1.phi_tip, phi2_l2=self.link2.phi_tip)
         self._w = np.zeros(kernels.scratch_size(m, self.n_points))
 
     def pack(self) -> np.ndarray:
-        """The packed model ``mp`` of :mod:`robotctl_ros.kernels.two_link`."""
+        """The packed model ``mp``: :data:`robotctl_ros.kernels.two_link.TWO_LINK_MODEL`."""
         return self._packed
 
     # -- kinematics (kernels of robotctl_ros.kernels.two_link) -----------------------------

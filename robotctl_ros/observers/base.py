@@ -14,6 +14,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from robotctl_ros.kernels.layout import ParamLayout
 from robotctl_ros.params import ParameterError, build, numerically_sound, reject_unknown, spec
 from robotctl_ros.qos import ObserverQos
 from robotctl_ros.registry import Registry
@@ -41,6 +42,8 @@ class Observer:
     kind: ClassVar[str]
     Params: ClassVar[type]
     advance_kernel: ClassVar = None
+    #: the fields of the kernel's packed parameters (:meth:`pack`), declared beside the kernel
+    param_layout: ClassVar[ParamLayout | None] = None
     joint_names: tuple[str, ...]
     n: int
     x_hat: np.ndarray
@@ -55,8 +58,9 @@ class Observer:
         raise NotImplementedError
 
     def pack(self) -> np.ndarray:
-        """The packed parameters of ``advance_kernel``."""
-        raise NotImplementedError
+        """The packed parameters of ``advance_kernel`` (laid out by ``param_layout``; packed
+        once, in ``__init__``)."""
+        return self._packed
 
     #: what the estimate carries from sample to sample (kept when values change while running)
     state_fields: ClassVar[tuple[str, ...]] = ("x_hat", "_last")

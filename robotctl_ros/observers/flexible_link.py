@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robotctl_ros.kernels.flexible import observer_advance
+from robotctl_ros.kernels.flexible import FLEXIBLE_LINK_OBSERVER, observer_advance
 from robotctl_ros.models.flexible_link import FlexibleLinkModel, FlexibleLinkParams
 from robotctl_ros.observers.base import Observer
 from robotctl_ros.params import (
@@ -48,6 +48,7 @@ class FlexibleLinkObserver(Observer):
     """x̂ of the flexible link, advanced sample by sample; pure (no clock, no topic)."""
 
     kind = "flexible_link"
+    param_layout = FLEXIBLE_LINK_OBSERVER
     Params = ObserverParams
     advance_kernel = staticmethod(observer_advance)
 
@@ -61,8 +62,9 @@ class FlexibleLinkObserver(Observer):
         require_size(f"{section}x_hat0", params.x_hat0, 2 * n, "state")
         self.joint_names = tuple(params.joint_names)
         self._K01, self._K02 = list(params.K01), list(params.K02)
-        self._packed = np.concatenate([[n, params.max_step_s], params.K01, params.K02,
-                                       self.model.pack()])
+        self._packed = FLEXIBLE_LINK_OBSERVER.pack(n, max_step_s=params.max_step_s,
+                                                   K01=params.K01, K02=params.K02,
+                                                   model=self.model.pack())
         self._work = np.zeros((8, 2 * n))
         self.reset()
 
@@ -72,7 +74,8 @@ class FlexibleLinkObserver(Observer):
         self._last: tuple[int, np.ndarray] | None = None  # (stamp [ns], x1) of the last sample
 
     def pack(self) -> np.ndarray:
-        """[n, max_step_s, K01, K02, model] (kernel ``observer_advance``)."""
+        """:data:`~robotctl_ros.kernels.flexible.FLEXIBLE_LINK_OBSERVER` (kernel
+        ``observer_advance``)."""
         return self._packed
 
     def step(self, t_ns: int, x1: np.ndarray, tau: float) -> np.ndarray:

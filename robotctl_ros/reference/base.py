@@ -5,6 +5,7 @@ from typing import ClassVar, NamedTuple
 
 import numpy as np
 
+from robotctl_ros.kernels.layout import ParamLayout
 from robotctl_ros.params import require_sizes
 from robotctl_ros.registry import Registry
 
@@ -25,6 +26,8 @@ class Reference:
     Params: ClassVar[type]
     kind: ClassVar[str]
     sample_kernel: ClassVar = None
+    #: the fields of the kernel's packed parameters (:meth:`pack`), declared beside the kernel
+    param_layout: ClassVar[ParamLayout | None] = None
     #: the samples are offsets from the posture the controller measures at its first sample
     #: (after each activation), not positions: ``hold`` (joint-space references only)
     relative: ClassVar[bool] = False
@@ -46,8 +49,9 @@ class Reference:
         return self.n
 
     def pack(self) -> np.ndarray:
-        """The packed parameters ``p`` of ``sample_kernel``."""
-        raise NotImplementedError
+        """The packed parameters ``p`` of ``sample_kernel`` (laid out by ``param_layout``;
+        packed once, in ``__init__``)."""
+        return self._packed
 
     def sample(self, t: float) -> Desired:
         """q_d, q̇_d, q̈_d at t [s] (the kernel's, where the reference has one)."""

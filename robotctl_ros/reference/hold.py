@@ -5,9 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
-from robotctl_ros.kernels.references import hold_sample
+from robotctl_ros.kernels.references import HOLD, hold_sample
 from robotctl_ros.reference.base import Reference
 
 
@@ -20,8 +18,7 @@ class Hold(Reference):
     kind = "hold"
     Params = HoldParams
     sample_kernel = staticmethod(hold_sample)
+    param_layout = HOLD
     relative = True
 
-    def pack(self) -> np.ndarray:
-        """Nothing (kernel ``hold_sample``)."""
-        return np.zeros(0)
+    _packed = HOLD.pack()          # (nothing: kernel ``hold_sample``)

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robotctl_ros.kernels.planar import circle_sample
+from robotctl_ros.kernels.planar import PLANAR_CIRCLE, circle_sample
 from robotctl_ros.models.planar3 import KinematicsError, Planar3Model
 from robotctl_ros.params import REQUIRED, ParameterError, spec
 from robotctl_ros.reference.base import Reference
@@ -33,6 +33,7 @@ class PlanarCircle(Reference):
     kind = "planar_circle"
     Params = PlanarCircleParams
     sample_kernel = staticmethod(circle_sample)
+    param_layout = PLANAR_CIRCLE
 
     def __init__(self, params: PlanarCircleParams, n: int, section: str = "reference",
                  model=None):
@@ -40,18 +41,15 @@ class PlanarCircle(Reference):
         if not isinstance(model, Planar3Model):
             raise ParameterError("nominal.kind", "reference 'planar_circle' needs the "
                                  "'planar3' nominal model")
-        self._packed = np.array([*params.centre, params.radius, params.omega, params.phi,
-                                 params.elbow, *model.p.L], dtype=float)
+        self._packed = PLANAR_CIRCLE.pack(centre=params.centre, radius=params.radius,
+                                          omega=params.omega, phi=params.phi,
+                                          elbow=params.elbow, L=model.p.L)
         # the whole circle must be reachable and away from singularities
         for t in np.linspace(0.0, 2 * np.pi / max(abs(params.omega), 1e-9), 73):
             try:
                 model.check_regular(self._ik(t)[0])
             except KinematicsError as err:
                 raise ParameterError(section, f"circle not trackable: {err}") from None
-
-    def pack(self) -> np.ndarray:
-        """[cx, cy, r, ω, φ0, elbow, L] (kernel ``circle_sample``)."""
-        return self._packed
 
     def _ik(self, t: float):
         """θ on the circle at t (the Python kinematics, for the trackability check)."""

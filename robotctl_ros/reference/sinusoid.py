@@ -7,9 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
-from robotctl_ros.kernels.references import sinusoid_sample
+from robotctl_ros.kernels.references import SINUSOID, sinusoid_sample
 from robotctl_ros.params import REQUIRED, spec
 from robotctl_ros.reference.base import Reference
 
@@ -28,12 +26,9 @@ class Sinusoid(Reference):
     kind = "sinusoid"
     Params = SinusoidParams
     sample_kernel = staticmethod(sinusoid_sample)
+    param_layout = SINUSOID
 
     def __init__(self, params: SinusoidParams, n: int, section: str = "reference", model=None):
         super().__init__(params, n, section, model)
-        self._packed = np.concatenate([params.offset, params.amplitude, params.omega,
-                                       params.phase]).astype(float)
-
-    def pack(self) -> np.ndarray:
-        """[c, A, ω, φ] (kernel ``sinusoid_sample``)."""
-        return self._packed
+        self._packed = SINUSOID.pack(self.n, offset=params.offset, amplitude=params.amplitude,
+                                     omega=params.omega, phase=params.phase)

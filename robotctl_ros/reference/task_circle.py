@@ -10,9 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
-from robotctl_ros.kernels.references import task_circle_sample
+from robotctl_ros.kernels.references import TASK_CIRCLE, task_circle_sample
 from robotctl_ros.models.puma560 import TASK_COORDINATES
 from robotctl_ros.params import REQUIRED, ParameterError, spec
 from robotctl_ros.reference.base import Reference
@@ -31,18 +29,16 @@ class TaskCircle(Reference):
     kind = "task_circle"
     Params = TaskCircleParams
     sample_kernel = staticmethod(task_circle_sample)
+    param_layout = TASK_CIRCLE
 
     def __init__(self, params: TaskCircleParams, n: int, section: str = "reference",
                  model=None):
         super().__init__(params, n, section, model)
         if n != len(TASK_COORDINATES):
             raise ParameterError(f"{section}.kind", f"a 6-D task reference for {n} joints")
-        self._packed = np.concatenate([params.centre, [params.radius, params.omega],
-                                       params.orientation]).astype(float)
+        self._packed = TASK_CIRCLE.pack(centre=params.centre, radius=params.radius,
+                                        omega=params.omega, orientation=params.orientation)
 
     def names(self, joint_names: tuple[str, ...]) -> tuple[str, ...]:
         return TASK_COORDINATES
 
-    def pack(self) -> np.ndarray:
-        """[c, ρ, ω, φ] (kernel ``task_circle_sample``)."""
-        return self._packed

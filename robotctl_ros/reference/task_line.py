@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robotctl_ros.kernels.references import task_line_sample
+from robotctl_ros.kernels.references import TASK_LINE, task_line_sample
 from robotctl_ros.params import REQUIRED, ParameterError, spec
 from robotctl_ros.reference.base import Reference
 
@@ -31,6 +31,7 @@ class TaskLine(Reference):
     kind = "task_line"
     Params = TaskLineParams
     sample_kernel = staticmethod(task_line_sample)
+    param_layout = TASK_LINE
 
     def __init__(self, params: TaskLineParams, n: int, section: str = "reference",
                  model=None):
@@ -40,8 +41,8 @@ class TaskLine(Reference):
                 raise ParameterError(f"{section}.{name}", f"expected "
                                      f"{len(params.coordinates)} values (one per coordinate)")
         start = np.array(params.start, dtype=float)
-        self._packed = np.concatenate([[params.t0, params.T], start,
-                                       np.array(params.end, dtype=float) - start])
+        self._packed = TASK_LINE.pack(t0=params.t0, T=params.T, start=start,
+                                      delta=np.array(params.end, dtype=float) - start)
 
     def names(self, joint_names: tuple[str, ...]) -> tuple[str, ...]:
         return tuple(self.params.coordinates)
@@ -50,6 +51,3 @@ class TaskLine(Reference):
     def size(self) -> int:
         return len(self.params.coordinates)
 
-    def pack(self) -> np.ndarray:
-        """[t0, T, start, end - start] (kernel ``task_line_sample``)."""
-        return self._packed
