@@ -1,10 +1,10 @@
 """The plant's side of the topic protocol, as small pure parts the plant node composes (the
 example driver, a plant's side too, uses the watchdog; their tests exercise them without DDS):
-the lockstep pairing of samples and commands, the realtime command count, the realtime watchdog,
-the one-commander lock, the message faults on ``joint_states`` and the pairing of a
-robot_markers frame with its sample's reference. Times are integers in nanoseconds (monotonic) or
-floats in seconds, passed in by the caller: nothing here reads a clock, a topic or the
-simulator.
+the lockstep pairing of samples and commands, the realtime command count, the realtime
+watchdog, the realtime command intake that composes them, the one-commander lock, the message
+faults on ``joint_states`` and the pairing of a robot_markers frame with its sample's
+reference. Times are integers in nanoseconds (monotonic) or floats in seconds, passed in by
+the caller: nothing here reads a clock, a topic or the simulator.
 """
 from __future__ import annotations
 
@@ -249,6 +249,51 @@ class MessageFaults:
         lost = self.faults.lose_command()
         self.lost += lost
         return lost
+
+
+class RealtimeCommands:
+    """Realtime: the command the plant holds and applies each tick, from the valid commands
+    that arrive (one per published state, :class:`CommandCount`; a command lost on the way,
+    :class:`MessageFaults`) and from the watchdog (:class:`Watchdog`: the safe command after a
+    silence). Each event returns what to say, or None; the caller logs and stops the run."""
+
+    def __init__(self, n: int, count: CommandCount, watchdog: Watchdog, faults: MessageFaults,
+                 topic: str):
+        self.count, self.watchdog, self.faults, self.topic = count, watchdog, faults, topic
+        #: the command applied each tick [N·m, N or V] (0 before the first)
+        self.u_hold = np.zeros(n)
+
+    def receive(self, u: np.ndarray, now_s: float) -> tuple[str, str] | None:
+        """A valid command ``u`` at ``now_s``: (verdict, line) or None (taken, nothing to say).
+        Verdicts: "two_senders" (stop the run), "refused" (an error, throttled), "lost" (a
+        fault, said once), "resumed" (it released the watchdog: taken, said)."""
+        if not self.count.accept():
+            if self.count.two_senders:
+                return "two_senders", (f"{self.count.flooded} commands beyond one per "
+                                       f"published state: two senders")
+            return "refused", (f"{self.topic}: more commands than states published "
+                               f"({self.count.flooded} refused so far): a second controller, "
+                               f"or a flood; each state takes one command")
+        if self.faults.lose_command():
+            return "lost", "a command lost on its way to the actuator"
+        self.u_hold = u
+        if self.watchdog.command(now_s):
+            return "resumed", f"{self.topic}: commands resumed; watchdog released"
+        return None
+
+    def check(self, now_s: float) -> str | None:
+        """Before a tick: the watchdog's line if it trips now (the safe command then held)."""
+        silent = self.watchdog.check(now_s)
+        if silent is None:
+            return None
+        self.apply_safe()
+        return (f"{self.topic}: no valid command for {silent:.3f} s > command_timeout_s = "
+                f"{self.watchdog.timeout_s} s; applying the safe command "
+                f"'{self.watchdog.safe}' {self.u_hold.tolist()}")
+
+    def apply_safe(self) -> None:
+        """Hold the safe command from now on (zero effort or voltage, or the last command)."""
+        self.u_hold = self.watchdog.safe_command(self.u_hold)
 
 
 class FramePairing:

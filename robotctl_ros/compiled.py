@@ -22,11 +22,6 @@ from plant_sim.simulator import (
     check_command,
     period_ns,
 )
-from robotctl_ros.bag import cdr
-from robotctl_ros.bag.contract import NODE_ONLY_TOPICS, bag_topic
-from robotctl_ros.bag.offline import OfflineBag
-from robotctl_ros.bag.sample import plant_topics
-from robotctl_ros.bag.writer import BagWriter
 from robotctl_ros.control.base import ControlLawError, Measured
 from robotctl_ros.control.limits import LimitExceeded, beyond_message
 from robotctl_ros.kernels.loop import (
@@ -40,7 +35,6 @@ from robotctl_ros.kernels.loop import (
 from robotctl_ros.record import RunRecord
 from robotctl_ros.reference import Desired
 from robotctl_ros.scenario import Scenario
-from robotctl_ros.visual.markers import RobotScene
 
 #: the controller's input topic -> ``input_kind`` of the loop
 INPUTS = {"joint_states": 0, "ground_truth/joint_states": 1, "observer/joint_states": 2}
@@ -245,53 +239,6 @@ class CompiledLoop:
         c = self.columns
         return (np.hstack([rec[:, c["q_true"]], rec[:, c["truth_q"]]]),
                 np.hstack([rec[:, c["dq_true"]], rec[:, c["truth_dq"]]]))
-
-    def write_bag(self, bag: BagWriter, rec: np.ndarray) -> None:
-        """The run's contract messages from its record rows, as the per-sample runner writes
-        them (same topics, stamps, bytes and order per sample), encoded in bulk; robot_markers
-        frames between the samples they belong to."""
-        plant, loop, c = self.plant, self.loop, self.columns
-        topic = f"commands/{plant.input_kind}"
-        sink = OfflineBag(bag, topic, [t for t in self.scenario.topics()
-                                       if t not in NODE_ONLY_TOPICS],
-                          loop.joint_names)
-        n = len(rec)
-        stamps = np.arange(n, dtype=np.int64) * self.period_ns
-        js = cdr.joint_state_block
-        blocks = {
-            "joint_states": lambda: js(stamps, plant.joint_names, rec[:, c["q"]],
-                                       rec[:, c["dq"]] if plant.velocity_sensors else None,
-                                       rec[:, c["effort"]]),
-            "wrench": lambda: cdr.wrench_stamped_block(stamps, rec[:, c["wrench"]],
-                                                       plant.wrench_frame),
-            "ground_truth/joint_states": lambda: js(stamps, self.truth_names, *self.truth(rec),
-                                                    rec[:, c["u_applied"]]),
-            "plant/outputs": lambda: js(stamps, plant.output_labels, rec[:, c["outputs"]]),
-            "/clock": lambda: cdr.clock_block(stamps)}
-        # the plant's messages of each sample as the per-sample writers send them
-        # (bag.sample.plant_topics: one definition of which, in which order)
-        messages = [(bag_topic(t), blocks[t]()) for t in plant_topics(plant)]
-        if self.observer is not None:
-            messages.append(("/observer/joint_states", js(
-                stamps, self.observer.joint_names, rec[:, c["q"]], rec[:, c["dq_est"]],
-                rec[:, c["effort"]])))
-        messages += [
-            (sink.command_topic, cdr.float64_multi_array_block(rec[:, c["u"]],
-                                                                sink.command_label)),
-            ("/reference", js(stamps, loop.reference_names, rec[:, c["qd"]], rec[:, c["dqd"]])),
-            ("/controller/state", js(stamps, loop.signal_labels, rec[:, c["signals"]])),
-        ]
-        scene = RobotScene(plant, self.sim_params.markers, self.period_ns)
-        frames = range(0, n, scene.every) if scene.enabled else range(0)
-        start = 0
-        for k in frames:
-            bag.write_rows(stamps[start:k + 1], [(t, m[start:k + 1]) for t, m in messages])
-            start = k + 1
-            x = rec[k, c["x"]]
-            sink.markers(int(stamps[k]), scene.frame(int(stamps[k]), x[:plant.n],
-                                                     rec[k, c["wrench"]],
-                                                     (loop.reference_names, rec[k, c["qd"]])))
-        bag.write_rows(stamps[start:], [(t, m[start:]) for t, m in messages])
 
 
 class Stepper:

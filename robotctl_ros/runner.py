@@ -7,6 +7,7 @@ from collections.abc import Callable
 from plant_sim.faults import REALTIME_ONLY
 from plant_sim.simulator import Simulator, check_command, seconds
 from robotctl_ros.bag.contract import NODE_ONLY_TOPICS
+from robotctl_ros.bag.from_rows import write_rows
 from robotctl_ros.bag.offline import OfflineBag
 from robotctl_ros.bag.writer import BagWriter
 from robotctl_ros.compiled import CompiledLoop, unsupported
@@ -133,7 +134,7 @@ def simulate_compiled(scenario: Scenario, duration_s: float | None = None,
     n = scenario.samples(duration_s)
     rec, done, status = loop.run_rows(n)
     if bag is not None:
-        loop.write_bag(bag, rec[:done + (status == 2)])
+        write_rows(bag, loop, rec[:done + (status == 2)])
     loop.check(rec, done, status)
     if progress is not None:
         progress(n, n)

@@ -317,7 +317,7 @@ def test_a_flood_is_counted_and_refused_and_a_persisting_one_stops_the_plant(sce
         assert plant.status()["flooded"] == "4" and not plant.done
         for _ in range(10):                         # what two senders do: stop, safe command
             plant._on_command(Float64MultiArray(data=[1.0, 2.0, 3.0]))
-        assert plant.done and "two senders" in plant.failure and not plant._u_hold.any()
+        assert plant.done and "two senders" in plant.failure and not plant.held.u_hold.any()
         del rogue
     finally:
         h.close()
@@ -334,15 +334,15 @@ def test_a_second_command_publisher_stops_the_plant_naming_it(scenario_file):
         plant.started = True
         plant.commands.states_out = 1
         plant._on_command(Float64MultiArray(data=[1.0, 2.0, 3.0]))
-        np.testing.assert_array_equal(plant._u_hold, [1.0, 2.0, 3.0])
+        np.testing.assert_array_equal(plant.held.u_hold, [1.0, 2.0, 3.0])
         second = h.add(Node("intruder", context=h.context)).create_publisher(
             Float64MultiArray, "commands/effort", 10)
         assert h.spin_until(lambda: plant.done, timeout_s=5.0)
         assert "node 'intruder' besides the commander ('commander')" in plant.failure
-        assert not plant._u_hold.any()               # the safe command 'zero'
+        assert not plant.held.u_hold.any()               # the safe command 'zero'
         plant.commands.states_out = 2
         plant._on_command(Float64MultiArray(data=[9.0, 9.0, 9.0]))   # nothing more applied
-        assert not plant._u_hold.any()
+        assert not plant.held.u_hold.any()
         del first, second
     finally:
         h.close()

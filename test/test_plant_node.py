@@ -163,12 +163,12 @@ def test_realtime_watchdog_applies_the_safe_command_and_releases_it(scenario_fil
         start_controller()
         assert spin_until(lambda: plant.watchdog.last_command_at is not None
                           and plant.sim.k > 40, 10)
-        assert np.any(plant._u_hold != 0.0) and not plant.watchdog.tripped
+        assert np.any(plant.held.u_hold != 0.0) and not plant.watchdog.tripped
         brains[0].close()                      # the controller dies
         t0 = time.monotonic()
         assert spin_until(lambda: plant.watchdog.tripped, 2.0)
         assert time.monotonic() - t0 < 0.1 + 0.3   # the timeout plus scheduling slack
-        expected = np.zeros(3) if safe == "zero" else plant._u_hold.copy()  # the last valid
+        expected = np.zeros(3) if safe == "zero" else plant.held.u_hold.copy()  # the last valid
         assert np.any(expected != 0.0) or safe == "zero"
         spin_until(lambda: False, 0.05)
         np.testing.assert_array_equal(plant.sim.u_applied, expected)
@@ -193,7 +193,7 @@ def test_sustained_deadline_misses_stop_the_realtime_plant(scenario_file, safe):
     try:
         plant = h.add(PlantNode(context=h.context))
         plant.realtime_tick(0)                     # starts (no readers awaited)
-        plant._u_hold = np.array([1.0, 2.0, 3.0])  # (as if a controller had commanded)
+        plant.held.u_hold = np.array([1.0, 2.0, 3.0])  # (as if a controller had commanded)
         for _ in range(3):
             plant.realtime_tick(600_000)           # 0.6 ms late at 1 kHz, three in a row
         assert not plant.done
@@ -204,7 +204,7 @@ def test_sustained_deadline_misses_stop_the_realtime_plant(scenario_file, safe):
                                         "max_consecutive_misses = 3")
         held = [0.0, 0.0, 0.0] if safe == "zero" else [1.0, 2.0, 3.0]
         assert f"the safe command '{safe}' {held} applied and the run stopped" in plant.failure
-        assert plant._u_hold.tolist() == held
+        assert plant.held.u_hold.tolist() == held
     finally:
         h.close()
 

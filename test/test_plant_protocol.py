@@ -1,12 +1,19 @@
 """The plant node's protocol parts (plant_sim.protocol), without DDS: lockstep pairing, the
-realtime command count, the watchdog and the message faults."""
+realtime command count, the watchdog, the realtime command intake and the message faults."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
 from plant_sim.faults import FaultInjector, FaultParams
-from plant_sim.protocol import CommandCount, FramePairing, LockstepPairing, MessageFaults, Watchdog
+from plant_sim.protocol import (
+    CommandCount,
+    FramePairing,
+    LockstepPairing,
+    MessageFaults,
+    RealtimeCommands,
+    Watchdog,
+)
 
 
 def test_lockstep_pairs_one_command_per_outstanding_sample_and_resends():
@@ -88,3 +95,46 @@ def test_a_frame_waits_for_its_own_samples_reference():
     # the next one is due before its reference came: the held one is drawn without it
     assert frames.due(9, 9_000, "q9", "w9") == (6_000, "q6", "w6") and frames.sample == 9
     assert frames.flush() == (9_000, "q9", "w9") and not frames.pending
+
+
+def _intake(loss: float = 0.0, safe: str = "zero") -> RealtimeCommands:
+    faults = MessageFaults(FaultInjector(FaultParams(command_loss_probability=loss, seed=3), 2,
+                                         realtime=True))
+    return RealtimeCommands(2, CommandCount(), Watchdog(0.1, safe), faults, "commands/effort")
+
+
+def test_the_realtime_intake_holds_one_command_per_state_and_refuses_the_rest():
+    intake = _intake()
+    assert not intake.u_hold.any()                               # 0 before the first command
+    intake.count.state_published()
+    assert intake.receive(np.array([1.0, 2.0]), 1.0) is None
+    np.testing.assert_array_equal(intake.u_hold, [1.0, 2.0])
+    verdict, line = intake.receive(np.array([9.0, 9.0]), 1.0)   # no state awaits it
+    assert verdict == "refused" and "commands/effort: more commands than states" in line
+    np.testing.assert_array_equal(intake.u_hold, [1.0, 2.0])    # the refused one never applied
+    for _ in range(CommandCount.TWO_SENDERS):
+        intake.receive(np.zeros(2), 1.0)
+    assert intake.receive(np.zeros(2), 1.0)[0] == "two_senders"
+
+
+@pytest.mark.parametrize("safe", ["zero", "hold"])
+def test_the_realtime_intake_applies_the_safe_command_after_a_silence(safe):
+    intake = _intake(safe=safe)
+    intake.count.state_published()
+    intake.receive(np.array([1.0, -1.0]), 10.0)
+    assert intake.check(10.05) is None
+    line = intake.check(10.3)
+    assert line.startswith("commands/effort: no valid command for 0.300 s > command_timeout_s")
+    expected = [0.0, 0.0] if safe == "zero" else [1.0, -1.0]
+    assert intake.u_hold.tolist() == expected and f"'{safe}' {expected}" in line
+    intake.count.state_published()
+    verdict, line = intake.receive(np.array([3.0, 3.0]), 10.4)
+    assert verdict == "resumed" and "watchdog released" in line
+    assert intake.u_hold.tolist() == [3.0, 3.0]
+
+
+def test_a_lost_command_is_counted_and_never_applied():
+    intake = _intake(loss=1.0)
+    intake.count.state_published()
+    assert intake.receive(np.array([5.0, 5.0]), 1.0)[0] == "lost"
+    assert intake.faults.lost == 1 and not intake.u_hold.any()

@@ -110,10 +110,11 @@ def run_lockstep(scenario: Scenario, bag: str | Path, duration_s: float | None =
                   controller.pub_signals.topic_name: -(-n // every)}
         spin_until(lambda: all(recorder.counts[t] >= c for t, c in wanted.items()),
                    "all samples recorded")
-        if plant.scene.enabled:
-            if plant.frames.pending and plant.frames.sample % every:
-                plant.flush_frame()          # (its sample's reference is never published)
-            frames = len(range(0, n, plant.scene.every))
+        markers = plant.markers
+        if markers.enabled:
+            if markers.frames.pending and markers.frames.sample % every:
+                markers.flush()          # (its sample's reference is never published)
+            frames = len(range(0, n, markers.scene.every))
             spin_until(lambda: recorder.counts.get("/robot_markers", 0) >= frames,
                        "all robot_markers frames recorded")
         before = recorder.counts["/diagnostics"]

@@ -55,18 +55,16 @@ from geometry_msgs.msg import WrenchStamped
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
-from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
-from visualization_msgs.msg import MarkerArray
 
 from plant_sim.protocol import (
     CommandCount,
     CommanderLock,
-    FramePairing,
     LockstepPairing,
     MessageFaults,
+    RealtimeCommands,
     Watchdog,
 )
 from plant_sim.simulator import (
@@ -83,6 +81,7 @@ from robotctl_ros.bag import cdr
 from robotctl_ros.bag.sample import plant_messages
 from robotctl_ros.nodes.conversions import QOS_DEPTH, command_publishers
 from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns, set_up_realtime
+from robotctl_ros.nodes.marker_output import MarkerOutput
 from robotctl_ros.nodes.ros_params import (
     LiveParameters,
     declare_section,
@@ -94,7 +93,6 @@ from robotctl_ros.params import ParameterError
 from robotctl_ros.realtime import DeadlineLoop, OverloadGuard, Settling
 from robotctl_ros.retune import is_live, split_schedule
 from robotctl_ros.scenario import PLANT_NODE, ROS_BUILTIN
-from robotctl_ros.visual.markers import RobotScene
 
 RESEND_S = 0.25
 SETTLE_S = 0.5
@@ -143,26 +141,22 @@ class PlantNode(Node):
             Float64MultiArray, self.command_topic, self._on_command, QOS_DEPTH,
             event_callbacks=SubscriptionEventCallbacks(
                 matched=lambda _info: self._check_publishers()))
-        self.scene = RobotScene(plant, self.params.markers, self.sim.period_ns)
+        self.markers = MarkerOutput(self, plant, self.params.markers, self.sim.period_ns)
         self.live = LiveParameters(self, PLANT_NODE, flat, self._retuned, self.params.period_s,
                                    events)
-        self.frames = FramePairing()     # a due frame waits for its sample's reference
-        if self.scene.enabled:
-            self.pub_markers = self.create_publisher(MarkerArray, "robot_markers", 10)
-            self.create_subscription(JointState, "reference", self._on_reference, QOS_DEPTH,
-                                     raw=True)   # decoded only for the samples due a frame
         self.started = False
         self.done = False
         self.failure = ""   # why the run stopped early (a diverging state), if it did
         self.rejected = 0
         self.command_publishers = 0
         self.last_rejection = ""
-        self._u_hold = np.zeros(plant.n)
         # the protocol's pure parts (plant_sim.protocol)
         self.pairing = LockstepPairing(round(RESEND_S * 1e9))
         self.commands = CommandCount()           # realtime: one command per published state
         self.watchdog = Watchdog(self.params.command_timeout_s, self.params.safe_command)
         self.message_faults = MessageFaults(self.sim.faults)
+        self.held = RealtimeCommands(plant.n, self.commands, self.watchdog,
+                                     self.message_faults, self.command_topic)
         self._settling = Settling(SETTLE_S)
         self._out = cdr.Templates()      # the messages, serialized from templates
         self._sent_at_ns = 0  # monotonic time the current sample was published
@@ -208,7 +202,8 @@ class PlantNode(Node):
             stamp += (self.deadline.skipped - self._skipped_at_start) * sim.period_ns
         for values, new in self.live.due(k):      # changed values, from sample k on
             sim.adopt(new)
-            self.plant = self.scene.plant = new
+            self.plant = new
+            self.markers.adopt(new)
             self.live.took_effect(stamp, values)
         plant = self.plant
         for topic, data in plant_messages(
@@ -220,11 +215,9 @@ class PlantNode(Node):
                 self._publish_state(data)
             else:
                 self._telemetry_pubs[topic].publish(data)
-        if self.scene.due(k):
-            unanswered = self.frames.due(k, stamp, sim.x[:plant.n].copy(),
-                                         plant.wrench(seconds(t_ns), sim.x))
-            if unanswered is not None:      # the last one's reference never came
-                self._publish_frame(unanswered, None)
+        if self.markers.enabled:
+            self.markers.sample(k, stamp, sim.x[:plant.n].copy(),
+                                plant.wrench(seconds(t_ns), sim.x))
 
     def _publish_state(self, state: bytes) -> None:
         """joint_states of the sample (or of a delayed one), message faults applied."""
@@ -244,29 +237,6 @@ class PlantNode(Node):
             self.commands.state_published()
         self._sent_at_ns = now_ns()
         self.pairing.sent(self._sent_at_ns)
-
-    # -- robot markers ----------------------------------------------------------------------
-    def _on_reference(self, raw: bytes) -> None:
-        """The controller's reference of a sample that is due a frame completes it (so both
-        runners draw the same reference point, whatever the order messages arrive in). Its
-        stamp is read from the CDR header; only that sample is deserialised."""
-        if not self.frames.pending:
-            return
-        frame = self.frames.reference(cdr.stamp_ns(raw))
-        if frame is not None:
-            msg = deserialize_message(raw, JointState)
-            self._publish_frame(frame, (msg.name, msg.position))
-
-    def flush_frame(self) -> None:
-        """Publish the frame still waiting for its reference without it (a run's end, for a
-        sample whose reference the controller does not publish: decimated telemetry)."""
-        frame = self.frames.flush()
-        if frame is not None:
-            self._publish_frame(frame, None)
-
-    def _publish_frame(self, frame: tuple, reference) -> None:
-        t_ns, q, wrench = frame
-        self.pub_markers.publish(self.scene.frame(t_ns, q, wrench, reference))
 
     def status(self) -> dict[str, str]:
         """Refusals and faults for /diagnostics, beside the loop statistics."""
@@ -313,9 +283,9 @@ class PlantNode(Node):
         if what == "handover":
             self.get_logger().warning(f"{self.command_topic}: {line}")
         elif not self.done:
-            self._apply_safe_command()
+            self.held.apply_safe()
             self._stop(f"{self.command_topic}: {line}; the safe command "
-                       f"'{self.params.safe_command}' {self._u_hold.tolist()} applied and the "
+                       f"'{self.params.safe_command}' {self.held.u_hold.tolist()} applied and the "
                        f"run stopped at sample {self.sim.k} (commands carry no sender here: "
                        f"with two senders none can be trusted)")
 
@@ -347,26 +317,12 @@ class PlantNode(Node):
             return
         self.commander.command()
         if self.params.mode == "realtime":
-            if not self.commands.accept():
-                if self.commands.two_senders:
-                    self._commander_verdict("stop", f"{self.commands.flooded} commands beyond "
-                                            f"one per published state: two senders")
-                    return
-                self.get_logger().error(
-                    f"{self.command_topic}: more commands than states published "
-                    f"({self.commands.flooded} refused so far): a second controller, or a "
-                    f"flood; each state takes one command", throttle_duration_sec=1.0)
-                return
-            if self.message_faults.lose_command():
-                self._say_fault(self.message_faults.lost, "lost",
-                                "a command lost on its way to the actuator")
-                return
-            self._u_hold = u
-            self._latency_ns = start - self._sent_at_ns
-            if self.watchdog.command(time.monotonic()):
-                self.get_logger().info(f"{self.command_topic}: commands resumed; watchdog "
-                                       f"released")
-            return
+            self._realtime_command(u, start)
+        else:
+            self._lockstep_command(u, start)
+
+    def _lockstep_command(self, u: np.ndarray, start: int) -> None:
+        """Lockstep: the command answers the outstanding sample; the next one is published."""
         if not self.pairing.answer():
             self.get_logger().warning(f"{self.command_topic}: command with no outstanding "
                                       f"sample refused", throttle_duration_sec=1.0)
@@ -393,16 +349,26 @@ class PlantNode(Node):
         return True
 
     # -- realtime ---------------------------------------------------------------------------
+    def _realtime_command(self, u: np.ndarray, start: int) -> None:
+        """Realtime: the command is held for the next ticks (:class:`RealtimeCommands`)."""
+        verdict = self.held.receive(u, time.monotonic())
+        if verdict is None or verdict[0] == "resumed":
+            self._latency_ns = start - self._sent_at_ns
+            if verdict is not None:
+                self.get_logger().info(verdict[1])
+        elif verdict[0] == "two_senders":
+            self._commander_verdict("stop", verdict[1])
+        elif verdict[0] == "refused":
+            self.get_logger().error(verdict[1], throttle_duration_sec=1.0)
+        else:
+            self._say_fault(self.message_faults.lost, "lost", verdict[1])
+
     def _watchdog(self) -> None:
-        """Realtime: no valid command for command_timeout_s -> apply the safe command, once
-        said; released by the next valid command. (Before the first command the hold is 0.)"""
-        silent = self.watchdog.check(time.monotonic())
-        if silent is not None:
-            self._apply_safe_command()
-            self.get_logger().error(
-                f"{self.command_topic}: no valid command for {silent:.3f} s > "
-                f"command_timeout_s = {self.params.command_timeout_s} s; applying the safe "
-                f"command '{self.params.safe_command}' {self._u_hold.tolist()}")
+        """Realtime: no valid command for command_timeout_s -> the safe command, once said;
+        released by the next valid command. (Before the first command the hold is 0.)"""
+        line = self.held.check(time.monotonic())
+        if line is not None:
+            self.get_logger().error(line)
 
     def answered(self) -> bool:
         """Realtime: as many valid commands have arrived as states were published (commands
@@ -438,7 +404,7 @@ class PlantNode(Node):
                 self._epoch_ns = time.time_ns()
                 self._skipped_at_start = self.deadline.skipped
             gc.freeze()          # what exists now is never collected: short gen-2 pauses
-        elif not self._advance(self._u_hold):
+        elif not self._advance(self.held.u_hold):
             return
         if self._finished():
             self.done = True
@@ -449,18 +415,14 @@ class PlantNode(Node):
         stats.deadlines_skipped = self.deadline.skipped
         self._latency_ns = None
 
-    def _apply_safe_command(self) -> None:
-        """``safe_command``: zero effort or voltage from now on, or hold the last command."""
-        self._u_hold = self.watchdog.safe_command(self._u_hold)
-
     def _overloaded(self, lateness_ns: int) -> bool:
         """The guard's verdict on this tick; tripped: the safe command, the failure said."""
         why = self.guard.update(lateness_ns)
         if not why:
             return False
-        self._apply_safe_command()
+        self.held.apply_safe()
         self._stop(f"{why}; the safe command '{self.params.safe_command}' "
-                   f"{self._u_hold.tolist()} applied and the run stopped at sample "
+                   f"{self.held.u_hold.tolist()} applied and the run stopped at sample "
                    f"{self.sim.k} (a failed run: lower the rate, or give the loop a core and "
                    f"SCHED_FIFO, docs/realtime.md)")
         return True
