@@ -34,17 +34,16 @@ from robotctl_ros.kernels.loop import (
 )
 from robotctl_ros.record import RunRecord
 from robotctl_ros.reference import Desired
-from robotctl_ros.scenario import Scenario
+from robotctl_ros.scenario import RunParts, Scenario
 
 #: the controller's input topic -> ``input_kind`` of the loop
 INPUTS = {"joint_states": 0, "ground_truth/joint_states": 1, "observer/joint_states": 2}
 
 
-def unsupported(scenario: Scenario) -> str | None:
-    """Why the scenario cannot run compiled (then the per-sample loop runs it), or None."""
-    sim, plant = scenario.plant()
-    loop = scenario.controller()
-    observer = scenario.observer()
+def unsupported(scenario: Scenario, parts: RunParts | None = None) -> str | None:
+    """Why the scenario cannot run compiled (then the per-sample loop runs it), or None;
+    ``parts``: the run's, if built already."""
+    sim, plant, loop, observer = parts or scenario.build()
     if plant.derivative_kernel is None or plant.sensors_kernel is None:
         return f"plant '{plant.kind}' has no compiled sensors and derivative"
     if plant.output_labels and plant.outputs_kernel is None:
@@ -73,11 +72,11 @@ def unsupported(scenario: Scenario) -> str | None:
 Packed = make_dataclass("Packed", [(name, np.ndarray) for name in PACKED])
 
 
-def pack(scenario: Scenario, n_samples: int) -> Packed:
-    """The packed parameters, initial states and fault draws of one run (the fault generator's
-    draws in the order the simulator makes them: per sample, position noise then velocity
-    noise, each only where set and measured)."""
-    (sim, plant), loop, observer = scenario.plant(), scenario.controller(), scenario.observer()
+def pack(parts: RunParts, n_samples: int) -> Packed:
+    """The packed parameters, initial states and fault draws of one run of these parts (the
+    fault generator's draws in the order the simulator makes them: per sample, position noise
+    then velocity noise, each only where set and measured)."""
+    sim, plant, loop, observer = parts
     faults = FaultInjector(sim.faults, plant.n, False)
     noise_dq = faults.noise_dq if plant.velocity_sensors else np.zeros(plant.n)
     cols = plant.n * (bool(faults.noise_q.any()) + bool(noise_dq.any()))
@@ -96,15 +95,16 @@ class CompiledLoop:
     """The compiled closed loop of a scenario's combination of plant, observer, law and
     reference."""
 
-    def __init__(self, scenario: Scenario):
-        why = unsupported(scenario)
+    def __init__(self, scenario: Scenario, parts: RunParts | None = None):
+        """``parts``: the scenario's, if built already (else built here, once)."""
+        self.parts = parts or scenario.build()
+        why = unsupported(scenario, self.parts)
         if why is not None:
             raise ValueError(f"no compiled loop for this scenario: {why}")
         from robotctl_ros.kernels.codegen import loop_module
         self.scenario = scenario
-        self.sim_params, self.plant = scenario.plant()
-        self.loop = scenario.controller()
-        self.observer = scenario.observer()
+        self.sim_params, self.plant = self.parts.sim, self.parts.plant
+        self.loop, self.observer = self.parts.loop, self.parts.observer
         law, ref, plant = self.loop.law, self.loop.reference, self.plant
         tag = f"{plant.kind}_{law.kind}_{ref.kind}" + (f"_{self.observer.kind}"
                                                        if self.observer else "")
@@ -136,8 +136,9 @@ class CompiledLoop:
         self.width = c
 
     def pack(self, n_samples: int, scenario: Scenario | None = None) -> Packed:
-        """A run's packed inputs: of this scenario, or of a variant of it (same structure)."""
-        return pack(scenario or self.scenario, n_samples)
+        """A run's packed inputs: of this scenario (its parts, built once), or of a variant of
+        it (same structure)."""
+        return pack(self.parts if scenario is None else scenario.build(), n_samples)
 
     def _inputs(self, n_samples: int, packed: dict[str, np.ndarray], rec: np.ndarray,
                 law_status: np.ndarray) -> list:

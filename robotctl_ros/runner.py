@@ -14,7 +14,7 @@ from robotctl_ros.compiled import CompiledLoop, unsupported
 from robotctl_ros.params import ParameterError
 from robotctl_ros.record import RecordBuilder, RunRecord
 from robotctl_ros.retune import Schedule
-from robotctl_ros.scenario import Scenario
+from robotctl_ros.scenario import RunParts, Scenario
 from robotctl_ros.visual.markers import RobotScene
 
 #: samples between two flushes of the offline bag (a few hundred kB of messages)
@@ -45,11 +45,10 @@ def simulate(scenario: Scenario, duration_s: float | None = None,
     the whole loop runs as one compiled call (bit-identical) and the bag is written afterwards
     from its arrays; ``per_sample=True`` forces the loop below.
     """
-    if not per_sample and unsupported(scenario) is None:
-        return simulate_compiled(scenario, duration_s, progress, bag)
-    sim_params, plant = scenario.plant()
-    loop = scenario.controller()
-    observer = scenario.observer()
+    parts = scenario.build()
+    if not per_sample and unsupported(scenario, parts) is None:
+        return simulate_compiled(scenario, duration_s, progress, bag, parts)
+    sim_params, plant, loop, observer = parts
     law = loop.law
     source = scenario.run.controller_input
     for key in REALTIME_ONLY:
@@ -67,7 +66,7 @@ def simulate(scenario: Scenario, duration_s: float | None = None,
     rec = RecordBuilder(loop.reference_names, sim_params.period_s, loop.signal_labels, n,
                         plant.output_labels, observer is not None, plant.joint_names)
     # (no /diagnostics nor /parameter_events offline: they are the running nodes' own)
-    offline_topics = [t for t in scenario.topics() if t not in NODE_ONLY_TOPICS]
+    offline_topics = [t for t in scenario.topics(parts=parts) if t not in NODE_ONLY_TOPICS]
     sink = OfflineBag(bag, topic, offline_topics, loop.joint_names) if bag is not None else None
     scene = RobotScene(plant, sim_params.markers, sim.period_ns) if sink is not None else None
     every = max(1, n // 20)
@@ -127,10 +126,12 @@ def simulate(scenario: Scenario, duration_s: float | None = None,
 
 def simulate_compiled(scenario: Scenario, duration_s: float | None = None,
                       progress: Callable[[int, int], None] | None = None,
-                      bag: BagWriter | None = None) -> RunRecord:
+                      bag: BagWriter | None = None, parts: RunParts | None = None
+                      ) -> RunRecord:
     """:func:`simulate` as one compiled call; the bag (if any) written from the record rows.
-    A failed run writes the samples it completed and raises as the per-sample loop does."""
-    loop = CompiledLoop(scenario)
+    A failed run writes the samples it completed and raises as the per-sample loop does.
+    ``parts``: the scenario's, if built already."""
+    loop = CompiledLoop(scenario, parts)
     n = scenario.samples(duration_s)
     rec, done, status = loop.run_rows(n)
     if bag is not None:

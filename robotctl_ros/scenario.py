@@ -66,9 +66,28 @@ class RunParams:
 
 
 @dataclass(frozen=True)
+class RunParts:
+    """What one run of a scenario is made of, built once for it (:meth:`Scenario.build`): the
+    simulator's parameters and the plant (the run's model: its parameters never change), the
+    control loop (law, reference, limits, with the run's state) and the observer (or None).
+    The offline loops, the compiled loop and its bag take these rather than building their
+    own."""
+
+    sim: SimulatorParams
+    plant: Plant
+    loop: ControlLoop
+    observer: Observer | None
+
+    def __iter__(self):
+        """``sim, plant, loop, observer = parts``."""
+        return iter((self.sim, self.plant, self.loop, self.observer))
+
+
+@dataclass(frozen=True)
 class Scenario:
-    """A validated scenario file. :meth:`plant` and :meth:`controller` build fresh instances.
-    ``events``: its scheduled changes (``robotctl.events``), (node, change) in time order."""
+    """A validated scenario file. :meth:`plant`, :meth:`controller` and :meth:`observer` build
+    fresh instances, :meth:`build` all of one run's at once. ``events``: its scheduled changes
+    (``robotctl.events``), (node, change) in time order."""
 
     path: Path
     nodes: dict[str, dict[str, Any]]
@@ -98,6 +117,11 @@ class Scenario:
             return None
         return parse_observer_node(self.nodes[OBSERVER_NODE], OBSERVER_NODE, ROS_BUILTIN)[1]
 
+    def build(self) -> RunParts:
+        """The parts of one run, each built once."""
+        sim, plant = self.plant()
+        return RunParts(sim, plant, self.controller(), self.observer())
+
     def samples(self, duration_s: float | None = None) -> int:
         """Samples of a run of ``duration_s`` (default: the scenario's), or a ParameterError
         naming the duration or the cap."""
@@ -120,11 +144,12 @@ class Scenario:
         target = self.run.controller_input
         return [] if target == "joint_states" else ["-r", f"joint_states:={target}"]
 
-    def topics(self, mode: str = "lockstep") -> list[str]:
+    def topics(self, mode: str = "lockstep", parts: RunParts | None = None) -> list[str]:
         """The contract topics this scenario's nodes publish in ``mode`` (what the recorder
         records): realtime on wall-clock stamps has no /clock; the in-process loop
-        (``inprocess``) publishes its commands as telemetry and no /clock."""
-        sim, plant = self.plant()
+        (``inprocess``) publishes its commands as telemetry and no /clock. ``parts``: the
+        run's, if built already."""
+        sim, plant = (parts.sim, parts.plant) if parts is not None else self.plant()
         kinds = {"effort", "voltage"}
         skip = {f"commands/{k}" for k in kinds} | {f"telemetry/commands/{k}" for k in kinds}
         skip.discard(f"{'telemetry/' if mode == 'inprocess' else ''}commands/"

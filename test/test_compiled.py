@@ -209,3 +209,24 @@ def test_kernel_cache_is_reused_and_keyed_by_the_sources(tmp_path):
     assert (int(hits2), int(misses2)) == (1, 0)
     assert where3.startswith(str(copy))
     assert (int(hits3), int(misses3), int(kernel_misses3)) == (1, 0, 0)
+
+
+@pytest.mark.parametrize("per_sample", [False, True])
+def test_a_run_builds_its_plant_law_and_observer_once(tmp_path, monkeypatch, per_sample):
+    """Scenario.build: the offline loops, the compiled loop and its bag share one run's parts
+    (the plant, the control loop, the observer), never rebuilding them."""
+    import robotctl_ros.scenario as scenario_module
+    scen = load_scenario(CONFIG / "flexible_absmc_blf_observer.yaml")
+    built = {"plant": 0, "controller": 0, "observer": 0}
+    for name, attr in (("plant", "parse_plant_node"), ("controller", "parse_controller_node"),
+                       ("observer", "parse_observer_node")):
+        original = getattr(scenario_module, attr)
+
+        def counted(*args, _original=original, _name=name, **kwargs):
+            built[_name] += 1
+            return _original(*args, **kwargs)
+        monkeypatch.setattr(scenario_module, attr, counted)
+    bag = BagWriter(tmp_path / "bag")
+    simulate(scen, 0.01, bag=bag, per_sample=per_sample)
+    bag.close()
+    assert built == {"plant": 1, "controller": 1, "observer": 1}

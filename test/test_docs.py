@@ -34,3 +34,36 @@ def test_nothing_points_outside_the_repository():
 
 def test_the_readme_fits_a_first_read():
     assert len((REPO / "README.md").read_bytes()) < 15_000
+
+
+def _layout_entries() -> list[str]:
+    """The paths docs/layout.md's tree names (one entry per line, nested by two spaces; lines
+    indented to the description column continue the entry above)."""
+    text = (REPO / "docs" / "layout.md").read_text()
+    tree = text.split("```\n")[1]
+    stack: list[str] = []
+    paths = []
+    for line in tree.splitlines():
+        indent = len(line) - len(line.lstrip(" "))
+        if not line.strip() or indent >= 30:
+            continue
+        depth, name = indent // 2, line.split()[0]
+        stack[depth:] = [name.rstrip("/")]
+        paths.append("/".join(stack))
+    return paths
+
+
+def test_the_layout_tree_names_every_module_and_nothing_else():
+    entries = _layout_entries()
+    missing = [p for p in entries if not (REPO / p).exists()]
+    assert not missing, f"docs/layout.md names what does not exist: {missing}"
+    modules = [str(p.relative_to(REPO)) for pkg in ("plant_sim", "robotctl_ros")
+               for p in (REPO / pkg).rglob("*.py") if p.name != "__init__.py"]
+    packages = [str(p.parent.relative_to(REPO)) for pkg in ("plant_sim", "robotctl_ros")
+                for p in (REPO / pkg).rglob("__init__.py")]
+    top = [p.name for p in REPO.iterdir() if p.is_dir() and p.name not in {
+        ".git", ".venv", ".venv-oldest", "build", "install", "log"} and (
+            not p.name.startswith(".") or p.name == ".ci") and not p.name.endswith(
+                ".egg-info") and not p.name.startswith("__")]
+    unlisted = sorted(set(modules + packages + top) - set(entries))
+    assert not unlisted, f"docs/layout.md does not list: {unlisted}"

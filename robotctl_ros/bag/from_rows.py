@@ -21,7 +21,8 @@ def write_rows(bag: BagWriter, compiled, rec: np.ndarray) -> None:
     and record columns) to ``bag``."""
     plant, loop, c = compiled.plant, compiled.loop, compiled.columns
     sink = OfflineBag(bag, f"commands/{plant.input_kind}",
-                      [t for t in compiled.scenario.topics() if t not in NODE_ONLY_TOPICS],
+                      [t for t in compiled.scenario.topics(parts=compiled.parts)
+                       if t not in NODE_ONLY_TOPICS],
                       loop.joint_names)
     n = len(rec)
     stamps = np.arange(n, dtype=np.int64) * compiled.period_ns

@@ -10,11 +10,9 @@ the controller's ``reference`` of that sample) and, for plants with extra output
 the ros2_control forward-command convention; a command whose ``layout.dim[0].label`` lists the
 joints in another order is refused, naming both orders).
 
-Lockstep pairing (Float64MultiArray has no stamp, so pairing is by protocol): at most one sample
-is outstanding; the first valid command received while sample k is outstanding answers k and
-the plant integrates to k+1; a command with no outstanding sample is refused and counted. Until
-the first answer arrives the plant re-sends sample k with the same stamp (discovery races); the
-controller node answers each stamp once, so a re-send never yields a second command.
+The protocol (docs/protocol.md: lockstep pairing, one command per published state in
+realtime, the watchdog, one commander) is the pure parts of :mod:`plant_sim.protocol`; this
+node wires them to topics and clocks.
 
 Loop statistics (``/diagnostics``, :mod:`robotctl_ros.nodes.diagnostics`): per sample the
 work of the command callback (lockstep) or the tick (realtime), and the latency from publishing
@@ -27,18 +25,7 @@ in-process runner) an rclpy timer wakes it and the same deadline accounting appl
 deadline misses and skipped deadlines go to ``/diagnostics``; ``realtime.priority`` /
 ``realtime.lock_memory`` request SCHED_FIFO and mlockall, and the log says what was granted.
 
-Command guard: one commander (:class:`plant_sim.protocol.CommanderLock`): the plant locks onto the
-first publisher matched on its command topic, and a second one stops the run with the safe
-command, naming its node once (rclpy tells no sender per message, so its commands cannot be
-told apart); in realtime each published state takes one command and further ones are refused
-and counted (``flooded``). A state that leaves the finite numbers stops the run with an error.
-
-Realtime watchdog: when no valid command has arrived for ``command_timeout_s`` (wall time), the
-plant applies ``safe_command`` (``zero``: zero effort or voltage; ``hold``: the last valid
-command), logs it once, and releases it at the next valid command.
-
-The pairing, the realtime command count, the watchdog and the message faults are the pure
-parts of :mod:`plant_sim.protocol`; this node wires them to topics and clocks.
+A state that leaves the finite numbers stops the run with an error.
 
 Faults (``faults.*``, :mod:`plant_sim.faults`): measurement noise and quantisation and actuator
 saturation in the simulator; dropped and delayed ``joint_states`` and lost commands here
