@@ -67,3 +67,30 @@ def test_the_layout_tree_names_every_module_and_nothing_else():
                 ".egg-info") and not p.name.startswith("__")]
     unlisted = sorted(set(modules + packages + top) - set(entries))
     assert not unlisted, f"docs/layout.md does not list: {unlisted}"
+
+
+EXTENSION_API = {"robotctl_ros.control.base:ControlLaw": ("Parameters", "Attributes", "Methods",
+                                                          "Examples"),
+                 "plant_sim.plants.base:Plant": ("Parameters", "Attributes", "Methods",
+                                                 "Examples"),
+                 "robotctl_ros.reference.base:Reference": ("Parameters", "Attributes",
+                                                           "Methods", "Examples"),
+                 "robotctl_ros.observers.base:Observer": ("Attributes", "Methods"),
+                 "robotctl_ros.hardware.interface:HardwareInterface": ("Attributes", "Methods",
+                                                                       "Examples")}
+
+
+@pytest.mark.parametrize("target", sorted(EXTENSION_API))
+def test_the_extension_api_has_numpydoc_sections(target):
+    import importlib
+    import inspect
+    module, name = target.split(":")
+    doc = inspect.cleandoc(getattr(importlib.import_module(module), name).__doc__)
+    for section in EXTENSION_API[target]:
+        assert f"\n{section}\n{'-' * len(section)}\n" in doc, f"{target}: no '{section}' section"
+    # every name a Methods section lists is a method of the class
+    methods = doc.split("\nMethods\n-------\n")[1].split("\n\n")[0] if "Methods" in doc else ""
+    cls = getattr(importlib.import_module(module), name)
+    for line in methods.splitlines():
+        if line and not line.startswith(" "):
+            assert hasattr(cls, line.split("(")[0]), f"{target}: no method {line}"

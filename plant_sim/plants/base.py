@@ -31,15 +31,58 @@ class Box(NamedTuple):
 class Plant:
     """A continuous-time plant ẋ = f(t, x, u) with what its sensors measure.
 
-    Subclasses set ``Params`` (a schema), ``input_kind`` ("effort" [N·m / N] or "voltage" [V]),
-    and implement :meth:`initial_state`, :meth:`measure` and either ``derivative_kernel`` (a
-    compiled ``f(t, x, u, p, out)`` of :mod:`robotctl_ros.kernels`, with :meth:`pack` giving
-    its ``p``) or :meth:`derivative`.
+    A plant is one file, declared under its ``kind`` in the entry-point group
+    ``robotctl_ros.plants``; the simulator integrates it (RK4, u held over the period).
 
-    The command has one entry per joint (generalised force on every coordinate, joint order);
-    ``actuated[i]`` False marks a coordinate no actuator drives (a flexible mode): its command
-    entry must be 0. ``output_labels`` name extra measured or evaluation outputs (tip deflection,
-    contact force, ...) published on ``plant/outputs``.
+    Parameters
+    ----------
+    params : Params
+        The plant's validated parameters (``plant.*`` of the plant node); ``joint_names``
+        among them.
+
+    Attributes
+    ----------
+    Params : type
+        The parameter schema.
+    input_kind : {"effort", "voltage"}
+        What it takes [N·m or N, V]: one entry per joint, joint order.
+    joint_names : tuple of str
+        Its coordinates (n), the names ``joint_states`` carries.
+    actuated : tuple of bool
+        False on a coordinate no actuator drives (a flexible mode): its command must be 0.
+    output_labels, truth_labels : tuple of str
+        Extra outputs on ``plant/outputs`` (tip deflection, contact force, ...) and extra
+        ground-truth coordinates (a task pose).
+    velocity_sensors, wrench_sensor : bool
+        Whether ``joint_states`` carries rates, and the plant measures an external wrench.
+    derivative_kernel, sensors_kernel, param_layout, work_size
+        The compiled f(t, x, u, p, w, out) and sensors, the layout of their packed ``p``
+        (:meth:`pack`) and the scratch's size, where it has kernels.
+
+    Methods
+    -------
+    initial_state()
+        x_0.
+    measure(x)
+        What the sensors give: (q, q̇ or None).
+    derivative(t, x, u)
+        ẋ without a kernel.
+
+    Examples
+    --------
+    The worked example's pendulum (docs/extending.md)::
+
+        class Pendulum(Plant):
+            Params = PendulumParams
+
+            def initial_state(self):
+                return np.array([self.params.q0, 0.0])
+
+            def derivative(self, t, x, u):
+                ...
+
+            def measure(self, x):
+                return x[:1], x[1:]
     """
 
     Params: ClassVar[type]

@@ -40,12 +40,64 @@ EXTRA_INPUTS = frozenset({"effort", "wrench"})
 
 
 class ControlLaw:
-    """Base of the laws. Subclasses set ``Params`` and ``signal_names`` and either
-    ``step_kernel`` (a compiled one-sample kernel of :mod:`robotctl_ros.kernels`, with
-    :meth:`pack`, ``state_layout`` and ``work_size``) or :meth:`initial_state` and :meth:`step`.
+    """Base of the control laws: one sample u_k = law(t_k, z_k, q_k, q̇_k, desired_k).
 
-    ``signal_names`` are per-joint internal signals (published as ``<name>.<joint>``);
-    ``scalar_signal_names`` are signals that are not per joint (published as ``<name>``).
+    A law is one file (docs/extending.md), declared under its ``kind`` in the entry-point
+    group ``robotctl_ros.laws``.
+
+    Parameters
+    ----------
+    params : Params
+        The law's validated parameters (``law.*`` of the controller node).
+    joint_names : tuple of str
+        The joints it commands, in command order (n of them).
+    period_s : float
+        The sample period T_s [s].
+    section : str
+        The parameters' section, for errors (``law``).
+    model : Model or None
+        The nominal model (``nominal.*``), where ``model_type`` asks for one.
+
+    Attributes
+    ----------
+    Params : type
+        The parameter schema (a frozen dataclass of ``spec`` fields).
+    output : {"effort", "voltage"}
+        What it commands [N·m or N, V].
+    signal_names, scalar_signal_names : tuple of str
+        Its internal signals: per joint (published as ``<name>.<joint>`` on
+        ``controller/state``), and not per joint (``<name>``).
+    reads : frozenset of str
+        Inputs besides q and q̇: ``effort``, ``wrench``.
+    model_type : type or None
+        The nominal model it needs.
+    state_layout : StateLayout
+        The law state z, typed.
+    step_kernel, param_layout, work_size
+        Its compiled step, the layout of the packed parameters (:meth:`pack`) and the
+        scratch's size, where it has a kernel.
+
+    Methods
+    -------
+    step(t, state, measured, desired)
+        One sample without a kernel: (next state, u, signals).
+    initial_state()
+        z_0.
+    check_start(q0, desired)
+        Refuse a start the law is undefined at.
+
+    Examples
+    --------
+    A law without a kernel (the worked example's PID, docs/extending.md)::
+
+        class Pid(ControlLaw):
+            Params = PidParams
+            signal_names = ("e", "integral")
+            state_layout = StateLayout(StateField("integral", "joint", "∫e dt [rad·s]"))
+
+            def step(self, t, state, measured, desired):
+                ...
+                return integral, u, np.concatenate([e, integral])
     """
 
     Params: ClassVar[type]

@@ -24,9 +24,46 @@ class HardwareError(RuntimeError):
 
 
 class HardwareInterface:
-    """One arm. Subclasses set ``joint_names`` (the names ``joint_states`` carries, in command
-    order) and ``command_kind`` ("effort": N·m or N per joint; "voltage": V per motor), and
-    implement :meth:`read` and :meth:`write`."""
+    """One arm, as the in-process control loop and the example driver drive it: read one
+    sample, write one command (the ``read()`` / ``write()`` shape of ros2_control's hardware
+    interfaces, docs/hardware.md).
+
+    Attributes
+    ----------
+    joint_names : tuple of str
+        The names ``joint_states`` carries, in command order.
+    command_kind : {"effort", "voltage"}
+        N·m or N per joint; V per motor.
+    actuated : tuple of bool or None
+        Per joint whether an actuator drives it (None: all).
+    velocity_sensors, wrench_sensor : bool
+        Whether :meth:`read` gives rates, and :meth:`read_wrench` a measured wrench (in
+        ``wrench_frame``).
+    has_truth : bool
+        Whether :meth:`truth` knows the true state (a simulator).
+
+    Methods
+    -------
+    read(t_ns)
+        (q, q̇ or None, effort) at t_ns [ns].
+    write(u, t_ns)
+        Apply u until the next write.
+    safe_command()
+        What to apply when the loop stops (zeros by default).
+
+    Examples
+    --------
+    ::
+
+        class MyArm(HardwareInterface):
+            joint_names = ("shoulder", "elbow")
+
+            def read(self, t_ns):
+                return q, dq, effort
+
+            def write(self, u, t_ns):
+                ...
+    """
 
     joint_names: tuple[str, ...]
     command_kind: str = "effort"

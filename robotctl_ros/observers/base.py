@@ -33,11 +33,33 @@ class ObserverNodeParams:
 
 
 class Observer:
-    """Base of the observers: ``Params`` their schema; ``joint_names`` the n coordinates they
-    estimate (matched by name in joint_states); the estimate x̂ = [x̂1 (n), x̂2 (n)]: positions
-    and rates. ``advance_kernel`` is the compiled step the closed loop inlines
-    (:mod:`robotctl_ros.kernels.loop`), or None (then a scenario with this observer runs
-    sample by sample)."""
+    """Base of the state observers: from measured positions and the applied effort, the
+    estimate x̂ = [x̂1 (n), x̂2 (n)] of positions and rates. Declared under its ``kind`` in
+    the entry-point group ``robotctl_ros.observers``; the observer node publishes x̂ on
+    ``observer/joint_states``.
+
+    Attributes
+    ----------
+    Params : type
+        The parameter schema (the observer node's section).
+    joint_names : tuple of str
+        The n coordinates it estimates, matched by name in ``joint_states``.
+    x_hat : numpy.ndarray
+        The estimate (2n,) [rad, m; rad/s, m/s].
+    advance_kernel, param_layout
+        The compiled step the closed loop inlines (:mod:`robotctl_ros.kernels.loop`) and the
+        layout of its packed ``p`` (:meth:`pack`); None: a scenario with this observer runs
+        sample by sample.
+
+    Methods
+    -------
+    step(t_ns, x1, tau)
+        x̂ at sample time t_ns [ns] from positions x1 and the applied effort τ.
+    reset()
+        x̂ back to x̂_0 (at each activation).
+    adopt(new)
+        Changed values from the next sample, the estimate kept.
+    """
 
     kind: ClassVar[str]
     Params: ClassVar[type]

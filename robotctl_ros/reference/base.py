@@ -19,9 +19,49 @@ class Desired(NamedTuple):
 
 
 class Reference:
-    """Maps time t [s] to a :class:`Desired` sample; pure, no state. Subclasses set
-    ``sample_kernel`` (compiled ``sample(t, p, qd, dqd, ddqd)`` of :mod:`robotctl_ros.kernels`,
-    with :meth:`pack`) or implement :meth:`sample`."""
+    """A desired trajectory: time t [s] to a :class:`Desired` sample (q_d, q̇_d, q̈_d); pure,
+    no state. Declared under its ``kind`` in the entry-point group
+    ``robotctl_ros.references``.
+
+    Parameters
+    ----------
+    params : Params
+        Its validated parameters (``reference.*`` of the controller node).
+    n : int
+        The coordinates it gives (the law's joints, or task coordinates).
+    section : str
+        The parameters' section, for errors.
+    model : Model or None
+        The nominal model, for a reference through the kinematics (an IK).
+
+    Attributes
+    ----------
+    Params : type
+        The parameter schema.
+    relative : bool
+        The samples are offsets from the posture measured at the first sample (``hold``).
+    sample_kernel, param_layout
+        The compiled ``sample(t, p, qd, dqd, ddqd)`` and the layout of its packed ``p``
+        (:meth:`pack`), where it has one.
+
+    Methods
+    -------
+    sample(t)
+        The desired sample at t without a kernel.
+    names(joint_names)
+        The coordinates' names (the joints', or ``x``, ``y``, ... of a task-space one).
+
+    Examples
+    --------
+    ::
+
+        class MinJerk(Reference):
+            Params = MinJerkParams
+
+            def sample(self, t):
+                ...
+                return Desired(q, dq, ddq)
+    """
 
     Params: ClassVar[type]
     kind: ClassVar[str]
