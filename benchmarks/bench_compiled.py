@@ -8,7 +8,9 @@ For each scenario, µs per sample and real-time factor of ``simulate`` without a
   exported with ``git archive`` and run from a subprocess in the same environment;
 - ``per-sample``: this tree's per-sample loop (the Python classes calling the kernels, as the
   ROS nodes do);
-- ``compiled``: this tree's compiled closed loop where the scenario has one.
+- ``compiled``: this tree's compiled closed loop where the scenario has one, and the loop
+  alone (``run_rows`` on packed inputs, best of 5) beside the baseline's where REV has a
+  compiled loop too (``--baseline HEAD~1``: a refactoring's speed, as a ratio).
 Then the cold compile cost of each compiled scenario (empty kernel cache) and the cached
 start, and the batched SCARA runs (``--runs`` runs × ``--seconds``, one compiled call on all
 cores) in samples/s. Every figure is the best of two runs in a fresh subprocess; the machine
@@ -63,13 +65,16 @@ for _ in range(2):
         t = time.perf_counter(); simulate(s, seconds, bag=bag, **kw); bag.close()
         best_bag = min(best_bag, time.perf_counter() - t)
 loop = float("nan")
-if not per_sample and not os.environ.get("BENCH_BASELINE"):
+try:                                  # (a baseline from before the compiled core has none)
     from robotctl_ros.compiled import CompiledLoop, unsupported
+except ImportError:
+    CompiledLoop = None
+if not per_sample and CompiledLoop is not None:
     if unsupported(s) is None:        # the compiled loop alone, without building the scenario
         c = CompiledLoop(s)
         n = s.samples(seconds)
         packed = c.pack(n)
-        loop = min(_timed(lambda: c.run_rows(n, packed)) for _ in range(3))
+        loop = min(_timed(lambda: c.run_rows(n, packed)) for _ in range(5))
 print(json.dumps({"first": first, "sim": best_sim, "bag": best_bag, "loop": loop}))
 '''
 
@@ -146,9 +151,11 @@ def main() -> None:
                       f"{args.seconds / r['bag']:>8.1f} {ref['sim'] / r['sim']:>10.1f} "
                       f"{ref['bag'] / r['bag']:>7.1f}")
             if "compiled" in rows:
-                loop = rows["compiled"]["loop"]
+                loop, base_loop = rows["compiled"]["loop"], ref["loop"]
                 print(f"{'':<30} the compiled loop alone: {loop / n * 1e6:.2f} us/sample, "
-                      f"{args.seconds / loop:.0f}x real time")
+                      f"{args.seconds / loop:.0f}x real time" + (
+                          f"; baseline's {base_loop / n * 1e6:.2f} us/sample: "
+                          f"x{base_loop / loop:.2f}" if base_loop == base_loop else ""))
                 with tempfile.TemporaryDirectory() as cache:
                     cold = run(TIMING, [path, "0.01", "0"], cache=cache)
                     warm = run(TIMING, [path, "0.01", "0"], cache=cache)

@@ -168,7 +168,9 @@ class Simulator:
         self.k = 0
         self.x = plant.initial_state()
         self.u_applied = np.zeros(plant.n)  # the input held over the last period
-        plant.integrate(0.0, self.x, np.zeros(plant.n), 1e-9, 1)   # (kernels loaded now)
+        #: the plant kernels' scratch of this run (the plant itself holds none)
+        self.work = plant.make_work(self.x.size)
+        plant.integrate(0.0, self.x, np.zeros(plant.n), 1e-9, 1, self.work)  # (kernels loaded)
 
     @property
     def t_ns(self) -> int:
@@ -182,6 +184,7 @@ class Simulator:
                                  f"({self.x.size} -> {plant.initial_state().size}): they "
                                  f"cannot change while it runs")
         self.plant = plant
+        self.work = plant.make_work(self.x.size)
 
     def measure(self):
         """What the sensors publish at x_k: (q, q̇ or None), faults applied."""
@@ -198,7 +201,7 @@ class Simulator:
             u = clipped
         try:
             x = self.plant.integrate(seconds(self.t_ns), self.x, u, seconds(self.period_ns),
-                                     self.substeps)
+                                     self.substeps, self.work)
         except (ArithmeticError, ValueError):        # math.cos(inf), an overflow on the way
             x = np.full_like(self.x, np.nan)
         if not -STATE_LIMIT <= x.min() <= x.max() <= STATE_LIMIT:   # (False for NaN too)

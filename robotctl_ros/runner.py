@@ -90,8 +90,8 @@ def simulate(scenario: Scenario, duration_s: float | None = None,
                         sink.parameter_change(sim.t_ns, node, e.values)
         q, dq = sim.measure()
         if sink is not None:
-            sink.plant_sample(sim.t_ns, plant, sim.x, sim.u_applied, q, dq)
-        _, q_true, dq_true = plant.ground_truth(sim.x)
+            sink.plant_sample(sim.t_ns, plant, sim.x, sim.u_applied, q, dq, sim.work)
+        _, q_true, dq_true = plant.ground_truth(sim.x, sim.work)
         effort = (plant.measured_effort(sim.x, sim.u_applied)
                   if observer is not None or "effort" in law.reads else None)
         if observer is not None:
@@ -105,17 +105,17 @@ def simulate(scenario: Scenario, duration_s: float | None = None,
             q, dq = q_true[:plant.n], dq_true[:plant.n]
         elif source == "observer/joint_states":
             dq = dq_est
-        wrench = plant.wrench(t, sim.x) if "wrench" in law.reads else None
+        wrench = plant.wrench(t, sim.x, sim.work) if "wrench" in law.reads else None
         out = loop.step(t, q, dq, effort, wrench)
         u = check_command(out.u, plant.joint_names, topic, plant.actuated)
         if sink is not None:
             sink.controller_sample(sim.t_ns, loop.reference_names, loop.signal_labels, out)
             if scene.due(k):
                 sink.markers(sim.t_ns, scene.frame(sim.t_ns, sim.x[:plant.n],
-                                                   plant.wrench(t, sim.x),
+                                                   plant.wrench(t, sim.x, sim.work),
                                                    (loop.reference_names, out.desired.q)))
         rec.add(t, q_true[tracked], dq_true[tracked], u, out.desired.q, out.desired.dq,
-                out.signals, plant.outputs(t, sim.x), dq_est)
+                out.signals, plant.outputs(t, sim.x, sim.work), dq_est)
         sim.advance(u)
         if bag is not None and (k + 1) % FLUSH_EVERY == 0:
             bag.flush()         # bounded chunks on disk: a killed run leaves a recoverable bag

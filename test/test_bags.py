@@ -200,13 +200,13 @@ class _Arm:
     def measured_effort(self, x, u):
         return u
 
-    def wrench(self, t, x):
+    def wrench(self, t, x, work=None):
         return np.zeros(6)
 
-    def ground_truth(self, x):
+    def ground_truth(self, x, work=None):
         return self.joint_names, x[:2], x[2:]
 
-    def outputs(self, t, x):
+    def outputs(self, t, x, work=None):
         return x[:1]
 
 

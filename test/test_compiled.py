@@ -230,3 +230,30 @@ def test_a_run_builds_its_plant_law_and_observer_once(tmp_path, monkeypatch, per
     simulate(scen, 0.01, bag=bag, per_sample=per_sample)
     bag.close()
     assert built == {"plant": 1, "controller": 1, "observer": 1}
+
+
+@pytest.mark.parametrize("name", ["scara_rbfnn_fsmc", "planar_afismc", "flexible_absmc_blf",
+                                  "puma_fs_impedance"])
+def test_a_run_leaves_its_law_and_plant_as_built(name):
+    """Model and data: a run's scratch lives in the loop (ControlLoop.work, the compiled
+    loop's work arrays), so the law and the plant built for it are not written by it."""
+    parts = load_scenario(CONFIG / f"{name}.yaml").build()
+
+    def arrays(obj):
+        return {k: v.copy() for k, v in vars(obj).items() if isinstance(v, np.ndarray)}
+    law_before, plant_before = arrays(parts.loop.law), arrays(parts.plant)
+    from plant_sim.simulator import Simulator
+    sim = Simulator(parts.plant, parts.sim)
+    for k in range(50):
+        _, q, dq = parts.plant.ground_truth(sim.x)     # (the flexible link measures no rates)
+        n = parts.plant.n
+        out = parts.loop.step(k * 1e-3, q[:n], dq[:n],
+                              parts.plant.measured_effort(sim.x, sim.u_applied),
+                              parts.plant.wrench(k * 1e-3, sim.x))
+        sim.advance(out.u)
+    for before, obj in ((law_before, parts.loop.law), (plant_before, parts.plant)):
+        after = arrays(obj)
+        who = type(obj).__name__
+        assert after.keys() == before.keys(), f"{who} grew {after.keys() - before.keys()}"
+        for key, value in before.items():
+            np.testing.assert_array_equal(after[key], value, err_msg=f"{who}.{key}")

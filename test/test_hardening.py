@@ -308,7 +308,7 @@ def test_a_flood_is_counted_and_refused_and_a_persisting_one_stops_the_plant(sce
     try:
         rogue = h.add(Node("rogue", context=h.context)).create_publisher(
             Float64MultiArray, "commands/effort", 10)
-        assert h.spin_until(lambda: plant._check_publishers() == 1)
+        assert h.spin_until(lambda: plant.check_publishers() == 1)
         plant.started = True
         plant.commands.states_out = 1               # one state out: one command taken
         for _ in range(5):

@@ -1,6 +1,7 @@
 """What every simulated plant provides to the simulator and the plant node."""
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import ClassVar, NamedTuple
 
 import numpy as np
@@ -26,6 +27,24 @@ class Box(NamedTuple):
 
     center: tuple[float, float, float]
     size: tuple[float, float, float]
+
+
+#: each plant class's compiled RK4 ``advance`` (code, not data: loaded once)
+_ADVANCE: dict[type, object] = {}
+
+
+@dataclass
+class PlantWork:
+    """One run's scratch of a plant's kernels (:meth:`Plant.make_work`): the plant object is
+    its parameters and never changes once built; what its kernels write each call lives here,
+    owned by whoever integrates it (the simulator), as Pinocchio's ``Data`` beside its
+    ``Model``."""
+
+    #: the kernels' scratch ``w`` (``work_size`` entries)
+    scratch: np.ndarray
+    #: the RK4 stages of :meth:`Plant.integrate`
+    #: (:func:`~robotctl_ros.kernels.integrate.work_array`)
+    stages: np.ndarray
 
 
 class Plant:
@@ -67,6 +86,10 @@ class Plant:
         What the sensors give: (q, q̇ or None).
     derivative(t, x, u)
         ẋ without a kernel.
+    outputs(t, x, work=None)
+        The ``output_labels``' values; like :meth:`ground_truth` and :meth:`wrench`, it takes
+        the run's scratch ``work`` (:meth:`make_work`, owned by the simulator) for its
+        kernels: an override accepts it, and may ignore it.
 
     Examples
     --------
@@ -127,39 +150,43 @@ class Plant:
         packed once, in ``__init__``)."""
         return self._packed
 
-    def derivative(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+    def make_work(self, nx: int | None = None) -> PlantWork:
+        """The kernels' scratch for one run of a state of ``nx`` entries (default: the initial
+        state's)."""
+        nx = self.initial_state().size if nx is None else nx
+        return PlantWork(np.zeros(self.work_size), work_array(nx))
+
+    def _scratch(self, work: PlantWork | None) -> np.ndarray:
+        """The run's scratch, or a fresh one for a call outside a run."""
+        return work.scratch if work is not None else np.zeros(self.work_size)
+
+    def derivative(self, t: float, x: np.ndarray, u: np.ndarray,
+                   work: PlantWork | None = None) -> np.ndarray:
         """ẋ = f(t, x, u) (the kernel's, where the plant has one)."""
         out = np.empty(len(x))
         self.derivative_kernel(float(t), np.asarray(x, float), np.asarray(u, float),
-                               self.pack(), self._scratch, out)
+                               self.pack(), self._scratch(work), out)
         return out
-
-    @property
-    def _scratch(self) -> np.ndarray:
-        """The kernels' scratch ``w`` (``work_size`` entries), one per plant object."""
-        w = self.__dict__.get("_scratch_array")
-        if w is None:
-            w = self.__dict__["_scratch_array"] = np.zeros(self.work_size)
-        return w
 
     def integrate(self, t: float, x: np.ndarray, u: np.ndarray, period_s: float,
-                  substeps: int) -> np.ndarray:
+                  substeps: int, work: PlantWork | None = None) -> np.ndarray:
         """x(t + period_s) from x(t) with u held: ``substeps`` classical RK4 steps (the
         compiled ``advance`` of the plant's derivative kernel, else :func:`rk4_zoh` on
-        :meth:`derivative`). The first call loads (or compiles) the kernels: call it once
-        before a deadline loop starts."""
+        :meth:`derivative`), its stages in ``work`` (the run's :meth:`make_work`; a fresh one
+        if not given). The first call loads (or compiles) the kernels: call it once before a
+        deadline loop starts."""
         if self.derivative_kernel is None:
             return rk4_zoh(self.derivative, t, x, u, period_s, substeps)
-        if self._advance is None:
+        advance = _ADVANCE.get(type(self))
+        if advance is None:       # (the compiled code, loaded once per plant class)
             from robotctl_ros.kernels.codegen import plant_module
-            self._advance = plant_module(self.kind, type(self).derivative_kernel).advance
-            self._work = work_array(len(x))
+            advance = _ADVANCE[type(self)] = plant_module(
+                self.kind, type(self).derivative_kernel).advance
+        work = work if work is not None else self.make_work(len(x))
         out = np.empty(len(x))
-        self._advance(float(t), np.asarray(x, float), np.asarray(u, float), self.pack(),
-                      float(period_s), int(substeps), self._work, self._scratch, out)
+        advance(float(t), np.asarray(x, float), np.asarray(u, float), self.pack(),
+                float(period_s), int(substeps), work.stages, work.scratch, out)
         return out
-
-    _advance = None
 
     def measure(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
         """What the joint sensors give: positions and velocities, each (n,); velocities None
@@ -174,29 +201,32 @@ class Plant:
     def check_step(self, step_s: float, key: str) -> None:
         """Refuse an integration step too coarse for the plant (ParameterError naming key)."""
 
-    def outputs(self, t: float, x: np.ndarray) -> np.ndarray:
-        """Values of ``output_labels`` at state x, (len(output_labels),)."""
+    def outputs(self, t: float, x: np.ndarray, work: PlantWork | None = None) -> np.ndarray:
+        """Values of ``output_labels`` at state x, (len(output_labels),); ``work``: the run's
+        scratch (:meth:`make_work`), as for :meth:`ground_truth` and :meth:`wrench`."""
         return np.zeros(0)
 
-    def ground_truth(self, x: np.ndarray) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
+    def ground_truth(self, x: np.ndarray, work: PlantWork | None = None
+                     ) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
         """The full true state as (names, positions, velocities), for evaluation only: the
         joints, then the ``truth_labels`` coordinates."""
         q, dq = self.measure(x)
         if not self.truth_labels:
             return self.joint_names, q, dq
         pos, vel = np.empty(len(self.truth_labels)), np.empty(len(self.truth_labels))
-        self.truth_kernel(np.asarray(x, float), self.pack(), self._scratch, pos, vel)
+        self.truth_kernel(np.asarray(x, float), self.pack(), self._scratch(work), pos, vel)
         return (self.joint_names + self.truth_labels, np.concatenate([q, pos]),
                 np.concatenate([dq, vel]))
 
-    def wrench(self, t: float, x: np.ndarray) -> np.ndarray:
+    def wrench(self, t: float, x: np.ndarray, work: PlantWork | None = None) -> np.ndarray:
         """External force and torque at the end effector, (fx, fy, fz, tx, ty, tz) [N, N·m]:
         the sensors kernel's, where the plant has one; else none."""
         wrench = np.zeros(6)
         if self.sensors_kernel is not None:
             q = np.empty(self.n)
             self.sensors_kernel(float(t), as_f64(x), np.zeros(self.n), self.pack(),
-                                self._scratch, q, np.empty(self.n), np.empty(self.n), wrench)
+                                self._scratch(work), q, np.empty(self.n), np.empty(self.n),
+                                wrench)
         return wrench
 
     #: length of the drawn force arrow per newton [m/N]

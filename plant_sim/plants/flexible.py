@@ -71,14 +71,15 @@ class FlexibleLinkPlant(Plant):
         q = x[:self.n].copy()
         return q, (x[self.n:].copy() if self.params.velocity_sensors else None)
 
-    def ground_truth(self, x: np.ndarray) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
+    def ground_truth(self, x: np.ndarray, work=None
+                     ) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
         return self.joint_names, x[:self.n].copy(), x[self.n:].copy()
 
     def skeleton(self, q: np.ndarray) -> Skeleton:
         """The beam drawn deflected from its modal coordinates; the hub is the joint."""
         return Skeleton(self.model.beam_points(q), (0,))
 
-    def outputs(self, t: float, x: np.ndarray) -> np.ndarray:
+    def outputs(self, t: float, x: np.ndarray, work=None) -> np.ndarray:
         out = np.empty(len(self.output_labels))
-        kernels.outputs(float(t), np.asarray(x, float), self._packed, self._scratch, out)
+        kernels.outputs(float(t), np.asarray(x, float), self._packed, self._scratch(work), out)
         return out

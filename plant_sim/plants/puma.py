@@ -79,7 +79,7 @@ class PumaPmdcPlant(Plant):
     def contact(self, q: np.ndarray) -> tuple[float, np.ndarray]:
         """(f_e [N], the joint torques J_vᵀ [f_e, 0, 0] it causes [N·m])."""
         tau = np.empty(JOINTS)
-        f = kernels.pmdc_contact(self._packed, np.asarray(q, float), self._scratch, tau, 0)
+        f = kernels.pmdc_contact(self._packed, np.asarray(q, float), self._scratch(None), tau, 0)
         return f, tau
 
     def initial_state(self) -> np.ndarray:
@@ -104,7 +104,8 @@ class PumaPmdcPlant(Plant):
         p0 = self.model.fk(np.array(self.params.q0))[0]
         return (Box((self.params.wall.x_e + 0.005, p0[1], p0[2]), (0.01, 1.0, 1.0)),)
 
-    def outputs(self, t: float, x: np.ndarray) -> np.ndarray:
+    def outputs(self, t: float, x: np.ndarray, work=None) -> np.ndarray:
         out = np.empty(len(self.output_labels))
-        kernels.pmdc_outputs(float(t), np.asarray(x, float), self._packed, self._scratch, out)
+        kernels.pmdc_outputs(float(t), np.asarray(x, float), self._packed, self._scratch(work),
+                             out)
         return out

@@ -105,7 +105,7 @@ class TwoLinkFlexiblePlant(Plant):
         return Skeleton(np.column_stack([points, np.zeros(len(points))]),
                         (0, self.model.elbow_index + 1))
 
-    def outputs(self, t: float, x: np.ndarray) -> np.ndarray:
+    def outputs(self, t: float, x: np.ndarray, work=None) -> np.ndarray:
         out = np.empty(len(self.output_labels))
-        kernels.plant_outputs(float(t), as_f64(x), self._packed, self._scratch, out)
+        kernels.plant_outputs(float(t), as_f64(x), self._packed, self._scratch(work), out)
         return out

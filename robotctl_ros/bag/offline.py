@@ -25,9 +25,11 @@ class OfflineBag:
             bag.add_topic(bag_topic(topic), CONTRACT_TOPICS[topic], [CONTRACT_QOS])
 
     def plant_sample(self, t_ns: int, plant, x: np.ndarray, u_applied: np.ndarray,
-                     q: np.ndarray, dq: np.ndarray | None) -> None:
-        """What the plant node publishes for sample k (:func:`.sample.plant_messages`)."""
-        for topic, data in plant_messages(self._out, plant, t_ns, t_ns, x, u_applied, q, dq):
+                     q: np.ndarray, dq: np.ndarray | None, work=None) -> None:
+        """What the plant node publishes for sample k (:func:`.sample.plant_messages`;
+        ``work``: the simulator's scratch of the plant's kernels)."""
+        for topic, data in plant_messages(self._out, plant, t_ns, t_ns, x, u_applied, q, dq,
+                                          work=work):
             self.bag.write(bag_topic(topic), t_ns, data)
 
     def parameter_change(self, t_ns: int, node: str, values: dict) -> None:

@@ -175,13 +175,20 @@ class ControlLaw:
         """z(0): zeros, unless the law says otherwise."""
         return self.state_layout.pack()
 
+    def make_work(self) -> np.ndarray:
+        """The kernel's scratch for one run (``work_size`` entries): the law's per-run data
+        beside its parameters, which never change once built (the model/data split:
+        :class:`~robotctl_ros.control.loop.ControlLoop` makes one per run and passes it to
+        :meth:`step`)."""
+        return np.zeros(self.work_size)
+
     def warm_up(self, desired: Desired) -> None:
         """Load (or compile) the kernel now rather than at the first sample: one call on a zero
         state, its result dropped (a law undefined there is no error)."""
         z = np.zeros(self.n)
         self.step_kernel(0.0, np.array(self.initial_state(), dtype=float), z, z, z, np.zeros(6),
                          as_f64(desired.q), as_f64(desired.dq), as_f64(desired.ddq), self.pack(),
-                         self._work, np.empty(self.state_size), np.empty(self.n),
+                         self.make_work(), np.empty(self.state_size), np.empty(self.n),
                          np.empty(len(self.signal_labels)))
 
     def check_start(self, q0: np.ndarray, desired: Desired) -> None:
@@ -198,10 +205,12 @@ class ControlLaw:
         or zero voltage, (n,)."""
         return np.zeros(self.n)
 
-    def step(self, t: float, state: Any, measured: Measured,
-             desired: Desired) -> tuple[Any, np.ndarray, np.ndarray]:
+    def step(self, t: float, state: Any, measured: Measured, desired: Desired,
+             work: np.ndarray | None = None) -> tuple[Any, np.ndarray, np.ndarray]:
         """(next state, u (n,), signals (len(signal_labels),)) for the sample at time t [s]
-        (the kernel's, where the law has one)."""
+        (the kernel's, where the law has one, writing its intermediates to ``work``, the run's
+        :meth:`make_work`; a fresh one if not given). A law without a kernel overrides it
+        (``work`` is then not passed)."""
         z_next = np.empty(self.state_size)
         u = np.empty(self.n)
         signals = np.empty(len(self.signal_labels))
@@ -209,8 +218,9 @@ class ControlLaw:
         wrench = measured.wrench if measured.wrench is not None else np.zeros(6)
         status = self.step_kernel(float(t), state, as_f64(measured.q), as_f64(measured.dq),
                                   as_f64(effort), as_f64(wrench), as_f64(desired.q),
-                                  as_f64(desired.dq), as_f64(desired.ddq), self.pack(), self._work,
-                                  z_next, u, signals)
+                                  as_f64(desired.dq), as_f64(desired.ddq), self.pack(),
+                                  self.make_work() if work is None else work, z_next, u,
+                                  signals)
         if status:
             raise ControlLawError(self.failure(status, measured, desired))
         return z_next, u, signals
@@ -218,13 +228,6 @@ class ControlLaw:
     def failure(self, status: int, measured: Measured, desired: Desired) -> str:
         """Why the kernel refused this sample (its non-zero status)."""
         return f"law '{self.kind}' is undefined at this sample (status {status})"
-
-    @property
-    def _work(self) -> np.ndarray:
-        work = self.__dict__.get("_work_array")
-        if work is None:
-            work = self.__dict__["_work_array"] = np.zeros(self.work_size)
-        return work
 
 
 LAWS: Registry[ControlLaw] = Registry("control law", "laws", ControlLaw)

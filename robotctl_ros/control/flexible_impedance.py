@@ -145,7 +145,7 @@ class RigidImpedance(ControlLaw):
         """τ1 of eq. (32) for the impedance trajectory (x_d, ẋ_d, ẍ_d) and the force F."""
         out = np.empty(TASK)
         status = tracking_torque(self._packed, *(as_f64(a) for a in (phi, dphi, x_d, dx_d, ddx_d,
-                                                                   F)), self._work, out)
+                                                                   F)), self.make_work(), out)
         if status:
             raise ControlLawError(self.failure(status, Measured(phi, dphi), None))
         return out
@@ -202,11 +202,11 @@ class FlexibleImpedance(RigidImpedance):
             return "law.tau2 = lqr is designed at the first sample (set law.design_posture)"
         return None
 
-    def step(self, t, state, measured, desired):
+    def step(self, t, state, measured, desired, work=None):
         if self._design_pending:       # designed here, once per run
             self._set_gain(self.design(measured.q))
             self._design_pending = False
-        return super().step(t, state, measured, desired)
+        return super().step(t, state, measured, desired, work)
 
     def design(self, phi):
         """G of τ2 = lqr: the arm closed by τ1, linearised by central differences at rest at

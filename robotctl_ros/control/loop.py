@@ -98,6 +98,8 @@ class ControlLoop:
         """A new run (a controller activated again starts afresh): the law state, the last
         command (0: the slew limit starts from rest), the posture of the first sample."""
         self.state: Any = self.law.initial_state()
+        #: the law kernel's scratch of this run (the law itself holds none)
+        self.work = self.law.make_work() if self.law.step_kernel is not None else None
         self.u_prev = np.zeros(len(self.joint_names))
         self.q_start: np.ndarray | None = None
         #: samples whose command the limits changed, since the reset
@@ -113,6 +115,8 @@ class ControlLoop:
                                  f"signals: they cannot change while it runs")
         self.params, self.law, self.reference, self.pc = (new.params, new.law, new.reference,
                                                           new.pc)
+        if self.work is not None and self.work.size != self.law.work_size:
+            self.work = self.law.make_work()
 
     @property
     def signal_labels(self) -> tuple[str, ...]:
@@ -134,8 +138,10 @@ class ControlLoop:
         if self.q_start is None:
             self.q_start = np.array(q, dtype=float)
         desired = self.desired(t)
-        self.state, u, signals = self.law.step(t, self.state, Measured(q, dq, effort, wrench),
-                                               desired)
+        measured = Measured(q, dq, effort, wrench)
+        self.state, u, signals = (
+            self.law.step(t, self.state, measured, desired) if self.work is None else
+            self.law.step(t, self.state, measured, desired, self.work))
         if self.params.limits.limits_command:
             u = np.array(u, dtype=float)
             limited = limit_command(u, self.u_prev, self.pc, self.params.period_s)

@@ -28,7 +28,8 @@ class ToyArm(HardwareInterface):
         self.u = np.zeros(plant.n)
         self._t0_ns: int | None = None     # brakes released at the first write
         self._t_ns = 0                     # plant time of x [ns since release]
-        plant.integrate(0.0, self.x, self.u, 1e-9, 1)   # kernels loaded before the loop runs
+        self._work = plant.make_work(self.x.size)        # the plant kernels' scratch
+        plant.integrate(0.0, self.x, self.u, 1e-9, 1, self._work)   # kernels loaded now
 
     @classmethod
     def from_scenario(cls, path: str) -> ToyArm:
@@ -52,7 +53,8 @@ class ToyArm(HardwareInterface):
                                 f"(at most {MAX_GAP_NS * 1e-9:g} s are integrated): stamps from "
                                 f"two clocks?")
         steps = math.ceil(dt / MAX_STEP_NS)
-        self.x = self.plant.integrate(self._t_ns * 1e-9, self.x, self.u, dt * 1e-9, steps)
+        self.x = self.plant.integrate(self._t_ns * 1e-9, self.x, self.u, dt * 1e-9, steps,
+                                      self._work)
         self._t_ns = target
 
     def read(self, t_ns):

@@ -1,0 +1,132 @@
+"""The plant node's realtime mode: ticks on absolute deadlines
+(:class:`robotctl_ros.realtime.DeadlineLoop`), each advancing with the command held
+(:class:`plant_sim.protocol.RealtimeCommands`) and publishing the next sample; the watchdog,
+the overload stop (:class:`robotctl_ros.realtime.OverloadGuard`) and the wall-clock stamps of
+a hardware driver. Started by ``main`` (``ros2 run``) the node's own loop waits for each
+deadline (``deadline_driven``); hosted in another executor an rclpy timer wakes it and the
+same deadline accounting applies. The lockstep mode is the plant node's own (one command per
+outstanding sample, :class:`plant_sim.protocol.LockstepPairing`).
+"""
+from __future__ import annotations
+
+import gc
+import time
+
+import numpy as np
+from rclpy.clock import Clock, ClockType
+
+from robotctl_ros.nodes.diagnostics import now_ns
+from robotctl_ros.realtime import DeadlineLoop, OverloadGuard, Settling
+
+SETTLE_S = 0.5  # wait_for_subscribers: how long the readers must have been matched
+GUARD_S = 0.5   # how often the command topic's publishers are checked besides the matched
+#                 events
+
+
+class RealtimeMode:
+    """The realtime ticks of one plant node (``node``: its simulator, publishing, protocol
+    parts and diagnostics)."""
+
+    def __init__(self, node, deadline_driven: bool):
+        self.node = node
+        p = node.params
+        self.deadline = DeadlineLoop(node.sim.period_ns, round(p.realtime.spin_us * 1000))
+        self.guard = OverloadGuard(f"{node.get_name()}: realtime loop", node.sim.period_ns,
+                                   p.realtime)
+        self.deadline_driven = deadline_driven
+        self._settling = Settling(SETTLE_S)
+        #: wall-clock stamps (no /clock): sample 0 is stamped with the wall clock at the
+        #: first tick, as a hardware driver stamps its samples
+        self.wall_stamps = not p.telemetry.sim_clock
+        self._epoch_ns = 0
+        self._skipped_at_start = 0      # deadlines skipped before sample 0 (not the run's)
+        self.latency_ns: int | None = None  # the last sample -> its command round trip
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        node.create_timer(GUARD_S, node.check_publishers, clock=steady)
+        if not deadline_driven:
+            node.create_timer(p.period_s, lambda: self.tick(self.deadline.tick()),
+                              clock=steady)
+
+    def stamp(self, t_ns: int) -> int:
+        """The stamp of the sample at simulated time t_ns: on wall stamps, the deadline's wall
+        time (skipped deadlines passed too)."""
+        if not self.wall_stamps:
+            return t_ns
+        return (self._epoch_ns + t_ns
+                + (self.deadline.skipped - self._skipped_at_start) * self.node.sim.period_ns)
+
+    def command(self, u: np.ndarray, start_ns: int) -> None:
+        """A valid command: held for the next ticks, or refused, lost, or two senders."""
+        node = self.node
+        verdict = node.held.receive(u, time.monotonic())
+        if verdict is None or verdict[0] == "resumed":
+            self.latency_ns = start_ns - node.sent_at_ns
+            if verdict is not None:
+                node.get_logger().info(verdict[1])
+        elif verdict[0] == "two_senders":
+            node.commander_verdict("stop", verdict[1])
+        elif verdict[0] == "refused":
+            node.get_logger().error(verdict[1], throttle_duration_sec=1.0)
+        else:
+            node.say_fault(node.message_faults.lost, "lost", verdict[1])
+
+    def answered(self) -> bool:
+        """As many valid commands have arrived as states were published (commands carry no
+        stamp, so this count is how a command is matched to its sample; a missing answer keeps
+        it False, and the deadline loop then services I/O up to its busy-wait)."""
+        return self.node.started and self.node.commands.answered
+
+    def tick(self, lateness_ns: int | None = None) -> None:
+        """One sample: advance with the held command, publish; ``lateness_ns``: how late this
+        tick is behind its absolute deadline (a skipped deadline delays the simulated time, and
+        is counted). Sustained misses stop the run with the safe command applied."""
+        node = self.node
+        start = now_ns()
+        if node.done:
+            return
+        if lateness_ns is not None and node.started and self._overloaded(lateness_ns):
+            return
+        line = node.held.check(time.monotonic())     # the watchdog, said once
+        if line is not None:
+            node.get_logger().error(line)
+        if not node.started:
+            if not node.params.autostart or not self._readers_settled():
+                return
+            node.started = True
+            if self.wall_stamps:
+                self._epoch_ns = time.time_ns()
+                self._skipped_at_start = self.deadline.skipped
+            gc.freeze()          # what exists now is never collected: short gen-2 pauses
+        elif not node.advance(node.held.u_hold):
+            return
+        if node.finished():
+            node.done = True
+            return
+        node.publish_sample()
+        stats = node.diagnostics.stats
+        stats.sample(start, now_ns(), self.latency_ns, lateness_ns)
+        stats.deadlines_skipped = self.deadline.skipped
+        self.latency_ns = None
+
+    def _readers_settled(self) -> bool:
+        """``wait_for_subscribers``: the command publisher and the readers are matched, and
+        have been for SETTLE_S (the readers' side of discovery completes later than ours; a
+        sample sent before that is lost to them)."""
+        node = self.node
+        wanted = node.params.wait_for_subscribers
+        return not wanted or self._settling.update(
+            node.count_publishers(node.command_topic_name) > 0
+            and node.pub_state.get_subscription_count() >= wanted)
+
+    def _overloaded(self, lateness_ns: int) -> bool:
+        """The guard's verdict on this tick; tripped: the safe command, the failure said."""
+        why = self.guard.update(lateness_ns)
+        if not why:
+            return False
+        node = self.node
+        node.held.apply_safe()
+        node.stop(f"{why}; the safe command '{node.params.safe_command}' "
+                  f"{node.held.u_hold.tolist()} applied and the run stopped at sample "
+                  f"{node.sim.k} (a failed run: lower the rate, or give the loop a core and "
+                  f"SCHED_FIFO, docs/realtime.md)")
+        return True
