@@ -341,7 +341,7 @@ def test_the_safety_layer_reads_every_field_it_packs():
         for u_prev in (pattern(n, 1.0), pattern(n, 4.99)):    # the rate acts, then the effort
             u = pattern(n, 5.05)
             out += [[limit_command(u, u_prev, p, 1e-3)], u]
-        out.append(np.array(safety_parts(p), dtype=float))
+        out.append(np.array(safety_parts(p, n), dtype=float))
         return np.concatenate([np.asarray(o, dtype=float) for o in out])
 
     check_every_field_moves(SAFETY, pc.copy(), n, outputs)

@@ -144,10 +144,12 @@ class CompiledCycle:
     scenario's fused loop, :class:`robotctl_ros.compiled.Stepper`): the same sample the offline
     run computes, bit for bit, in a few microseconds."""
 
-    def __init__(self, scenario):
+    def __init__(self, scenario, parts=None):
+        """``parts``: the scenario's (:meth:`~robotctl_ros.scenario.Scenario.build`), if built
+        already."""
         from plant_sim.simulator import Simulator
         from robotctl_ros.compiled import CompiledLoop, Stepper
-        self.compiled = CompiledLoop(scenario)
+        self.compiled = CompiledLoop(scenario, parts)
         #: the arm simulated, as a description (names, sensors, plant); its state lives in
         #: the stepper
         self.arm = SimulatedArm(Simulator(self.compiled.plant, self.compiled.sim_params))

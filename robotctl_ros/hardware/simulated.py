@@ -41,16 +41,16 @@ class SimulatedArm(HardwareInterface):
         return q, dq, self.plant.measured_effort(sim.x, sim.u_applied)
 
     def read_wrench(self, t_ns: int) -> np.ndarray:
-        return self.plant.wrench(seconds(self.sim.t_ns), self.sim.x)
+        return self.plant.wrench(seconds(self.sim.t_ns), self.sim.x, self.sim.work)
 
     def truth(self):
-        names, q, dq = self.plant.ground_truth(self.sim.x)
+        names, q, dq = self.plant.ground_truth(self.sim.x, self.sim.work)
         return names, q, dq, self.sim.u_applied
 
     def outputs(self) -> np.ndarray | None:
         if not self.output_labels:
             return None
-        return self.plant.outputs(seconds(self.sim.t_ns), self.sim.x)
+        return self.plant.outputs(seconds(self.sim.t_ns), self.sim.x, self.sim.work)
 
     def write(self, u: np.ndarray, t_ns: int) -> None:
         self.sim.advance(u)

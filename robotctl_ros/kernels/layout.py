@@ -144,9 +144,8 @@ class ParamLayout:
             if self._tail and n_joints is None:
                 raise TypeError(f"{self.name}: its last field '{self.names[-1]}' has any "
                                 f"size: give n_joints to find the fields")
-            n, extra = divmod(p.size - self._fixed_entries, self._joint_fields)
-            if self._tail:
-                n, extra = n_joints, 0
+            n, extra = ((n_joints, 0) if self._tail else
+                        divmod(p.size - self._fixed_entries, self._joint_fields))
             if p.ndim != 1 or n < 0 or extra or (
                     self._fixed_entries + self._joint_fields * n > p.size):
                 raise ValueError(f"{self.name}: not a packed vector of this layout (shape "

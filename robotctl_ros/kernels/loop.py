@@ -209,7 +209,7 @@ PREAMBLE = '''
     dq_draws_at = n if noisy_q else 0
     # the safety layer's parts this run has (decided once): soft state limits, a reference
     # from the first posture, command limits (with their count as the last signal)
-    state_limited, from_posture, limited_signal = safety_parts(safety_p)
+    state_limited, from_posture, limited_signal = safety_parts(safety_p, n)
     law_signals = signals[:signals.size - int(limited_signal)]
 ''' + "".join(f"    {name} = joint_buf[{i}]\n" for i, name in enumerate(JOINT_ROWS)) + '''
     qd, dqd, ddqd = ref_buf[0], ref_buf[1], ref_buf[2]

@@ -32,11 +32,10 @@ _B, _J = SAFETY.base, SAFETY.per_joint
 
 
 @njit(cache=True, nogil=True, inline="always")
-def safety_parts(pc):
-    """(state_limited, from_posture, limited_signal): which parts of the layer a run has
-    (soft state limits; a reference from the first posture; command limits, counted in the
-    last signal)."""
-    n = (pc.size - _B.limited_signal - 1) // _J.limited_signal
+def safety_parts(pc, n):
+    """(state_limited, from_posture, limited_signal): which parts of the layer a run of n
+    joints has (soft state limits; a reference from the first posture; command limits,
+    counted in the last signal)."""
     state_limited = False
     for i in range(_B.lower + _J.lower * n, _B.approach_s + _J.approach_s * n):
         if np.isfinite(pc[i]):

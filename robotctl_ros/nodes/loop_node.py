@@ -105,13 +105,13 @@ class ControlLoopNode(Node):
         p = self.params = node_params(self, LoopNodeParams)
         try:
             scenario = load_scenario(p.scenario)
-            if p.hardware == SIMULATED and unsupported(scenario) is None:
-                self.cycle = CompiledCycle(scenario)
+            parts = scenario.build()
+            if p.hardware == SIMULATED and unsupported(scenario, parts) is None:
+                self.cycle = CompiledCycle(scenario, parts)
             else:
-                loop = scenario.controller()
-                self.cycle = ControlCycle(build_hardware(p.hardware, p.scenario), loop,
-                                          scenario.observer(), scenario.run.controller_input,
-                                          period_ns(loop.params.period_s))
+                self.cycle = ControlCycle(build_hardware(p.hardware, p.scenario), parts.loop,
+                                          parts.observer, scenario.run.controller_input,
+                                          period_ns(parts.loop.params.period_s))
             cpus = _cpus(p.cpu)
             period_s = self.cycle.loop.params.period_s
             if p.telemetry_rate_hz * period_s > 1.0:

@@ -54,8 +54,9 @@ def run_chunk(job: Job, runs: Sequence[int]) -> list[dict[str, Any]]:
     from robotctl_ros.compiled import CompiledLoop, unsupported
     plan, n = job.plan, job.samples
     scenarios = {r: plan.scenario_of(r) for r in runs}
-    if unsupported(plan.scenario) is None:
-        loop = CompiledLoop(plan.scenario)
+    parts = plan.scenario.build()
+    if unsupported(plan.scenario, parts) is None:
+        loop = CompiledLoop(plan.scenario, parts)
         rec, done, status = loop.run_batch(n, [loop.pack(n, scenarios[r]) for r in runs],
                                            threads=job.threads)
         rows = []
