@@ -13,6 +13,8 @@
                  [--scheduler tcp://HOST:8786]             table, sweep.md, the worst runs' bags
     robotctl bag recover BAG [--out NEW]                    rebuild a bag after a SIGKILL
     robotctl params [KIND ...]                              parameter tables of plants/laws
+    robotctl warm [SCENARIO ...] [--jobs N]                 compile the shipped scenarios'
+                                                          kernels ahead of their first run
 """
 from __future__ import annotations
 
@@ -168,6 +170,19 @@ def _params(args) -> int:
     return 0
 
 
+def _warm(args) -> int:
+    from robotctl_ros.papers import config_dir
+    from robotctl_ros.warm import warm
+    paths = [Path(p) for p in args.scenarios] or sorted(config_dir().glob("*.yaml"))
+    missing = [str(p) for p in paths if not p.is_file()]
+    if missing:
+        raise ParameterError("scenario", f"no such file: {', '.join(missing)}")
+    if args.jobs is not None and args.jobs < 1:
+        raise ParameterError("--jobs", f"must be >= 1, got {args.jobs}")
+    warm(paths, args.jobs)
+    return 0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="robotctl", description=__doc__.split("\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -231,10 +246,17 @@ def main(argv=None) -> int:
     r.add_argument("--out", default=None, help="new bag (default: <bag>.recovered)")
     p = sub.add_parser("params", help="print the parameter reference (docs/parameters.md)")
     p.add_argument("kinds", nargs="*", help="only these kinds")
+    p = sub.add_parser("warm", help="compile scenarios' kernels into the kernel cache ahead of "
+                       "their first run (once per kernel version)")
+    p.add_argument("scenarios", nargs="*", help="scenario files (default: every shipped one)")
+    p.add_argument("--jobs", type=int, default=None, help="worker processes (default: one "
+                   "per core)")
     args = parser.parse_args(argv)
     try:
         if args.command == "params":
             return _params(args)
+        if args.command == "warm":
+            return _warm(args)
         if args.command == "report":
             return _report(args)
         if args.command == "compare":

@@ -2,6 +2,7 @@
 # The README's two commands, on a fresh Debian/Ubuntu machine with Python >= 3.11:
 #   bash scripts/dev.sh run [SCENARIO]   set up, run SCENARIO over ROS (lockstep), recorded to a
 #                                        bag, with metrics.json, report.md and figures
+#                                        (set-up: the venv, then `robotctl warm`)
 #   bash scripts/dev.sh test [PYTEST ARGS]   set up, run the test suite
 # plus `bash scripts/dev.sh lock` to regenerate requirements.lock from requirements.txt,
 # `bash scripts/dev.sh test-oldest [PYTEST ARGS]` (the suite on Python 3.12 with the oldest
@@ -54,6 +55,9 @@ install() {  # VENV LOCK: the venv from the lock file and the package (editable)
 setup() {
   need_python
   install "$VENV" requirements.lock
+  # the shipped scenarios' kernels compiled into the kernel cache, once per kernel version (a
+  # few minutes on a fresh machine; then the first simulate or run of each starts in seconds)
+  "$VENV/bin/robotctl" warm
 }
 
 python312() {  # the interpreter of the oldest-versions environment

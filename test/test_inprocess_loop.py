@@ -141,7 +141,7 @@ def test_a_decimated_controller_telemetry_still_pairs_each_reference_with_its_co
     from robotctl_ros.nodes.inprocess import run_lockstep
     scen = with_overrides(load_scenario(scenario_file("scara_smc")), "controller",
                           {"telemetry_every": 4})
-    rec = run_lockstep(scen, tmp_path / "bag", 0.2, timeout_s=60.0)
+    rec = record_from_bag(run_lockstep(scen, tmp_path / "bag", 0.2, timeout_s=60.0))
     off = simulate(scen, 0.2)
     assert len(rec.t) == 50
     for field in ("t", "q", "u", "qd", "signals"):

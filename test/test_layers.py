@@ -25,7 +25,8 @@ LAYERS = (
                              "robotctl_ros.analysis")),
     ("ROS nodes", ("robotctl_ros.nodes",)),
     ("applications", ("robotctl_ros.launch", "robotctl_ros.rundir", "robotctl_ros.sweep",
-                      "robotctl_ros.papers", "robotctl_ros.paramdoc", "robotctl_ros.cli")),
+                      "robotctl_ros.papers", "robotctl_ros.paramdoc", "robotctl_ros.warm",
+                      "robotctl_ros.cli")),
 )
 ROS = ("rclpy", "sensor_msgs", "std_msgs", "geometry_msgs", "rosgraph_msgs",
        "visualization_msgs", "diagnostic_msgs", "lifecycle_msgs", "builtin_interfaces")

@@ -14,7 +14,7 @@ from std_msgs.msg import Float64MultiArray
 
 from conftest import CONFIG
 from robotctl_ros.bag.changes import decode
-from robotctl_ros.bag.reader import read_topics
+from robotctl_ros.bag.reader import read_topics, record_from_bag
 from robotctl_ros.nodes.controller_node import ControllerNode
 from robotctl_ros.nodes.inprocess import run_lockstep
 from robotctl_ros.runner import simulate
@@ -144,7 +144,7 @@ def test_scheduled_changes_in_lockstep_equal_offline_and_are_in_the_bag(tmp_path
     from test_retune import EVENTS
     scenario = with_values(load_scenario(SMC), EVENTS)
     offline = simulate(scenario, 1.0)
-    ros = run_lockstep(scenario, tmp_path / "bag", 1.0, timeout_s=60.0)
+    ros = record_from_bag(run_lockstep(scenario, tmp_path / "bag", 1.0, timeout_s=60.0))
     for field in ("q", "dq", "u", "qd", "signals"):
         assert np.array_equal(getattr(ros, field), getattr(offline, field)), field
     recorded = [decode(m) for m in read_topics(tmp_path / "bag")["/parameter_changes"]]

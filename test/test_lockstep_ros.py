@@ -4,6 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from robotctl_ros.bag.reader import record_from_bag
 from robotctl_ros.nodes.inprocess import run_lockstep
 from robotctl_ros.runner import simulate
 from robotctl_ros.scenario import load_scenario, with_overrides
@@ -66,7 +67,7 @@ def test_lockstep_equals_offline_with_seeded_sensor_and_actuator_faults(scenario
 
 def assert_lockstep_equals_offline(scen, tmp_path, duration, samples):
     offline = simulate(scen, duration)
-    ros = run_lockstep(scen, tmp_path / "bag", duration, timeout_s=60.0)
+    ros = record_from_bag(run_lockstep(scen, tmp_path / "bag", duration, timeout_s=60.0))
     assert ros.t.size == offline.t.size == samples
     np.testing.assert_array_equal(ros.t, offline.t)
     for field in FIELDS:

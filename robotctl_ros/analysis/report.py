@@ -13,7 +13,7 @@ from typing import Any, NamedTuple
 from robotctl_ros.analysis.metrics import clean, compute_metrics, loop_summary, segment_metrics
 from robotctl_ros.analysis.plots import arm_figure, compare_figures, run_figures
 from robotctl_ros.bag import changes
-from robotctl_ros.bag.reader import read_topics, record_from_topics, time_origin_ns
+from robotctl_ros.bag.reader import NOT_ANALYSED, read_topics, record_from_topics, time_origin_ns
 from robotctl_ros.bag.writer import BagError
 from robotctl_ros.paramfile import load_params_file
 from robotctl_ros.record import RunRecord
@@ -50,7 +50,7 @@ class Analysis(NamedTuple):
 def analyse(path: str | Path, progress=None) -> Analysis:
     """Read a run (or bag) and compute its metrics."""
     bag, out = locate(path)
-    topics = read_topics(bag, progress)
+    topics = read_topics(bag, progress, skip=NOT_ANALYSED)
     rec = record_from_topics(topics, bag)
     settings = run_settings(out)
     metrics = compute_metrics(rec, settings.reach_band, settings.window_start_s)

@@ -242,8 +242,10 @@ class Layout:
 
     def __init__(self, template: _Buffer, stamped: bool = True):
         self._data = bytearray(template.bytes())
-        self._at = [len(_ENCAPSULATION) + a for a in template.arrays]
-        self._bytes = [8 * n for n in template.sizes]
+        at = [len(_ENCAPSULATION) + a for a in template.arrays]
+        #: each sequence's doubles, a view into the message (little-endian float64)
+        self._views = [np.frombuffer(self._data, "<f8", n, a) if n else np.empty(0)
+                       for a, n in zip(at, template.sizes, strict=True)]
         self._stamped = stamped
 
     def encode(self, t_ns: int, *arrays) -> bytes:
@@ -252,11 +254,12 @@ class Layout:
         data = self._data
         if self._stamped:
             _TIME.pack_into(data, len(_ENCAPSULATION), *divmod(t_ns, 1_000_000_000))
-        for at, size, values in zip(self._at, self._bytes, arrays, strict=True):
-            raw = np.ascontiguousarray(values, dtype="<f8").tobytes()
-            if len(raw) != size:
-                raise ValueError(f"{len(raw) // 8} values for a sequence of {size // 8}")
-            data[at:at + size] = raw
+        if len(arrays) != len(self._views):
+            raise ValueError(f"{len(arrays)} sequences for a template of {len(self._views)}")
+        for view, values in zip(self._views, arrays, strict=True):
+            if len(values) != view.size:
+                raise ValueError(f"{len(values)} values for a sequence of {view.size}")
+            view[:] = values
         return bytes(data)
 
 

@@ -1,7 +1,7 @@
 """Bags back into arrays: per-topic decoded messages, and the RunRecord of a run."""
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from pathlib import Path
 from typing import Any
 
@@ -39,15 +39,17 @@ def open_reader(path: str | Path) -> Reader:
 
 
 def read_topics(path: str | Path,
-                progress: Callable[[int, int], None] | None = None) -> dict[str, list[Any]]:
-    """``{topic: [decoded message, ...]}`` in log order; checks counts against metadata."""
+                progress: Callable[[int, int], None] | None = None,
+                skip: Collection[str] = ()) -> dict[str, list[Any]]:
+    """``{topic: [decoded message, ...]}`` in log order; checks counts against metadata.
+    ``skip``: topics left out (not decoded)."""
     reader = open_reader(path)
-    connections = list(reader.connections)
-    out: dict[str, list[Any]] = {c.topic: [] for c in connections}
-    total = reader.message_count
+    wanted = [c for c in reader.connections if c.topic not in skip]
+    out: dict[str, list[Any]] = {c.topic: [] for c in wanted}
     done = 0
+    total = sum(c.msgcount for c in wanted)
     try:
-        for conn, _t, raw in reader.messages():
+        for conn, _t, raw in reader.messages(connections=wanted):
             out[conn.topic].append(TYPESTORE.deserialize_cdr(raw, conn.msgtype))
             done += 1
             if progress is not None and done % 20000 == 0:
@@ -58,7 +60,7 @@ def read_topics(path: str | Path,
                        + RECOVER_HINT.format(path=path)) from None
     finally:
         reader.close()
-    for conn in connections:
+    for conn in wanted:
         if len(out[conn.topic]) != conn.msgcount:
             raise BagError(f"bag {path}: {conn.topic} has {len(out[conn.topic])} messages but "
                            f"metadata.yaml says {conn.msgcount}")
@@ -150,5 +152,10 @@ def record_from_topics(topics: dict[str, list[Any]], path: str | Path = "") -> R
     return rec.build()
 
 
+#: what a run's record and metrics never read (the sim clock, the contact wrench, rclpy's own
+#: parameter events): left undecoded when a bag is read for them
+NOT_ANALYSED = ("/clock", "/wrench", "/parameter_events")
+
+
 def record_from_bag(path: str | Path) -> RunRecord:
-    return record_from_topics(read_topics(path), path)
+    return record_from_topics(read_topics(path, skip=NOT_ANALYSED), path)

@@ -1,6 +1,7 @@
 """BagWriter: a rosbag2 MCAP bag that refuses to overwrite and can be flushed on demand."""
 from __future__ import annotations
 
+import struct
 import zlib
 from pathlib import Path
 
@@ -13,6 +14,8 @@ TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 BAG_VERSION = 8  # rosbag2 metadata version: read by Jazzy's ros2 bag and by rosbags
 #: where a chunk record's uncompressed_crc stands after the record's start (MCAP spec)
 CHUNK_CRC_AT = 1 + 8 + 8 + 8 + 8
+#: an MCAP message record's head: opcode, length, channel, sequence, log and publish time
+_MESSAGE = struct.Struct("<BQHIQQ")
 
 
 class BagError(RuntimeError):
@@ -52,9 +55,37 @@ class BagWriter:
         self.counts[topic] = 0
 
     def write(self, topic: str, t_ns: int, data: bytes | memoryview) -> None:
-        """Append one CDR-serialized message received or produced at ``t_ns``."""
-        self._writer.write(self._connections[topic], t_ns, data)
+        """Append one CDR-serialized message received or produced at ``t_ns``: the MCAP
+        message record rosbags' ``Writer.write`` appends, packed in one go (a recorder at
+        10 kHz calls this tens of thousands of times a second)."""
+        cid = self._connections[topic].id
+        storage = self._writer.storage
+        chunk = storage.chunk
+        bio = chunk.bio
+        chunk.msgs[cid].append((t_ns, bio.tell()))
+        bio.write(_MESSAGE.pack(0x05, 22 + len(data), cid, 0, t_ns, t_ns))
+        bio.write(data)
+        if t_ns < chunk.message_start_time:
+            chunk.message_start_time = t_ns
+        if t_ns > chunk.message_end_time:
+            chunk.message_end_time = t_ns
+        storage.channel_stats[cid] += 1
+        self._writer.counts[cid] += 1
         self.counts[topic] += 1
+        if bio.tell() > 2**20:
+            self._settle_times()
+            storage.close_chunk()
+
+    def _settle_times(self) -> None:
+        """The bag's first and last times, from the pending chunk's (what rosbags keeps per
+        write; :meth:`write` leaves it to here)."""
+        storage, writer, chunk = self._writer.storage, self._writer, self._writer.storage.chunk
+        if not chunk.bio.tell():
+            return
+        storage.message_start_time = min(storage.message_start_time, chunk.message_start_time)
+        storage.message_end_time = max(storage.message_end_time, chunk.message_end_time)
+        writer.min_timestamp = min(writer.min_timestamp, chunk.message_start_time)
+        writer.max_timestamp = max(writer.max_timestamp, chunk.message_end_time)
 
     def write_rows(self, stamps_ns: np.ndarray, messages: list[tuple[str, np.ndarray]]) -> None:
         """Append N samples at once: row k of each (topic, (N, size) uint8 CDR payloads) is a
@@ -131,9 +162,11 @@ class BagWriter:
         the one place that touches its MCAP storage object)."""
         storage = self._writer.storage
         if storage.chunk.bio.tell():
+            self._settle_times()
             storage.close_chunk()
         storage.bio.flush()
 
     def close(self) -> None:
         """Write the summary and metadata.yaml; the bag is complete."""
+        self._settle_times()
         self._writer.close()

@@ -65,6 +65,7 @@ from robotctl_ros.nodes.ros_params import (
     declare_validated,
     override_values,
 )
+from robotctl_ros.nodes.throttle import Throttle
 from robotctl_ros.params import ParameterError
 from robotctl_ros.retune import is_live, split_schedule
 from robotctl_ros.scenario import CONTROLLER_NODE, ROS_BUILTIN
@@ -98,6 +99,7 @@ class ControllerNode(IntakeNode):
         self.telemetry = Decimation(self.loop.params.telemetry_every)
         #: states dropped unanswered because a newer one was already queued behind them
         self.superseded = 0
+        self.throttle = Throttle()      # (per-sample warnings: once a second per kind)
         self.activations = 0
         #: why the controller last stopped itself at a soft limit ("" if it never did)
         self.limit_stop = ""
@@ -264,11 +266,11 @@ class ControllerNode(IntakeNode):
         if matched == 0:
             # nobody would receive the command: leave the sample unanswered (and the law
             # unstepped) until a re-send of it finds the plant listening
-            self.get_logger().warning(f"{self.pub_command.topic_name}: no subscriber matched "
-                                      f"yet; sample not answered (law '{self.loop.law.kind}' "
-                                      f"commands {self.loop.law.output}: does the plant or "
-                                      f"driver take {self.pub_command.topic_name}?)",
-                                      throttle_duration_sec=1.0)
+            if self.throttle.due("unmatched"):
+                self.get_logger().warning(
+                    f"{self.pub_command.topic_name}: no subscriber matched yet; sample not "
+                    f"answered (law '{self.loop.law.kind}' commands {self.loop.law.output}: "
+                    f"does the plant or driver take {self.pub_command.topic_name}?)")
             return
         inputs = self._inputs(msg, t_ns)
         if inputs is None:
@@ -291,11 +293,11 @@ class ControllerNode(IntakeNode):
                                f"{out.u.tolist()} at t = {t:.6f} s; not sent")
             return
         gap = self.period.gap(self.answering.last_ns, t_ns)
-        if gap is not None:
+        if gap is not None and self.throttle.due("gap"):
             self.get_logger().warning(
                 f"joint_states: {gap * 1e-9:.6f} s since the last state answered, period_s "
                 f"is {self.period.period_ns * 1e-9:g} s ({self.period.mismatches} such gaps): "
-                f"samples lost, or the driver runs at another rate", throttle_duration_sec=1.0)
+                f"samples lost, or the driver runs at another rate")
         if self.origin.set(t_ns):
             self.first_answer_age_ns = self.get_clock().now().nanoseconds - t_ns
             self.get_logger().info(f"time origin: the laws' t = 0 is the stamp {t_ns} ns "

@@ -36,6 +36,7 @@ from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns, set_up_realt
 from robotctl_ros.nodes.managed import qos_profile
 from robotctl_ros.nodes.ros_params import node_params
 from robotctl_ros.nodes.spin import run_node
+from robotctl_ros.nodes.throttle import Throttle
 from robotctl_ros.params import ParameterError
 from robotctl_ros.realtime import DeadlineLoop, OverloadGuard
 
@@ -78,6 +79,7 @@ class DriverNode(Node):
             "rejected": str(self.rejected), "watchdog_trips": str(self.watchdog.trips)})
         self._out = cdr.Templates()
         self.states_out = self.commands_in = self.rejected = 0
+        self.throttle = Throttle()      # (per-command log lines: once a second per kind)
         # the watchdog's timing (plant_sim.protocol); the safe command is the hardware's own
         self.watchdog = Watchdog(p.command_timeout_s)
         self._sent_ns = 0
@@ -143,7 +145,8 @@ class DriverNode(Node):
                               self.hw.actuated, command_label(msg.layout))
         except CommandError as err:
             self.rejected += 1
-            self.get_logger().error(str(err), throttle_duration_sec=1.0)
+            if self.throttle.due("rejected"):
+                self.get_logger().error(str(err))
             return
         t_ns = self.wall.now().nanoseconds
         try:

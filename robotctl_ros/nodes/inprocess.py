@@ -16,13 +16,12 @@ from pathlib import Path
 import rclpy
 from rclpy.node import Node
 
-from robotctl_ros.bag.reader import record_from_bag
 from robotctl_ros.nodes.controller_node import ControllerNode
+from robotctl_ros.nodes.handover import Handover
 from robotctl_ros.nodes.observer_node import ObserverNode
 from robotctl_ros.nodes.plant_node import PlantNode
 from robotctl_ros.nodes.recorder_node import RecorderNode
 from robotctl_ros.nodes.spin import make_executor
-from robotctl_ros.record import RunRecord
 from robotctl_ros.runner import RunFailed, RunTimeout
 from robotctl_ros.scenario import Scenario
 
@@ -41,8 +40,9 @@ def matched(nodes: list[Node]) -> bool:
 def run_lockstep(scenario: Scenario, bag: str | Path, duration_s: float | None = None,
                  timeout_s: float | None = None,
                  progress: Callable[[int, int], None] | None = None,
-                 live_port: int | None = None) -> RunRecord:
-    """Run the scenario over ROS topics in lockstep, record the bag ``bag`` and read it back.
+                 live_port: int | None = None) -> Path:
+    """Run the scenario over ROS topics in lockstep into the bag ``bag``; its path (read it
+    with :func:`robotctl_ros.bag.reader.record_from_bag`).
 
     Uses a private rclpy Context (domain from ROS_DOMAIN_ID). Raises :class:`RunTimeout` if
     discovery or the run exceed ``timeout_s`` of wall time (default: 30 s + 2 ms per sample).
@@ -64,15 +64,17 @@ def run_lockstep(scenario: Scenario, bag: str | Path, duration_s: float | None =
     rclpy.init(context=context, args=args)
     nodes: list[Node] = []
     executor = make_executor(context)
+    handover = Handover()
     try:
-        plant = PlantNode(context=context)
+        plant = PlantNode(context=context, handover=handover)
         remap = scenario.controller_remaps()
-        controller = ControllerNode(context=context,
+        controller = ControllerNode(context=context, handover=handover,
                                     cli_args=["--ros-args", *remap] if remap else None)
-        recorder = RecorderNode(context=context)
-        nodes = [plant, controller, recorder]
+        nodes = [plant, controller]
         if scenario.observer() is not None:
-            nodes.append(ObserverNode(context=context))
+            nodes.append(ObserverNode(context=context, handover=handover))
+        recorder = RecorderNode(context=context, handover=handover)
+        nodes.append(recorder)
         if live_port is not None:
             from robotctl_ros.nodes.live_node import LiveViewNode  # (foxglove-sdk: optional)
             nodes.append(LiveViewNode(context=context))
@@ -124,7 +126,7 @@ def run_lockstep(scenario: Scenario, bag: str | Path, duration_s: float | None =
         spin_until(lambda: recorder.counts["/diagnostics"] >= before + len(loops),
                    "final loop statistics recorded")
         recorder.close()
-        return record_from_bag(bag)
+        return Path(bag)
     finally:
         executor.shutdown()
         for node in nodes:

@@ -8,6 +8,7 @@ from sensor_msgs.msg import JointState
 
 from robotctl_ros.nodes.conversions import JointStateReader, StateError
 from robotctl_ros.nodes.managed import ManagedNode
+from robotctl_ros.nodes.throttle import Throttle
 
 CLOCK_TOPIC = "/clock"
 
@@ -24,11 +25,13 @@ class Intake:
         #: "wall" (use_sim_time false), "running" (a /clock has been seen), "waiting" (sim
         #: time, clock at 0 with a /clock publisher: sample 0) or "missing" (no /clock at all)
         self.clock_status = "wall"
+        self._throttle = Throttle()
 
     def refuse(self, problem: str) -> None:
         self.rejected += 1
         self.last_rejection = problem
-        self.node.get_logger().error(problem, throttle_duration_sec=1.0)
+        if self._throttle.due("refused"):
+            self.node.get_logger().error(problem)
 
     def read(self, msg: JointState, consequence: str) -> tuple[int, np.ndarray, np.ndarray] | None:
         """(stamp [ns], q, q̇) of a usable message, else None after refusing it."""

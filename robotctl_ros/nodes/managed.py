@@ -23,6 +23,7 @@ from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallba
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_policy_name_from_kind
 
+from robotctl_ros.nodes.handover import Handover, Outlet, publisher
 from robotctl_ros.qos import TopicQos
 
 SUCCESS, FAILURE = TransitionCallbackReturn.SUCCESS, TransitionCallbackReturn.FAILURE
@@ -38,8 +39,13 @@ class ManagedNode(LifecycleNode):
     :meth:`cleanup` (plain methods; exceptions become a failed transition with the reason
     logged) and call :meth:`start` at the end of their ``__init__``."""
 
-    def __init__(self, **node_kwargs):
+    def __init__(self, handover: Handover | None = None, **node_kwargs):
+        """``handover``: the in-process graph this node publishes into
+        (:mod:`robotctl_ros.nodes.handover`), if it has one."""
         super().__init__(**node_kwargs)
+        self.handover = handover
+        if handover is not None:
+            handover.join(self)
         self.lifecycle_state = "unconfigured"
         self.qos_mismatches = 0
         self.last_qos_mismatch = ""
@@ -138,4 +144,7 @@ class ManagedNode(LifecycleNode):
         the parameter ``key``."""
         events = PublisherEventCallbacks(
             incompatible_qos=lambda info: self._mismatch(topic, key, info, "subscription"))
-        return self.create_publisher(msg_type, topic, qos_profile(qos), event_callbacks=events)
+        return publisher(self, self.handover, msg_type, topic, qos_profile(qos), events)
+
+    def destroy_publisher(self, pub) -> bool:
+        return super().destroy_publisher(pub.publisher if isinstance(pub, Outlet) else pub)

@@ -17,13 +17,15 @@ from visualization_msgs.msg import MarkerArray
 from plant_sim.protocol import FramePairing
 from robotctl_ros.bag import cdr
 from robotctl_ros.nodes.conversions import QOS_DEPTH
+from robotctl_ros.nodes.handover import Handover
 from robotctl_ros.visual.markers import RobotScene
 
 
 class MarkerOutput:
     """The frames of one plant node (nothing is created when markers are off)."""
 
-    def __init__(self, node: Node, plant, params, period_ns: int):
+    def __init__(self, node: Node, plant, params, period_ns: int,
+                 handover: Handover | None = None):
         self.scene = RobotScene(plant, params, period_ns)
         self.frames = FramePairing()     # a due frame waits for its sample's reference
         self.enabled = self.scene.enabled
@@ -35,8 +37,10 @@ class MarkerOutput:
             self.description.publish(String(data=plant.robot_description))
         if self.enabled:
             self._pub = node.create_publisher(MarkerArray, "robot_markers", 10)
-            node.create_subscription(JointState, "reference", self._on_reference, QOS_DEPTH,
-                                     raw=True)   # decoded only for the samples due a frame
+            sub = node.create_subscription(JointState, "reference", self._on_reference,
+                                           QOS_DEPTH, raw=True)  # decoded only when due a frame
+            if handover is not None:
+                handover.shadow(sub, self._on_reference)
 
     def adopt(self, plant) -> None:
         """Draw the plant of changed values from now on."""

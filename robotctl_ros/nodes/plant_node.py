@@ -64,6 +64,7 @@ from robotctl_ros.bag import cdr
 from robotctl_ros.bag.sample import plant_messages
 from robotctl_ros.nodes.conversions import QOS_DEPTH, command_publishers
 from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns, set_up_realtime
+from robotctl_ros.nodes.handover import Handover, publisher
 from robotctl_ros.nodes.marker_output import MarkerOutput
 from robotctl_ros.nodes.plant_realtime import RealtimeMode
 from robotctl_ros.nodes.ros_params import (
@@ -73,6 +74,7 @@ from robotctl_ros.nodes.ros_params import (
     override_values,
 )
 from robotctl_ros.nodes.spin import run_node
+from robotctl_ros.nodes.throttle import Throttle
 from robotctl_ros.params import ParameterError
 from robotctl_ros.retune import is_live, split_schedule
 from robotctl_ros.scenario import PLANT_NODE, ROS_BUILTIN
@@ -81,11 +83,18 @@ RESEND_S = 0.25
 
 
 class PlantNode(Node):
-    def __init__(self, deadline_driven: bool = False, **node_kwargs):
+    def __init__(self, deadline_driven: bool = False, handover: Handover | None = None,
+                 **node_kwargs):
         """``deadline_driven``: realtime ticks come from the caller's :meth:`realtime_tick`
-        after ``self.deadline.wait`` (``main``), not from an rclpy timer."""
+        after ``self.deadline.wait`` (``main``), not from an rclpy timer. ``handover``: the
+        in-process graph the samples are published into (:mod:`robotctl_ros.nodes.handover`)."""
         node_kwargs.setdefault("node_name", PLANT_NODE)
         super().__init__(**node_kwargs)
+        if handover is not None:
+            handover.join(self)
+
+        def advertise(msg_type, topic):
+            return publisher(self, handover, msg_type, topic, QOS_DEPTH)
         flat, events = split_schedule(override_values(self), PLANT_NODE)
         self.params, plant = parse_plant_node(flat, self.get_name(), ROS_BUILTIN)
         declare_validated(self, self.params)
@@ -95,17 +104,16 @@ class PlantNode(Node):
         self.n_total = (n_samples(self.params.duration_s, self.params.period_s)
                         if self.params.duration_s > 0 else 0)  # 0: run until stopped
         self.command_topic = f"commands/{plant.input_kind}"
-        self.pub_state = self.create_publisher(JointState, "joint_states", QOS_DEPTH)
-        self.pub_truth = self.create_publisher(JointState, "ground_truth/joint_states",
-                                               QOS_DEPTH)
-        self.pub_wrench = self.create_publisher(WrenchStamped, "wrench", QOS_DEPTH)
+        self.pub_state = advertise(JointState, "joint_states")
+        self.pub_truth = advertise(JointState, "ground_truth/joint_states")
+        self.pub_wrench = advertise(WrenchStamped, "wrench")
         realtime = self.params.mode == "realtime"
         tele = self.params.telemetry
         self._truth_every = tele.truth_every if realtime else 1
         self._wrench_every = tele.wrench_every if realtime else 1
         self.pub_clock = (None if realtime and not tele.sim_clock else
-                          self.create_publisher(ClockMsg, "/clock", QOS_DEPTH))
-        self.pub_outputs = (self.create_publisher(JointState, "plant/outputs", QOS_DEPTH)
+                          advertise(ClockMsg, "/clock"))
+        self.pub_outputs = (advertise(JointState, "plant/outputs")
                             if plant.output_labels else None)
         self._telemetry_pubs = {"wrench": self.pub_wrench, "ground_truth/joint_states":
                             self.pub_truth, "plant/outputs": self.pub_outputs,
@@ -115,13 +123,15 @@ class PlantNode(Node):
             Float64MultiArray, self.command_topic, self._on_command, QOS_DEPTH,
             event_callbacks=SubscriptionEventCallbacks(
                 matched=lambda _info: self.check_publishers()))
-        self.markers = MarkerOutput(self, plant, self.params.markers, self.sim.period_ns)
+        self.markers = MarkerOutput(self, plant, self.params.markers, self.sim.period_ns,
+                                    handover)
         self.live = LiveParameters(self, PLANT_NODE, flat, self._retuned, self.params.period_s,
                                    events)
         self.started = False
         self.done = False
         self.failure = ""   # why the run stopped early (a diverging state), if it did
         self.rejected = 0
+        self.throttle = Throttle()      # (per-sample log lines: once a second per kind)
         self.command_publishers = 0
         self.last_rejection = ""
         # the protocol's pure parts (plant_sim.protocol)
@@ -286,7 +296,8 @@ class PlantNode(Node):
         except CommandError as err:
             self.rejected += 1
             self.last_rejection = str(err)
-            self.get_logger().error(str(err), throttle_duration_sec=1.0)
+            if self.throttle.due("rejected"):
+                self.get_logger().error(str(err))
             return
         self.commander.command()
         if self.realtime is not None:
@@ -297,8 +308,9 @@ class PlantNode(Node):
     def _lockstep_command(self, u: np.ndarray, start: int) -> None:
         """Lockstep: the command answers the outstanding sample; the next one is published."""
         if not self.pairing.answer():
-            self.get_logger().warning(f"{self.command_topic}: command with no outstanding "
-                                      f"sample refused", throttle_duration_sec=1.0)
+            if self.throttle.due("unsolicited"):
+                self.get_logger().warning(f"{self.command_topic}: command with no outstanding "
+                                          f"sample refused")
             return
         latency = start - self.sent_at_ns  # sample k published -> its command back
         if not self.advance(u):

@@ -66,7 +66,8 @@ class RealtimeMode:
         elif verdict[0] == "two_senders":
             node.commander_verdict("stop", verdict[1])
         elif verdict[0] == "refused":
-            node.get_logger().error(verdict[1], throttle_duration_sec=1.0)
+            if node.throttle.due("refused"):
+                node.get_logger().error(verdict[1])
         else:
             node.say_fault(node.message_faults.lost, "lost", verdict[1])
 

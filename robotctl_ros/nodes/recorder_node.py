@@ -17,6 +17,7 @@ from rclpy.node import Node
 from robotctl_ros.bag.contract import to_bag_qos
 from robotctl_ros.bag.recording import RecorderParams
 from robotctl_ros.bag.writer import BagWriter
+from robotctl_ros.nodes.handover import Handover
 from robotctl_ros.nodes.ros_params import node_params
 from robotctl_ros.nodes.tap import TopicTap
 from robotctl_ros.scenario import RECORDER_NODE
@@ -25,7 +26,9 @@ DRAIN_MAX_S = 5.0
 
 
 class RecorderNode(Node):
-    def __init__(self, **node_kwargs):
+    def __init__(self, handover: Handover | None = None, **node_kwargs):
+        """``handover``: the in-process graph (:mod:`robotctl_ros.nodes.handover`) whose
+        topics are taken from it rather than subscribed to."""
         node_kwargs.setdefault("node_name", RECORDER_NODE)
         super().__init__(**node_kwargs)
         self.params = node_params(self, RecorderParams)
@@ -34,18 +37,36 @@ class RecorderNode(Node):
         self._closed = False
         self.failure = ""      # why recording stopped (the process then exits 1)
         self.lost = 0
+        #: whether the node clock is on sim time (read again at each flush)
+        self._sim_time = self.get_clock().ros_time_is_active
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.create_timer(self.params.flush_period_s, self.bag.flush, clock=steady)
-        self.tap = TopicTap(self, self.params.topics, self.params.depth, self._writer_for)
+        self.create_timer(self.params.flush_period_s, self._flush, clock=steady)
+        self.tap = TopicTap(self, self.params.topics, self.params.depth, self._writer_for,
+                            start=handover is None)
+        self.handover = handover
+        if handover is not None:
+            handover.join(self)
+            handover.recorder(self._claim)
+            self.tap.poll()
         self.get_logger().info(f"recording {list(self.params.topics)} to {self.bag.path}")
+
+    def _flush(self) -> None:
+        self._sim_time = self.get_clock().ros_time_is_active
+        self.bag.flush()
 
     @property
     def counts(self) -> dict[str, int]:
         return self.bag.counts
 
-    def _writer_for(self, name: str, msgtype: str, profiles: list):
+    def _writer_for(self, name: str, msgtype: str, profiles: list, now_ns=None):
+        """The callback writing ``name``'s messages at their reception time (``now_ns()``,
+        default the node clock's; by handover the same time read without building an rclpy
+        Time: the process's last /clock under sim time, else the system clock)."""
         self.bag.add_topic(name, msgtype, [to_bag_qos(p) for p in profiles])
         write, clock = self.bag.write, self.get_clock()
+        if now_ns is None:
+            def now_ns() -> int:    # (the system clock read without an rclpy Time off sim time)
+                return clock.now().nanoseconds if self._sim_time else time.time_ns()
 
         def on_message(raw: bytes) -> None:
             self.last_message = time.monotonic()
@@ -53,7 +74,7 @@ class RecorderNode(Node):
                 self.lost += 1
                 return
             try:
-                write(name, clock.now().nanoseconds, raw)
+                write(name, now_ns(), raw)
             except OSError as err:           # a full disk, a vanished directory
                 self.failure = (f"bag {self.bag.path}: writing failed ({err}); messages from "
                                 f"now on are counted as lost; what was flushed is kept "
@@ -61,6 +82,16 @@ class RecorderNode(Node):
                 self.lost += 1
                 self.get_logger().error(self.failure)
         return on_message
+
+    def _claim(self, name: str, msgtype: str, qos):
+        """A topic offered in process: recorded from the handover if the tap has not
+        subscribed to it yet."""
+        if not self.tap.take(name):
+            return None
+        handover = self.handover
+        sim = self.get_clock().ros_time_is_active   # (its clock: the process's /clock)
+        return self._writer_for(name, msgtype, [qos],
+                                (lambda: handover.clock_ns) if sim else time.time_ns)
 
     def connected(self) -> bool:
         """Every topic subscribed and matched to at least one publisher."""

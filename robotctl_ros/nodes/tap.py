@@ -22,13 +22,24 @@ def message_class(msgtype: str):
 
 
 class TopicTap:
-    def __init__(self, node: Node, topics, depth: int, sink: Sink):
+    def __init__(self, node: Node, topics, depth: int, sink: Sink, start: bool = True):
+        """``start``: poll now (else at the first timer tick, or the owner's :meth:`poll`)."""
         self.node, self.depth, self.sink = node, depth, sink
         self.pending = list(topics)
         self.subscriptions: dict[str, object] = {}
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._timer = node.create_timer(0.05, self.poll, clock=steady)
-        self.poll()
+        if start:
+            self.poll()
+
+    def take(self, name: str) -> bool:
+        """Whether the topic ``name`` (absolute) was pending: it is no longer (its messages
+        come another way)."""
+        for topic in self.pending:
+            if self.node.resolve_topic_name(topic) == name:
+                self.pending.remove(topic)
+                return True
+        return False
 
     def poll(self) -> None:
         """Subscribe to every pending topic that now has a publisher."""
