@@ -14,6 +14,7 @@ All figures come from one run on one machine, so compare them as ratios:
 from __future__ import annotations
 
 import argparse
+import os
 import tempfile
 import time
 from pathlib import Path
@@ -166,25 +167,34 @@ def lockstep_replica(executor_factory, n: int) -> float:
     return rate
 
 
-def bench_ros(seconds: float) -> dict[str, float]:
-    from rclpy.executors import SingleThreadedExecutor
-
+def lockstep_rate(stem: str, seconds: float) -> float:
+    """Samples/s of ``robotctl run``'s lockstep loop for config/<stem>.yaml, recorded, between
+    its first and last progress marks (discovery and the bag's close left out)."""
     from robotctl_ros.nodes.inprocess import run_lockstep
-    from robotctl_ros.nodes.spin import make_executor
-
-    out = {}
     marks: list[tuple[float, int]] = []
-    scen = load_scenario(REPO / "config" / "scara_rbfnn_fsmc.yaml")
+    scen = load_scenario(REPO / "config" / f"{stem}.yaml")
     with tempfile.TemporaryDirectory() as tmp:
         run_lockstep(scen, Path(tmp) / "bag", seconds,
                      progress=lambda k, n: marks.append((time.perf_counter(), k)))
     (t_a, k_a), (t_b, k_b) = marks[0], marks[-1]
-    lockstep = (k_b - k_a) / (t_b - t_a)
+    return (k_b - k_a) / (t_b - t_a)
+
+
+def bench_ros(seconds: float) -> dict[str, float]:
+    from rclpy.executors import SingleThreadedExecutor
+
+    from robotctl_ros.nodes.spin import make_executor
+
+    out = {}
+    lockstep = lockstep_rate("scara_rbfnn_fsmc", seconds)
+    puma = lockstep_rate("puma_fs_impedance", seconds / 10)
     n = max(2000, int(seconds * 1000))
     raw = ping_pong(make_executor, n)
     out["lockstep ROS [samples/s]"] = lockstep
     out["raw rclpy ping-pong, EventsExecutor [round trips/s]"] = raw
     out["lockstep / ping-pong [ratio]"] = lockstep / raw
+    out["lockstep ROS, PUMA FS impedance at 10 kHz [samples/s]"] = puma
+    out["PUMA lockstep / ping-pong [ratio]"] = puma / raw
     replica = lockstep_replica(make_executor, n)
     out["raw rclpy replica of the lockstep messages [samples/s]"] = replica
     out["lockstep / replica [ratio]"] = lockstep / replica
@@ -198,6 +208,9 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=10.0, help="simulated seconds per run")
     parser.add_argument("--no-ros", action="store_true", help="skip the ROS measurements")
     args = parser.parse_args()
+    load = os.getloadavg()
+    print(f"{os.cpu_count()} CPUs, load average {load[0]:.2f} / {load[1]:.2f} at the start, "
+          f"{time.strftime('%Y-%m-%d %H:%M')}")
     results = bench_core(args.seconds)
     if not args.no_ros:
         results.update(bench_ros(args.seconds))

@@ -4,11 +4,12 @@ that only busy-waits, no work, no I/O), measured first in the same run, one afte
 (a loop measured beside another busy process measures the other process too).
 
     python benchmarks/bench_realtime.py [--seconds 60] [--only floor,topic,inprocess,two_link]
-                                        [--priority 0] [--cpu -1] [--record]
+                                        [--priority 0] [--cpu -1] [--no-record]
 
 - ``floor``: the plain sleep loop and the busy-wait deadline loop alone, at 1 kHz and 10 kHz.
-- ``topic``: the 1 kHz SCARA loop (``smc``), plant and controller in separate processes
-  (``robotctl run --mode realtime``), in four configurations: as before this benchmark's issue
+- ``topic``: the 1 kHz SCARA loop (``smc``), plant, controller and recorder in separate
+  processes (``robotctl run --mode realtime``: recorded, unless ``--no-record``), in four
+  configurations: as before this benchmark's issue
   (/clock and simulated-time stamps, everything every sample), the lean default (wall-clock
   stamps, no /clock), that with ground truth every 10th sample and no wrench, and that with the
   controller's reference and controller/state every 10th sample too.
@@ -172,7 +173,9 @@ def main() -> None:
     parser.add_argument("--cpu", type=int, default=-1, help="pin the in-process loops to this "
                         "CPU and their telemetry process to the others (control_loop.cpu; -1: "
                         "not pinned)")
-    parser.add_argument("--record", action="store_true", help="also record the topic runs")
+    parser.add_argument("--no-record", dest="record", action="store_false",
+                        help="run the topic rows without the recorder (by default they record, "
+                        "as robotctl run does)")
     args = parser.parse_args()
     only = set(args.only.split(","))
     # the overload guard off: the benchmark measures the loops over the whole run (the guard

@@ -5,11 +5,10 @@ from __future__ import annotations
 
 import time
 
+from conftest import CONFIG
 from robotctl_ros.cli import main
 from robotctl_ros.nodes.throttle import Throttle
 from robotctl_ros.warm import marker, warm
-
-from conftest import CONFIG
 
 
 def test_warm_compiles_a_scenario_once_and_then_returns_at_once(tmp_path):

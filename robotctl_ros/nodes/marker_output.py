@@ -46,14 +46,17 @@ class MarkerOutput:
         """Draw the plant of changed values from now on."""
         self.scene.plant = plant
 
+    def due(self, k: int) -> bool:
+        """Whether sample k gets a frame (then :meth:`sample` it)."""
+        return self.scene.due(k)
+
     def sample(self, k: int, stamp_ns: int, q, wrench) -> None:
-        """Sample k was published with pose ``q`` [rad, m] and ``wrench`` [N, N·m]: held for
-        its reference if it is due a frame (the previous frame drawn without one if its
-        reference never came)."""
-        if self.scene.due(k):
-            unanswered = self.frames.due(k, stamp_ns, q, wrench)
-            if unanswered is not None:
-                self._publish(unanswered, None)
+        """Sample k, due a frame, was published with pose ``q`` [rad, m] and ``wrench`` [N,
+        N·m]: held for its reference (the previous frame drawn without one if its reference
+        never came)."""
+        unanswered = self.frames.due(k, stamp_ns, q, wrench)
+        if unanswered is not None:
+            self._publish(unanswered, None)
 
     def flush(self) -> None:
         """Publish the frame still waiting for its reference without it (a run's end, for a

@@ -192,7 +192,7 @@ class PlantNode(Node):
                 self._publish_state(data)
             else:
                 self._telemetry_pubs[topic].publish(data)
-        if self.markers.enabled:
+        if self.markers.due(k):
             self.markers.sample(k, stamp, sim.x[:plant.n].copy(),
                                 plant.wrench(seconds(t_ns), sim.x, sim.work))
 
