@@ -16,6 +16,7 @@ import hashlib
 import os
 import time
 from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
 from pathlib import Path
 
 from robotctl_ros.params import ParameterError
@@ -67,7 +68,8 @@ def warm(paths: list[Path], jobs: int | None = None, say=print) -> list[Result]:
     results = []
     say(f"robotctl warm: compiling the kernels of {len(paths)} scenarios on {jobs} cores "
         f"into {done.parent} (once per kernel version)")
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
+    # (spawned, not forked: a fork of a process whose DDS or numba threads run can crash)
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn")) as pool:
         for name, seconds, what in pool.map(warm_one, [str(p) for p in paths]):
             say(f"  {name}: {what} ({seconds:.1f} s)")
             results.append((name, seconds, what))

@@ -91,6 +91,14 @@ def test_mcap_ros2_support_decodes_the_same(bags):
     assert js.header.stamp.nanosec == 7_000_000
 
 
+def test_topics_a_reader_skips_are_left_out_and_the_rest_read_whole(bags):
+    everything = read_topics(bags[1])
+    some = read_topics(bags[1], skip=("/clock", "/wrench"))
+    assert set(everything) - set(some) == {"/clock", "/wrench"}
+    assert all(len(some[t]) == len(everything[t]) for t in some)
+    assert len(everything["/clock"]) == 500
+
+
 @pytest.mark.parametrize("which", [0, 1])
 def test_metadata_counts_match_the_file(bags, which):
     bag = bags[which]

@@ -10,7 +10,9 @@ matched (the controller's ``joint_states``, the plant's command, a ``ros2 topic 
 live view...), so an outside subscriber gets every message from its match on, as over DDS. The
 bag holds the same messages, stamps and per-sample order as when the recorder subscribes over
 DDS; its log times are the recorder's clock at the handover (the sim time of the last
-``/clock``, or the system clock), now deterministic under sim time.
+``/clock``, or the system clock), now deterministic under sim time. A topic the recorder takes
+by handover it does not subscribe to: what another process publishes on it is not recorded
+(in the lockstep graph nothing else may: a second commander stops the run).
 """
 from __future__ import annotations
 
