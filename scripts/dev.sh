@@ -55,9 +55,6 @@ install() {  # VENV LOCK: the venv from the lock file and the package (editable)
 setup() {
   need_python
   install "$VENV" requirements.lock
-  # the shipped scenarios' kernels compiled into the kernel cache, once per kernel version (a
-  # few minutes on a fresh machine; then the first simulate or run of each starts in seconds)
-  "$VENV/bin/robotctl" warm
 }
 
 python312() {  # the interpreter of the oldest-versions environment
@@ -99,6 +96,10 @@ PYEOF
 case "${1:-}" in
   run)
     setup
+    # the shipped scenarios' kernels compiled into the kernel cache, once per kernel version
+    # (two minutes on a fresh 2-core machine; then the first simulate or run of each starts in
+    # seconds; the test command leaves it out: the tests compile what they use)
+    "$VENV/bin/robotctl" warm
     scenario=${2:-config/scara_rbfnn_fsmc.yaml}
     exec "$VENV/bin/robotctl" run "$scenario" "${@:3}"
     ;;
