@@ -22,7 +22,7 @@ from robotctl_ros.nodes.controller_node import ControllerNode
 from robotctl_ros.nodes.plant_node import PlantNode
 from robotctl_ros.runner import simulate
 from robotctl_ros.scenario import load_scenario, with_values
-from ros_helpers import RosHarness
+from ros_helpers import NO_OVERLOAD_GUARD, RosHarness
 
 #: a ros2_control-like driver's joint_states: another order, and a joint no command drives
 DRIVER_ORDER = ("joint3", "gripper_finger", "joint1", "joint2")
@@ -93,7 +93,11 @@ def test_a_reactivation_at_1_khz_answers_the_newest_state_at_once(tmp_path):
     rate_hz = 1000.0
     params = _params(tmp_path, rate_hz)
     env = dict(os.environ)
-    procs = [subprocess.Popen(command(exe) + ["--ros-args", "--params-file", params],
+    # (the plant's overload guard off: a clean-clone CI run once had the host stall the plant
+    # for 6 % of its deadlines, and the guard stopped it before the third reactivation; the
+    # guard has its own tests, this one is about the controller's answers)
+    procs = [subprocess.Popen(command(exe) + ["--ros-args", "--params-file", params,
+                                              *NO_OVERLOAD_GUARD],
                               stdout=open(tmp_path / f"{exe}.log", "w"),
                               stderr=subprocess.STDOUT, env=env)
              for exe in ("plant_sim", "smc")]
