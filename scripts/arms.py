@@ -97,7 +97,6 @@ def main() -> int:
     return 0
 
 
-
 def panda_table_scene() -> str:
     """The MuJoCo scene of config/panda_mujoco_table.yaml: the Panda URDF's arm (its motors,
     a 0.1 kg·m² armature per joint), a probe at tool0 (a massless 2 cm sphere on its own body,

@@ -19,13 +19,12 @@ sensors not found, an actuator that is not a torque motor on its joint.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from plant_sim.plants.base import Box, Plant, Skeleton
-from robotctl_ros.models.puma560 import TASK_COORDINATES, rpy_zyx
+from robotctl_ros.models.puma560 import TASK_COORDINATES, euler_rate_matrix_inverse, rpy_zyx
 from robotctl_ros.models.urdf import resolve_path
 from robotctl_ros.params import REQUIRED, ParameterError, spec
 
@@ -66,12 +65,12 @@ def _mujoco():
 
 class MujocoWork:
     """One run's MuJoCo data (the model's ``MjData``: what ``mj_step`` and ``mj_forward``
-    write), and which state (t, x) its forward pass was last computed at (the wrench, the
-    outputs and the ground truth of a sample share one ``mj_forward``)."""
+    write), and which state x its forward pass was last computed at (the wrench, the outputs
+    and the ground truth of a sample share one ``mj_forward``)."""
 
     def __init__(self, data):
         self.data = data
-        self.forwarded: tuple | None = None
+        self.forwarded: np.ndarray | None = None
 
 
 class MujocoPlant(Plant):
@@ -246,15 +245,15 @@ class MujocoPlant(Plant):
         return lim
 
     # -- what the sensors and the truth read --------------------------------------------------
-    def _forward(self, t: float, x: np.ndarray, work: MujocoWork | None):
+    def _forward(self, x: np.ndarray, work: MujocoWork | None):
         """The data with everything MuJoCo computes at state x (one ``mj_forward`` per state:
-        the wrench, the outputs and the ground truth of a sample share it)."""
+        the wrench, the outputs and the ground truth of a sample share it; nothing in these
+        models depends on the time)."""
         work = work if work is not None else self._own
-        last = work.forwarded
-        if last is None or last[0] != t or not np.array_equal(last[1], x):
-            self._set(work.data, t, x)
+        if work.forwarded is None or not np.array_equal(work.forwarded, x):
+            self._set(work.data, 0.0, x)
             self._mj.mj_forward(self.mj_model, work.data)
-            work.forwarded = (float(t), np.array(x, float))
+            work.forwarded = np.array(x, float)
         return work.data
 
     def wrench(self, t: float, x: np.ndarray, work=None) -> np.ndarray:
@@ -265,7 +264,7 @@ class MujocoPlant(Plant):
         out = np.zeros(6)
         if self._sensor >= 0:
             m = self.mj_model
-            data = self._forward(t, x, work)
+            data = self._forward(x, work)
             adr = m.sensor_adr[self._sensor]
             R = data.site_xmat[m.sensor_objid[self._sensor]].reshape(3, 3)
             out[:3] = R @ data.sensordata[adr:adr + 3]
@@ -282,19 +281,14 @@ class MujocoPlant(Plant):
         if self._site < 0:
             return self.joint_names, q, dq
         mj, m = self._mj, self.mj_model
-        data = self._forward(0.0, x, work)
-        R = data.site_xmat[self._site].reshape(3, 3)
-        phi = rpy_zyx(R)
-        vel = np.empty(6)
+        data = self._forward(x, work)
+        phi = rpy_zyx(data.site_xmat[self._site].reshape(3, 3))
+        vel = np.empty(6)            # [ω, v] of the site, world frame
         mj.mj_objectVelocity(m, data, mj.mjtObj.mjOBJ_SITE, self._site, vel, 0)
-        w, v = vel[:3], vel[3:]
-        cy, sy = math.cos(phi[1]), math.sin(phi[1])
-        cz, sz = math.cos(phi[2]), math.sin(phi[2])
-        dphi = np.array([(cz * w[0] + sz * w[1]) / cy, cz * w[1] - sz * w[0],
-                         sy * (cz * w[0] + sz * w[1]) / cy + w[2]])
+        dphi = euler_rate_matrix_inverse(phi) @ vel[:3]
         return (self.joint_names + TASK_COORDINATES,
                 np.concatenate([q, data.site_xpos[self._site], phi]),
-                np.concatenate([dq, v, dphi]))
+                np.concatenate([dq, vel[3:], dphi]))
 
     # -- drawing ----------------------------------------------------------------------------
     def _posed(self, q: np.ndarray):

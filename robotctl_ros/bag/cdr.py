@@ -254,8 +254,6 @@ class Layout:
         data = self._data
         if self._stamped:
             _TIME.pack_into(data, len(_ENCAPSULATION), *divmod(t_ns, 1_000_000_000))
-        if len(arrays) != len(self._views):
-            raise ValueError(f"{len(arrays)} sequences for a template of {len(self._views)}")
         for view, values in zip(self._views, arrays, strict=True):
             if len(values) != view.size:
                 raise ValueError(f"{len(values)} values for a sequence of {view.size}")

@@ -61,7 +61,7 @@ class Outlet:
     def publish(self, data: bytes) -> None:
         for receive in self.sinks:
             receive(data)
-        if self.publisher.get_subscription_count() > len(self.shadows):
+        if self.over_dds:
             self.publisher.publish(data)
         else:
             for _sub, receive in self.shadows:

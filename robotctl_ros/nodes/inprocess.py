@@ -3,9 +3,11 @@ lockstep.
 
 The nodes get exactly what ``ros2 run`` gives them (``--ros-args --params-file``: the scenario's
 parameters, overrides included, written to ``params.yaml`` next to the bag; the controller its
-``-r joint_states:=...`` remap); the recorder writes the run's bag, which is
-read back into the same :class:`RunRecord` the offline runner produces, so the two can be
-compared sample for sample.
+``-r joint_states:=...`` remap), joined by a handover (:mod:`robotctl_ros.nodes.handover`:
+the telemetry goes to the recorder in the publishing call, the control path over DDS); the
+recorder writes the run's bag, which :func:`robotctl_ros.bag.reader.record_from_bag` reads
+into the same :class:`~robotctl_ros.record.RunRecord` the offline runner produces, so the two
+can be compared sample for sample.
 """
 from __future__ import annotations
 

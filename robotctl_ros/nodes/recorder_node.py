@@ -88,10 +88,9 @@ class RecorderNode(Node):
         subscribed to it yet."""
         if not self.tap.take(name):
             return None
-        handover = self.handover
-        sim = self.get_clock().ros_time_is_active   # (its clock: the process's /clock)
+        handover = self.handover          # (on sim time its clock is the process's /clock)
         return self._writer_for(name, msgtype, [qos],
-                                (lambda: handover.clock_ns) if sim else time.time_ns)
+                                (lambda: handover.clock_ns) if self._sim_time else None)
 
     def connected(self) -> bool:
         """Every topic subscribed and matched to at least one publisher."""
