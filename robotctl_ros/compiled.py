@@ -24,20 +24,25 @@ from plant_sim.simulator import (
 )
 from robotctl_ros.control.base import ControlLawError, Measured
 from robotctl_ros.control.limits import LimitExceeded, beyond_message
+from robotctl_ros.kernels.bind import bind
+from robotctl_ros.kernels.integrate import no_outputs, no_truth
 from robotctl_ros.kernels.loop import (
     COLUMNS,
-    JOINT_ROWS,
-    PACKED,
+    INPUT_TOPICS,
+    RUN_ARGS,
     RUN_INPUTS,
-    SAMPLE_INPUTS,
+    SAMPLE_CONSTS,
+    SAMPLE_PARAMS,
+    SAMPLE_STATES,
+    TEMPLATES,
+    InputKind,
     LoopStatus,
+    no_observer,
 )
+from robotctl_ros.kernels.safety import safety_parts
 from robotctl_ros.record import RunRecord
 from robotctl_ros.reference import Desired
 from robotctl_ros.scenario import RunParts, Scenario
-
-#: the controller's input topic -> ``input_kind`` of the loop
-INPUTS = {"joint_states": 0, "ground_truth/joint_states": 1, "observer/joint_states": 2}
 
 
 def unsupported(scenario: Scenario, parts: RunParts | None = None) -> str | None:
@@ -69,7 +74,19 @@ def unsupported(scenario: Scenario, parts: RunParts | None = None) -> str | None
 
 #: one run's packed inputs of the compiled loop: the per-run inputs of ``run``, by name
 #: (:data:`~robotctl_ros.kernels.loop.RUN_INPUTS` declares them, with what each holds)
-Packed = make_dataclass("Packed", [(name, np.ndarray) for name in PACKED])
+Packed = make_dataclass("Packed", [(name, np.ndarray) for name in RUN_INPUTS])
+
+
+def loop_kernels(plant, law, reference, observer):
+    """The closed loop's templates (:data:`~robotctl_ros.kernels.loop.TEMPLATES`) bound to
+    this combination's kernels (:mod:`robotctl_ros.kernels.bind`)."""
+    cls = type(plant)
+    return bind(TEMPLATES, {
+        "derivative": cls.derivative_kernel, "sensors": cls.sensors_kernel,
+        "plant_outputs": cls.outputs_kernel if plant.output_labels else no_outputs,
+        "plant_truth": cls.truth_kernel if plant.truth_labels else no_truth,
+        "law_step": law.step_kernel, "ref_sample": type(reference).sample_kernel,
+        "observer_advance": type(observer).advance_kernel if observer else no_observer})
 
 
 def pack(parts: RunParts, n_samples: int) -> Packed:
@@ -101,22 +118,14 @@ class CompiledLoop:
         why = unsupported(scenario, self.parts)
         if why is not None:
             raise ValueError(f"no compiled loop for this scenario: {why}")
-        from robotctl_ros.kernels.codegen import loop_module
         self.scenario = scenario
         self.sim_params, self.plant = self.parts.sim, self.parts.plant
         self.loop, self.observer = self.parts.loop, self.parts.observer
-        law, ref, plant = self.loop.law, self.loop.reference, self.plant
-        tag = f"{plant.kind}_{law.kind}_{ref.kind}" + (f"_{self.observer.kind}"
-                                                       if self.observer else "")
-        self.module = loop_module(tag, type(plant).derivative_kernel,
-                                  type(plant).sensors_kernel,
-                                  type(plant).outputs_kernel if plant.output_labels else None,
-                                  type(plant).truth_kernel if plant.truth_labels else None,
-                                  plant.work_size, law.step_kernel, law.work_size,
-                                  type(ref).sample_kernel,
-                                  type(self.observer).advance_kernel if self.observer else None)
+        plant = self.plant
+        #: the bound loop: ``sample``, ``run``, ``run_batch``, ``run_serial``
+        self.module = loop_kernels(plant, self.loop.law, self.loop.reference, self.observer)
         self.period_ns = period_ns(self.sim_params.period_s)
-        self.input_kind = INPUTS[scenario.run.controller_input]
+        self.input_kind = INPUT_TOPICS[scenario.run.controller_input]
         n = plant.n
         self.n_signals, self.n_outputs = len(self.loop.signal_labels), len(plant.output_labels)
         self.n_truth = len(plant.truth_labels)
@@ -142,15 +151,17 @@ class CompiledLoop:
 
     def _inputs(self, n_samples: int, packed: dict[str, np.ndarray], rec: np.ndarray,
                 law_status: np.ndarray) -> list:
-        """``run``'s arguments in :data:`~robotctl_ros.kernels.loop.RUN_INPUTS` order: the
+        """``run``'s arguments in :data:`~robotctl_ros.kernels.loop.RUN_ARGS` order: the
         packed inputs (one run's, or a batch's stacked), the loop's constants, the outputs."""
         values = {**packed, "period_ns": self.period_ns,
                   "substeps": self.sim_params.substeps, "n_samples": n_samples,
                   "input_kind": self.input_kind, "n_ref": self.n_ref,
                   "state_limit": STATE_LIMIT, "n_signals": self.n_signals,
-                  "n_outputs": self.n_outputs, "n_truth": self.n_truth, "rec": rec,
+                  "n_outputs": self.n_outputs, "n_truth": self.n_truth,
+                  "law_work_size": self.loop.law.work_size,
+                  "plant_work_size": self.plant.work_size, "rec": rec,
                   "law_status": law_status}
-        return [values[a.name] for a in RUN_INPUTS]
+        return [values[name] for name in RUN_ARGS]
 
     def run_rows(self, n_samples: int, packed: Packed | None = None
                  ) -> tuple[np.ndarray, int, int]:
@@ -168,7 +179,8 @@ class CompiledLoop:
         """R runs in one compiled call: (records (R, n_samples, width), samples done (R,),
         status (R,)); a run that failed stops at its ``done`` with its status. ``threads``:
         on numba's threads (all cores), else one after the other with the GIL released."""
-        s = {f: np.ascontiguousarray(np.stack([getattr(p, f) for p in runs])) for f in PACKED}
+        s = {f: np.ascontiguousarray(np.stack([getattr(p, f) for p in runs]))
+             for f in RUN_INPUTS}
         rec = np.zeros((len(runs), n_samples, self.width))
         done = np.zeros(len(runs), np.int64)
         status = np.zeros(len(runs), np.int64)
@@ -210,9 +222,9 @@ class CompiledLoop:
     def _law_input(self, row: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The q, q̇ the law read in a record row (by the controller's input topic)."""
         c = self.columns
-        if self.input_kind == 1:
+        if self.input_kind is InputKind.TRUE_STATE:
             return row[c["q_true"]], row[c["dq_true"]]
-        return row[c["q"]], row[c["dq_est"]] if self.input_kind == 2 else row[c["dq"]]
+        return row[c["q"]], row[c["dq_est"]] if self.input_kind is InputKind.OBSERVER else row[c["dq"]]
 
     def check(self, rec: np.ndarray, done: int, status: int) -> None:
         """Raise what the per-sample runner raises for this outcome (CommandError,
@@ -245,7 +257,7 @@ class CompiledLoop:
 class Stepper:
     """The compiled loop one sample at a time (the in-process control loop on the simulated
     arm): the ``sample`` function ``run`` calls per k, its state and scratch kept here between
-    calls (:data:`~robotctl_ros.kernels.loop.SAMPLE_INPUTS`), so sample k equals row k of
+    calls (:func:`~robotctl_ros.kernels.loop.sample`), so sample k equals row k of
     :meth:`CompiledLoop.run_rows` bit for bit. Sensor noise is drawn in blocks of
     :data:`DRAW_BLOCK` samples from the generator the run would use."""
 
@@ -258,34 +270,29 @@ class Stepper:
         self._rng = FaultInjector(sim.faults, plant.n, False).rng
         self._cols = p.draws.shape[1]
         self._draws, self._base = np.zeros((0 if self._cols else 1, self._cols)), 0
-        n, nx = plant.n, p.x0.size
-        self.row = np.zeros(loop.width)
+        self._rows = np.zeros((1, loop.width))
+        self.row = self._rows[0]
         self._k = 0
         self.law_status = np.zeros(1, np.int64)
-        e = np.empty
+        module = loop.module
+        parts = safety_parts(p.safety_p, plant.n)
         #: every argument of ``sample`` but k, the draws and their row, by name
         self._inputs = {
-            **{f: getattr(p, f) for f in ("plant_p", "law_p", "ref_p", "obs_p", "safety_p",
-                                          "noise_q", "noise_dq", "q_step", "quantised",
-                                          "limit")},
-            "period_ns": loop.period_ns, "substeps": loop.sim_params.substeps,
-            "input_kind": loop.input_kind, "state_limit": STATE_LIMIT,
-            "n_outputs": loop.n_outputs, "n_truth": loop.n_truth,
-            "x": p.x0.copy(), "x_next": e(nx), "z": p.z0.copy(), "z_next": e(p.z0.size),
-            "x_hat": p.x_hat0.copy(), "joint_buf": np.zeros((len(JOINT_ROWS), n)),
-            "wrench": e(6), "ref_buf": e((3, loop.n_ref)), "signals": e(loop.n_signals),
-            "outputs": e(loop.n_outputs), "truth_buf": e((2, loop.n_truth)),
-            "obs_work": np.zeros((8, 2 * n)), "rk4_work": np.zeros((5, nx)),
-            "law_work": np.zeros(loop.loop.law.work_size),
-            "plant_work": np.zeros(plant.work_size), "row": self.row,
-            "law_status": self.law_status}
+            **{f: getattr(p, f) for f in SAMPLE_PARAMS},
+            "period_ns": loop.period_ns, "clock_ns": loop.period_ns,
+            "substeps": loop.sim_params.substeps, "input_kind": loop.input_kind,
+            "state_limit": STATE_LIMIT, "n_outputs": loop.n_outputs,
+            "n_truth": loop.n_truth, "parts": parts,
+            **dict(zip(SAMPLE_STATES, module.sample_states(
+                p.x0, p.z0, p.x_hat0, plant.n, loop.n_ref, loop.n_signals, parts[2],
+                loop.n_outputs, loop.n_truth, loop.loop.law.work_size, plant.work_size),
+                strict=True))}
         self._bind()
 
     def _bind(self) -> None:
-        """``sample``'s arguments in order, around k (first) and the draws and their row."""
-        at = SAMPLE_INPUTS.index("draws")
-        self._consts = [self._inputs[name] for name in SAMPLE_INPUTS[1:at]]
-        self._args = [self._inputs[name] for name in SAMPLE_INPUTS[at + 2:]]
+        """``sample``'s tuples (:data:`~robotctl_ros.kernels.loop.SAMPLE_PARAMS`, ...)."""
+        self._tuples = tuple(tuple(self._inputs[name] for name in names)
+                             for names in (SAMPLE_PARAMS, SAMPLE_CONSTS, SAMPLE_STATES))
 
     def adopt(self, p: Packed) -> None:
         """Values changed while running (:mod:`robotctl_ros.retune`): the plant's, the law's,
@@ -293,6 +300,7 @@ class Stepper:
         sample on; the states and scratch carry over."""
         self._inputs.update({f: getattr(p, f) for f in ("plant_p", "law_p", "ref_p", "obs_p",
                                                          "safety_p")})
+        self._inputs["parts"] = safety_parts(p.safety_p, self.loop.plant.n)
         self._bind()
 
     def step(self, k: int) -> int:
@@ -303,8 +311,8 @@ class Stepper:
         if self._cols and k - self._base >= len(self._draws):
             self._base = k
             self._draws = self._rng.standard_normal((self.DRAW_BLOCK, self._cols))
-        return self.loop.module.sample(k, *self._consts, self._draws, k - self._base,
-                                       *self._args)
+        return self.loop.module.samples(k, 1, *self._tuples, self._draws,
+                                        self._base, self._rows, self.law_status)[1]
 
     def error(self, status: int) -> Exception | None:
         """The exception of a failed :meth:`step`, as the offline run raises it."""

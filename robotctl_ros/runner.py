@@ -11,6 +11,7 @@ from robotctl_ros.bag.from_rows import write_rows
 from robotctl_ros.bag.offline import OfflineBag
 from robotctl_ros.bag.writer import BagWriter
 from robotctl_ros.compiled import CompiledLoop, unsupported
+from robotctl_ros.kernels.loop import LoopStatus
 from robotctl_ros.params import ParameterError
 from robotctl_ros.record import RecordBuilder, RunRecord
 from robotctl_ros.retune import Schedule
@@ -135,7 +136,7 @@ def simulate_compiled(scenario: Scenario, duration_s: float | None = None,
     n = scenario.samples(duration_s)
     rec, done, status = loop.run_rows(n)
     if bag is not None:
-        write_rows(bag, loop, rec[:done + (status == 2)])
+        write_rows(bag, loop, rec[:done + (status == LoopStatus.DIVERGED)])
     loop.check(rec, done, status)
     if progress is not None:
         progress(n, n)

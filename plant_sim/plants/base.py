@@ -8,6 +8,8 @@ import numpy as np
 
 from plant_sim.integrators import rk4_zoh
 from robotctl_ros.kernels import as_f64
+from robotctl_ros.kernels import integrate
+from robotctl_ros.kernels.bind import bind
 from robotctl_ros.kernels.integrate import work_array
 from robotctl_ros.kernels.layout import ParamLayout
 from robotctl_ros.params import ParameterError
@@ -179,9 +181,8 @@ class Plant:
             return rk4_zoh(self.derivative, t, x, u, period_s, substeps)
         advance = _ADVANCE.get(type(self))
         if advance is None:       # (the compiled code, loaded once per plant class)
-            from robotctl_ros.kernels.codegen import plant_module
-            advance = _ADVANCE[type(self)] = plant_module(
-                self.kind, type(self).derivative_kernel).advance
+            advance = _ADVANCE[type(self)] = bind(
+                [integrate.advance], {"derivative": type(self).derivative_kernel}).advance
         work = work if work is not None else self.make_work(len(x))
         out = np.empty(len(x))
         advance(float(t), np.asarray(x, float), np.asarray(u, float), self.pack(),

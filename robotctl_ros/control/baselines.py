@@ -15,13 +15,15 @@ from typing import ClassVar
 
 from robotctl_ros.control.base import ControlLaw
 from robotctl_ros.kernels import baselines as kernels
+from robotctl_ros.kernels.bind import bind
 from robotctl_ros.models import Model
 from robotctl_ros.params import REQUIRED, ParameterError, spec
 
 
-def model_kernel(law: ControlLaw, template: str, tag: str):
-    """The law's step for its nominal model's inverse dynamics (generated once per model kind
-    and law, cached); a ParameterError where the model has none or other joints."""
+def model_kernel(law: ControlLaw, template):
+    """The law's step ``template`` bound to its nominal model's inverse dynamics (compiled
+    once per model kind and law, cached); a ParameterError where the model has none or other
+    joints."""
     model = law.model
     kernel = type(model).inverse_dynamics_kernel
     if kernel is None:
@@ -31,9 +33,8 @@ def model_kernel(law: ControlLaw, template: str, tag: str):
     if model.n != law.n:
         raise ParameterError("nominal", f"the nominal '{model.kind}' model has {model.n} "
                              f"joints, the controller {law.n}")
-    from robotctl_ros.kernels.codegen import law_module
-    return law_module(f"{tag}_{model.kind}", template,
-                      inverse_dynamics=kernel).step
+    bound = bind([template], {"inverse_dynamics": kernel})
+    return getattr(bound, template.__name__)
 
 
 @dataclass(frozen=True)
@@ -57,11 +58,11 @@ class ModelBaseline(ControlLaw):
 
     model_type = Model
     param_layout = kernels.BASELINE
-    TEMPLATE: ClassVar[str]
+    TEMPLATE: ClassVar
 
     def __init__(self, params, joint_names, period_s, section="law", model=None):
         super().__init__(params, joint_names, period_s, section, model)
-        self.step_kernel = model_kernel(self, self.TEMPLATE, self.kind)
+        self.step_kernel = model_kernel(self, type(self).TEMPLATE)
         self.work_size = 2 * self.n + model.work_size
         self._packed = kernels.BASELINE.pack(self.n, k_p=params.kp, k_d=params.kd,
                                              model=model.pack())
@@ -71,11 +72,11 @@ class PdGravity(ModelBaseline):
     kind = "pd_gravity"
     Params = PdGravityParams
     signal_names = ("e", "g")
-    TEMPLATE = kernels.PD_GRAVITY
+    TEMPLATE = kernels.pd_gravity_step
 
 
 class ComputedTorque(ModelBaseline):
     kind = "computed_torque"
     Params = ComputedTorqueParams
     signal_names = ("e", "v")
-    TEMPLATE = kernels.COMPUTED_TORQUE
+    TEMPLATE = kernels.computed_torque_step

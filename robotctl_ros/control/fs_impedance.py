@@ -19,7 +19,7 @@ arm's tool frame, ``Model.task_kinematics_kernel``), so it runs at the tool fram
 six joints or more. ``output: effort`` is its form for a torque-driven arm (not in seed 003, whose
 arm takes voltages): τ = J_aᵀ(q) u + ĝ(q) - k_q q̇, the nominal model's gravity and a joint
 damping that keeps a redundant arm's self-motion at rest (J_aᵀ u leaves it free). The sample is
-the template ``robotctl_ros.kernels.task_impedance.FS_IMPEDANCE_STEP`` instantiated for the
+the template ``robotctl_ros.kernels.task_impedance.fs_impedance_step`` bound to the
 nominal model.
 """
 from __future__ import annotations
@@ -31,7 +31,8 @@ import numpy as np
 from robotctl_ros.control.base import ControlLaw
 from robotctl_ros.control.state import StateField, StateLayout
 from robotctl_ros.kernels.baselines import no_inverse_dynamics
-from robotctl_ros.kernels.task_impedance import FS_IMPEDANCE, FS_IMPEDANCE_STEP, fs_work_size
+from robotctl_ros.kernels.bind import bind
+from robotctl_ros.kernels.task_impedance import FS_IMPEDANCE, fs_impedance_step, fs_work_size
 from robotctl_ros.models import Model
 from robotctl_ros.models.puma560 import TASK_COORDINATES
 from robotctl_ros.params import REQUIRED, ParameterError, spec
@@ -99,10 +100,9 @@ class FsImpedance(ControlLaw):
             raise ParameterError(f"{section}.output", f"the effort form adds ĝ(q): the nominal "
                                  f"'{model.kind}' model has no compiled inverse dynamics")
         self.output = p.output
-        from robotctl_ros.kernels.codegen import law_module
-        self.step_kernel = law_module(f"fs_impedance_{model.kind}", FS_IMPEDANCE_STEP,
-                                      kinematics=kinematics,
-                                      inverse_dynamics=dynamics or no_inverse_dynamics).step
+        self.step_kernel = bind([fs_impedance_step], {
+            "kinematics": kinematics,
+            "inverse_dynamics": dynamics or no_inverse_dynamics}).fs_impedance_step
         P = lyapunov_2x2(p.k_p, p.k_d, tuple(p.Q))
         self.terms = 1 + 2 * p.harmonics
         self.state_layout = StateLayout(

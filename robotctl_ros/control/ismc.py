@@ -26,7 +26,7 @@ from robotctl_ros.blocks.mamdani import Mamdani, TriangularSets
 from robotctl_ros.control.base import ControlLaw
 from robotctl_ros.control.baselines import model_kernel
 from robotctl_ros.control.state import StateField, StateLayout
-from robotctl_ros.kernels.planar import ISMC, ISMC_STEP
+from robotctl_ros.kernels.planar import ISMC, ismc_step
 from robotctl_ros.models import Model
 from robotctl_ros.params import REQUIRED, ParameterError, check_rule_table, spec
 
@@ -44,7 +44,7 @@ class IsmcParams:
 
 
 class IntegralSmcBase(ControlLaw):
-    """The integral-sliding-mode structure (the template ``ISMC_STEP`` on the nominal model's
+    """The integral-sliding-mode structure (the template ``ismc_step`` on the nominal model's
     inverse dynamics: the planar arm's, a URDF arm's, any model's with a compiled one);
     subclasses choose the gains and the switching."""
 
@@ -60,7 +60,7 @@ class IntegralSmcBase(ControlLaw):
               ki_offset=0.0, ki_scale=0.0) -> None:
         """Pack :data:`~robotctl_ros.kernels.planar.ISMC`: adaptive (AFISMC) with tuners."""
         blocks = [t.pack() for t in tuners] or [()] * 3
-        self.step_kernel = model_kernel(self, ISMC_STEP, "ismc")
+        self.step_kernel = model_kernel(self, ismc_step)
         work_at = 3 * self.n + max([t.work_size for t in tuners], default=0)
         self.work_size = work_at + self.model.work_size
         self._packed = ISMC.pack(

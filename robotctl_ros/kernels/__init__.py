@@ -14,8 +14,9 @@ The compiled code is cached on disk, once per machine, in :func:`cache_dir`:
 ``~/.cache/robotctl_ros/kernels``), in a subdirectory named by a hash of this package's kernel
 sources, numba's and Python's versions. A change to any kernel file therefore starts a fresh
 cache (numba alone checks only the file that holds a function, not the kernels it calls).
-Inside it a kernel's entries are found by its file's place in the package (and the generated
-loops by their name), not by where the package is installed: an editable install, a wheel and
+Inside it a kernel's entries are found by its file's place in the package (and a template's
+bound copies by the digest of what was bound, :mod:`robotctl_ros.kernels.bind`), not by where
+the package is installed: an editable install, a wheel and
 a colcon install of the same sources (whose ``site-packages`` may not be writable) share one
 cache, so a kernel compiled by any of them is compiled for all (numba's own locator would key
 each install's copy by its absolute path, and compile everything again for each).
@@ -44,7 +45,7 @@ def _source_hash() -> str:
 
 
 def cache_dir() -> Path:
-    """Where compiled kernels and the generated closed loops of this version live."""
+    """Where the compiled kernels of this version live."""
     env = os.environ.get("ROBOTCTL_KERNEL_CACHE")
     if env:
         base = Path(env)
@@ -67,12 +68,16 @@ def _content_hash(path: str, mtime_ns: int, size: int) -> str:
 
 
 class PackageCacheLocator(caching._CacheLocator):
-    """numba's cache locator for this package's kernels and the generated loops: their entries
-    live in ``CACHE_DIR/<folder in the package>``, stamped by the file's content."""
+    """numba's cache locator for this package's kernels and their templates' bound copies:
+    their entries live in ``CACHE_DIR/<folder in the package>``, stamped by the file's
+    content."""
 
     def __init__(self, py_func, py_file: str, folder: str):
         self._py_file = py_file
         self._lineno = py_func.__code__.co_firstlineno
+        #: a template's bound copy (:mod:`robotctl_ros.kernels.bind`): the digest of what was
+        #: bound, so each combination has its own entries beside the template's
+        self._binding = getattr(py_func, "__robotctl_binding__", "")
         self._cache_path = str(CACHE_DIR / folder)
 
     def get_cache_path(self) -> str:
@@ -83,14 +88,12 @@ class PackageCacheLocator(caching._CacheLocator):
         return _content_hash(self._py_file, st.st_mtime_ns, st.st_size)
 
     def get_disambiguator(self) -> str:
-        return str(self._lineno)
+        return f"{self._lineno}-{self._binding}" if self._binding else str(self._lineno)
 
     @classmethod
     def from_function(cls, py_func, py_file):
         path = Path(py_file).resolve()
-        if path.parent == GENERATED:
-            folder = "generated"
-        elif path.is_relative_to(_SOURCES):
+        if path.is_relative_to(_SOURCES):
             folder = Path("kernels", path.parent.relative_to(_SOURCES)).as_posix()
         else:
             return None          # someone else's function: numba's own locators
@@ -103,8 +106,6 @@ class PackageCacheLocator(caching._CacheLocator):
 
 
 CACHE_DIR = cache_dir()
-#: where :mod:`robotctl_ros.kernels.codegen` writes the generated closed loops
-GENERATED = CACHE_DIR.resolve() / "generated"
 # numba picks a function's cache location when it is decorated: set before any kernel module
 # is imported (these are all imported through this package)
 numba.config.CACHE_DIR = str(CACHE_DIR)

@@ -1,8 +1,7 @@
 """The baselines every arm user expects, generic over any model with compiled inverse dynamics
 (``Model.inverse_dynamics_kernel``: τ = M(q) a + C(q, q̇) q̇ + g(q), signature
-``(mp, q, dq, a, w, tau)``): templates instantiated per model kind by
-:func:`robotctl_ros.kernels.codegen.law_module`, which imports that model's kernel by name
-(numba caches a kernel that calls another by a global name, not one that receives it).
+``(mp, q, dq, a, w, tau)``): templates bound per model kind to that model's kernel
+(:mod:`robotctl_ros.kernels.bind`).
 
 - ``pd_gravity``: τ = -K_p (q - q_d) - K_d (q̇ - q̇_d) + ĝ(q);
 - ``computed_torque``: τ = M̂(q) (q̈_d - K_d ė - K_p e) + Ĉ(q, q̇) q̇ + ĝ(q) (one Newton-Euler
@@ -16,6 +15,7 @@ from __future__ import annotations
 
 from numba import njit
 
+from robotctl_ros.kernels.bind import slot, template
 from robotctl_ros.kernels.layout import ParamField, ParamLayout
 
 BASELINE = ParamLayout(
@@ -25,21 +25,17 @@ BASELINE = ParamLayout(
     ParamField("model", "any", "the nominal model's packed vector"))
 B, J = BASELINE.base, BASELINE.per_joint
 
-#: the shared head: gains, the model's vector, e and ė into the signals and work
-_HEAD = '''
-from robotctl_ros.kernels.baselines import B, J
+#: the nominal model's τ = M(q) a + C(q, q̇) q̇ + g(q)
+inverse_dynamics = slot("inverse_dynamics", "(mp, q, dq, a, w, tau)")
 
 
-@njit(cache=True)
-def step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u, signals):
+@template()
+def pd_gravity_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u, signals):
+    """τ = -K_p e - K_d ė + ĝ(q); signals e, ĝ."""
     n = q.size
     kp, kd = B.k_p + J.k_p * n, B.k_d + J.k_d * n
     mp = p[B.model + J.model * n:]
     w = work[2 * n:]
-'''
-
-#: τ = -K_p e - K_d ė + ĝ(q)
-PD_GRAVITY = _HEAD + '''
     for i in range(n):
         work[i] = 0.0
         work[n + i] = 0.0
@@ -50,10 +46,16 @@ PD_GRAVITY = _HEAD + '''
         signals[n + i] = u[i]
         u[i] = u[i] - p[kp + i] * e - p[kd + i] * (dq[i] - dqd[i])
     return 0
-'''
 
-#: τ = M̂ v + Ĉ q̇ + ĝ, v = q̈_d - K_d ė - K_p e
-COMPUTED_TORQUE = _HEAD + '''
+
+@template()
+def computed_torque_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u,
+                         signals):
+    """τ = M̂ v + Ĉ q̇ + ĝ, v = q̈_d - K_d ė - K_p e; signals e, v."""
+    n = q.size
+    kp, kd = B.k_p + J.k_p * n, B.k_d + J.k_d * n
+    mp = p[B.model + J.model * n:]
+    w = work[2 * n:]
     for i in range(n):
         e = q[i] - qd[i]
         v = ddqd[i] - p[kd + i] * (dq[i] - dqd[i]) - p[kp + i] * e
@@ -62,7 +64,6 @@ COMPUTED_TORQUE = _HEAD + '''
         signals[n + i] = v
     inverse_dynamics(mp, q, dq, work[:n], w, u)
     return 0
-'''
 
 
 @njit(cache=True)

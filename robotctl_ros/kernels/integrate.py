@@ -1,19 +1,21 @@
 """Classical RK4 with a zero-order-held input (the plants' integrator).
 
-numba cannot cache a function that receives another compiled function as an argument, so each
-plant's ``advance`` is generated from :data:`ADVANCE` with the plant's derivative kernel
-``derivative(t, x, u, p, w, out)`` bound by name
-(:func:`robotctl_ros.kernels.codegen.plant_module`; ``w``: the plant's own scratch, its
-``work_size`` entries).
 ``advance(t, x, u, p, period, substeps, work, w, out)`` integrates ẋ = f(t, x, u) over
 [t, t + period] in ``substeps`` equal steps with u held (a sampled controller's zero-order
 hold) and writes x(t + period) to ``out``; ``work`` is the (5, len(x)) scratch of
-:func:`work_array`.
+:func:`work_array`. It is a template (:mod:`robotctl_ros.kernels.bind`): each plant binds its
+derivative kernel ``derivative(t, x, u, p, w, out)`` (``w``: the plant's own scratch, its
+``work_size`` entries) and gets its own compiled copy.
 """
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
+
+from robotctl_ros.kernels.bind import slot, template
+
+#: the plant's ẋ = f(t, x, u, p, w, out)
+derivative = slot("derivative", "(t, x, u, p, w, out)")
 
 
 @njit(cache=True)
@@ -31,7 +33,7 @@ def axpy(x, a, k, out):
         out[i] = x[i] + a * k[i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def put(row, at, v, count):
     """row[at:at + count] = v[:count]; the offset after them."""
     for i in range(count):
@@ -54,9 +56,10 @@ def work_array(nx: int) -> np.ndarray:
     return np.zeros((5, nx))
 
 
-ADVANCE = '''
-@njit(cache=True)
+@template(nogil=True)
 def advance(t, x, u, p, period, substeps, work, w, out):
+    """x(t + period) into ``out`` from x(t) with u held: ``substeps`` RK4 steps of
+    ``derivative``."""
     h = period / substeps
     k1, k2, k3, k4, xs = work[0], work[1], work[2], work[3], work[4]
     out[:] = x
@@ -70,4 +73,3 @@ def advance(t, x, u, p, period, substeps, work, w, out):
         axpy(out, h, k3, xs)
         derivative(ti + h, xs, u, p, w, k4)
         rk4_combine(out, k1, k2, k3, k4, h, out)
-'''

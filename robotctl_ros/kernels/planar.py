@@ -11,7 +11,9 @@ import math
 import numpy as np
 from numba import njit
 
-from robotctl_ros.kernels.layout import ParamField, ParamLayout, scalar, size
+from robotctl_ros.kernels.bind import slot, template
+
+from robotctl_ros.kernels.layout import ParamField, ParamLayout, field, scalar, size
 
 MAMDANI = ParamLayout(
     "mamdani",
@@ -200,17 +202,14 @@ def mamdani(x1, x2, p, work, wo):
     return num / den
 
 
-#: ISMC and AFISMC on any nominal model with compiled inverse dynamics (``Model.
-#: inverse_dynamics_kernel``: the planar arm's of seed 001, a URDF arm's), instantiated per
-#: model by ``codegen.law_module`` (``inverse_dynamics``)
-ISMC_STEP = '''
-from robotctl_ros.kernels.layout import field, scalar
-from robotctl_ros.kernels.planar import ISMC_AT, mamdani
+#: the nominal model's τ = M(q) a + C(q, q̇) q̇ + g(q) (the planar arm's of seed 001, a URDF
+#: arm's: ``Model.inverse_dynamics_kernel``), bound per model (:mod:`robotctl_ros.kernels.bind`)
+inverse_dynamics = slot("inverse_dynamics", "(mp, q, dq, a, w, tau)")
 
 
-@njit(cache=True)
-def step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u, signals):
-    """(the template ISMC_STEP) τ = M0(θ)(θ̈_d - K_p ė - K_i e) + C0 θ̇ + G0 + τ_1 on
+@template()
+def ismc_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u, signals):
+    """τ = M0(θ)(θ̈_d - K_p ė - K_i e) + C0 θ̇ + G0 + τ_1 on
     s = ė + z, ż = K_p ė + K_i e, z(0) = -ė(0) (seed 001, 3.46-3.60). ISMC: fixed K_p,
     K_i, τ_1 = -K_s sat(s/Φ); AFISMC: K_p, K_i from Mamdani tuners on (ė, e) and
     τ_1 = -(K̄_s / y_max) y_Ks(s).
@@ -251,8 +250,6 @@ def step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u, signals
         u[i] = tau_eq[i] + tau_1[i]
     return 0
 
-
-'''
 
 
 @njit(cache=True)

@@ -13,6 +13,7 @@ import math
 
 from numba import njit
 
+from robotctl_ros.kernels.bind import slot, template
 from robotctl_ros.kernels.layout import ParamField, ParamLayout
 from robotctl_ros.kernels.linalg import lu_solve
 from robotctl_ros.kernels.puma import (
@@ -75,19 +76,21 @@ def _kinematics(mp, q, work):
 
 #: Fourier-series robust impedance control (seed 003 eqs. 16, 17, 20, 31) on any nominal model
 #: with task kinematics (``Model.task_kinematics_kernel``: the pose x = [p, φ] and J_a of its
-#: tool frame), instantiated per model by ``codegen.law_module`` (``kinematics``,
-#: ``inverse_dynamics``). z = [started, x_r (6), ẋ_r (6), Ŵ (6 × terms, row-major)]; x_r
+#: tool frame), a template bound per model (``kinematics``, ``inverse_dynamics``). z = [started, x_r (6), ẋ_r (6), Ŵ (6 × terms, row-major)]; x_r
 #: starts at x_d(0). work: x, J_a (6 × n), ẋ, Z (terms), u (6), ĝ (n), zeros (n), the model's
 #: scratch. Signals: x_r, x - x_r, Ŵ, ||Ŵ||. p: :data:`FS_IMPEDANCE`. Output: v = J_aᵀ u
 #: (16), or in the effort form τ = J_aᵀ u + ĝ(q) - k_q q̇.
-FS_IMPEDANCE_STEP = '''
-import math
+#: the nominal model's tool pose x = [p, φ] and J_a, and its inverse dynamics (bound per model,
+#: :mod:`robotctl_ros.kernels.bind`)
+kinematics = slot("kinematics", "(mp, q, w, x, x_at, ja, ja_at)")
+inverse_dynamics = slot("inverse_dynamics", "(mp, q, dq, a, w, tau)")
 
-from robotctl_ros.kernels.task_impedance import AXES, FS as O
 
-
-@njit(cache=True)
-def step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u, signals):
+@template()
+def fs_impedance_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u,
+                      signals):
+    """The FS robust impedance law's sample (above): (16), (17), (20), (31)."""
+    O = FS
     n = q.size
     Ts, k_p, k_d, w_f, gamma = p[O.Ts], p[O.k_p], p[O.k_d], p[O.omega_f], p[O.Gamma]
     P12, P22, sigma = p[O.P12], p[O.P22], p[O.sigma]
@@ -149,7 +152,7 @@ def step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u, signals
         for c in range(n):
             u[c] = u[c] + work[G + c] - p[O.k_q] * dq[c]
     return 0
-'''
+
 
 
 @njit(cache=True)

@@ -1,0 +1,100 @@
+"""Templates bound by name: a real function of a kernels module, compiled once per combination.
+
+numba caches a compiled function that calls another by a global name, not one that receives
+it as an argument. Where one piece of compiled code must work with any plant, law or reference
+(the integrator, the closed loop, the nodes' per-sample steps), it is written once as a plain
+function (a *template*, :func:`template`) that calls the varying kernels by the names of
+*slots* (:func:`slot`: placeholders in its module, so ruff and a reader see them defined).
+:func:`bind` copies a family of templates with those names bound to one combination's kernels
+and compiles the copies (``njit(cache=True)``); numba caches each under the template's file and
+a digest of what was bound (:class:`robotctl_ros.kernels.PackageCacheLocator`), so a
+combination compiles once per machine. Where a bound kernel is a plain Python callable (a
+user's law without a kernel, an engine's adapter) the family stays interpreted: the same
+function, the same order of operations, run by Python.
+"""
+from __future__ import annotations
+
+import hashlib
+import types
+from collections.abc import Callable, Iterable, Mapping
+
+from numba import njit
+from numba.core.registry import CPUDispatcher
+
+#: the attribute a template carries: its njit options
+OPTIONS = "__robotctl_njit__"
+#: the attribute a bound copy carries: the digest of what was bound (the cache's key)
+BINDING = "__robotctl_binding__"
+
+
+def template(**options) -> Callable:
+    """Mark a function as a template; ``options`` are its njit options besides
+    ``cache=True`` (``nogil``, ``parallel``, ``inline``)."""
+    def mark(fn):
+        setattr(fn, OPTIONS, options)
+        return fn
+    return mark
+
+
+def slot(name: str, signature: str) -> Callable:
+    """A placeholder for the kernel a template calls as ``name``: raises if called unbound."""
+    def unbound(*_args):
+        raise NotImplementedError(f"'{name}{signature}' is a slot of a kernel template: call "
+                                  f"the template's bound copy (robotctl_ros.kernels.bind)")
+    unbound.__name__ = name
+    unbound.__doc__ = f"slot {name}{signature}"
+    return unbound
+
+
+def identity(value) -> str:
+    """What a bound value is, for the digest: a kernel by its module, name and own binding;
+    a number or a string by its value."""
+    fn = getattr(value, "py_func", value)
+    if callable(fn):
+        return f"{fn.__module__}.{fn.__qualname__}:{getattr(fn, BINDING, '')}"
+    return repr(value)
+
+
+def digest(kernels: Mapping[str, object]) -> str:
+    text = ";".join(f"{name}={identity(v)}" for name, v in sorted(kernels.items()))
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def compiled(value) -> bool:
+    """Whether a bound value can be called from compiled code (a kernel, or a constant)."""
+    return isinstance(value, CPUDispatcher | int | float | str) or value is None
+
+
+def bind(templates: Iterable[Callable], kernels: Mapping[str, object],
+         interpreted: bool | None = None) -> types.SimpleNamespace:
+    """The templates with the slot names in ``kernels`` bound, each also seeing the others by
+    name (a template calls another of the family): a namespace of their bound copies, by
+    name. Compiled unless a bound value is a plain Python callable (or ``interpreted``)."""
+    family = list(templates)
+    if interpreted is None:
+        interpreted = not all(compiled(v) for v in kernels.values())
+    tag = digest(kernels)
+    names = {fn.__name__ for fn in family}
+    bound: dict[str, Callable] = {}
+    pending = list(family)
+    while pending:                    # callees first: a template's globals hold them bound
+        ready = [fn for fn in pending
+                 if not (set(fn.__code__.co_names) & names) - set(bound) - {fn.__name__}]
+        if not ready:
+            raise TypeError(f"templates {[f.__name__ for f in pending]} call each other in "
+                            f"a cycle")
+        for fn in ready:
+            bound[fn.__name__] = _copy(fn, {**kernels, **bound}, tag, interpreted)
+            pending.remove(fn)
+    return types.SimpleNamespace(**bound)
+
+
+def _copy(fn: Callable, names: Mapping[str, object], tag: str, interpreted: bool) -> Callable:
+    """``fn`` with ``names`` in its globals, compiled (cached under ``tag``) or not."""
+    copy = types.FunctionType(fn.__code__, {**fn.__globals__, **names}, fn.__name__,
+                              fn.__defaults__, fn.__closure__)
+    copy.__qualname__, copy.__module__, copy.__doc__ = fn.__qualname__, fn.__module__, fn.__doc__
+    setattr(copy, BINDING, tag)
+    if interpreted:
+        return copy
+    return njit(cache=True, **getattr(fn, OPTIONS, {}))(copy)
