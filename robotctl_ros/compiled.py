@@ -27,6 +27,7 @@ from robotctl_ros.control.limits import LimitExceeded, beyond_message
 from robotctl_ros.kernels.bind import bind
 from robotctl_ros.kernels.integrate import no_outputs, no_truth
 from robotctl_ros.kernels.loop import (
+    ALL_STEPS,
     COLUMNS,
     INPUT_TOPICS,
     RUN_ARGS,
@@ -224,7 +225,8 @@ class CompiledLoop:
         c = self.columns
         if self.input_kind is InputKind.TRUE_STATE:
             return row[c["q_true"]], row[c["dq_true"]]
-        return row[c["q"]], row[c["dq_est"]] if self.input_kind is InputKind.OBSERVER else row[c["dq"]]
+        observed = self.input_kind is InputKind.OBSERVER
+        return row[c["q"]], row[c["dq_est"]] if observed else row[c["dq"]]
 
     def check(self, rec: np.ndarray, done: int, status: int) -> None:
         """Raise what the per-sample runner raises for this outcome (CommandError,
@@ -311,7 +313,7 @@ class Stepper:
         if self._cols and k - self._base >= len(self._draws):
             self._base = k
             self._draws = self._rng.standard_normal((self.DRAW_BLOCK, self._cols))
-        return self.loop.module.samples(k, 1, *self._tuples, self._draws,
+        return self.loop.module.samples(k, 1, ALL_STEPS, *self._tuples, self._draws,
                                         self._base, self._rows, self.law_status)[1]
 
     def error(self, status: int) -> Exception | None:

@@ -7,8 +7,7 @@ from typing import ClassVar, NamedTuple
 import numpy as np
 
 from plant_sim.integrators import rk4_zoh
-from robotctl_ros.kernels import as_f64
-from robotctl_ros.kernels import integrate
+from robotctl_ros.kernels import as_f64, integrate
 from robotctl_ros.kernels.bind import bind
 from robotctl_ros.kernels.integrate import work_array
 from robotctl_ros.kernels.layout import ParamLayout

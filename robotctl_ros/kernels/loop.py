@@ -119,18 +119,18 @@ class Step(IntFlag):
 
 #: the steps as the plain ints the kernel tests (numba has no ``&`` on an IntFlag)
 _SENSE, _TRUTH, _OBSERVE, _CONTROL, _RECORD, _ACTUATE = (int(s) for s in Step if s is not Step.ALL)
-#: the steps :func:`samples` takes: a constant each family binds (int(Step...)); the fused
-#: loop's by default
-STEPS = int(Step.ALL)
+#: every step, as the int :func:`samples` takes
+ALL_STEPS = int(Step.ALL)
 
 
-@template(nogil=True)
-def samples(k0, count, params, consts, states, draws, draw_from, rec, law_status):
+@template(nogil=True, inline="always")
+def samples(k0, count, steps, params, consts, states, draws, draw_from, rec,
+            law_status):
     """Samples k0, ..., k0 + count - 1 on the caller's states and scratch (the tuples
     :data:`SAMPLE_PARAMS`, :data:`SAMPLE_CONSTS`, :data:`SAMPLE_STATES`, made once by
     :func:`sample_states`: a view made per sample costs a reference-count round trip), each
-    sample the steps the family was bound with (``STEPS``, :class:`Step`: a constant, so
-    the others are compiled away), in this order:
+    sample the ``steps`` (:class:`Step`, as an int: where the caller gives a constant and
+    the call is inlined, the others are compiled away), in this order:
 
     - SENSE: the sensors at x_k (true q, q̇, effort, wrench), then the sensor faults (noise
       from row k - ``draw_from`` of ``draws``: position noise in its first n columns where
@@ -172,7 +172,7 @@ def samples(k0, count, params, consts, states, draws, draw_from, rec, law_status
     for k in range(k0, k0 + count):
         t = (k * clock_ns) * 1e-9
         status = LoopStatus.OK
-        if STEPS & _SENSE:
+        if steps & _SENSE:
             sensors(t, x, u_applied, plant_p, plant_work, q_true, dq_true, effort, wrench)
             draw_row = k - draw_from
             for i in range(n):
@@ -186,13 +186,13 @@ def samples(k0, count, params, consts, states, draws, draw_from, rec, law_status
                 if noisy_dq:
                     w = w + noise_dq[i] * draws[draw_row, dq_draws_at + i]
                 dq_meas[i] = w
-        if STEPS & _OBSERVE and obs_p.size:
+        if steps & _OBSERVE and obs_p.size:
             if k > 0:
                 observer_advance(period, x1_prev, q_meas, effort[0], obs_p, x_hat, obs_work)
             for i in range(n):
                 x1_prev[i] = q_meas[i]
                 dq_est[i] = x_hat[n + i]
-        if STEPS & _CONTROL:
+        if steps & _CONTROL:
             ref_sample(t, ref_p, qd, dqd, ddqd)
             beyond = state_beyond_limits(q_in, dq_in, safety_p) if state_limited else 0
             if k == 0:
@@ -215,12 +215,12 @@ def samples(k0, count, params, consts, states, draws, draw_from, rec, law_status
                     if not np.isfinite(u[i]):
                         status = LoopStatus.NON_FINITE_COMMAND
                         break
-        if STEPS & _TRUTH:
+        if steps & _TRUTH:
             if n_outputs:
                 plant_outputs(t, x, plant_p, plant_work, outputs)
             if n_truth:
                 plant_truth(x, plant_p, plant_work, truth_q, truth_dq)
-        if STEPS & _RECORD:
+        if steps & _RECORD:
             row = rec[k - k0]
             col = put(row, 0, x, x.size)
             col = put(row, col, u_applied, n)
@@ -241,12 +241,12 @@ def samples(k0, count, params, consts, states, draws, draw_from, rec, law_status
                 put(row, col, dq_est, n)
         if status != LoopStatus.OK:
             return k, status
-        if STEPS & _CONTROL:
+        if steps & _CONTROL:
             for i in range(z.size):
                 z[i] = z_next[i]
             for i in range(n):
                 u_last[i] = u[i]
-        if STEPS & _ACTUATE:
+        if steps & _ACTUATE:
             clipped = False
             for i in range(n):
                 v = min(max(u[i], -limit[i]), limit[i])
@@ -306,7 +306,7 @@ def run(x0, plant_p, z0, law_p, ref_p, obs_p, safety_p, x_hat0, period_ns, subst
               parts)
     states = sample_states(x0, z0, x_hat0, limit.size, n_ref, n_signals, parts[2], n_outputs,
                            n_truth, law_work_size, plant_work_size)
-    return samples(0, n_samples, params, consts, states, draws, 0, rec, law_status)
+    return samples(0, n_samples, ALL_STEPS, params, consts, states, draws, 0, rec, law_status)
 
 
 @template(parallel=True)

@@ -12,7 +12,6 @@ import numpy as np
 from numba import njit
 
 from robotctl_ros.kernels.bind import slot, template
-
 from robotctl_ros.kernels.layout import ParamField, ParamLayout, field, scalar, size
 
 MAMDANI = ParamLayout(

@@ -74,12 +74,6 @@ def _kinematics(mp, q, work):
     analytical_jacobian(work, 0, work, _X, work, _J)
 
 
-#: Fourier-series robust impedance control (seed 003 eqs. 16, 17, 20, 31) on any nominal model
-#: with task kinematics (``Model.task_kinematics_kernel``: the pose x = [p, φ] and J_a of its
-#: tool frame), a template bound per model (``kinematics``, ``inverse_dynamics``). z = [started, x_r (6), ẋ_r (6), Ŵ (6 × terms, row-major)]; x_r
-#: starts at x_d(0). work: x, J_a (6 × n), ẋ, Z (terms), u (6), ĝ (n), zeros (n), the model's
-#: scratch. Signals: x_r, x - x_r, Ŵ, ||Ŵ||. p: :data:`FS_IMPEDANCE`. Output: v = J_aᵀ u
-#: (16), or in the effort form τ = J_aᵀ u + ĝ(q) - k_q q̇.
 #: the nominal model's tool pose x = [p, φ] and J_a, and its inverse dynamics (bound per model,
 #: :mod:`robotctl_ros.kernels.bind`)
 kinematics = slot("kinematics", "(mp, q, w, x, x_at, ja, ja_at)")
@@ -89,7 +83,12 @@ inverse_dynamics = slot("inverse_dynamics", "(mp, q, dq, a, w, tau)")
 @template()
 def fs_impedance_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u,
                       signals):
-    """The FS robust impedance law's sample (above): (16), (17), (20), (31)."""
+    """Fourier-series robust impedance control (seed 003 eqs. 16, 17, 20, 31) on any nominal
+    model with task kinematics (``Model.task_kinematics_kernel``: the pose x = [p, φ] and J_a
+    of its tool frame). z = [started, x_r (6), ẋ_r (6), Ŵ (6 × terms, row-major)]; x_r
+    starts at x_d(0). work: x, J_a (6 × n), ẋ, Z (terms), u (6), ĝ (n), zeros (n), the
+    model's scratch. Signals: x_r, x - x_r, Ŵ, ||Ŵ||. p: :data:`FS_IMPEDANCE`. Output:
+    v = J_aᵀ u (16), or in the effort form τ = J_aᵀ u + ĝ(q) - k_q q̇."""
     O = FS
     n = q.size
     Ts, k_p, k_d, w_f, gamma = p[O.Ts], p[O.k_p], p[O.k_d], p[O.omega_f], p[O.Gamma]
