@@ -20,7 +20,6 @@ from plant_sim.simulator import (
     PlantDiverged,
     actuator_limit,
     check_command,
-    period_ns,
 )
 from robotctl_ros.control.base import ControlLawError, Measured
 from robotctl_ros.control.limits import LimitExceeded, beyond_message
@@ -43,6 +42,7 @@ from robotctl_ros.kernels.loop import (
 from robotctl_ros.kernels.safety import safety_parts
 from robotctl_ros.record import RunRecord
 from robotctl_ros.reference import Desired
+from robotctl_ros.sampling import period_ns
 from robotctl_ros.scenario import RunParts, Scenario
 
 

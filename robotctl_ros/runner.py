@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from plant_sim.faults import REALTIME_ONLY
-from plant_sim.simulator import Simulator, check_command, seconds
+from plant_sim.simulator import Simulator, check_command
 from robotctl_ros.bag.contract import NODE_ONLY_TOPICS
 from robotctl_ros.bag.from_rows import write_rows
 from robotctl_ros.bag.offline import OfflineBag
@@ -15,6 +15,7 @@ from robotctl_ros.kernels.loop import LoopStatus
 from robotctl_ros.params import ParameterError
 from robotctl_ros.record import RecordBuilder, RunRecord
 from robotctl_ros.retune import Schedule
+from robotctl_ros.sampling import seconds
 from robotctl_ros.scenario import RunParts, Scenario
 from robotctl_ros.visual.markers import RobotScene
 

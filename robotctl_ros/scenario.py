@@ -19,13 +19,7 @@ import numpy as np
 import yaml
 
 from plant_sim.plants import Plant
-from plant_sim.simulator import (
-    PlantDiverged,
-    Simulator,
-    SimulatorParams,
-    n_samples,
-    parse_plant_node,
-)
+from plant_sim.simulator import PlantDiverged, Simulator, SimulatorParams, parse_plant_node
 from robotctl_ros.bag.contract import CONTRACT_TOPICS, CONTROLLER_INPUTS
 from robotctl_ros.bag.recording import RecorderParams
 from robotctl_ros.control.base import ControlLawError
@@ -36,6 +30,7 @@ from robotctl_ros.observers import Observer, parse_observer_node
 from robotctl_ros.paramfile import RclDumper, load_params_file
 from robotctl_ros.params import ParameterError, build, describe, reject_unknown, spec
 from robotctl_ros.retune import EVENTS, ScheduledChange, schedule_flat, split_schedule
+from robotctl_ros.sampling import n_samples
 
 PLANT_NODE = "plant_sim"
 CONTROLLER_NODE = "controller"

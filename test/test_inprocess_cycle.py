@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from conftest import unchecked
-from plant_sim.simulator import Simulator, period_ns
+from plant_sim.simulator import Simulator
 from robotctl_ros.bag import cdr
 from robotctl_ros.compiled import CompiledLoop, Stepper
 from robotctl_ros.hardware.cycle import CompiledCycle, ControlCycle, telemetry_every
@@ -19,6 +19,7 @@ from robotctl_ros.hardware.toy_arm import ToyArm
 from robotctl_ros.params import ParameterError
 from robotctl_ros.realtime import OverloadGuard, RealtimeParams
 from robotctl_ros.runner import simulate
+from robotctl_ros.sampling import period_ns
 from robotctl_ros.scenario import load_scenario, with_overrides
 
 MS = 1_000_000

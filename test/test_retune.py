@@ -9,12 +9,13 @@ import numpy as np
 import pytest
 
 from conftest import CONFIG
-from plant_sim.simulator import Simulator, period_ns
+from plant_sim.simulator import Simulator
 from robotctl_ros.hardware.cycle import CompiledCycle, ControlCycle
 from robotctl_ros.hardware.simulated import SimulatedArm
 from robotctl_ros.params import ParameterError
 from robotctl_ros.retune import Schedule, check_live, is_live, split_schedule
 from robotctl_ros.runner import simulate
+from robotctl_ros.sampling import period_ns
 from robotctl_ros.scenario import load_scenario, with_values
 
 SMC = load_scenario(CONFIG / "scara_smc.yaml")

@@ -305,3 +305,69 @@ class Templates:
             entry = self._layouts["command"] = ((len(u), label),
                                                 float64_multi_array_layout(len(u), label))
         return entry[1].encode(0, u)
+
+
+# -- a node's messages for its compiled step: templates in one buffer --------------------------
+
+def clock_template() -> _Buffer:
+    """rosgraph_msgs/Clock (its time at the place of a header's stamp)."""
+    b = _Buffer()
+    b.raw(_TIME.pack(0, 0), 4)
+    return b
+
+
+def joint_state_template(names, n_position: int, n_velocity: int, n_effort: int,
+                         frame_id: str = "") -> _Buffer:
+    z = np.zeros
+    return _joint_state(0, names, z(n_position), z(n_velocity), z(n_effort), frame_id)
+
+
+def wrench_stamped_template(frame_id: str) -> _Buffer:
+    return _wrench_stamped(0, np.zeros(6), frame_id)
+
+
+def float64_multi_array_template(n: int, label: str = "") -> _Buffer:
+    return _float64_multi_array(np.zeros(n), label)
+
+
+class Outbox:
+    """A node's per-sample messages for its compiled step
+    (:mod:`robotctl_ros.kernels.cdr`): the templates laid out once in one buffer, each
+    starting 4 bytes before an 8-byte boundary (so its doubles are aligned float64 of the
+    buffer), with the table of where each one's stamp and double sequences are; the step
+    writes the values in place, :meth:`message` copies one out."""
+
+    def __init__(self, templates: list[_Buffer | None], stamped: list[bool]):
+        """``templates``: one per message the step writes (None: a message this node does not
+        have, kept so the indices stay the step's); ``stamped``: whether each carries a
+        header stamp (or a Clock's time) at its start."""
+        from robotctl_ros.kernels.cdr import LAYOUT_WIDTH, SEQ, SIZE, STAMP, START
+        self.layout = np.full((len(templates), LAYOUT_WIDTH), -1, np.int64)
+        self.layout[:, SEQ + 1::2] = 0
+        at, parts = 4, []
+        for m, (t, stamp) in enumerate(zip(templates, stamped, strict=True)):
+            if t is None:
+                continue
+            data = t.bytes()
+            self.layout[m, START], self.layout[m, SIZE] = at, len(data)
+            if stamp:
+                self.layout[m, STAMP] = (at + 4) // 4
+            for j, (start, count) in enumerate(zip(t.arrays, t.sizes, strict=True)):
+                self.layout[m, SEQ + 2 * j] = (at + 4 + start) // 8
+                self.layout[m, SEQ + 2 * j + 1] = count
+            parts.append((at, data))
+            at += len(data) + (-(at + len(data) - 4) % 8)
+        self.buffer = np.zeros(at + -at % 8, np.uint8)
+        for start, data in parts:
+            self.buffer[start:start + len(data)] = np.frombuffer(data, np.uint8)
+        self.f64 = self.buffer.view(np.float64)
+        self.i32 = self.buffer.view(np.int32)
+
+    def view(self, m: int) -> np.ndarray:
+        """Message m's bytes in the buffer (a view: what the step writes next changes it)."""
+        start, size = self.layout[m, 0], self.layout[m, 1]
+        return self.buffer[start:start + size]
+
+    def message(self, m: int) -> bytes:
+        """Message m as it stands, copied out (what a publisher takes)."""
+        return self.view(m).tobytes()

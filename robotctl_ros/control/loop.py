@@ -11,10 +11,11 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from robotctl_ros.control import LAWS, ControlLaw, Measured
+from robotctl_ros.control import LAWS, ControlLaw
 from robotctl_ros.control.base import ControlLawError
 from robotctl_ros.control.limits import CommandLimits, LimitExceeded, beyond_message, pack
-from robotctl_ros.kernels.safety import approach, limit_command, state_beyond_limits
+from robotctl_ros.control.step import ControllerStep
+from robotctl_ros.kernels.loop import LoopStatus
 from robotctl_ros.models import MODELS
 from robotctl_ros.params import (
     MAX_PERIOD_S,
@@ -30,6 +31,7 @@ from robotctl_ros.qos import ControllerQos
 from robotctl_ros.realtime import RealtimeParams
 from robotctl_ros.reference import REFERENCES, Desired, Reference
 from robotctl_ros.retune import split_schedule
+from robotctl_ros.sampling import period_ns
 
 
 @dataclass(frozen=True)
@@ -74,10 +76,12 @@ LIMITED_SIGNAL = "limited"
 class ControlLoop:
     """Steps a law against a reference, holding the law state between samples, inside the
     safety layer (:mod:`robotctl_ros.kernels.safety`): the measured state checked against its
-    soft limits (:class:`LimitExceeded` beyond them, the law not stepped), the reference taken
-    from the posture at the first sample (``approach_s``, relative references), the law's
-    command limited (``limits.effort``, ``limits.effort_rate``; the count as the last signal,
-    ``limited``, and in :attr:`limited_samples`)."""
+    soft limits (:class:`LimitExceeded` beyond them), the reference taken from the posture at
+    the first sample (``approach_s``, relative references), the law's command limited
+    (``limits.effort``, ``limits.effort_rate``; the count as the last signal, ``limited``, and
+    in :attr:`limited_samples`). The sample is the compiled controller step
+    (:class:`~robotctl_ros.control.step.ControllerStep`, :attr:`stepper`), the one the node
+    calls on each state."""
 
     def __init__(self, params: ControllerParams, law: ControlLaw, reference: Reference,
                  model=None):
@@ -90,20 +94,13 @@ class ControlLoop:
         #: the packed limits and approach of the safety kernels
         self.pc = pack(params.limits, len(self.joint_names), params.approach_s,
                        reference.relative)
-        self.reset()
-        if law.step_kernel is not None:   # load (or compile) the kernels now, not at sample 0
-            law.warm_up(reference.sample(0.0))
+        self.stepper = ControllerStep(self, period_ns(params.period_s),
+                                      round(params.state_timeout_s * 1e9))
 
     def reset(self) -> None:
         """A new run (a controller activated again starts afresh): the law state, the last
         command (0: the slew limit starts from rest), the posture of the first sample."""
-        self.state: Any = self.law.initial_state()
-        #: the law kernel's scratch of this run (the law itself holds none)
-        self.work = self.law.make_work() if self.law.step_kernel is not None else None
-        self.u_prev = np.zeros(len(self.joint_names))
-        self.q_start: np.ndarray | None = None
-        #: samples whose command the limits changed, since the reset
-        self.limited_samples = 0
+        self.stepper.reset()
 
     def adopt(self, new: ControlLoop) -> None:
         """Run on with ``new``'s law, reference and limits (values changed while running,
@@ -115,40 +112,48 @@ class ControlLoop:
                                  f"signals: they cannot change while it runs")
         self.params, self.law, self.reference, self.pc = (new.params, new.law, new.reference,
                                                           new.pc)
-        if self.work is not None and self.work.size != self.law.work_size:
-            self.work = self.law.make_work()
+        self.stepper.adopt(self)
 
     @property
     def signal_labels(self) -> tuple[str, ...]:
         limited = (LIMITED_SIGNAL,) if self.params.limits.limits_command else ()
         return self.law.signal_labels + limited
 
-    def desired(self, t: float) -> Desired:
-        """The reference sample the law tracks at t [s] (from the first sample's posture)."""
-        d = self.reference.sample(t)
-        if self.q_start is not None and self.reference.size == self.q_start.size:
-            approach(float(t), self.pc, self.q_start, d.q, d.dq, d.ddq)
-        return d
+    @property
+    def limited_samples(self) -> int:
+        """Samples whose command the limits changed, since the reset."""
+        return self.stepper.limited_samples
+
+    @property
+    def state(self) -> Any:
+        """The law state z reached (the kernel's flat z, or a Python law's own)."""
+        step = self.stepper
+        return step.python_law.state if step.python_law is not None else step.s["z"]
+
+    def warm_up(self) -> None:
+        """Load (or compile) the step now, not at the first sample: one step on a copy of
+        the states, nothing of it kept."""
+        keep = [a.copy() for a in self.stepper.states]
+        n = len(self.joint_names)
+        self.stepper.control(0, np.zeros(n), np.zeros(n))
+        for a, b in zip(self.stepper.states, keep, strict=True):
+            a[...] = b
 
     def step(self, t: float, q: np.ndarray, dq: np.ndarray, effort: np.ndarray | None = None,
              wrench: np.ndarray | None = None) -> ControlOutput:
-        beyond = state_beyond_limits(np.asarray(q, float), np.asarray(dq, float), self.pc)
-        if beyond:
-            raise LimitExceeded(beyond_message(beyond, q, dq, self.pc, self.joint_names))
-        if self.q_start is None:
-            self.q_start = np.array(q, dtype=float)
-        desired = self.desired(t)
-        measured = Measured(q, dq, effort, wrench)
-        self.state, u, signals = (
-            self.law.step(t, self.state, measured, desired) if self.work is None else
-            self.law.step(t, self.state, measured, desired, self.work))
-        if self.params.limits.limits_command:
-            u = np.array(u, dtype=float)
-            limited = limit_command(u, self.u_prev, self.pc, self.params.period_s)
-            self.limited_samples += limited > 0
-            self.u_prev[:] = u
-            signals = np.append(signals, float(limited))
-        return ControlOutput(u, desired, signals)
+        """The sample at t [s] (a whole number of ns) on (q, q̇, effort, wrench); raises
+        :class:`LimitExceeded` beyond a soft limit, :class:`ControlLawError` where the law
+        refuses; a command that is not finite is returned for the caller's check."""
+        step = self.stepper
+        status = step.control(round(t * 1e9), q, dq, effort, wrench)
+        s = step.s
+        if status == LoopStatus.BEYOND_LIMITS:
+            raise LimitExceeded(beyond_message(int(step.law_status[0]), s["q_meas"],
+                                               s["dq_meas"], self.pc, self.joint_names))
+        if status == LoopStatus.LAW_REFUSED:
+            raise ControlLawError(step.failure(status))
+        return ControlOutput(s["u"].copy(), Desired(s["qd"].copy(), s["dqd"].copy(),
+                                                    s["ddqd"].copy()), s["signals"].copy())
 
 
 def model_limits(limits: CommandLimits, model, flat: Mapping[str, Any]) -> CommandLimits:

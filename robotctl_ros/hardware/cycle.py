@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from plant_sim.simulator import check_command, seconds
+from plant_sim.simulator import check_command
 from robotctl_ros.control.base import ControlLawError
 from robotctl_ros.control.loop import ControlLoop, ControlOutput
 from robotctl_ros.hardware.interface import HardwareInterface
@@ -18,6 +18,7 @@ from robotctl_ros.hardware.simulated import SimulatedArm
 from robotctl_ros.observers import Observer
 from robotctl_ros.params import ParameterError
 from robotctl_ros.reference import Desired
+from robotctl_ros.sampling import seconds
 
 
 @dataclass

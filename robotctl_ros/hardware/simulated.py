@@ -6,8 +6,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from plant_sim.simulator import Simulator, seconds
+from plant_sim.simulator import Simulator
 from robotctl_ros.hardware.interface import HardwareInterface
+from robotctl_ros.sampling import seconds
 
 
 class SimulatedArm(HardwareInterface):

@@ -56,6 +56,7 @@ def identity(value) -> str:
 
 
 def digest(kernels: Mapping[str, object]) -> str:
+    """What a family was bound with, in 16 hex digits (its copies' cache key)."""
     text = ";".join(f"{name}={identity(v)}" for name, v in sorted(kernels.items()))
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -74,6 +75,9 @@ def bind(templates: Iterable[Callable], kernels: Mapping[str, object],
     if interpreted is None:
         interpreted = not all(compiled(v) for v in kernels.values())
     tag = digest(kernels)
+    key = (tuple(id(fn) for fn in family), tag, interpreted)
+    if not interpreted and key in _BOUND:      # (loaded once per process: a dispatcher
+        return _BOUND[key]                     # loads its cached code at its first call)
     names = {fn.__name__ for fn in family}
     bound: dict[str, Callable] = {}
     pending = list(family)
@@ -86,7 +90,14 @@ def bind(templates: Iterable[Callable], kernels: Mapping[str, object],
         for fn in ready:
             bound[fn.__name__] = _copy(fn, {**kernels, **bound}, tag, interpreted)
             pending.remove(fn)
-    return types.SimpleNamespace(**bound)
+    space = types.SimpleNamespace(**bound)
+    if not interpreted:
+        _BOUND[key] = space
+    return space
+
+
+#: the compiled families bound in this process, by templates and digest
+_BOUND: dict[tuple, types.SimpleNamespace] = {}
 
 
 def _copy(fn: Callable, names: Mapping[str, object], tag: str, interpreted: bool) -> Callable:

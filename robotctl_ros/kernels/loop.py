@@ -56,6 +56,27 @@ def no_observer(period, x1_prev, x1, tau, p, x_hat, work):
     """The observer slot of a scenario without one (never called: its ``obs_p`` is empty)."""
 
 
+@njit(cache=True, nogil=True)
+def no_sensors(t, x, u_applied, p, w, q, dq, effort, wrench):
+    """The sensors slot of a node that has no plant (the controller's step)."""
+
+
+@njit(cache=True, nogil=True)
+def no_derivative(t, x, u, p, w, out):
+    """The derivative slot of a node that has no plant."""
+
+
+@njit(cache=True, nogil=True)
+def no_law(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, w, z_next, u, signals):
+    """The law slot of a node that has no controller (the plant's step)."""
+    return 0
+
+
+@njit(cache=True, nogil=True)
+def no_reference(t, p, qd, dqd, ddqd):
+    """The reference slot of a node that has no controller."""
+
+
 #: the blocks of a record row, with their widths by (nx: state, n: joints, r: reference
 #: coordinates (the joints, or a task's), m: signals,
 #: o: plant outputs, g: further ground-truth coordinates, e: observer estimates)

@@ -43,7 +43,6 @@ from rclpy.duration import Duration
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from plant_sim.simulator import seconds
 from robotctl_ros.bag import cdr
 from robotctl_ros.control.base import ControlLawError
 from robotctl_ros.control.limits import LimitExceeded
@@ -68,6 +67,7 @@ from robotctl_ros.nodes.ros_params import (
 from robotctl_ros.nodes.throttle import Throttle
 from robotctl_ros.params import ParameterError
 from robotctl_ros.retune import is_live, split_schedule
+from robotctl_ros.sampling import seconds
 from robotctl_ros.scenario import CONTROLLER_NODE, ROS_BUILTIN
 
 #: how long deactivation waits for reliable subscribers to acknowledge the safe command

@@ -43,7 +43,7 @@ from functools import partial
 
 from rclpy.node import Node
 
-from plant_sim.simulator import CommandError, PlantDiverged, n_samples, period_ns
+from plant_sim.simulator import CommandError, PlantDiverged
 from robotctl_ros.compiled import unsupported
 from robotctl_ros.control.base import ControlLawError
 from robotctl_ros.hardware.cycle import CompiledCycle, ControlCycle, telemetry_every
@@ -70,6 +70,7 @@ from robotctl_ros.nodes.spin import run_node
 from robotctl_ros.params import ParameterError
 from robotctl_ros.realtime import DeadlineLoop, OverloadGuard, Settling
 from robotctl_ros.retune import is_live
+from robotctl_ros.sampling import n_samples, period_ns
 from robotctl_ros.scenario import CONTROLLER_NODE, load_scenario, validate
 from robotctl_ros.visual.markers import RobotScene
 

@@ -56,9 +56,7 @@ from plant_sim.simulator import (
     Simulator,
     check_command,
     command_label,
-    n_samples,
     parse_plant_node,
-    seconds,
 )
 from robotctl_ros.bag import cdr
 from robotctl_ros.bag.sample import plant_messages
@@ -77,6 +75,7 @@ from robotctl_ros.nodes.spin import run_node
 from robotctl_ros.nodes.throttle import Throttle
 from robotctl_ros.params import ParameterError
 from robotctl_ros.retune import is_live, split_schedule
+from robotctl_ros.sampling import n_samples, seconds
 from robotctl_ros.scenario import PLANT_NODE, ROS_BUILTIN
 
 RESEND_S = 0.25
