@@ -14,7 +14,10 @@ import numpy as np
 
 from plant_sim.faults import FaultInjector, FaultParams
 from plant_sim.plants import PLANTS, Plant
+from plant_sim.plants.base import PlantWork
+from plant_sim.step import PlantStep
 from robotctl_ros.bag.cdr import JOINT_LABEL_SEPARATOR
+from robotctl_ros.kernels.loop import LoopStatus, Step
 from robotctl_ros.params import (
     MAX_PERIOD_S,
     MIN_PERIOD_S,
@@ -124,28 +127,67 @@ def actuator_limit(params: SimulatorParams, faults: FaultInjector, plant: Plant)
 
 
 class Simulator:
-    """Holds the plant state x_k and advances it one sample period at a time; measurements and
-    the applied input pass through the fault injector (a no-op unless faults are set)."""
+    """Holds the plant state x_k and advances it one sample period at a time: the plant's
+    compiled step (:class:`plant_sim.step.PlantStep`), its measurements and the applied input
+    through the fault injector's sensor faults and the actuators' saturation."""
 
     def __init__(self, plant: Plant, params: SimulatorParams):
-        self.plant = plant
         self.faults = FaultInjector(params.faults, plant.n, params.mode == "realtime")
         self.period_ns = period_ns(params.period_s)
         self.substeps = params.substeps
         self.limit = actuator_limit(params, self.faults, plant)
         self.saturates = bool(np.isfinite(self.limit).any())
-        #: samples whose command the actuators saturated
-        self.saturated = 0
         self.k = 0
-        self.x = plant.initial_state()
-        self.u_applied = np.zeros(plant.n)  # the input held over the last period
-        #: the plant kernels' scratch of this run (the plant itself holds none)
-        self.work = plant.make_work(self.x.size)
-        plant.integrate(0.0, self.x, np.zeros(plant.n), 1e-9, 1, self.work)  # (kernels loaded)
+        self.step = PlantStep(plant, self.period_ns, params.substeps, self.limit,
+                              self.faults.noise_q,
+                              self.faults.noise_dq if plant.velocity_sensors else
+                              np.zeros(plant.n), self.faults.resolution, STATE_LIMIT)
+        self._cols = plant.n * (bool(self.faults.noise_q.any())
+                                + bool(plant.velocity_sensors and self.faults.noise_dq.any()))
+        self._draws = np.zeros((1, self._cols))
+        self._all = np.ones(5, np.bool_)
+        self._measure = np.zeros(5, np.bool_)
+        self.warm_up()
+
+    def warm_up(self) -> None:
+        """Load (or compile) the step now (one tick of a copy of the state, nothing kept)."""
+        keep = [a.copy() if isinstance(a, np.ndarray) else a for a in self.step.states]
+        self.step.tick(1, 0, np.zeros(self.plant.n), self._draws, self._all)
+        for a, b in zip(self.step.states, keep, strict=True):
+            if isinstance(a, np.ndarray):
+                a[...] = b
+
+    @property
+    def plant(self) -> Plant:
+        return self.step.plant
 
     @property
     def t_ns(self) -> int:
         return self.k * self.period_ns
+
+    @property
+    def x(self) -> np.ndarray:
+        """The plant state x_k (the step's: do not keep it across an advance)."""
+        return self.step.s["x"]
+
+    @property
+    def u_applied(self) -> np.ndarray:
+        """The input held over the last period (after saturation)."""
+        return self.step.s["u_applied"]
+
+    @property
+    def saturated(self) -> int:
+        """Samples whose command the actuators saturated."""
+        return int(self.step.s["saturated"][0])
+
+    @property
+    def work(self):
+        """The plant kernels' scratch of this run (:class:`~plant_sim.plants.base.PlantWork`
+        over the step's, or an engine's own work object)."""
+        s = self.step.s
+        if not self.step.compiled:
+            return s["plant_work"]
+        return PlantWork(s["plant_work"], s["rk4_work"])
 
     def adopt(self, plant: Plant) -> None:
         """Integrate on with ``plant`` (values changed while running, the same kind: a step in
@@ -154,36 +196,61 @@ class Simulator:
             raise ParameterError("plant", f"the new values change the plant's state size "
                                  f"({self.x.size} -> {plant.initial_state().size}): they "
                                  f"cannot change while it runs")
-        self.plant = plant
-        self.work = plant.make_work(self.x.size)
+        self.step.adopt(plant)
+
+    def draws(self) -> np.ndarray:
+        """This sample's sensor-noise row, from the fault generator (in the simulator's order:
+        position noise, then velocity noise, each only where set)."""
+        if self._cols:
+            self._draws[0] = self.faults.rng.standard_normal(self._cols)
+        return self._draws
 
     def measure(self):
-        """What the sensors publish at x_k: (q, q̇ or None), faults applied."""
-        return self.faults.measure(*self.plant.measure(self.x))
+        """What the sensors publish at x_k: (q, q̇ or None), faults applied (copies)."""
+        self.step.tick(self.k, self.t_ns, None, self.draws(), self._measure)
+        s = self.step.s
+        return (s["q_meas"].copy(),
+                s["dq_meas"].copy() if self.plant.velocity_sensors else None)
+
+    def tick(self, stamp_ns: int, u: np.ndarray | None, due: np.ndarray | None = None) -> None:
+        """The plant node's sample: the period ending now with ``u`` held (None: sample 0),
+        then the new sample's messages stamped ``stamp_ns`` into the step's outbox (``due``:
+        which, default all; :func:`robotctl_ros.kernels.steps.tick`)."""
+        k = self.k + (u is not None)
+        status = self._run(lambda: self.step.tick(k, stamp_ns, u, self.draws(),
+                                                  self._all if due is None else due))
+        self._diverged(status, u)
+        self.k = k
 
     def advance(self, u: np.ndarray) -> None:
         """x_{k+1} from x_k with ``u`` held over [t_k, t_k+1] (after actuator saturation at
-        :attr:`limit`, counted in :attr:`saturated`);
-        ``u`` must already be checked. A state that leaves the finite numbers or grows past
-        :data:`STATE_LIMIT` raises :class:`PlantDiverged` and is not taken: x stays x_k."""
-        if self.saturates:
-            clipped = np.clip(u, -self.limit, self.limit)
-            self.saturated += bool((clipped != u).any())
-            u = clipped
+        :attr:`limit`, counted in :attr:`saturated`); ``u`` must already be checked. A state
+        that leaves the finite numbers or grows past :data:`STATE_LIMIT` raises
+        :class:`PlantDiverged` and is not taken: x stays x_k."""
+        step = self.step
+        step.s["u"][:] = u
+        status = self._run(lambda: step.kernels.samples(
+            self.k, 1, ACTUATE, step.params, step.consts, step.states, step._none, 0,
+            step._none, step.law_status)[1])
+        self._diverged(status, u)
+        self.k += 1
+
+    def _run(self, call) -> int:
         try:
-            x = self.plant.integrate(seconds(self.t_ns), self.x, u, seconds(self.period_ns),
-                                     self.substeps, self.work)
-        except (ArithmeticError, ValueError):        # math.cos(inf), an overflow on the way
-            x = np.full_like(self.x, np.nan)
-        if not -STATE_LIMIT <= x.min() <= x.max() <= STATE_LIMIT:   # (False for NaN too)
+            return call()
+        except (ArithmeticError, ValueError):        # an engine's overflow, math.cos(inf)
+            return LoopStatus.DIVERGED
+
+    def _diverged(self, status: int, u) -> None:
+        if status == LoopStatus.DIVERGED:
             raise PlantDiverged(
                 f"plant '{self.plant.kind}': the state left the finite range (|x| > "
                 f"{STATE_LIMIT:g} or not a number) integrating from t = "
                 f"{seconds(self.t_ns):.6f} s with the command {np.asarray(u).tolist()}; the run "
                 f"stops (a command or gain too large, or a step too coarse: substeps)")
-        self.x = x
-        self.u_applied = np.array(u, dtype=float)
-        self.k += 1
+
+
+ACTUATE = int(Step.ACTUATE)
 
 
 #: the largest |state| a plant may reach [rad, m, rad/s, A, modal units]: far beyond any arm,

@@ -14,8 +14,8 @@ from conftest import REPO
 LAYERS = (
     ("core", ("robotctl_ros", "robotctl_ros.params", "robotctl_ros.paramfile",
               "robotctl_ros.sampling", "robotctl_ros.registry", "robotctl_ros.qos",
-              "robotctl_ros.realtime", "robotctl_ros.loopstats", "robotctl_ros.kernels", "robotctl_ros.models",
-              "robotctl_ros.record", "robotctl_ros.retune")),
+              "robotctl_ros.realtime", "robotctl_ros.loopstats", "robotctl_ros.kernels",
+              "robotctl_ros.models", "robotctl_ros.record", "robotctl_ros.retune")),
     ("messages and drawing", ("robotctl_ros.bag", "robotctl_ros.visual")),
     ("plants, laws, references, observers", (
         "plant_sim", "robotctl_ros.blocks", "robotctl_ros.control", "robotctl_ros.reference",

@@ -371,3 +371,19 @@ class Outbox:
     def message(self, m: int) -> bytes:
         """Message m as it stands, copied out (what a publisher takes)."""
         return self.view(m).tobytes()
+
+
+def joint_state_names(raw) -> list[str]:
+    """The ``name`` list of a serialized sensor_msgs/JointState (a ValueError if it is not
+    one)."""
+    data = bytes(raw)
+    at = 16 + _U32.unpack_from(data, 12)[0]
+    at += -(at - 4) % 4
+    count, at = _U32.unpack_from(data, at)[0], at + 4
+    names = []
+    for _ in range(count):
+        at += -(at - 4) % 4
+        size = _U32.unpack_from(data, at)[0]
+        names.append(data[at + 4:at + 3 + size].decode())
+        at += 4 + size
+    return names

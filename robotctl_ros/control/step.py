@@ -98,7 +98,8 @@ def controller_kernels(law, reference) -> tuple[SimpleNamespace, PythonLaw | Non
     """The controller's step (:data:`~robotctl_ros.kernels.steps.CONTROLLER_TEMPLATES` and
     the loop's) bound to the law and the reference, and the Python law's adapter where the
     law has no kernel (the family then interpreted)."""
-    python_law = PythonLaw(law) if law.step_kernel is None else None
+    python_law = (PythonLaw(law) if law.step_kernel is None or law.compiled_unsupported()
+                  else None)
     ref_kernel = type(reference).sample_kernel
     names = {**NO_PLANT, "law_step": python_law or law.step_kernel,
              "ref_sample": ref_kernel or PythonReference(reference)}
@@ -146,14 +147,15 @@ class ControllerStep:
         """The packed values of ``loop`` (a retune) from the next sample; states kept."""
         law = loop.law
         if (law.step_kernel, type(loop.reference).sample_kernel) != self._bound or \
-                law.step_kernel is None:
+                self.python_law is not None:
             state = self.python_law.state if self.python_law is not None else None
             self._bind(loop)
             if self.python_law is not None and state is not None:
                 self.python_law.state = state
         self.loop = loop
         empty = np.zeros(0)
-        packed = {"plant_p": empty, "law_p": law.pack() if law.step_kernel else empty,
+        packed = {"plant_p": empty,
+                  "law_p": law.pack() if self.python_law is None else empty,
                   "ref_p": (loop.reference.pack() if type(loop.reference).sample_kernel
                             else empty),
                   "obs_p": empty, "safety_p": loop.pc, "noise_q": np.zeros(self.n),
@@ -171,7 +173,7 @@ class ControllerStep:
               else np.zeros(0))
         self.states = kernels.sample_states(        # (plain numpy here: nothing compiled)
             np.zeros(0), z0, np.zeros(2 * self.n), self.n, self.n_ref, self.n_signals,
-            self.parts[2], 0, 0, law.work_size if law.step_kernel else 0, 0)
+            self.parts[2], 0, 0, law.work_size if self.python_law is None else 0, 0)
         self.s = dict(zip(SAMPLE_STATES, self.states, strict=True))
         if self.python_law is not None:
             self.python_law.reset()

@@ -84,7 +84,7 @@ def answer(raw, now_ns, matched, proto, names, index, params, consts, states, la
     read = read_joint_state(raw, names, index, proto[NEED_VELOCITY] != 0,
                             proto[NEED_EFFORT] != 0, q_meas, dq_meas, effort, one, one_bytes)
     if read != ReadStatus.OK and read < ReadStatus.NO_EFFORT:
-        return _READ[read]
+        return _READ[read.value]
     stamp = stamp_of(raw)
     proto[STAMP_NS] = stamp
     last = proto[LAST_NS]
@@ -102,7 +102,7 @@ def answer(raw, now_ns, matched, proto, names, index, params, consts, states, la
     if matched == 0:
         return Answer.UNMATCHED
     if read != ReadStatus.OK:
-        return _READ[read]
+        return _READ[read.value]
     origin = proto[ORIGIN_NS] if proto[ORIGIN_NS] >= 0 else stamp
     status = samples(stamp - origin, 1, _CONTROL, params, consts, states, none, 0, none,
                      law_status)[1]
