@@ -17,7 +17,7 @@ from plant_sim.plants import PLANTS, Plant
 from plant_sim.plants.base import PlantWork
 from plant_sim.step import PlantStep
 from robotctl_ros.bag.cdr import JOINT_LABEL_SEPARATOR
-from robotctl_ros.kernels.loop import LoopStatus, Step
+from robotctl_ros.kernels.loop import LoopStatus
 from robotctl_ros.params import (
     MAX_PERIOD_S,
     MIN_PERIOD_S,
@@ -46,6 +46,9 @@ class PlantTelemetry:
                             "this many samples (1: every sample; 0: never)", low=0)
     wrench_every: int = spec(1, "realtime: wrench every this many samples (1: every sample; "
                              "0: never; a law that reads the wrench needs 1)", low=0)
+    ring: str = spec("", "the shared-memory ring the recorder takes joint_states and the "
+                     "telemetry from (robotctl run --mode realtime names it; empty: the "
+                     "recorder subscribes)")
 
 
 @dataclass(frozen=True)
@@ -212,13 +215,16 @@ class Simulator:
         return (s["q_meas"].copy(),
                 s["dq_meas"].copy() if self.plant.velocity_sensors else None)
 
-    def tick(self, stamp_ns: int, u: np.ndarray | None, due: np.ndarray | None = None) -> None:
-        """The plant node's sample: the period ending now with ``u`` held (None: sample 0),
-        then the new sample's messages stamped ``stamp_ns`` into the step's outbox (``due``:
-        which, default all; :func:`robotctl_ros.kernels.steps.tick`)."""
+    def tick(self, stamp_ns: int, u: np.ndarray | None, due: np.ndarray | None = None,
+             log_ns: int = 0) -> None:
+        """The plant node's sample: the period ending now with ``u`` held (None: sample 0, or
+        an advance already made), then the new sample's messages stamped ``stamp_ns`` into
+        the step's outbox (``due``: which, default all; :func:`robotctl_ros.kernels.steps.tick`)
+        and the recorder's ring, if the step has one (logged at ``log_ns``). A state that
+        diverges raises :class:`PlantDiverged` (x stays)."""
         k = self.k + (u is not None)
         status = self._run(lambda: self.step.tick(k, stamp_ns, u, self.draws(),
-                                                  self._all if due is None else due))
+                                                  self._all if due is None else due, log_ns))
         self._diverged(status, u)
         self.k = k
 
@@ -227,11 +233,7 @@ class Simulator:
         :attr:`limit`, counted in :attr:`saturated`); ``u`` must already be checked. A state
         that leaves the finite numbers or grows past :data:`STATE_LIMIT` raises
         :class:`PlantDiverged` and is not taken: x stays x_k."""
-        step = self.step
-        step.s["u"][:] = u
-        status = self._run(lambda: step.kernels.samples(
-            self.k, 1, ACTUATE, step.params, step.consts, step.states, step._none, 0,
-            step._none, step.law_status)[1])
+        status = self._run(lambda: self.step.actuate(self.k, u))
         self._diverged(status, u)
         self.k += 1
 
@@ -248,9 +250,6 @@ class Simulator:
                 f"{STATE_LIMIT:g} or not a number) integrating from t = "
                 f"{seconds(self.t_ns):.6f} s with the command {np.asarray(u).tolist()}; the run "
                 f"stops (a command or gain too large, or a step too coarse: substeps)")
-
-
-ACTUATE = int(Step.ACTUATE)
 
 
 #: the largest |state| a plant may reach [rad, m, rad/s, A, modal units]: far beyond any arm,

@@ -17,19 +17,22 @@ import numpy as np
 
 from plant_sim.plants import Plant
 from robotctl_ros.bag import cdr
+from robotctl_ros.bag.handoff import MessageRing, no_ring
 from robotctl_ros.kernels import loop as kernels
-from robotctl_ros.kernels.bind import bind
+from robotctl_ros.kernels.bind import bind, entry
 from robotctl_ros.kernels.integrate import no_outputs, no_truth
 from robotctl_ros.kernels.loop import (
     SAMPLE_PARAMS,
     SAMPLE_STATES,
     InputKind,
+    Step,
     no_law,
     no_observer,
     no_reference,
 )
 from robotctl_ros.kernels.steps import PLANT_TEMPLATES
 
+ACTUATE = int(Step.ACTUATE)
 #: the controller's slots of a plant's family (it has no controller)
 NO_CONTROLLER = {"law_step": no_law, "ref_sample": no_reference,
                  "observer_advance": no_observer}
@@ -106,6 +109,7 @@ class PlantStep:
         self.period_ns = period_ns
         self.kernels = plant_kernels(plant)
         self.compiled = type(plant).derivative_kernel is not None
+        self._tick = self._samples = None      # (the entry points, at their first call)
         self._none = np.zeros((1, 0))
         self.law_status = np.zeros(1, np.int64)
         self.outbox = plant_outbox(plant)
@@ -121,7 +125,17 @@ class PlantStep:
             x0, np.zeros(0), np.zeros(2 * self.n), self.n, 0, 0, False, n_outputs, n_truth,
             0, plant.work_size)
         self.s = dict(zip(SAMPLE_STATES, self.states, strict=True))
+        #: the recorder's ring and each message's channel (-1: none), where the node hands
+        #: its telemetry off (:meth:`hand_off`)
+        self.ring = no_ring()
+        self.channels = np.full(5, -1, np.int64)
         self.adopt(plant)
+
+    def hand_off(self, ring: MessageRing, topics: list[str | None]) -> None:
+        """Hand the messages to ``ring`` (``topics``: each message's absolute name, None or a
+        name the ring has no channel for: not handed off)."""
+        self.ring = ring.ring
+        self.channels[:] = [ring.channels.get(t, -1) if t else -1 for t in topics]
 
     def adopt(self, plant: Plant) -> None:
         """Integrate on with ``plant``'s values (a step in the true plant), the state kept."""
@@ -133,13 +147,26 @@ class PlantStep:
                             else self._packed.get(name, np.zeros(0)) for name in SAMPLE_PARAMS)
 
     def tick(self, k: int, stamp_ns: int, u_hold: np.ndarray | None, draws: np.ndarray,
-             due: np.ndarray) -> int:
+             due: np.ndarray, log_ns: int = 0) -> int:
         """Sample k stamped ``stamp_ns``: first the period ending at it with ``u_hold`` (None:
         sample 0, nothing to integrate), then its messages into the outbox (``due``: which,
         :func:`robotctl_ros.kernels.steps.tick`); ``draws``: its sensor-noise row (1, cols).
-        Its :class:`~robotctl_ros.kernels.loop.LoopStatus`."""
-        return self.kernels.tick(k, stamp_ns, u_hold is not None,
-                                 self._none[0] if u_hold is None else u_hold, self.params,
-                                 self.consts, self.states, draws, k, self.law_status,
-                                 self.outbox.f64, self.outbox.i32, self.outbox.layout,
-                                 self.plant.velocity_sensors, due, self._none)
+        Handed off to the recorder's ring, if any, logged at ``log_ns``. Its
+        :class:`~robotctl_ros.kernels.loop.LoopStatus`."""
+        args = (k, stamp_ns, u_hold is not None, self._none[0] if u_hold is None else u_hold,
+                self.params, self.consts, self.states, draws, k, self.law_status,
+                self.outbox.box, self.ring, self.channels, self.plant.velocity_sensors, due,
+                log_ns, self._none)
+        if self._tick is None:
+            self._tick = entry(self.kernels.tick, *args)
+        return self._tick(*args)
+
+    def actuate(self, k: int, u: np.ndarray) -> int:
+        """The period from sample k with ``u`` held (saturated, RK4, the state bound): its
+        :class:`~robotctl_ros.kernels.loop.LoopStatus`."""
+        self.s["u"][:] = u
+        args = (k, 1, ACTUATE, self.params, self.consts, self.states, self._none, 0,
+                self._none, self.law_status)
+        if self._samples is None:
+            self._samples = entry(self.kernels.samples, *args)
+        return self._samples(*args)[1]

@@ -23,7 +23,7 @@ from plant_sim.simulator import (
 )
 from robotctl_ros.control.base import ControlLawError, Measured
 from robotctl_ros.control.limits import LimitExceeded, beyond_message
-from robotctl_ros.kernels.bind import bind
+from robotctl_ros.kernels.bind import bind, entry
 from robotctl_ros.kernels.integrate import no_outputs, no_truth
 from robotctl_ros.kernels.loop import (
     ALL_STEPS,
@@ -293,6 +293,7 @@ class Stepper:
 
     def _bind(self) -> None:
         """``sample``'s tuples (:data:`~robotctl_ros.kernels.loop.SAMPLE_PARAMS`, ...)."""
+        self._samples = None                # (its entry point, at the first step)
         self._tuples = tuple(tuple(self._inputs[name] for name in names)
                              for names in (SAMPLE_PARAMS, SAMPLE_CONSTS, SAMPLE_STATES))
 
@@ -313,8 +314,11 @@ class Stepper:
         if self._cols and k - self._base >= len(self._draws):
             self._base = k
             self._draws = self._rng.standard_normal((self.DRAW_BLOCK, self._cols))
-        return self.loop.module.samples(k, 1, ALL_STEPS, *self._tuples, self._draws,
-                                        self._base, self._rows, self.law_status)[1]
+        args = (k, 1, ALL_STEPS, *self._tuples, self._draws, self._base, self._rows,
+                self.law_status)
+        if self._samples is None:
+            self._samples = entry(self.loop.module.samples, *args)
+        return self._samples(*args)[1]
 
     def error(self, status: int) -> Exception | None:
         """The exception of a failed :meth:`step`, as the offline run raises it."""

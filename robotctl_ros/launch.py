@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import ctypes
 import ctypes.util
+import os
 import signal
 import subprocess
 import sys
@@ -21,7 +22,8 @@ from dataclasses import dataclass
 from importlib.metadata import entry_points
 from pathlib import Path
 
-from robotctl_ros.scenario import Scenario
+from robotctl_ros.bag.handoff import MessageRing
+from robotctl_ros.scenario import CONTROLLER_NODE, PLANT_NODE, Scenario
 
 #: the mode that runs the in-process control loop (its node, its telemetry process, the
 #: recorder) instead of one process per node
@@ -87,42 +89,71 @@ def run_processes(scenario: Scenario, out: Path, duration_s: float | None = None
                   timeout_s: float | None = None,
                   live_port: int | None = None) -> dict[str, int]:
     """Run ``scenario`` for ``duration_s`` with one process per node; the bag (if ``record``)
-    goes to ``out/bag``. ``mode``: ``realtime`` (plant and controller over topics) or
-    ``realtime-inprocess`` (the law inside the simulated arm's loop, the ``control_loop``
-    node, telemetry recorded). Returns each node's exit code (all 0, else ProcessRunError)."""
+    goes to ``out/bag``. ``mode``: ``realtime`` (plant and controller over topics, their
+    telemetry handed to the recorder through shared-memory rings) or ``realtime-inprocess``
+    (the law inside the simulated arm's loop, the ``control_loop`` node, telemetry recorded).
+    Returns each node's exit code (all 0, else ProcessRunError)."""
     sim, _ = scenario.plant()
     duration = scenario.samples(duration_s) * sim.period_s
     out.mkdir(parents=True, exist_ok=True)
     params = scenario.write_params_file(out / "params.yaml")
-    logs = out / "logs"
-    logs.mkdir(parents=True, exist_ok=True)
-    inprocess = mode == INPROCESS
-    topics = scenario.topics("inprocess" if inprocess else mode)
+    (out / "logs").mkdir(parents=True, exist_ok=True)
     base = ["--ros-args", "--params-file", str(params.resolve())]
-    if inprocess or (mode == "realtime" and not sim.telemetry.sim_clock):
+    if mode == INPROCESS or (mode == "realtime" and not sim.telemetry.sim_clock):
         base += ["-p", "use_sim_time:=false"]     # wall-clock stamps, no /clock
+    rings = telemetry_rings() if record and mode == "realtime" else {}
+    try:
+        plan = _plan(scenario, out, params, duration, mode, record, rings, live_port)
+        limit = timeout_s if timeout_s is not None else 60.0 + 3.0 * duration
+        return _run(plan, base, out, duration, limit)
+    finally:
+        for ring in rings.values():
+            ring.release()
+
+
+def _plan(scenario: Scenario, out: Path, params: Path, duration: float, mode: str,
+          record: bool, rings: dict, live_port: int | None) -> list[tuple[str, list[str]]]:
+    """(executable, its extra arguments) of every node, in starting order: the recorder
+    first, the node that runs the loop (and ends the run) last."""
+    topics = scenario.topics("inprocess" if mode == INPROCESS else mode)
     plan = []
     if record:
+        frames = ["-p", f"recorder:scenario:={params.resolve()}"] if rings else []
         plan.append(("recorder", ["-p", f"recorder:output:={(out / 'bag').resolve()}",
-                                  "-p", f"recorder:topics:={topics!r}"]))
+                                  "-p", f"recorder:topics:={topics!r}",
+                                  "-p", f"recorder:rings:={[r.name for r in rings.values()]!r}",
+                                  *frames]))
     if live_port is not None:
         plan.append(("live_view", ["-p", f"live_view:port:={live_port}",
                                    "-p", f"live_view:topics:={topics!r}"]))
-    if inprocess:
-        plan.append(("control_loop", ["-p", f"control_loop:scenario:={params.resolve()}",
-                                      "-p", f"control_loop:duration_s:={duration!r}",
-                                      "-p", f"control_loop:wait_for_subscribers:={int(record)}"]))
-    else:
-        observer = scenario.observer() is not None
-        readers = int(record) + int(observer or scenario.run.controller_input == "joint_states")
-        if observer:
-            plan.append(("flexible_observer", []))
-        law = scenario.controller().law.kind
-        plan.append((law, scenario.controller_remaps()))
-        plan.append(("plant_sim", ["-p", f"plant_sim:mode:={mode}",
-                                   "-p", f"plant_sim:duration_s:={duration!r}",
-                                   "-p", "plant_sim:autostart:=true",
-                                   "-p", f"plant_sim:wait_for_subscribers:={readers}"]))
+    if mode == INPROCESS:
+        return plan + [("control_loop", [
+            "-p", f"control_loop:scenario:={params.resolve()}",
+            "-p", f"control_loop:duration_s:={duration!r}",
+            "-p", f"control_loop:wait_for_subscribers:={int(record)}"])]
+    observer = scenario.observer() is not None
+    # (the recorder reads joint_states from the plant's ring, where it has one)
+    readers = int(record and not rings) + int(
+        observer or scenario.run.controller_input == "joint_states")
+    if observer:
+        plan.append(("flexible_observer", []))
+    ring_args = {node: ["-p", f"{node}:{key}:={rings[node].name}"] if node in rings else []
+                 for node, key in ((CONTROLLER_NODE, "telemetry_ring"),
+                                   (PLANT_NODE, "telemetry.ring"))}
+    plan.append((scenario.controller().law.kind,
+                 scenario.controller_remaps() + ring_args[CONTROLLER_NODE]))
+    return plan + [("plant_sim", ["-p", f"plant_sim:mode:={mode}",
+                                  "-p", f"plant_sim:duration_s:={duration!r}",
+                                  "-p", "plant_sim:autostart:=true",
+                                  "-p", f"plant_sim:wait_for_subscribers:={max(readers, 1)}",
+                                  *ring_args[PLANT_NODE]])]
+
+
+def _run(plan: list[tuple[str, list[str]]], base: list[str], out: Path, duration: float,
+         limit: float) -> dict[str, int]:
+    """Start the plan's nodes, wait for the last to finish (at most ``limit`` s), stop the
+    others in reverse order: each one's exit code (all 0, else ProcessRunError)."""
+    logs = out / "logs"
     nodes: list[NodeProcess] = []
     previous = {sig: signal.signal(sig, _interrupt) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
@@ -134,17 +165,7 @@ def run_processes(scenario: Scenario, out: Path, duration_s: float | None = None
                                     stderr=subprocess.STDOUT, process_group=0,
                                     preexec_fn=_die_with_parent)
             nodes.append(NodeProcess(name, proc, log))
-        plant = nodes[-1]         # the node that runs the loop and ends the run
-        limit = timeout_s if timeout_s is not None else 60.0 + 3.0 * duration
-        try:
-            plant.proc.wait(limit)
-        except subprocess.TimeoutExpired:
-            raise ProcessRunError(f"{plant.name} did not finish {duration} s within {limit} s "
-                                  f"(see {plant.log})") from None
-        time.sleep(0.5)                      # the last samples reach the recorder
-        codes = {plant.name: plant.proc.returncode}
-        for node in reversed(nodes[:-1]):    # controller, observer, then the recorder
-            codes[node.name] = node.stop()
+        codes = _wait(nodes, duration, limit)
     except RunInterrupted:
         for node in reversed(nodes):         # the plant first, the recorder last: its bag
             node.stop()                      # closes with what was recorded
@@ -164,6 +185,30 @@ def run_processes(scenario: Scenario, out: Path, duration_s: float | None = None
         raise ProcessRunError(f"node processes failed: {bad} (logs in {logs})"
                               + "".join(f"; {line}" for line in said))
     return codes
+
+
+def _wait(nodes: list[NodeProcess], duration: float, limit: float) -> dict[str, int]:
+    """The last node's end (at most ``limit`` s), then the others stopped in reverse order
+    (controller, observer, the recorder last): their exit codes."""
+    plant = nodes[-1]
+    try:
+        plant.proc.wait(limit)
+    except subprocess.TimeoutExpired:
+        raise ProcessRunError(f"{plant.name} did not finish {duration} s within {limit} s "
+                              f"(see {plant.log})") from None
+    time.sleep(0.5)                      # the last samples reach the recorder
+    codes = {plant.name: plant.proc.returncode}
+    for node in reversed(nodes[:-1]):
+        codes[node.name] = node.stop()
+    return codes
+
+
+def telemetry_rings() -> dict[str, MessageRing]:
+    """The shared-memory rings the plant and the controller hand their telemetry to the
+    recorder through (:mod:`robotctl_ros.bag.handoff`), made here so that they outlive the
+    nodes; unlinked at the run's end."""
+    tag = f"robotctl-{os.getpid()}-{time.monotonic_ns() % 10**9}"
+    return {node: MessageRing.create(f"{tag}-{node}") for node in (PLANT_NODE, CONTROLLER_NODE)}
 
 
 def _last_error(log: Path) -> list[str]:

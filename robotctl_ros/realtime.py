@@ -95,16 +95,20 @@ class DeadlineLoop:
              settled: Callable[[], bool] = lambda: False) -> int:
         """Block until the next deadline, calling ``service(timeout_s)`` (sleep, or an
         executor's spin_once) while more than ``spin_ns`` remains and not ``settled()`` (the
-        plant: this period's command has arrived), then busy-waiting; returns the lateness
-        [ns]. Stopping the service once settled keeps the executor's wake-up latency (an
-        rclpy spin_once overshoots its timeout by hundreds of µs now and then) out of the
-        deadline."""
+        plant: this period's command has arrived), then sleeping (the core free for the other
+        processes) until ``spin_ns`` before it, then busy-waiting; returns the lateness [ns].
+        Stopping the service once settled keeps the executor's wake-up latency (an rclpy
+        spin_once overshoots its timeout by hundreds of µs now and then) out of the deadline;
+        a sleep overshoots by tens of µs, within the busy-wait."""
         clock = self.clock
         if self.next_ns is None:
             self.next_ns = clock()
         while True:
             remaining = self.next_ns - clock()
-            if remaining <= self.spin_ns or settled():
+            if remaining <= self.spin_ns:
+                break
+            if settled():
+                time.sleep((remaining - self.spin_ns) * 1e-9)
                 break
             service((remaining - self.spin_ns) * 1e-9)
         # the last spin_ns: busy-wait on the clock alone (an rclpy spin_once(0) poll costs

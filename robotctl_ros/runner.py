@@ -126,8 +126,14 @@ class OfflineGraph:
     def sample(self, k: int, rec: RecordBuilder) -> None:
         sim = self.sim
         t_ns = k * sim.period_ns
-        self._events(k, t_ns)
-        sim.tick(t_ns, self.u if k else None)
+        due = self.schedule.due(k)
+        if due:                  # (the period before k on the values before k)
+            if k:
+                sim.advance(self.u)
+            self._events(due, t_ns)
+            sim.tick(t_ns, None)
+        else:
+            sim.tick(t_ns, self.u if k else None)
         outbox, s = sim.step.outbox, sim.step.s
         self._write(t_ns, [(bag_topic(t), outbox.view(m)) for t, m in self._plant_messages()])
         observed = self._observe(t_ns, s) if self.observer is not None else None
@@ -155,11 +161,9 @@ class OfflineGraph:
                  "ground_truth/joint_states": TRUTH, "plant/outputs": OUTPUTS, "/clock": CLOCK}
         return [(t, index[t]) for t in plant_topics(self.sim.plant)]
 
-    def _events(self, k: int, t_ns: int) -> None:
-        """Scheduled changes: swapped in before anything of sample k."""
-        due = self.schedule.due(k)
-        if not due:
-            return
+    def _events(self, due: list, t_ns: int) -> None:
+        """Scheduled changes due at sample time ``t_ns``: swapped in before anything of the
+        sample is measured."""
         events = self.scenario.events
         self.applied += [(node, e) for node, e in events if e in due]
         variant = self.scenario.changed(self.applied)

@@ -180,8 +180,10 @@ def test_unsupported_scenarios_say_why_and_run_per_sample():
 @pytest.mark.slow   # (processes on empty caches: cold compiles every time)
 def test_kernel_cache_is_reused_and_keyed_by_the_sources(tmp_path):
     """A second process loads the compiled loop from the cache (no compiling); the cache
-    folder is named by a hash of the kernel sources; a copy of the package installed elsewhere
-    (as colcon or a wheel installs it) loads the same entries."""
+    folder is named by a hash of the kernel sources, the loop's entries (its templates bound
+    to this combination) beside the templates' file under the digest of what was bound; a
+    copy of the package installed elsewhere (as colcon or a wheel installs it) loads the same
+    entries."""
     code = ("import time; from robotctl_ros.scenario import load_scenario; "
             "from robotctl_ros.compiled import CompiledLoop; from robotctl_ros import kernels; "
             f"s = load_scenario({str(CONFIG / 'scara_smc.yaml')!r}); loop = CompiledLoop(s); "
@@ -204,11 +206,19 @@ def test_kernel_cache_is_reused_and_keyed_by_the_sources(tmp_path):
     (name1, hits1, misses1, _, _), (name2, hits2, misses2, _, _), (name3, hits3, misses3,
                                                                    kernel_misses3, where3) = (
         r.stdout.split() for r in runs)
-    assert name1 == name2 == name3 and (cache / name1 / "generated").is_dir()
+    tag = digest_of_the_loop(load_scenario(CONFIG / "scara_smc.yaml"))
+    assert name1 == name2 == name3
+    assert list((cache / name1 / "kernels").glob(f"loop.run-*-{tag}.*.nbi"))
     assert (int(hits1), int(misses1)) == (0, 1)
     assert (int(hits2), int(misses2)) == (1, 0)
     assert where3.startswith(str(copy))
     assert (int(hits3), int(misses3), int(kernel_misses3)) == (1, 0, 0)
+
+
+def digest_of_the_loop(scenario) -> str:
+    """The binding digest of a scenario's closed loop (its cache entries' key)."""
+    from robotctl_ros.kernels import bind
+    return getattr(CompiledLoop(scenario).module.run.py_func, bind.BINDING)
 
 
 @pytest.mark.parametrize("per_sample", [False, True])

@@ -8,6 +8,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
+from robotctl_ros.kernels.steps import LAST_NS
 from robotctl_ros.nodes.controller_node import ControllerNode
 from robotctl_ros.scenario import load_scenario
 from ros_helpers import RosHarness, clock_msg, joint_state_msg
@@ -115,7 +116,7 @@ def test_discovery_races_lose_no_command_and_duplicate_none(scenario_file):
         state0 = joint_state_msg(0, NAMES, [0.1, 0.2, 0.3], [0.0, 0.0, 0.0])
         pub.publish(state0)
         h.spin_for(0.2)
-        assert ctrl.answering.last_ns == -1  # nobody listens: not answered, law not stepped
+        assert ctrl.loop.stepper.proto[LAST_NS] == -1  # nobody listens: not answered, nor stepped
         first: list[list[float]] = []
         fake.create_subscription(Float64MultiArray, "commands/effort",
                                  lambda m: first.append(list(m.data)), 100)

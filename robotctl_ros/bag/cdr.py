@@ -362,6 +362,8 @@ class Outbox:
             self.buffer[start:start + len(data)] = np.frombuffer(data, np.uint8)
         self.f64 = self.buffer.view(np.float64)
         self.i32 = self.buffer.view(np.int32)
+        #: what a step takes: (bytes, float64 view, int32 view, layout)
+        self.box = (self.buffer, self.f64, self.i32, self.layout)
 
     def view(self, m: int) -> np.ndarray:
         """Message m's bytes in the buffer (a view: what the step writes next changes it)."""
@@ -387,3 +389,14 @@ def joint_state_names(raw) -> list[str]:
         names.append(data[at + 4:at + 3 + size].decode())
         at += 4 + size
     return names
+
+
+def wrench_of(raw) -> tuple[int, np.ndarray]:
+    """(stamp [ns], (fx, fy, fz, tx, ty, tz)) of a serialized geometry_msgs/WrenchStamped (a
+    ValueError if it is not one)."""
+    data = bytes(raw)
+    at = 16 + _U32.unpack_from(data, 12)[0]
+    at += -(at - 4) % 8
+    if at + 48 > len(data):
+        raise ValueError("not a geometry_msgs/WrenchStamped: too short")
+    return stamp_ns(data), np.frombuffer(data, "<f8", 6, at).copy()

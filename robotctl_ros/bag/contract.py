@@ -34,6 +34,13 @@ CONTRACT_TOPICS: dict[str, str] = {
     "/parameter_events": "rcl_interfaces/msg/ParameterEvent",
 }
 
+#: the topics of every sample (and the frames drawn from them): what a node may hand to the
+#: recorder's ring (:mod:`robotctl_ros.bag.handoff`) rather than publish for it
+PER_SAMPLE_TOPICS = frozenset({
+    "/clock", "joint_states", "ground_truth/joint_states", "wrench", "commands/effort",
+    "commands/voltage", "reference", "controller/state", "plant/outputs",
+    "observer/joint_states", "robot_markers"})
+
 #: topics only running nodes publish: an offline run writes neither
 NODE_ONLY_TOPICS = ("/diagnostics", "/parameter_events")
 
@@ -63,3 +70,12 @@ def to_bag_qos(p) -> Qos:
                QosDurability(int(p.durability)), _qos_time(p.deadline), _qos_time(p.lifespan),
                QosLiveliness(int(p.liveliness)), _qos_time(p.liveliness_lease_duration),
                p.avoid_ros_namespace_conventions)
+
+
+def qos_from_dict(d: dict) -> Qos:
+    """The Qos of a manifest's offered profile (:func:`robotctl_ros.nodes.outlets`'s dict of
+    rosbag2's offered_qos_profiles fields)."""
+    return Qos(QosHistory(d["history"]), d["depth"], QosReliability(d["reliability"]),
+               QosDurability(d["durability"]), QosTime(*d["deadline"]), QosTime(*d["lifespan"]),
+               QosLiveliness(d["liveliness"]), QosTime(*d["liveliness_lease_duration"]),
+               d["avoid_ros_namespace_conventions"])

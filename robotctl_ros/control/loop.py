@@ -11,6 +11,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from robotctl_ros.bag import cdr
 from robotctl_ros.control import LAWS, ControlLaw
 from robotctl_ros.control.base import ControlLawError
 from robotctl_ros.control.limits import CommandLimits, LimitExceeded, beyond_message, pack
@@ -51,6 +52,9 @@ class ControllerParams:
     telemetry_every: int = spec(1, "reference and controller/state every this many answered "
                                 "samples (1: every one); the command goes out for every one",
                                 low=1)
+    telemetry_ring: str = spec("", "the shared-memory ring the recorder takes the command, the "
+                               "reference and controller/state from (robotctl run --mode "
+                               "realtime names it; empty: the recorder subscribes)")
     autostart: bool = spec(True, "configure and activate at start (false: wait for the "
                            "lifecycle transitions, as a hardware bring-up does)")
     qos: ControllerQos = spec(ControllerQos, "QoS of the controller's topics")
@@ -131,13 +135,17 @@ class ControlLoop:
         return step.python_law.state if step.python_law is not None else step.s["z"]
 
     def warm_up(self) -> None:
-        """Load (or compile) the step now, not at the first sample: one step on a copy of
-        the states, nothing of it kept."""
-        keep = [a.copy() for a in self.stepper.states]
+        """Load (or compile) the steps now, not at the first sample: one step on a copy of
+        the states, and the node's answer to a state it does not take yet (nothing kept)."""
+        step = self.stepper
+        keep = [a.copy() for a in step.states]
         n = len(self.joint_names)
-        self.stepper.control(0, np.zeros(n), np.zeros(n))
-        for a, b in zip(self.stepper.states, keep, strict=True):
+        step.control(0, np.zeros(n), np.zeros(n))
+        for a, b in zip(step.states, keep, strict=True):
             a[...] = b
+        z = np.zeros(n)
+        step.answer(np.frombuffer(cdr.joint_state(0, self.joint_names, z, z, z), np.uint8), 0,
+                    0)
 
     def step(self, t: float, q: np.ndarray, dq: np.ndarray, effort: np.ndarray | None = None,
              wrench: np.ndarray | None = None) -> ControlOutput:

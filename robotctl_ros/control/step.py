@@ -16,9 +16,10 @@ from types import SimpleNamespace
 import numpy as np
 
 from robotctl_ros.bag import cdr
+from robotctl_ros.bag.handoff import MessageRing, no_ring
 from robotctl_ros.control.base import ControlLawError, Measured
 from robotctl_ros.kernels import loop as kernels
-from robotctl_ros.kernels.bind import bind
+from robotctl_ros.kernels.bind import bind, entry
 from robotctl_ros.kernels.cdr import name_block
 from robotctl_ros.kernels.integrate import no_outputs, no_truth
 from robotctl_ros.kernels.loop import (
@@ -136,12 +137,23 @@ class ControllerStep:
              cdr.joint_state_template(loop.reference_names, self.n_ref, self.n_ref, 0),
              cdr.joint_state_template(loop.signal_labels, self.n_signals, 0, 0)],
             [False, True, True])
+        #: the recorder's ring and the channel of each message (-1: none), where the node
+        #: hands its telemetry off (:meth:`hand_off`)
+        self.ring = no_ring()
+        self.channels = np.full(3, -1, np.int64)
         self.adopt(loop)
         self.reset()
+
+    def hand_off(self, ring: MessageRing, topics: list[str]) -> None:
+        """Hand the command, the reference and the signals (as ``topics``, the ring's
+        channels by absolute name; an absent name: not handed off) to ``ring``."""
+        self.ring = ring.ring
+        self.channels[:] = [ring.channels.get(t, -1) for t in topics]
 
     def _bind(self, loop) -> None:
         self.kernels, self.python_law = controller_kernels(loop.law, loop.reference)
         self._bound = (loop.law.step_kernel, type(loop.reference).sample_kernel)
+        self._answer = self._samples = None      # (the entry points, at their first call)
 
     def adopt(self, loop) -> None:
         """The packed values of ``loop`` (a retune) from the next sample; states kept."""
@@ -191,9 +203,11 @@ class ControllerStep:
         s["q_meas"][:], s["dq_meas"][:] = q, dq
         s["effort"][:] = 0.0 if effort is None else effort
         s["wrench"][:] = 0.0 if wrench is None else wrench
-        status = self.kernels.samples(t_ns, 1, _CONTROL, self.params, self.consts, self.states,
-                                      self._none, 0, self._none, self.law_status)[1]
-        return self._committed(status)
+        args = (t_ns, 1, _CONTROL, self.params, self.consts, self.states, self._none, 0,
+                self._none, self.law_status)
+        if self._samples is None:
+            self._samples = entry(self.kernels.samples, *args)
+        return self._committed(self._samples(*args)[1])
 
     def _committed(self, status) -> int:
         if status == LoopStatus.OK:
@@ -207,11 +221,15 @@ class ControllerStep:
     def answer(self, raw: np.ndarray, now_ns: int, matched: int) -> int:
         """The step on the JointState ``raw`` (uint8): its
         :class:`~robotctl_ros.kernels.steps.Answer` (NEW_NAMES: :meth:`map_names` first)."""
-        status = self.kernels.answer(raw, now_ns, matched, self.proto, self.names,
-                                     self.index, self.params, self.consts, self.states,
-                                     self.law_status, self.outbox.f64, self.outbox.i32,
-                                     self.outbox.layout, self._one, self._one_bytes,
-                                     self._none)
+        if raw.flags.writeable:       # (one type for every caller: the bytes of a message)
+            raw = raw.view()
+            raw.flags.writeable = False
+        args = (raw, now_ns, matched, self.proto, self.names, self.index, self.params,
+                self.consts, self.states, self.law_status, self.outbox.box, self.ring,
+                self.channels, self._one, self._one_bytes, self._none)
+        if self._answer is None:
+            self._answer = entry(self.kernels.answer, *args)
+        status = self._answer(*args)
         if status == 0:
             self._committed(LoopStatus.OK)
         return status

@@ -51,7 +51,8 @@ def identity(value) -> str:
     a number or a string by its value."""
     fn = getattr(value, "py_func", value)
     if callable(fn):
-        return f"{fn.__module__}.{fn.__qualname__}:{getattr(fn, BINDING, '')}"
+        name = getattr(fn, "__qualname__", type(fn).__qualname__)
+        return f"{fn.__module__}.{name}:{getattr(fn, BINDING, '')}"
     return repr(value)
 
 
@@ -109,3 +110,17 @@ def _copy(fn: Callable, names: Mapping[str, object], tag: str, interpreted: bool
     if interpreted:
         return copy
     return njit(cache=True, **getattr(fn, OPTIONS, {}))(copy)
+
+
+def entry(fn: Callable, *args) -> Callable:
+    """``fn``'s compiled entry point for these arguments' types (compiled or loaded now), or
+    ``fn`` itself where it is interpreted. A per-sample caller calls it instead of the
+    dispatcher: numba types a tuple argument in Python on every dispatcher call (40 µs for
+    the nodes' steps, against 5 µs for the whole step), the entry point unboxes it in C; its
+    arguments must keep these types (dtypes, layouts, read-only flags)."""
+    if not isinstance(fn, CPUDispatcher):
+        return fn
+    types_ = tuple(fn.typeof_pyval(a) for a in args)
+    if types_ not in fn.overloads:
+        fn.compile(types_)
+    return fn.overloads[types_].entry_point

@@ -16,6 +16,8 @@ from enum import IntEnum
 
 from robotctl_ros.kernels.bind import template
 from robotctl_ros.kernels.cdr import (
+    SIZE,
+    START,
     ReadStatus,
     put_stamp,
     put_values,
@@ -23,6 +25,7 @@ from robotctl_ros.kernels.cdr import (
     stamp_of,
 )
 from robotctl_ros.kernels.loop import LoopStatus, Step, samples
+from robotctl_ros.kernels.ring import ring_put
 
 #: the controller's protocol state and settings (an int64 array), by index
 PROTOCOL = ("last_ns", "matched_at_answer", "origin_ns", "answered", "telemetry_every",
@@ -68,16 +71,31 @@ _READ = (Answer.ANSWERED, Answer.MALFORMED, Answer.NEW_NAMES, Answer.SIZES, Answ
 
 
 @template(nogil=True)
+def hand_off(outbox, layout, ring, channels, due, log_ns):
+    """The outbox's messages that are ``due`` (a bool per message) and have a channel
+    (``channels``: -1 for none) into the ring (``ring``: (header, area); a capacity 0: no
+    ring), logged at ``log_ns``."""
+    header, area = ring
+    for m in range(channels.size):
+        if due[m] and channels[m] >= 0:
+            ring_put(header, area, channels[m], log_ns, outbox, layout[m, START],
+                     layout[m, SIZE])
+
+
+@template(nogil=True)
 def answer(raw, now_ns, matched, proto, names, index, params, consts, states, law_status,
-           f64, i32, layout, one, one_bytes, none):
+           box, ring, channels, one, one_bytes, none):
     """The controller's answer to the JointState ``raw`` (uint8) at ``now_ns`` on its clock
     with ``matched`` command subscribers: its :class:`Answer`. In order: the joints read by
     name (``names``: the name block ``index`` maps; sizes and finiteness), the stamp against
     the last answered (re-sends), the freshness window, a subscriber to answer, the effort
     where the law reads it, then the controller's step of the loop at t = stamp - origin
     (:data:`~robotctl_ros.kernels.loop.Step` CONTROL: the reference, the safety layer, the
-    law), and, answered, the command and the due telemetry written to the outbox (``f64``,
-    ``i32``, ``layout``). ``none``: an empty (1, 0) array for the loop's unused arguments."""
+    law), and, answered, the command and the due telemetry written to the outbox (``box``:
+    its bytes, float64 and int32 views, layout) and handed to the recorder's ring (where
+    ``channels`` has one; :func:`hand_off`, logged at ``now_ns``). ``none``: an empty (1, 0)
+    array for the loop's unused arguments."""
+    buffer, f64, i32, layout = box
     (x, x_next, z, z_next, x_hat, q_true, dq_true, q_meas, dq_meas, effort, u, u_applied,
      u_last, q_first, dq_est, x1_prev, wrench, qd, dqd, ddqd, signals, law_signals, outputs,
      truth_q, truth_dq, obs_work, rk4_work, law_work, plant_work, saturated) = states
@@ -132,20 +150,23 @@ def answer(raw, now_ns, matched, proto, names, index, params, consts, states, la
         put_values(f64, layout, REFERENCE, 1, 0, dqd, dqd.size)
         put_stamp(i32, layout, SIGNALS, stamp)
         put_values(f64, layout, SIGNALS, 0, 0, signals, signals.size)
+    hand_off(buffer, layout, ring, channels, (True, due, due), now_ns)
     return Answer.ANSWERED
 
 
 @template(nogil=True)
 def tick(k, stamp_ns, advance_first, u_hold, params, consts, states, draws, draw_from,
-         law_status, f64, i32, layout, velocity, due, none):
+         law_status, box, ring, channels, velocity, due, log_ns, none):
     """The plant's sample k: first (``advance_first``) the period that ends at it with the
     command ``u_hold`` (:data:`~robotctl_ros.kernels.loop.Step` ACTUATE: saturated, RK4, the
     state bound), then its sensors and ground truth (SENSE, TRUTH), written to the outbox
     stamped ``stamp_ns``: joint_states (q̇ where ``velocity``), and where ``due`` says so (a
     bool per message of :data:`JOINT_STATES`... :data:`CLOCK`) the wrench, the ground truth
     (joints then further coordinates; effort: the input applied), the outputs and /clock (the
-    simulated time k·T). Its :class:`~robotctl_ros.kernels.loop.LoopStatus` (DIVERGED: x is
-    the state before the period)."""
+    simulated time k·T), then handed to the recorder's ring where ``channels`` has one
+    (:func:`hand_off`, logged at ``log_ns``). Its :class:`~robotctl_ros.kernels.loop.LoopStatus`
+    (DIVERGED: x is the state before the period)."""
+    buffer, f64, i32, layout = box
     (x, x_next, z, z_next, x_hat, q_true, dq_true, q_meas, dq_meas, effort, u, u_applied,
      u_last, q_first, dq_est, x1_prev, wrench, qd, dqd, ddqd, signals, law_signals, outputs,
      truth_q, truth_dq, obs_work, rk4_work, law_work, plant_work, saturated) = states
@@ -178,9 +199,10 @@ def tick(k, stamp_ns, advance_first, u_hold, params, consts, states, draws, draw
         put_values(f64, layout, OUTPUTS, 0, 0, outputs, outputs.size)
     if due[CLOCK]:
         put_stamp(i32, layout, CLOCK, k * period_ns)
+    hand_off(buffer, layout, ring, channels, due, log_ns)
     return LoopStatus.OK
 
 
 #: the templates of each node's step, bound with :data:`robotctl_ros.kernels.loop.TEMPLATES`
-CONTROLLER_TEMPLATES = (answer,)
-PLANT_TEMPLATES = (tick,)
+CONTROLLER_TEMPLATES = (hand_off, answer)
+PLANT_TEMPLATES = (hand_off, tick)

@@ -35,15 +35,19 @@ class JointStateReader:
         self._names: list[str] | None = None
         self._idx: list[int] = []
 
+    def check_names(self, names: list[str]) -> None:
+        """The message's joints have every joint of ``joint_names`` once, else StateError."""
+        missing = [j for j in self.joint_names if j not in names]
+        if missing:
+            raise StateError(f"{self.topic}: joints {missing} missing (message has {names})")
+        repeated = sorted({n for n in names if names.count(n) > 1})
+        if repeated:
+            raise StateError(f"{self.topic}: joints {repeated} named more than once "
+                             f"(message has {names})")
+
     def _index(self, names: list[str]) -> list[int]:
         if names != self._names:
-            missing = [j for j in self.joint_names if j not in names]
-            if missing:
-                raise StateError(f"{self.topic}: joints {missing} missing (message has {names})")
-            repeated = sorted({n for n in names if names.count(n) > 1})
-            if repeated:
-                raise StateError(f"{self.topic}: joints {repeated} named more than once "
-                                 f"(message has {names})")
+            self.check_names(names)
             self._names, self._idx = list(names), [names.index(j) for j in self.joint_names]
         return self._idx
 

@@ -3,6 +3,8 @@ refused if unusable, stale, from the future or timed by a clock that is not runn
 refusal counted and logged naming the topic and problem."""
 from __future__ import annotations
 
+import time
+
 import numpy as np
 from sensor_msgs.msg import JointState
 
@@ -26,6 +28,7 @@ class Intake:
         #: time, clock at 0 with a /clock publisher: sample 0) or "missing" (no /clock at all)
         self.clock_status = "wall"
         self._throttle = Throttle()
+        self._sim_time, self._asked_ns = True, -2_000_000_000
 
     def refuse(self, problem: str) -> None:
         self.rejected += 1
@@ -41,15 +44,20 @@ class Intake:
             self.refuse(f"{err}; {consequence}")
             return None
 
-    def _clock_ns(self, consequence: str) -> int | None:
+    def clock_ns(self, consequence: str) -> int | None:
         """The node clock, or None after a refusal: with use_sim_time a clock that reads 0
         while nobody publishes /clock is not a clock (a hardware driver's stamps need
-        use_sim_time:=false)."""
-        clock = self.node.get_clock()
-        now = clock.now().nanoseconds
-        if not clock.ros_time_is_active:
+        use_sim_time:=false). Off sim time it is the system clock, read without building an
+        rclpy Time (whether sim time is on is asked again every second)."""
+        now_mono = time.monotonic_ns()
+        if now_mono - self._asked_ns > 1_000_000_000:
+            self._sim_time = self.node.get_clock().ros_time_is_active
+            self._asked_ns = now_mono
+        if not self._sim_time:
             self.clock_status = "wall"
-        elif now > 0:
+            return time.time_ns()
+        now = self.node.get_clock().now().nanoseconds
+        if now > 0:
             self.clock_status = "running"
         elif self.node.count_publishers(CLOCK_TOPIC) == 0:
             self.clock_status = "missing"
@@ -65,21 +73,23 @@ class Intake:
     def fresh(self, t_ns: int, consequence: str) -> bool:
         """Whether the stamp is within ``state_timeout_s`` of the node clock (sim or wall
         time), in the past or the future; any other is refused."""
-        now = self._clock_ns(consequence)
+        now = self.clock_ns(consequence)
         if now is None:
             return False
         age_ns = now - t_ns
-        if age_ns > self.timeout_ns:
-            self.refuse(f"{self.topic}: stale sample (stamp {t_ns * 1e-9:.6f} s is "
-                        f"{age_ns * 1e-9:.3f} s old > state_timeout_s); {consequence}")
-            return False
-        if -age_ns > self.timeout_ns:
-            self.refuse(f"{self.topic}: sample from the future (stamp {t_ns * 1e-9:.6f} s is "
-                        f"{-age_ns * 1e-9:.3f} s ahead of the node clock > state_timeout_s: "
-                        f"is the publisher on another clock, or use_sim_time wrong?); "
-                        f"{consequence}")
+        if abs(age_ns) > self.timeout_ns:
+            self.refuse(self.age_problem(t_ns, age_ns, consequence))
             return False
         return True
+
+    def age_problem(self, t_ns: int, age_ns: int, consequence: str) -> str:
+        """Why a sample ``age_ns`` old (negative: ahead) on the node clock is refused."""
+        if age_ns > 0:
+            return (f"{self.topic}: stale sample (stamp {t_ns * 1e-9:.6f} s is "
+                    f"{age_ns * 1e-9:.3f} s old > state_timeout_s); {consequence}")
+        return (f"{self.topic}: sample from the future (stamp {t_ns * 1e-9:.6f} s is "
+                f"{-age_ns * 1e-9:.3f} s ahead of the node clock > state_timeout_s: is the "
+                f"publisher on another clock, or use_sim_time wrong?); {consequence}")
 
 
 def newest(subscription, msg):

@@ -23,7 +23,8 @@ from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallba
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_policy_name_from_kind
 
-from robotctl_ros.nodes.handover import Handover, Outlet, publisher
+from robotctl_ros.nodes.handover import Handover, publisher
+from robotctl_ros.nodes.outlets import telemetry_publisher
 from robotctl_ros.qos import TopicQos
 
 SUCCESS, FAILURE = TransitionCallbackReturn.SUCCESS, TransitionCallbackReturn.FAILURE
@@ -131,20 +132,25 @@ class ManagedNode(LifecycleNode):
                                   f"with it (best_effort subscriptions match every publisher)")
         self.get_logger().error(self.last_qos_mismatch)
 
-    def subscribe(self, msg_type, topic: str, callback, qos: TopicQos, key: str):
-        """A subscription with profile ``qos``; an incompatible publisher is an error naming
-        the parameter ``key`` to change."""
+    def subscribe(self, msg_type, topic: str, callback, qos: TopicQos, key: str,
+                  raw: bool = False):
+        """A subscription with profile ``qos`` (``raw``: the callback takes the serialized
+        bytes); an incompatible publisher is an error naming the parameter ``key`` to
+        change."""
         events = SubscriptionEventCallbacks(
             incompatible_qos=lambda info: self._mismatch(topic, key, info, "publisher"))
         return self.create_subscription(msg_type, topic, callback, qos_profile(qos),
-                                        event_callbacks=events)
+                                        event_callbacks=events, raw=raw)
 
-    def advertise(self, msg_type, topic: str, qos: TopicQos, key: str):
-        """A publisher with profile ``qos``; an incompatible subscription is an error naming
-        the parameter ``key``."""
+    def advertise(self, msg_type, topic: str, qos: TopicQos, key: str,
+                  telemetry: bool = False):
+        """A publisher with profile ``qos`` (``telemetry``: one that publishes on DDS only
+        while a subscription is matched, :mod:`robotctl_ros.nodes.outlets`); an incompatible
+        subscription is an error naming the parameter ``key``."""
         events = PublisherEventCallbacks(
             incompatible_qos=lambda info: self._mismatch(topic, key, info, "subscription"))
-        return publisher(self, self.handover, msg_type, topic, qos_profile(qos), events)
+        make = telemetry_publisher if telemetry else publisher
+        return make(self, self.handover, msg_type, topic, qos_profile(qos), events)
 
     def destroy_publisher(self, pub) -> bool:
-        return super().destroy_publisher(pub.publisher if isinstance(pub, Outlet) else pub)
+        return super().destroy_publisher(getattr(pub, "publisher", pub))

@@ -7,6 +7,7 @@ robot model find it there, as from a robot_state_publisher).
 """
 from __future__ import annotations
 
+import numpy as np
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
@@ -25,10 +26,12 @@ class MarkerOutput:
     """The frames of one plant node (nothing is created when markers are off)."""
 
     def __init__(self, node: Node, plant, params, period_ns: int,
-                 handover: Handover | None = None):
+                 handover: Handover | None = None, draw: bool = True):
+        """``draw``: draw the frames here (a plant that hands its telemetry to the recorder's
+        ring leaves them to the recorder, :mod:`robotctl_ros.nodes.frames`)."""
         self.scene = RobotScene(plant, params, period_ns)
         self.frames = FramePairing()     # a due frame waits for its sample's reference
-        self.enabled = self.scene.enabled
+        self.enabled = self.scene.enabled and draw
         self.description = None
         if plant.robot_description is not None:
             latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL,
@@ -36,6 +39,8 @@ class MarkerOutput:
             self.description = node.create_publisher(String, "robot_description", latched)
             self.description.publish(String(data=plant.robot_description))
         if self.enabled:
+            # (the first frame loads the drawing's kernels: now, not on a deadline)
+            self.scene.frame(0, plant.initial_state()[:plant.n], np.zeros(6), None)
             self._pub = node.create_publisher(MarkerArray, "robot_markers", 10)
             sub = node.create_subscription(JointState, "reference", self._on_reference,
                                            QOS_DEPTH, raw=True)  # decoded only when due a frame
@@ -48,7 +53,7 @@ class MarkerOutput:
 
     def due(self, k: int) -> bool:
         """Whether sample k gets a frame (then :meth:`sample` it)."""
-        return self.scene.due(k)
+        return self.enabled and self.scene.due(k)
 
     def sample(self, k: int, stamp_ns: int, q, wrench) -> None:
         """Sample k, due a frame, was published with pose ``q`` [rad, m] and ``wrench`` [N,

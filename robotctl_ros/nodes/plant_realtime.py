@@ -15,6 +15,7 @@ import time
 import numpy as np
 from rclpy.clock import Clock, ClockType
 
+from plant_sim.simulator import PlantDiverged
 from robotctl_ros.nodes.diagnostics import now_ns
 from robotctl_ros.realtime import DeadlineLoop, OverloadGuard, Settling
 
@@ -41,8 +42,9 @@ class RealtimeMode:
         self._epoch_ns = 0
         self._skipped_at_start = 0      # deadlines skipped before sample 0 (not the run's)
         self.latency_ns: int | None = None  # the last sample -> its command round trip
+        self.held = node.commands.realtime(node.message_faults)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        node.create_timer(GUARD_S, node.check_publishers, clock=steady)
+        node.create_timer(GUARD_S, node.commands.check_publishers, clock=steady)
         if not deadline_driven:
             node.create_timer(p.period_s, lambda: self.tick(self.deadline.tick()),
                               clock=steady)
@@ -58,13 +60,13 @@ class RealtimeMode:
     def command(self, u: np.ndarray, start_ns: int) -> None:
         """A valid command: held for the next ticks, or refused, lost, or two senders."""
         node = self.node
-        verdict = node.held.receive(u, time.monotonic())
+        verdict = self.held.receive(u, time.monotonic())
         if verdict is None or verdict[0] == "resumed":
             self.latency_ns = start_ns - node.sent_at_ns
             if verdict is not None:
                 node.get_logger().info(verdict[1])
         elif verdict[0] == "two_senders":
-            node.commander_verdict("stop", verdict[1])
+            node.commands.verdict("stop", verdict[1])
         elif verdict[0] == "refused":
             if node.throttle.due("refused"):
                 node.get_logger().error(verdict[1])
@@ -75,7 +77,7 @@ class RealtimeMode:
         """As many valid commands have arrived as states were published (commands carry no
         stamp, so this count is how a command is matched to its sample; a missing answer keeps
         it False, and the deadline loop then services I/O up to its busy-wait)."""
-        return self.node.started and self.node.commands.answered
+        return self.node.started and self.node.commands.count.answered
 
     def tick(self, lateness_ns: int | None = None) -> None:
         """One sample: advance with the held command, publish; ``lateness_ns``: how late this
@@ -87,7 +89,7 @@ class RealtimeMode:
             return
         if lateness_ns is not None and node.started and self._overloaded(lateness_ns):
             return
-        line = node.held.check(time.monotonic())     # the watchdog, said once
+        line = self.held.check(time.monotonic())     # the watchdog, said once
         if line is not None:
             node.get_logger().error(line)
         if not node.started:
@@ -98,26 +100,39 @@ class RealtimeMode:
                 self._epoch_ns = time.time_ns()
                 self._skipped_at_start = self.deadline.skipped
             gc.freeze()          # what exists now is never collected: short gen-2 pauses
-        elif not node.advance(node.held.u_hold):
+            if not node.publish_sample():
+                return
+        elif node.last_sample():
+            self._last(self.held.u_hold)
             return
-        if node.finished():
-            node.done = True
+        elif not node.publish_sample(self.held.u_hold):
             return
-        node.publish_sample()
         stats = node.diagnostics.stats
         stats.sample(start, now_ns(), self.latency_ns, lateness_ns)
         stats.deadlines_skipped = self.deadline.skipped
         self.latency_ns = None
 
+    def _last(self, u: np.ndarray) -> None:
+        """The run's last period: integrated, nothing more published."""
+        node = self.node
+        try:
+            node.sim.advance(u)
+        except PlantDiverged as err:
+            node.stop(str(err))
+            return
+        node.done = True
+
     def _readers_settled(self) -> bool:
-        """``wait_for_subscribers``: the command publisher and the readers are matched, and
-        have been for SETTLE_S (the readers' side of discovery completes later than ours; a
-        sample sent before that is lost to them)."""
+        """``wait_for_subscribers``: the command publisher and the readers are matched (and
+        the recorder listens on the ring, where there is one), and have been for SETTLE_S (the
+        readers' side of discovery completes later than ours; a sample sent before that is
+        lost to them)."""
         node = self.node
         wanted = node.params.wait_for_subscribers
         return not wanted or self._settling.update(
-            node.count_publishers(node.command_topic_name) > 0
-            and node.pub_state.get_subscription_count() >= wanted)
+            node.count_publishers(node.commands.topic_name) > 0
+            and node.pub_state.get_subscription_count() >= wanted
+            and (node.ring is None or node.ring.ready))
 
     def _overloaded(self, lateness_ns: int) -> bool:
         """The guard's verdict on this tick; tripped: the safe command, the failure said."""
@@ -125,9 +140,9 @@ class RealtimeMode:
         if not why:
             return False
         node = self.node
-        node.held.apply_safe()
+        self.held.apply_safe()
         node.stop(f"{why}; the safe command '{node.params.safe_command}' "
-                  f"{node.held.u_hold.tolist()} applied and the run stopped at sample "
+                  f"{self.held.u_hold.tolist()} applied and the run stopped at sample "
                   f"{node.sim.k} (a failed run: lower the rate, or give the loop a core and "
                   f"SCHED_FIFO, docs/realtime.md)")
         return True

@@ -6,6 +6,11 @@ logs each message at its reception time on the node clock (sim time under ``use_
 stores the QoS the publishers offer, flushes closed chunks every ``flush_period_s``, and on
 SIGINT/SIGTERM drains what is still in flight before writing the bag's summary and
 metadata.yaml. After a SIGKILL, ``robotctl bag recover DIR`` rebuilds the bag.
+
+The per-sample topics of a run with one process per node come through the nodes' shared-memory
+rings instead (``rings``, :mod:`robotctl_ros.bag.handoff`): taken every ``take_period_s``, logged
+at the writer's handover time, no DDS message and no callback per sample; records a full ring
+dropped are counted and make the recording a failure.
 """
 from __future__ import annotations
 
@@ -14,9 +19,11 @@ import time
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
-from robotctl_ros.bag.contract import to_bag_qos
+from robotctl_ros.bag.contract import PER_SAMPLE_TOPICS, qos_from_dict, to_bag_qos
+from robotctl_ros.bag.handoff import MessageRing, RingError
 from robotctl_ros.bag.recording import RecorderParams
 from robotctl_ros.bag.writer import BagWriter
+from robotctl_ros.nodes.frames import FrameDrawer
 from robotctl_ros.nodes.handover import Handover
 from robotctl_ros.nodes.ros_params import node_params
 from robotctl_ros.nodes.tap import TopicTap
@@ -42,12 +49,14 @@ class RecorderNode(Node):
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(self.params.flush_period_s, self._flush, clock=steady)
         self.tap = TopicTap(self, self.params.topics, self.params.depth, self._writer_for,
-                            start=handover is None)
+                            start=handover is None,
+                            held=PER_SAMPLE_TOPICS if self.params.rings else frozenset())
         self.handover = handover
         if handover is not None:
             handover.join(self)
             handover.recorder(self._claim)
             self.tap.poll()
+        self.rings = RingIntake(self, self.params.rings)
         self.get_logger().info(f"recording {list(self.params.topics)} to {self.bag.path}")
 
     def _flush(self) -> None:
@@ -63,24 +72,14 @@ class RecorderNode(Node):
         default the node clock's; by handover the same time read without building an rclpy
         Time: the process's last /clock under sim time, else the system clock)."""
         self.bag.add_topic(name, msgtype, [to_bag_qos(p) for p in profiles])
-        write, clock = self.bag.write, self.get_clock()
+        clock = self.get_clock()
         if now_ns is None:
             def now_ns() -> int:    # (the system clock read without an rclpy Time off sim time)
                 return clock.now().nanoseconds if self._sim_time else time.time_ns()
 
         def on_message(raw: bytes) -> None:
             self.last_message = time.monotonic()
-            if self.failure:
-                self.lost += 1
-                return
-            try:
-                write(name, now_ns(), raw)
-            except OSError as err:           # a full disk, a vanished directory
-                self.failure = (f"bag {self.bag.path}: writing failed ({err}); messages from "
-                                f"now on are counted as lost; what was flushed is kept "
-                                f"(robotctl bag recover {self.bag.path})")
-                self.lost += 1
-                self.get_logger().error(self.failure)
+            self.record(name, now_ns(), raw)
         return on_message
 
     def _claim(self, name: str, msgtype: str, qos):
@@ -96,17 +95,33 @@ class RecorderNode(Node):
         """Every topic subscribed and matched to at least one publisher."""
         return self.tap.connected()
 
+    def record(self, name: str, t_ns: int, data) -> None:
+        """One message into the bag (a failure to write is said once, then counted lost)."""
+        if self.failure:
+            self.lost += 1
+            return
+        try:
+            self.bag.write(name, t_ns, data)
+        except OSError as err:           # a full disk, a vanished directory
+            self.failure = (f"bag {self.bag.path}: writing failed ({err}); messages from "
+                            f"now on are counted as lost; what was flushed is kept "
+                            f"(robotctl bag recover {self.bag.path})")
+            self.lost += 1
+            self.get_logger().error(self.failure)
+
     def finish(self, executor) -> None:
         """Drain in-flight messages (until ``drain_s`` of quiet, at most 5 s), close the bag."""
         end = time.monotonic() + DRAIN_MAX_S
         while time.monotonic() < end and time.monotonic() - self.last_message < \
                 self.params.drain_s:
             executor.spin_once(timeout_sec=0.02)
+        self.rings.take()
         self.close()
 
     def close(self) -> None:
         if not self._closed:
             self._closed = True
+            self.rings.close()
             try:
                 self.bag.close()
             except OSError as err:
@@ -119,3 +134,81 @@ class RecorderNode(Node):
     def destroy_node(self) -> None:
         self.close()
         super().destroy_node()
+
+
+class RingIntake:
+    """The recorder's side of the nodes' rings (:mod:`robotctl_ros.bag.handoff`): each ring
+    attached, its topics taken from the DDS tap once its writer has declared them, its records
+    written to the bag every ``take_period_s`` in log-time order."""
+
+    def __init__(self, recorder: RecorderNode, names: tuple[str, ...]):
+        self.recorder = recorder
+        self.pending = list(names)
+        self.rings: list[tuple[MessageRing, list[str]]] = []
+        self.lost = 0
+        self.frames = None
+        if names and recorder.params.scenario:
+            self.frames = FrameDrawer(recorder, recorder.params.scenario, recorder.record)
+            if self.frames.enabled:
+                recorder.tap.take(self.frames.topic()[0])
+                recorder.bag.add_topic(*self.frames.topic()[:2], [self.frames.topic()[2]])
+        if names:
+            steady = Clock(clock_type=ClockType.STEADY_TIME)
+            recorder.create_timer(recorder.params.take_period_s, self.take, clock=steady)
+            self._attach()
+
+    def _attach(self) -> None:
+        """Attach every ring whose writer has declared its topics (tried again each take);
+        a ring is marked ready once the tap has subscribed everything else."""
+        rec = self.recorder
+        for name in list(self.pending):
+            try:
+                ring = MessageRing.attach(name)
+            except RingError as err:
+                rec.get_logger().error(str(err))
+                self.pending.remove(name)
+                continue
+            topics = ring.manifest()
+            if topics is None:
+                ring.release()
+                continue
+            for topic, msgtype, qos in topics:
+                rec.tap.take(topic)
+                rec.bag.add_topic(topic, msgtype, [qos_from_dict(qos)])
+            self.rings.append((ring, [t for t, _, _ in topics]))
+            self.pending.remove(name)
+        if not self.pending and rec.tap.paused:   # (the rings' topics taken: the rest by DDS)
+            rec.tap.resume()
+        if not rec.tap.pending:
+            for ring, _ in self.rings:
+                ring.set_ready()
+
+    def take(self) -> None:
+        """The records written since the last take, into the bag in log-time order."""
+        if self.pending or any(not ring.ready for ring, _ in self.rings):
+            self._attach()
+        records = []
+        for ring, topics in self.rings:
+            records += [(t, topics[c], data) for c, t, data in ring.take()]
+        if records:
+            self.recorder.last_message = time.monotonic()
+        records.sort(key=lambda r: r[0])
+        for t, topic, data in records:
+            self.recorder.record(topic, t, data)
+            if self.frames is not None:
+                self.frames.take(topic, t, data)
+
+    def close(self) -> None:
+        """The last records taken; records a full ring dropped make the recording a failure."""
+        self.take()
+        if self.frames is not None:
+            self.frames.flush()
+        for ring, _ in self.rings:
+            self.lost += ring.lost
+            ring.release()
+        self.rings = []
+        if self.lost:
+            rec = self.recorder
+            rec.failure = rec.failure or (f"{self.lost} messages dropped by full telemetry "
+                                          f"rings: the recorder did not keep up")
+            rec.get_logger().error(rec.failure)

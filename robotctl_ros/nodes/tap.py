@@ -22,15 +22,29 @@ def message_class(msgtype: str):
 
 
 class TopicTap:
-    def __init__(self, node: Node, topics, depth: int, sink: Sink, start: bool = True):
-        """``start``: poll now (else at the first timer tick, or the owner's :meth:`poll`)."""
+    def __init__(self, node: Node, topics, depth: int, sink: Sink, start: bool = True,
+                 held: frozenset[str] = frozenset()):
+        """``start``: poll now (else at the first timer tick, or the owner's :meth:`poll`);
+        ``held``: topics (as given) not subscribed before :meth:`resume` (the owner may take
+        them another way first, :meth:`take`)."""
         self.node, self.depth, self.sink = node, depth, sink
         self.pending = list(topics)
         self.subscriptions: dict[str, object] = {}
+        self.held = set(held)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._timer = node.create_timer(0.05, self.poll, clock=steady)
         if start:
             self.poll()
+
+    def resume(self) -> None:
+        """Subscribe to the held topics too from now on."""
+        self.held = set()
+        self.poll()
+
+    @property
+    def paused(self) -> bool:
+        """Whether some topics are held."""
+        return bool(self.held)
 
     def take(self, name: str) -> bool:
         """Whether the topic ``name`` (absolute) was pending: it is no longer (its messages
@@ -42,10 +56,10 @@ class TopicTap:
         return False
 
     def poll(self) -> None:
-        """Subscribe to every pending topic that now has a publisher."""
+        """Subscribe to every pending topic that now has a publisher (but the held ones)."""
         node = self.node
         types = dict(node.get_topic_names_and_types())
-        for topic in list(self.pending):
+        for topic in [t for t in self.pending if t not in self.held]:
             name = node.resolve_topic_name(topic)
             infos = node.get_publishers_info_by_topic(name)
             msgtype = CONTRACT_TOPICS.get(topic) or (types.get(name) or [None])[0]
