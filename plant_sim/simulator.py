@@ -170,13 +170,13 @@ class Simulator:
 
     @property
     def x(self) -> np.ndarray:
-        """The plant state x_k (the step's: do not keep it across an advance)."""
-        return self.step.s["x"]
+        """The plant state x_k (a copy: the step advances its own in place)."""
+        return self.step.s["x"].copy()
 
     @property
     def u_applied(self) -> np.ndarray:
-        """The input held over the last period (after saturation)."""
-        return self.step.s["u_applied"]
+        """The input held over the last period, after saturation (a copy)."""
+        return self.step.s["u_applied"].copy()
 
     @property
     def saturated(self) -> int:

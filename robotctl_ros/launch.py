@@ -140,6 +140,8 @@ def _plan(scenario: Scenario, out: Path, params: Path, duration: float, mode: st
     ring_args = {node: ["-p", f"{node}:{key}:={rings[node].name}"] if node in rings else []
                  for node, key in ((CONTROLLER_NODE, "telemetry_ring"),
                                    (PLANT_NODE, "telemetry.ring"))}
+    for node, args in _priorities(scenario).items():
+        ring_args[node] += args
     plan.append((scenario.controller().law.kind,
                  scenario.controller_remaps() + ring_args[CONTROLLER_NODE]))
     return plan + [("plant_sim", ["-p", f"plant_sim:mode:={mode}",
@@ -201,6 +203,21 @@ def _wait(nodes: list[NodeProcess], duration: float, limit: float) -> dict[str, 
     for node in reversed(nodes[:-1]):
         codes[node.name] = node.stop()
     return codes
+
+
+#: the SCHED_FIFO priorities ``--mode realtime`` asks for where a scenario sets none: the plant
+#: (the deadline loop) above the controller (a refusal, without the privilege, is logged and
+#: not fatal: docs/realtime.md)
+PRIORITIES = {PLANT_NODE: 80, CONTROLLER_NODE: 70}
+
+
+def _priorities(scenario: Scenario) -> dict[str, list[str]]:
+    """``-p <node>:realtime.priority:=P`` for the nodes whose scenario sets no priority."""
+    sim = scenario.plant()[0]
+    set_ = {PLANT_NODE: sim.realtime.priority,
+            CONTROLLER_NODE: scenario.controller().params.realtime.priority}
+    return {node: ["-p", f"{node}:realtime.priority:={p}"] if not set_[node] else []
+            for node, p in PRIORITIES.items()}
 
 
 def telemetry_rings() -> dict[str, MessageRing]:

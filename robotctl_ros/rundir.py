@@ -12,9 +12,11 @@ from pathlib import Path
 from typing import Any
 
 from robotctl_ros.analysis.report import BAG, RUN_INFO, SCENARIO, write_report
-from robotctl_ros.bag.writer import BagWriter
+from robotctl_ros.analysis.verdict import problems
+from robotctl_ros.bag.writer import BagError, BagWriter
 from robotctl_ros.launch import INPROCESS, run_processes
 from robotctl_ros.params import ParameterError
+from robotctl_ros.runner import RunFailed
 from robotctl_ros.scenario import load_scenario
 
 MODES = {"offline": "offline", "lockstep": "ros_lockstep", "realtime": "ros_realtime_processes",
@@ -26,32 +28,60 @@ def record_run(path: Path, out: Path, duration: float | None, mode: str = "offli
                progress: Callable[[int, int], None] | None = None) -> tuple[dict[str, Any],
                                                                             Path, float]:
     """Run the scenario file ``path`` (``mode``: offline, lockstep, realtime or
-    realtime-inprocess) into ``out``;
-    (metrics, report path, wall time [s]). Refuses to overwrite a bag."""
+    realtime-inprocess) into ``out``; (metrics, report path, wall time [s]). Refuses to
+    overwrite a bag. A run that failed (an error, or one of
+    :func:`robotctl_ros.analysis.verdict.problems`) still leaves its run directory, with
+    ``run.json`` and the report (where its bag can be read) saying why, and raises
+    :class:`RunFailed` (or the error) with the first reason."""
     scenario = load_scenario(path)
-    scenario.samples(duration)               # refuse a bad --duration before anything runs
-    if out.exists() and not out.is_dir():
-        raise ParameterError("--out", f"{out} is a file, not a run directory")
-    bag = out / BAG
-    if bag.exists():
-        raise ParameterError("--out", f"bag {bag} already exists; refusing to overwrite it "
-                             f"(choose another --out or remove it)")
+    requested = scenario.samples(duration) * scenario.plant()[0].period_s  # (refuses a bad
+    _check_out(out)                                                       # --duration first)
     out.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(path, out / SCENARIO)
+    info = {"scenario": str(path), "mode": MODES[mode],
+            "law": scenario.controller().law.kind, "requested_s": requested}
     t0 = time.perf_counter()
     try:
-        _execute(scenario, out, bag, duration, mode, live, progress)
+        _execute(scenario, out, out / BAG, duration, mode, live, progress)
     except Exception as err:
-        info = {"scenario": str(path), "mode": MODES[mode], "status": "failed",
-                "error": str(err), "wall_time_s": round(time.perf_counter() - t0, 3)}
-        (out / RUN_INFO).write_text(json.dumps(info, indent=2) + "\n")
+        _failed(out, {**info, "wall_time_s": round(time.perf_counter() - t0, 3)}, [str(err)])
         raise
     wall = time.perf_counter() - t0
-    info = {"scenario": str(path), "mode": MODES[mode], "status": "ok",
-            "law": scenario.controller().law.kind, "wall_time_s": round(wall, 3)}
-    (out / RUN_INFO).write_text(json.dumps(info, indent=2) + "\n")
+    info["wall_time_s"] = round(wall, 3)
+    _write_info(out, {**info, "status": "ok"})
     report = write_report(out, f"{path.stem} ({MODES[mode]})")
-    return json.loads((out / "metrics.json").read_text()), report, wall
+    metrics = json.loads((out / "metrics.json").read_text())
+    failures = problems(metrics, requested)
+    if failures:
+        _failed(out, info, failures)
+        raise RunFailed(f"{MODES[mode]} run of {path} failed: {failures[0]}"
+                        + (f" (and {len(failures) - 1} more: {out / RUN_INFO})"
+                           if len(failures) > 1 else ""))
+    return metrics, report, wall
+
+
+def _check_out(out: Path) -> None:
+    if out.exists() and not out.is_dir():
+        raise ParameterError("--out", f"{out} is a file, not a run directory")
+    if (out / BAG).exists():
+        raise ParameterError("--out", f"bag {out / BAG} already exists; refusing to overwrite "
+                             f"it (choose another --out or remove it)")
+
+
+def _write_info(out: Path, info: dict[str, Any]) -> None:
+    (out / RUN_INFO).write_text(json.dumps(info, indent=2) + "\n")
+
+
+def _failed(out: Path, info: dict[str, Any], failures: list[str]) -> None:
+    """run.json marked failed with the reasons, and the report (from what was recorded, if
+    its bag can be read) opening with them."""
+    _write_info(out, {**info, "status": "failed", "error": failures[0],
+                      "problems": failures})
+    try:
+        write_report(out, f"{Path(info['scenario']).stem} ({info['mode']})")
+    except (BagError, ValueError, KeyError, IndexError, OSError):
+        (out / "report.md").write_text(f"**Failed**: {failures[0]}\n\n(no record to report: "
+                                       f"the bag could not be read)\n")
 
 
 def _execute(scenario, out: Path, bag: Path, duration: float | None, mode: str,

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import errno
 import io
+import json
 import math
 import os
 import signal
@@ -20,6 +21,7 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from rclpy.node import Node
+from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
@@ -304,6 +306,11 @@ def test_an_absurd_command_stops_the_plant_instead_of_making_nan():
 # -- messages into the nodes ---------------------------------------------------------------------
 # (before the module's controller fixture: its node publishes commands on this domain until
 # the module ends, a second commander for any plant here)
+def command(*values) -> bytes:
+    """A serialized command, as the plant's raw subscription takes it."""
+    return serialize_message(Float64MultiArray(data=list(values)))
+
+
 def realtime_plant(scenario_file):
     from robotctl_ros.nodes.plant_node import PlantNode
     h = RosHarness(["--ros-args", "--params-file", str(scenario_file("scara_smc")),
@@ -318,16 +325,17 @@ def test_a_flood_is_counted_and_refused_and_a_persisting_one_stops_the_plant(sce
     try:
         rogue = h.add(Node("rogue", context=h.context)).create_publisher(
             Float64MultiArray, "commands/effort", 10)
-        assert h.spin_until(lambda: plant.check_publishers() == 1)
+        assert h.spin_until(lambda: plant.commands.check_publishers() == 1)
         plant.started = True
-        plant.commands.states_out = 1               # one state out: one command taken
+        count, held = plant.commands.count, plant.realtime.held
+        count.states_out = 1                        # one state out: one command taken
         for _ in range(5):
-            plant._on_command(Float64MultiArray(data=[1.0, 2.0, 3.0]))
-        assert plant.commands.commands_in == 1 and plant.commands.flooded == 4
+            plant.commands.on_command(command(1.0, 2.0, 3.0))
+        assert count.commands_in == 1 and count.flooded == 4
         assert plant.status()["flooded"] == "4" and not plant.done
         for _ in range(10):                         # what two senders do: stop, safe command
-            plant._on_command(Float64MultiArray(data=[1.0, 2.0, 3.0]))
-        assert plant.done and "two senders" in plant.failure and not plant.held.u_hold.any()
+            plant.commands.on_command(command(1.0, 2.0, 3.0))
+        assert plant.done and "two senders" in plant.failure and not held.u_hold.any()
         del rogue
     finally:
         h.close()
@@ -340,19 +348,20 @@ def test_a_second_command_publisher_stops_the_plant_naming_it(scenario_file):
     try:
         first = h.add(Node("commander", context=h.context)).create_publisher(
             Float64MultiArray, "commands/effort", 10)
-        assert h.spin_until(lambda: plant.commander.node == "commander")
+        assert h.spin_until(lambda: plant.commands.commander.node == "commander")
         plant.started = True
-        plant.commands.states_out = 1
-        plant._on_command(Float64MultiArray(data=[1.0, 2.0, 3.0]))
-        np.testing.assert_array_equal(plant.held.u_hold, [1.0, 2.0, 3.0])
+        held = plant.realtime.held
+        plant.commands.count.states_out = 1
+        plant.commands.on_command(command(1.0, 2.0, 3.0))
+        np.testing.assert_array_equal(held.u_hold, [1.0, 2.0, 3.0])
         second = h.add(Node("intruder", context=h.context)).create_publisher(
             Float64MultiArray, "commands/effort", 10)
         assert h.spin_until(lambda: plant.done, timeout_s=5.0)
         assert "node 'intruder' besides the commander ('commander')" in plant.failure
-        assert not plant.held.u_hold.any()               # the safe command 'zero'
-        plant.commands.states_out = 2
-        plant._on_command(Float64MultiArray(data=[9.0, 9.0, 9.0]))   # nothing more applied
-        assert not plant.held.u_hold.any()
+        assert not held.u_hold.any()                     # the safe command 'zero'
+        plant.commands.count.states_out = 2
+        plant.commands.on_command(command(9.0, 9.0, 9.0))   # nothing more applied
+        assert not held.u_hold.any()
         del first, second
     finally:
         h.close()
@@ -387,7 +396,7 @@ def test_unusable_states_are_refused_naming_the_problem(controller, names, q, dq
     t = time.time_ns() + (len(problem) << 20)   # a new stamp for each case
     msg = JointState(name=list(names), position=list(q), velocity=list(dq))
     msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(t, 1_000_000_000)
-    controller._on_state(msg)
+    controller.responder.on_state(serialize_message(msg))
     assert controller.rejected == before + 1 and problem in controller.last_rejection
 
 
@@ -408,7 +417,7 @@ def test_no_joint_state_makes_the_controller_raise(controller, names, q, dq, eff
     msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp % (2**31 * 10**9),
                                                             1_000_000_000)
     before = controller.rejected
-    controller._on_state(msg)
+    controller.responder.on_state(serialize_message(msg))
     assert np.all(np.isfinite(controller.last_command))
     assert controller.rejected >= before
 
@@ -483,7 +492,10 @@ def test_a_full_disk_is_a_clean_failure(tmp_path, capsys, monkeypatch):
     code, err = cli(["simulate", SCARA, "--duration", "1.0", "--out", tmp_path / "run"],
                     capsys)
     assert code == 1 and "No space left on device" in err and "Traceback" not in err
-    assert not (tmp_path / "run" / "metrics.json").exists()
+    info = json.loads((tmp_path / "run" / "run.json").read_text())   # the run says it failed
+    assert info["status"] == "failed" and "No space left on device" in info["error"]
+    report = (tmp_path / "run" / "report.md").read_text()
+    assert report.startswith("**Failed**") and "No space left on device" in report
 
 
 def test_a_recorder_whose_disk_fills_says_so_counts_the_loss_and_fails(tmp_path,

@@ -9,6 +9,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
+from robotctl_ros.kernels.steps import CLOCK
 from robotctl_ros.nodes.conversions import stamp_ns
 from robotctl_ros.nodes.plant_node import PlantNode
 from robotctl_ros.scenario import load_scenario
@@ -123,7 +124,7 @@ def test_realtime_mode_holds_the_latest_command(scenario_file):
         gaps = np.diff(stamps)
         assert stamps[0] > 1_700_000_000 * 10**9 and not (gaps % 10_000_000).any()
         assert (gaps // 10_000_000 - 1).sum() <= plant.deadline.skipped
-        assert plant.pub_clock is None and plant.count_publishers("/clock") == 0
+        assert CLOCK not in plant.telemetry and plant.count_publishers("/clock") == 0
         assert ctrl.rejected == 0 and np.any(plant.sim.u_applied != 0.0)  # commands applied
     finally:
         h.close()
@@ -161,19 +162,20 @@ def test_realtime_watchdog_applies_the_safe_command_and_releases_it(scenario_fil
         return True
     try:
         start_controller()
-        assert spin_until(lambda: plant.watchdog.last_command_at is not None
+        assert spin_until(lambda: plant.commands.watchdog.last_command_at is not None
                           and plant.sim.k > 40, 10)
-        assert np.any(plant.held.u_hold != 0.0) and not plant.watchdog.tripped
+        assert np.any(plant.realtime.held.u_hold != 0.0) and not plant.commands.watchdog.tripped
         brains[0].close()                      # the controller dies
         t0 = time.monotonic()
-        assert spin_until(lambda: plant.watchdog.tripped, 2.0)
+        assert spin_until(lambda: plant.commands.watchdog.tripped, 2.0)
         assert time.monotonic() - t0 < 0.1 + 0.3   # the timeout plus scheduling slack
-        expected = np.zeros(3) if safe == "zero" else plant.held.u_hold.copy()  # the last valid
+        held = plant.realtime.held
+        expected = np.zeros(3) if safe == "zero" else held.u_hold.copy()  # the last valid
         assert np.any(expected != 0.0) or safe == "zero"
         spin_until(lambda: False, 0.05)
         np.testing.assert_array_equal(plant.sim.u_applied, expected)
         start_controller()                     # restarted
-        assert spin_until(lambda: not plant.watchdog.tripped, 10.0)
+        assert spin_until(lambda: not plant.commands.watchdog.tripped, 10.0)
         spin_until(lambda: False, 0.05)
         assert not np.array_equal(plant.sim.u_applied, expected)     # control resumed
     finally:
@@ -193,7 +195,8 @@ def test_sustained_deadline_misses_stop_the_realtime_plant(scenario_file, safe):
     try:
         plant = h.add(PlantNode(context=h.context))
         plant.realtime_tick(0)                     # starts (no readers awaited)
-        plant.held.u_hold = np.array([1.0, 2.0, 3.0])  # (as if a controller had commanded)
+        plant.realtime.held.u_hold = np.array([1.0, 2.0, 3.0])  # (as if a controller had
+        #                                                         commanded)
         for _ in range(3):
             plant.realtime_tick(600_000)           # 0.6 ms late at 1 kHz, three in a row
         assert not plant.done
@@ -204,7 +207,7 @@ def test_sustained_deadline_misses_stop_the_realtime_plant(scenario_file, safe):
                                         "max_consecutive_misses = 3")
         held = [0.0, 0.0, 0.0] if safe == "zero" else [1.0, 2.0, 3.0]
         assert f"the safe command '{safe}' {held} applied and the run stopped" in plant.failure
-        assert plant.held.u_hold.tolist() == held
+        assert plant.realtime.held.u_hold.tolist() == held
     finally:
         h.close()
 

@@ -99,8 +99,10 @@ def write_report(path: str | Path, title: str | None = None, progress=None) -> P
                           [c["t_s"] for c in metrics.get("changes", [])])
     if markers:
         figures.append(arm_figure(markers, out / "arm.png", title))
-    md = [f"# {title}", "", f"- samples: {metrics['samples']} at {metrics['dt_s']} s "
-          f"({metrics['duration_s']:.3f} s)"]
+    failed = [f"**Failed**: {p}" for p in metrics.get("problems", [])] + [""] * (
+        metrics.get("status") == "failed")
+    md = failed + [f"# {title}", "", f"- samples: {metrics['samples']} at {metrics['dt_s']} s "
+                   f"({metrics['duration_s']:.3f} s)"]
     md += [f"- {k}: {metrics[k]}" for k in ("scenario", "mode", "law", "wall_time_s")
            if k in metrics]
     for header in ("joints", "commands"):

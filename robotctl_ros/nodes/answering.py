@@ -132,8 +132,9 @@ class Responder:
                                  node.loop.pc, node.loop.joint_names)
             node.stop_at_limit(f"{why} at t = {t:.6f} s")
         elif status == Answer.LAW_REFUSED:
-            node.intake.refuse(f"law '{law.kind}' at t = {t:.6f} s: {step.failure(status)}; "
-                               f"{NO_COMMAND}")
+            node.law_refused += 1
+            node.last_law_refusal = f"law '{law.kind}' at t = {t:.6f} s: {step.failure(status)}"
+            node.intake.refuse(f"{node.last_law_refusal}; {NO_COMMAND}")
         elif status == Answer.NON_FINITE_COMMAND:
             node.intake.refuse(f"law '{law.kind}' produced a non-finite command "
                                f"{step.s['u'].tolist()} at t = {t:.6f} s; not sent")

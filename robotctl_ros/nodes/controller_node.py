@@ -74,6 +74,8 @@ class ControllerNode(IntakeNode):
         self.activations = 0
         #: why the controller last stopped itself at a soft limit ("" if it never did)
         self.limit_stop = ""
+        #: samples the law refused (ControlLawError) and the last one's reason
+        self.law_refused, self.last_law_refusal = 0, ""
         #: the age [ns] on the node clock of the first state answered since the last
         #: activation (None: none answered yet): how far behind a reactivation starts
         self.first_answer_age_ns: int | None = None
@@ -191,6 +193,8 @@ class ControllerNode(IntakeNode):
         out["limited_samples"] = "none" if self.loop is None else str(
             self.loop.limited_samples)
         out["limit_stop"] = self.limit_stop or "none"
+        out["law_refused"] = str(self.law_refused)
+        out["last_law_refusal"] = self.last_law_refusal or "none"
         out["first_answer_age_us"] = ("none" if self.first_answer_age_ns is None else
                                       f"{self.first_answer_age_ns * 1e-3:.1f}")
         out["telemetry_every"] = str(self.loop.params.telemetry_every if self.loop else 1)

@@ -34,7 +34,8 @@ class FrameDrawer:
         self._wrench = np.zeros(6)
         self._log_ns = 0
         if self.enabled:
-            self.scene.frame(0, plant.initial_state()[:plant.n], np.zeros(6), None)  # (loaded)
+            RobotScene(plant, sim.markers, self.period_ns).frame(      # (loaded: on a scene
+                0, plant.initial_state()[:plant.n], np.zeros(6), None)  # thrown away)
             self.pub = node.create_publisher(MarkerArray, "robot_markers", 10)
 
     def topic(self):

@@ -39,8 +39,9 @@ class MarkerOutput:
             self.description = node.create_publisher(String, "robot_description", latched)
             self.description.publish(String(data=plant.robot_description))
         if self.enabled:
-            # (the first frame loads the drawing's kernels: now, not on a deadline)
-            self.scene.frame(0, plant.initial_state()[:plant.n], np.zeros(6), None)
+            # (the first frame loads the drawing's kernels: now, on a scene thrown away)
+            RobotScene(plant, params, period_ns).frame(0, plant.initial_state()[:plant.n],
+                                                       np.zeros(6), None)
             self._pub = node.create_publisher(MarkerArray, "robot_markers", 10)
             sub = node.create_subscription(JointState, "reference", self._on_reference,
                                            QOS_DEPTH, raw=True)  # decoded only when due a frame

@@ -205,6 +205,8 @@ class PlantNode(Node):
                "saturated": str(self.sim.saturated), "failure": self.failure or "none"}
         if self.ring is not None:
             out["telemetry_lost"] = str(self.ring.lost)
+        first = self.realtime.watchdog_first_s if self.realtime is not None else None
+        out["watchdog_first_s"] = "none" if first is None else f"{first:.3f}"
         return out
 
     def say_fault(self, count: int, counter: str, what: str) -> None:
@@ -217,6 +219,11 @@ class PlantNode(Node):
     def last_sample(self) -> bool:
         """Whether the sample outstanding is the run's last (its period ends the run)."""
         return self.n_total > 0 and self.sim.k + 1 >= self.n_total
+
+    @property
+    def plant(self):
+        """The plant simulated now (values changed while running included)."""
+        return self.sim.plant
 
     @property
     def rejected(self) -> int:

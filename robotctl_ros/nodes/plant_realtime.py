@@ -42,6 +42,8 @@ class RealtimeMode:
         self._epoch_ns = 0
         self._skipped_at_start = 0      # deadlines skipped before sample 0 (not the run's)
         self.latency_ns: int | None = None  # the last sample -> its command round trip
+        #: the sample time [s] of the watchdog's first trip (None: it never tripped)
+        self.watchdog_first_s: float | None = None
         self.held = node.commands.realtime(node.message_faults)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         node.create_timer(GUARD_S, node.commands.check_publishers, clock=steady)
@@ -92,6 +94,8 @@ class RealtimeMode:
         line = self.held.check(time.monotonic())     # the watchdog, said once
         if line is not None:
             node.get_logger().error(line)
+            if self.watchdog_first_s is None:
+                self.watchdog_first_s = node.sim.k * node.sim.period_ns * 1e-9
         if not node.started:
             if not node.params.autostart or not self._readers_settled():
                 return

@@ -1,0 +1,48 @@
+"""Whether a recorded run held (pure: from its metrics). A run that ran to its end can still have
+failed as a control run: the controller stopped itself at a soft limit or its law refused
+samples, the plant's watchdog applied the safe command, the loop stopped on overload, or the
+record covers less than the duration asked for. Each is one line naming what stopped, where
+and when; ``robotctl run`` and ``simulate`` exit non-zero with the first, and ``run.json`` and
+the report's first line carry them (:mod:`robotctl_ros.rundir`)."""
+from __future__ import annotations
+
+from typing import Any
+
+#: the share of the asked-for duration a record may miss (the last sample's period)
+COVERAGE_SLACK_S = 1e-9
+
+
+def problems(metrics: dict[str, Any], requested_s: float) -> list[str]:
+    """What made the run fail, most telling first (the controller's own stop before the
+    watchdog it caused); empty for a run that held."""
+    out = []
+    for name, loop in (metrics.get("loops") or {}).items():
+        out += _loop_problems(name, loop)
+    covered = metrics.get("duration_s", 0.0)
+    period = metrics.get("dt_s", 0.0)
+    if covered + period + COVERAGE_SLACK_S < requested_s:
+        out.append(f"the record covers {covered:.3f} s of the {requested_s:g} s asked for "
+                   f"({metrics.get('samples', 0)} samples)")
+    return out
+
+
+def _loop_problems(name: str, loop: dict[str, Any]) -> list[str]:
+    """A node's final statistics (its /diagnostics status): its stops and refusals."""
+    node = name.split(":")[0]
+    out = []
+    failure = loop.get("failure")
+    if failure not in (None, "none"):
+        out.append(f"{node}: {failure}")
+    stop = loop.get("limit_stop")
+    if stop not in (None, "none"):
+        out.append(f"{node} stopped itself at a soft limit: {stop}")
+    refused = loop.get("law_refused") or 0
+    if refused:
+        out.append(f"{node}: its law refused {refused} samples (the last: "
+                   f"{loop.get('last_law_refusal', '?')})")
+    trips = loop.get("watchdog_trips") or 0
+    if trips:
+        out.append(f"{node}: the watchdog applied the safe command {trips} time"
+                   f"{'s' if trips > 1 else ''} (no valid command for command_timeout_s; "
+                   f"first at t = {loop.get('watchdog_first_s', '?')} s)")
+    return out
