@@ -208,7 +208,7 @@ def test_kernel_cache_is_reused_and_keyed_by_the_sources(tmp_path):
         r.stdout.split() for r in runs)
     tag = digest_of_the_loop(load_scenario(CONFIG / "scara_smc.yaml"))
     assert name1 == name2 == name3
-    assert list((cache / name1 / "kernels").glob(f"loop.run-*-{tag}.*.nbi"))
+    assert list((cache / name1 / "kernels").glob(f"loop.run__{tag}-*.nbi"))
     assert (int(hits1), int(misses1)) == (0, 1)
     assert (int(hits2), int(misses2)) == (1, 0)
     assert where3.startswith(str(copy))

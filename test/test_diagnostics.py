@@ -25,14 +25,16 @@ def test_every_loop_reports_its_statistics(scenario_file, tmp_path):
     assert set(last) == {"plant_sim: sample", "observer: estimate", "controller: control"}
     node_status = {"lifecycle": "active", "clock": "running", "rejected": "0",
                    "qos_mismatches": "0"}
-    extra = {"plant_sim: sample": {"rejected": "0", "unsolicited": "0", "flooded": "0",
+    extra = {"plant_sim: sample": {"rejected": "0", "flooded": "0",
                                    "command_publishers": "1", "watchdog_trips": "0",
-                                   "saturated": "0", "failure": "none"},
+                                   "unsolicited": "0", "saturated": "0", "failure": "none",
+                                   "watchdog_first_s": "none"},
              "observer: estimate": node_status,
              "controller: control": {**node_status, "time_origin_ns": "0",
                                      "period_mismatches": "0", "telemetry_every": "1",
                                      "superseded": "0", "activations": "1",
-                                     "limited_samples": "0", "limit_stop": "none"}}
+                                     "limited_samples": "0", "limit_stop": "none",
+                                     "law_refused": "0", "last_law_refusal": "none"}}
     for name, status in last.items():
         values = {kv.key: float(kv.value) for kv in status.values[:len(KEYS)]}
         assert list(values) == list(KEYS), name

@@ -159,7 +159,7 @@ def fault_runs(tmp_path_factory):
         mf = plant.message_faults
         did = (f"{plant.sim.k} samples; dropped {mf.dropped}, delayed {mf.delayed}, lost "
                f"{mf.lost}; controller refused {ctrl.rejected}; watchdog trips "
-               f"{plant.watchdog.trips}; max abs(u) {np.abs(u).max():.1f}; RMS e {rms:.4f} rad")
+               f"{plant.commands.watchdog.trips}; max abs(u) {np.abs(u).max():.1f}; RMS e {rms:.4f} rad")
         print(f"| {name} | {FAULTS[name][1]} | {did} | {int((~np.isfinite(u)).sum())} | "
               f"{len(truth)} truth, {len(topics['/joint_states'])} states, "
               f"{len(topics['/commands/effort'])} commands |")
@@ -185,7 +185,7 @@ def test_each_fault_did_what_it_models(fault_runs):
     faults = {name: plant.message_faults for name, plant in runs.items()}
     assert faults["dropped states"].dropped > 0.1 * runs["dropped states"].sim.k
     assert faults["lost commands"].lost > 0.2 * runs["lost commands"].sim.k
-    assert faults["delayed states"].delayed > 0 and runs["none"].watchdog.trips == 0
+    assert faults["delayed states"].delayed > 0 and runs["none"].commands.watchdog.trips == 0
     _, stale_ctrl, stale = fault_runs["stale states"]
     assert stale_ctrl.rejected > 0                       # refused every stale state, said so
     assert not np.any([m.effort for m in stale["/ground_truth/joint_states"]])  # never acted

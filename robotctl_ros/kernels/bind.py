@@ -105,7 +105,10 @@ def _copy(fn: Callable, names: Mapping[str, object], tag: str, interpreted: bool
     """``fn`` with ``names`` in its globals, compiled (cached under ``tag``) or not."""
     copy = types.FunctionType(fn.__code__, {**fn.__globals__, **names}, fn.__name__,
                               fn.__defaults__, fn.__closure__)
-    copy.__qualname__, copy.__module__, copy.__doc__ = fn.__qualname__, fn.__module__, fn.__doc__
+    # (its own qualified name: the compiled symbols are named by it, and two bindings of one
+    # template loaded from the cache into one process must not resolve to each other's code)
+    copy.__qualname__ = f"{fn.__qualname__}__{tag}"
+    copy.__module__, copy.__doc__ = fn.__module__, fn.__doc__
     setattr(copy, BINDING, tag)
     if interpreted:
         return copy
