@@ -274,8 +274,8 @@ def main(argv=None) -> int:
         print(f"robotctl: error: {err}", file=sys.stderr)
         return 2
     except (RunInterrupted, KeyboardInterrupt) as err:
-        print(f"robotctl: interrupted: {err or 'SIGINT'}; no metrics written (the run is "
-              f"incomplete)", file=sys.stderr)
+        print(f"robotctl: interrupted: {err or 'SIGINT'}; the run is incomplete (its "
+              f"directory, where one was made, says so in run.json)", file=sys.stderr)
         return 130
     except (ProcessRunError, RunTimeout, RunFailed, PlantDiverged, ControlLawError,
             OSError) as err:                            # the run failed

@@ -120,9 +120,10 @@ def test_run_realtime_starts_one_process_per_node_records_and_reports(
         tmp_path, scenario_file, capfd, name, seconds, nodes, recorded):
     """`robotctl run --mode realtime`: each node its own process (the console scripts, as
     `ros2 run` starts them), wall clock, recorded and reported like any run, with every
-    loop's statistics in metrics.json. At 1 kHz the bag holds every sample; at the flexible
-    link's 10 kHz the Python recorder, sharing 2 cores with three busy nodes, may miss a few
-    (measured 19 of 5 000)."""
+    loop's statistics in metrics.json. At 1 kHz the bag holds every sample and the run holds;
+    at the flexible link's 10 kHz the plant's samples are all recorded, but the observer and
+    the controller (Python nodes between the plant's samples, sharing 2 cores) answer a
+    part of them: the run exits 1 saying so, its run directory written all the same."""
     from robotctl_ros.bag.reader import read_topics
     from robotctl_ros.scenario import load_scenario, with_overrides
     out = tmp_path / "rt"
@@ -134,11 +135,17 @@ def test_run_realtime_starts_one_process_per_node_records_and_reports(
         path = with_overrides(load_scenario(path), "plant_sim", {
             "telemetry.sim_clock": True, "realtime.max_consecutive_misses": 0,
             "realtime.max_miss_share": 1.0}).write_params_file(tmp_path / f"{name}.yaml")
-    assert main(["run", str(path), "--mode", "realtime", "--duration",
-                 str(seconds), "--out", str(out)]) == 0
+    code = main(["run", str(path), "--mode", "realtime", "--duration", str(seconds),
+                 "--out", str(out)])
     assert {p.stem for p in (out / "logs").iterdir()} == nodes
     info = json.loads((out / "run.json").read_text())
     assert info["mode"] == "ros_realtime_processes"
+    if recorded == 1.0:
+        assert code == 0 and info["status"] == "ok"
+    else:
+        assert code == 1 and info["status"] == "failed"
+        assert "the controller answered" in info["error"] and "did not keep up" in info["error"]
+        assert "**Failed**: the controller answered" in (out / "report.md").read_text()
     metrics = json.loads((out / "metrics.json").read_text())
     loops = metrics["loops"]
     assert {"plant_sim: sample", "controller: control"} <= set(loops)

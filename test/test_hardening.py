@@ -588,7 +588,11 @@ def test_a_realtime_run_stopped_by_a_signal_leaves_no_node_and_a_closed_bag(tmp_
             proc.kill()
     assert wait_for(lambda: not node_processes(run), 20.0), node_processes(run)
     assert wait_for(lambda: (run / "bag" / "metadata.yaml").exists(), 10.0)
-    assert not (run / "metrics.json").exists()               # not reported as complete
+    if sig == signal.SIGINT:                                # reported as failed, not complete
+        info = json.loads((run / "run.json").read_text())
+        assert info["status"] == "failed" and "interrupted" in info["error"]
+    else:                                                   # (nothing could say anything)
+        assert not (run / "metrics.json").exists()
     if sig == signal.SIGINT:
         assert proc.returncode == 130 and "robotctl: interrupted" in err
         assert "Traceback" not in err

@@ -102,7 +102,8 @@ def test_a_users_hardware_class_runs_in_the_loop_and_a_slow_one_fails_the_run(
     assert "control_loop" in said and "ticks in a row more than half a period late" in said
     info = json.loads((tmp_path / "slow" / "run.json").read_text())
     assert info["status"] == "failed" and "ticks in a row" in info["error"]
-    assert not (tmp_path / "slow" / "metrics.json").exists()  # a failed run has no results
+    report = (tmp_path / "slow" / "report.md").read_text()    # what it did, marked failed
+    assert report.startswith("**Failed**") and "ticks in a row" in report
 
 
 def test_the_loop_refuses_hardware_it_cannot_import(scenario_file, tmp_path):

@@ -133,6 +133,9 @@ def compute_metrics(rec: RunRecord, reach_band: tuple[float, ...] = (0.02,),
         "samples": int(rec.t.size),
         "dt_s": rec.period_s,
         "duration_s": rec.t.size * rec.period_s,
+        # (the time from the first sample to the end of the last: a realtime record may lack
+        # a few states the controller did not answer, and still cover the whole run)
+        "span_s": float(rec.t[-1] - rec.t[0] + rec.period_s) if rec.t.size else 0.0,
         "per_joint": {
             "rms_error": rms(e),
             "max_abs_error": np.max(np.abs(e), axis=0),

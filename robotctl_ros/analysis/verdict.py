@@ -10,20 +10,41 @@ from typing import Any
 
 #: the share of the asked-for duration a record may miss (the last sample's period)
 COVERAGE_SLACK_S = 1e-9
+#: the share of the plant's states a controller must answer for a realtime run to hold (the
+#: rest the plant bridges with the command it holds: a few are a loaded host, more a loop
+#: that does not keep up)
+ANSWERED_SHARE = 0.98
 
 
 def problems(metrics: dict[str, Any], requested_s: float) -> list[str]:
     """What made the run fail, most telling first (the controller's own stop before the
     watchdog it caused); empty for a run that held."""
     out = []
-    for name, loop in (metrics.get("loops") or {}).items():
+    loops = metrics.get("loops") or {}
+    for name, loop in loops.items():
         out += _loop_problems(name, loop)
-    covered = metrics.get("duration_s", 0.0)
+    out += _answered(loops)
+    covered = metrics.get("span_s", metrics.get("duration_s", 0.0))
     period = metrics.get("dt_s", 0.0)
     if covered + period + COVERAGE_SLACK_S < requested_s:
         out.append(f"the record covers {covered:.3f} s of the {requested_s:g} s asked for "
                    f"({metrics.get('samples', 0)} samples)")
     return out
+
+
+def _answered(loops: dict[str, dict[str, Any]]) -> list[str]:
+    """A controller that answered too few of the plant's states (realtime: each one it did
+    not answer the plant held the last command over)."""
+    plant = next((v for k, v in loops.items() if k.startswith("plant_sim")), None)
+    ctl = next((v for k, v in loops.items() if k.startswith("controller")), None)
+    if not plant or not ctl or not plant.get("samples"):
+        return []
+    share = (ctl.get("samples") or 0) / plant["samples"]
+    if share >= ANSWERED_SHARE:
+        return []
+    return [f"the controller answered {ctl.get('samples', 0):.0f} of the plant's "
+            f"{plant['samples']:.0f} states ({share:.1%} < {ANSWERED_SHARE:.0%}): it did not "
+            f"keep up with the plant's rate"]
 
 
 def _loop_problems(name: str, loop: dict[str, Any]) -> list[str]:

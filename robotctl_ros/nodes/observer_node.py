@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from functools import partial
 
+import numpy as np
 from sensor_msgs.msg import JointState
 
 from robotctl_ros.bag import cdr
@@ -52,6 +53,10 @@ class ObserverNode(IntakeNode):
         self.pub = self._sub = None
         self.diagnostics = LoopDiagnostics(self, "estimate", self.observer.params.max_step_s,
                                            status=self.status)
+        n = len(self.joint_names)      # (the estimate's kernel loaded now, not at a sample)
+        self.observer.step(0, np.zeros(n), 0.0)
+        self.observer.step(1, np.zeros(n), 0.0)
+        self.observer.reset()
         self.get_logger().info(f"observing {list(self.joint_names)} on joint_states")
         self.start(settings.autostart)
 
