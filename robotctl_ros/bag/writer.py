@@ -76,6 +76,46 @@ class BagWriter:
             self._settle_times()
             storage.close_chunk()
 
+    def write_batch(self, records: list[tuple[str, int, bytes]]) -> None:
+        """Append messages (topic, log time [ns], CDR bytes) in this order: what
+        :meth:`write` appends for each, packed with one join per chunk (a recorder that takes
+        its messages in process collects them and writes them here at each flush)."""
+        storage, pack, ids = self._writer.storage, _MESSAGE.pack, self._ids()
+        start = 0
+        while start < len(records):
+            chunk = storage.chunk
+            at = base = chunk.bio.tell()
+            end, parts, index = start, [], []
+            while end < len(records) and at - base < 2**20:
+                topic, t_ns, data = records[end]
+                index.append((ids[topic], t_ns, at))
+                parts.append(pack(0x05, 22 + len(data), ids[topic], 0, t_ns, t_ns))
+                parts.append(data)
+                at += 31 + len(data)
+                end += 1
+            chunk.bio.write(b"".join(parts))
+            self._index(chunk, index, records[start:end])
+            start = end
+            if chunk.bio.tell() > 2**20:
+                self._settle_times()
+                storage.close_chunk()
+
+    def _ids(self) -> dict[str, int]:
+        return {topic: conn.id for topic, conn in self._connections.items()}
+
+    def _index(self, chunk, index: list[tuple[int, int, int]], records) -> None:
+        """The chunk's message index, counts and times of records just appended to it."""
+        storage, writer = self._writer.storage, self._writer
+        for cid, t_ns, at in index:
+            chunk.msgs[cid].append((t_ns, at))
+            storage.channel_stats[cid] += 1
+            writer.counts[cid] += 1
+        for topic, _, _ in records:
+            self.counts[topic] += 1
+        times = [t for _, t, _ in index]
+        chunk.message_start_time = min(chunk.message_start_time, *times)
+        chunk.message_end_time = max(chunk.message_end_time, *times)
+
     def _settle_times(self) -> None:
         """The bag's first and last times, from the pending chunk's (what rosbags keeps per
         write; :meth:`write` leaves it to here)."""

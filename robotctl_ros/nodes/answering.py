@@ -26,6 +26,7 @@ from robotctl_ros.kernels.steps import (
 )
 from robotctl_ros.nodes.conversions import StateError
 from robotctl_ros.nodes.diagnostics import now_ns
+from robotctl_ros.nodes.handover import Outlet
 from robotctl_ros.nodes.intake import newest
 
 NO_COMMAND = "no command sent"
@@ -59,7 +60,8 @@ class Responder:
             return
         step, data = node.loop.stepper, np.frombuffer(raw, np.uint8)
         self._retune(data)
-        matched = node.pub_command.get_subscription_count()
+        pub = node.pub_command          # (an outlet in the lockstep graph: its polled count)
+        matched = pub.matched if isinstance(pub, Outlet) else pub.get_subscription_count()
         status = step.answer(data, now, matched)
         if status == Answer.NEW_NAMES:
             if not self._map_names(data):

@@ -24,6 +24,7 @@ safe command and deactivates. QoS of every topic from the ``qos.*`` parameters.
 """
 from __future__ import annotations
 
+import gc
 from functools import partial
 
 import numpy as np
@@ -152,6 +153,7 @@ class ControllerNode(IntakeNode):
 
     def activate(self) -> None:
         self.loop.reset()
+        gc.freeze()          # (what exists now is never scanned again: short collections)
         self.activations += 1
         self.first_answer_age_ns = None
         self.wrench.reset()

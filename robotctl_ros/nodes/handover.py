@@ -20,12 +20,15 @@ import struct
 from collections.abc import Callable
 from functools import partial
 
-from builtin_interfaces.msg import Time
+from rclpy.clock import Clock as RosClock
+from rclpy.clock import ClockType
 from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
-from rosgraph_msgs.msg import Clock
+from rclpy.time import Time
 
 CLOCK_TOPIC = "/clock"
+#: how often an outlet asks whether a subscription outside the process is matched [s]
+MATCHED_POLL_S = 0.1
 #: Clock in CDR: the 4-byte encapsulation header, then int32 sec, uint32 nanosec
 _CLOCK = struct.Struct("<iI")
 
@@ -42,21 +45,36 @@ class Outlet:
     """A publisher whose messages go to the in-process receivers of its topic: always to its
     sinks (the recorder, which does not subscribe to what it takes here), and to its shadows
     (callbacks behind a DDS subscription of a joined node) unless a subscription outside them
-    is matched, in which case the message goes onto DDS instead and reaches the shadows there
-    too (never twice). The matched count is read at each publish (about 2 µs; a matched event
-    would come later than the match, and a message published in between would be lost).
-    Anything else is the publisher's (``topic_name``, ``get_subscription_count``,
-    ``wait_for_all_acked``...)."""
+    is matched, in which case the message goes onto DDS instead and reaches the shadows
+    there too (never twice). Anything else is the publisher's (``topic_name``,
+    ``get_subscription_count``, ``wait_for_all_acked``...)."""
 
-    def __init__(self, handover: Handover, publisher):
+    def __init__(self, handover: Handover, publisher, node: Node):
         self._handover = handover
         self.publisher = publisher
         self.sinks, self.shadows = handover.receivers(publisher.topic_name)
+        self._matched = publisher.get_subscription_count()
+        node.create_timer(MATCHED_POLL_S, self._poll,
+                          clock=RosClock(clock_type=ClockType.STEADY_TIME))
+
+    def _poll(self) -> None:
+        try:
+            self._matched = self.publisher.get_subscription_count()
+        except Exception:   # noqa: BLE001 - (destroyed with its node)
+            self._matched = 0
+
+    @property
+    def matched(self) -> int:
+        """Subscriptions matched (the count asked every :data:`MATCHED_POLL_S`)."""
+        return self._matched
 
     @property
     def over_dds(self) -> bool:
-        """Whether a matched subscription is not behind one of the shadows."""
-        return self.publisher.get_subscription_count() > len(self.shadows)
+        """Whether a matched subscription is not behind one of the shadows (the count asked
+        every :data:`MATCHED_POLL_S`: a subscriber that matched a moment ago may miss that
+        moment's messages; the in-process receivers never miss one, they get each message
+        either way)."""
+        return self._matched > len(self.shadows)
 
     def publish(self, data: bytes) -> None:
         for receive in self.sinks:
@@ -81,13 +99,20 @@ class Handover:
         #: the time [ns] of the last ``/clock`` published in this process: what the joined
         #: nodes' sim-time clocks read
         self.clock_ns = 0
-        self._clock_msg: Clock | None = None
+        self._time: Time | None = None
+        self._outlets: list[Outlet] = []
         self.receivers(CLOCK_TOPIC)[0].append(self._tick)
+
+    def refresh(self) -> None:
+        """Every outlet asks now whether an outside subscription is matched (the graph's
+        discovery complete: before the first sample)."""
+        for outlet in self._outlets:
+            outlet._poll()
 
     def _tick(self, data: bytes) -> None:
         sec, nanosec = _CLOCK.unpack_from(data, 4)
         self.clock_ns = sec * 1_000_000_000 + nanosec
-        self._clock_msg = None
+        self._time = None
 
     def join(self, node: Node) -> None:
         """``node``'s sim time follows the ``/clock`` of this process by handover (its time
@@ -108,17 +133,17 @@ class Handover:
 
     def _set_clock(self, node: Node, _data: bytes) -> None:
         """What ``node``'s /clock subscription does with the message (:meth:`_tick` has read
-        its time)."""
-        if self._clock_msg is None:          # (one message for every joined node)
-            sec, nanosec = divmod(self.clock_ns, 1_000_000_000)
-            self._clock_msg = Clock(clock=Time(sec=sec, nanosec=nanosec))
-        node._time_source.clock_callback(self._clock_msg)
+        its time): the node's ROS clock set to it."""
+        if self._time is None:               # (one Time for every joined node)
+            self._time = Time(nanoseconds=self.clock_ns)
+        node.get_clock().set_ros_time_override(self._time)
 
     def publisher(self, node: Node, msg_type, topic: str, qos,
                   event_callbacks: PublisherEventCallbacks | None = None) -> Outlet:
         """``node.create_publisher`` as an :class:`Outlet`."""
         outlet = Outlet(self, node.create_publisher(msg_type, topic, qos,
-                                                    event_callbacks=event_callbacks))
+                                                    event_callbacks=event_callbacks), node)
+        self._outlets.append(outlet)
         name = outlet.publisher.topic_name
         if name not in self._offered:
             self._offered[name] = (msgtype_of(msg_type), outlet.publisher.qos_profile)

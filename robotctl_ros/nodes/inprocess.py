@@ -11,6 +11,7 @@ can be compared sample for sample.
 """
 from __future__ import annotations
 
+import gc
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -101,6 +102,8 @@ def run_lockstep(scenario: Scenario, bag: str | Path, duration_s: float | None =
                 executor.spin_once(timeout_sec=0.05)
 
         spin_until(lambda: recorder.connected() and matched(nodes), "discovery")
+        handover.refresh()
+        gc.freeze()      # (what exists now is never scanned again: no long collections)
         plant.start()
         every = max(1, n // 20)
         while not plant.done:
@@ -130,6 +133,7 @@ def run_lockstep(scenario: Scenario, bag: str | Path, duration_s: float | None =
         recorder.close()
         return Path(bag)
     finally:
+        gc.unfreeze()
         executor.shutdown()
         for node in nodes:
             node.destroy_node()

@@ -56,7 +56,9 @@ class Intake:
         if not self._sim_time:
             self.clock_status = "wall"
             return time.time_ns()
-        now = self.node.get_clock().now().nanoseconds
+        handover = getattr(self.node, "handover", None)   # (the lockstep graph's /clock,
+        now = (handover.clock_ns if handover is not None  # what the node clock reads)
+               else self.node.get_clock().now().nanoseconds)
         if now > 0:
             self.clock_status = "running"
         elif self.node.count_publishers(CLOCK_TOPIC) == 0:

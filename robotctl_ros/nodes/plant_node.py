@@ -122,6 +122,7 @@ class PlantNode(Node):
                  OUTPUTS: tele.truth_every, CLOCK: 1} if realtime else {}
         self._every = {m: every.get(m, 1) for m in self.telemetry}
         self._due = np.zeros(5, np.bool_)
+        self._due[[JOINT_STATES, *self.telemetry]] = True
         self.ring = open_ring(self, tele.ring, [self.pub_state, *self.telemetry.values()])
         if self.ring is not None:
             topics = [self.pub_state.topic_name] + [
@@ -147,7 +148,8 @@ class PlantNode(Node):
         k = sim.k + (u is not None)
         stamp = self.realtime.stamp(k * sim.period_ns) if self.realtime is not None else \
             k * sim.period_ns
-        changes = self.live.due(k)
+        live = self.live
+        changes = live.due(k) if live.pending or live.schedule.pending else ()
         try:
             if changes and u is not None:       # (the period before k on the values before)
                 sim.advance(u)
@@ -156,9 +158,10 @@ class PlantNode(Node):
                 sim.adopt(new)
                 self.markers.adopt(new)
                 self.live.took_effect(stamp, values)
-            self._due[:] = False
-            for m, every in self._every.items():
-                self._due[m] = bool(every) and k % every == 0
+            if self.realtime is not None:       # (lockstep: everything every sample)
+                self._due[:] = False
+                for m, every in self._every.items():
+                    self._due[m] = bool(every) and k % every == 0
             fault = self.message_faults.state() if self.realtime is not None else None
             self._due[JOINT_STATES] = fault is None
             sim.tick(stamp, u, self._due, time.time_ns())
@@ -167,9 +170,13 @@ class PlantNode(Node):
             return False
         self._publish_state(fault)
         box = sim.step.outbox
+        self._inputs = []            # (what a lockstep re-send publishes again)
         for m, pub in self.telemetry.items():
             if self._due[m] and getattr(pub, "subscribers", True):
-                pub.publish(box.message(m))
+                data = box.message(m)
+                pub.publish(data)
+                if m == WRENCH:
+                    self._inputs.append((pub, data))
         if self.markers.due(k):
             self.markers.sample(k, stamp, sim.x[:sim.plant.n].copy(),
                                 sim.step.s["wrench"].copy())
@@ -259,7 +266,9 @@ class PlantNode(Node):
             if self.params.autostart and self.controller_connected():
                 self.start()
         elif self.pairing.resend_due(now_ns()):
-            self.pub_state.publish(self.last_state)     # the same sample, the same bytes
+            self.pub_state.publish(self.last_state)     # the same sample, the same bytes:
+            for pub, data in self._inputs:              # the controller's inputs
+                pub.publish(data)
             self.pairing.sent(now_ns())
 
     def lockstep_command(self, u: np.ndarray, start: int) -> None:

@@ -44,6 +44,8 @@ class RecorderNode(Node):
         self._closed = False
         self.failure = ""      # why recording stopped (the process then exits 1)
         self.lost = 0
+        #: messages taken by handover, not yet written (:meth:`_write_handed`)
+        self._handed: list[tuple[str, int, bytes]] = []
         #: whether the node clock is on sim time (read again at each flush)
         self._sim_time = self.get_clock().ros_time_is_active
         steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -61,11 +63,33 @@ class RecorderNode(Node):
 
     def _flush(self) -> None:
         self._sim_time = self.get_clock().ros_time_is_active
+        self._write_handed()
         self.bag.flush()
+
+    def _write_handed(self) -> None:
+        """The messages taken by handover since the last flush, into the bag in the order
+        they were taken."""
+        records = self._handed.copy()       # (the same list stays the handover's)
+        self._handed.clear()
+        if not records or self.failure:
+            self.lost += len(records) if self.failure else 0
+            return
+        try:
+            self.bag.write_batch(records)
+        except OSError as err:           # a full disk, a vanished directory
+            self.failure = (f"bag {self.bag.path}: writing failed ({err}); messages from "
+                            f"now on are counted as lost; what was flushed is kept "
+                            f"(robotctl bag recover {self.bag.path})")
+            self.lost += len(records)
+            self.get_logger().error(self.failure)
 
     @property
     def counts(self) -> dict[str, int]:
-        return self.bag.counts
+        """Messages recorded per topic (those taken by handover and not yet written too)."""
+        pending: dict[str, int] = {}
+        for name, _, _ in self._handed:
+            pending[name] = pending.get(name, 0) + 1
+        return {t: c + pending.get(t, 0) for t, c in self.bag.counts.items()}
 
     def _writer_for(self, name: str, msgtype: str, profiles: list, now_ns=None):
         """The callback writing ``name``'s messages at their reception time (``now_ns()``,
@@ -84,12 +108,17 @@ class RecorderNode(Node):
 
     def _claim(self, name: str, msgtype: str, qos):
         """A topic offered in process: recorded from the handover if the tap has not
-        subscribed to it yet."""
+        subscribed to it yet; its messages collected (a list append in the publishing call)
+        and written at each flush (:meth:`_write_handed`)."""
         if not self.tap.take(name):
             return None
-        handover = self.handover          # (on sim time its clock is the process's /clock)
-        return self._writer_for(name, msgtype, [qos],
-                                (lambda: handover.clock_ns) if self._sim_time else None)
+        self.bag.add_topic(name, msgtype, [to_bag_qos(qos)])
+        handover, handed = self.handover, self._handed
+        sim_time = self._sim_time        # (on sim time its clock is the process's /clock)
+
+        def on_message(raw: bytes) -> None:
+            handed.append((name, handover.clock_ns if sim_time else time.time_ns(), raw))
+        return on_message
 
     def connected(self) -> bool:
         """Every topic subscribed and matched to at least one publisher."""
@@ -122,6 +151,7 @@ class RecorderNode(Node):
         if not self._closed:
             self._closed = True
             self.rings.close()
+            self._write_handed()
             try:
                 self.bag.close()
             except OSError as err:
