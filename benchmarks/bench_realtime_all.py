@@ -12,8 +12,10 @@ Per run, from the nodes' own final statistics (``metrics.json``'s ``loops``): th
 controller's per-sample compute p50 / p99 [µs] (callback or tick start to its last publish), the
 plant's deadline misses and skipped deadlines as a share of its samples, the share of states
 the controller answered, the round trip (state published -> its command back at the plant)
-p50 / p99 [µs], the exit status, and the tracking against the offline run of the same duration
-(the largest relative difference of a joint's RMS error, %).
+p50 / p99 [µs], the tracking against the offline run of the same duration (the largest
+relative difference of a joint's RMS error, %), the launcher's exit status, and this tree's
+verdict on the bag (what ``robotctl run`` says of it: "held", or the first reason it failed,
+:func:`robotctl_ros.analysis.verdict.problems`).
 """
 from __future__ import annotations
 
@@ -28,7 +30,8 @@ from pathlib import Path
 from common import REPO  # (puts the repo on sys.path, isolates DDS)
 
 from robotctl_ros.analysis.metrics import compute_metrics
-from robotctl_ros.bag.reader import record_from_bag
+from robotctl_ros.analysis.report import analyse
+from robotctl_ros.analysis.verdict import problems
 from robotctl_ros.runner import simulate
 from robotctl_ros.scenario import load_scenario
 
@@ -57,12 +60,15 @@ def realtime(tree: Path, scenario: Path, seconds: float, record: bool) -> dict:
                           timeout=600)
     row = {"rc": done.returncode,
            "error": done.stderr.strip().splitlines()[-1] if done.returncode else "",
-           "metrics": {"loops": final_statistics(out / "logs")}}
+           "metrics": {}, "verdict": "-"}
     if record and (out / "bag").is_dir():
         try:
-            row["metrics"].update(compute_metrics(record_from_bag(out / "bag")))
+            row["metrics"] = analyse(out / "bag").metrics
+            failed = problems(row["metrics"], seconds)
+            row["verdict"] = failed[0] if failed else "held"
         except Exception as err:   # noqa: BLE001 - (a bag that cannot be read is a result)
             row["error"] = row["error"] or f"bag: {err}"
+    row["metrics"]["loops"] = final_statistics(out / "logs")
     return row
 
 
@@ -100,7 +106,7 @@ def figures(row: dict, offline_rms: list[float] | None) -> list[str]:
             f"{us(ctl, 'compute_p50_us')} / {us(ctl, 'compute_p99_us')}",
             f"{misses:.3f}", f"{answered:.2f}",
             f"{us(plant, 'latency_p50_us')} / {us(plant, 'latency_p99_us')}", tracking,
-            str(row["rc"])]
+            str(row["rc"]), row["verdict"][:120]]
 
 
 def main() -> None:
@@ -116,8 +122,8 @@ def main() -> None:
     print(f"load average before: {load()}; {args.seconds:g} s each")
     print("| scenario | tree | recorded | plant compute p50 / p99 [µs] | controller compute "
           "p50 / p99 [µs] | plant misses + skipped [%] | states answered [%] | round trip "
-          "p50 / p99 [µs] | tracking vs offline [% RMS] | exit |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+          "p50 / p99 [µs] | tracking vs offline [% RMS] | exit | verdict |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for name in names:
         scenario = REPO / "config" / f"{name}.yaml"
         try:

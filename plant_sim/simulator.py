@@ -83,9 +83,10 @@ class SimulatorParams:
     safe_command: str = spec("zero", "what the watchdog applies: zero effort / zero voltage, or "
                              "hold the last valid command", choices=("zero", "hold"))
     wait_for_subscribers: int = spec(0, "realtime: start ticking only once the command topic has "
-                                     "a publisher and joint_states this many subscribers "
-                                     "(process runs: controller/observer and recorder; 0: at "
-                                     "once)", low=0)
+                                     "a publisher and joint_states and "
+                                     "ground_truth/joint_states this many subscribers between "
+                                     "them (process runs: controller/observer and recorder; 0: "
+                                     "at once)", low=0)
     realtime: RealtimeParams = spec(RealtimeParams, "deadline loop and OS real-time setup")
     telemetry: PlantTelemetry = spec(PlantTelemetry, "realtime: the clock, ground truth and "
                                      "wrench topics")

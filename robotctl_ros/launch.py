@@ -132,9 +132,9 @@ def _plan(scenario: Scenario, out: Path, params: Path, duration: float, mode: st
             "-p", f"control_loop:duration_s:={duration!r}",
             "-p", f"control_loop:wait_for_subscribers:={int(record)}"])]
     observer = scenario.observer() is not None
-    # (the recorder reads joint_states from the plant's ring, where it has one)
-    readers = int(record and not rings) + int(
-        observer or scenario.run.controller_input == "joint_states")
+    # (the controller or the observer reads joint_states or the ground truth; the recorder
+    # reads joint_states from the plant's ring, where it has one)
+    readers = int(record and not rings) + 1
     if observer:
         plan.append(("flexible_observer", []))
     ring_args = {node: ["-p", f"{node}:{key}:={rings[node].name}"] if node in rings else []
@@ -147,7 +147,7 @@ def _plan(scenario: Scenario, out: Path, params: Path, duration: float, mode: st
     return plan + [("plant_sim", ["-p", f"plant_sim:mode:={mode}",
                                   "-p", f"plant_sim:duration_s:={duration!r}",
                                   "-p", "plant_sim:autostart:=true",
-                                  "-p", f"plant_sim:wait_for_subscribers:={max(readers, 1)}",
+                                  "-p", f"plant_sim:wait_for_subscribers:={readers}",
                                   *ring_args[PLANT_NODE]])]
 
 

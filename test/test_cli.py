@@ -144,8 +144,9 @@ def test_run_realtime_starts_one_process_per_node_records_and_reports(
         assert code == 0 and info["status"] == "ok"
     else:
         assert code == 1 and info["status"] == "failed"
-        assert "the controller answered" in info["error"] and "did not keep up" in info["error"]
-        assert "**Failed**: the controller answered" in (out / "report.md").read_text()
+        answered = [p for p in info["problems"] if p.startswith("the controller answered")]
+        assert answered and "did not keep up" in answered[0]     # (a law may refuse first)
+        assert (out / "report.md").read_text().startswith(f"**Failed**: {info['error']}")
     metrics = json.loads((out / "metrics.json").read_text())
     loops = metrics["loops"]
     assert {"plant_sim: sample", "controller: control"} <= set(loops)

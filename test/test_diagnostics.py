@@ -52,8 +52,9 @@ def test_every_loop_reports_its_statistics(scenario_file, tmp_path):
     assert 0 < plant["latency_p50_us"] < 1e6               # sample out -> command back
     ctrl = {kv.key: float(kv.value) for kv in last["controller: control"].values[:len(KEYS)]}
     assert math.isnan(ctrl["latency_p50_us"])
-    # the lockstep sample rate is far below 10 kHz: the loop cannot keep the nominal period
-    assert plant["period_p50_us"] > 100.0
+    # lockstep: the period is the wall time between samples as the loop took it (measured:
+    # tens of µs here, whatever the nominal 100 µs)
+    assert 5.0 < plant["period_p50_us"] <= plant["period_p99_us"] <= plant["period_max_us"]
     metrics = analyse(tmp_path / "bag").metrics
     assert set(metrics["loops"]) == set(last)
     assert metrics["loops"]["controller: control"]["samples"] == ctrl["samples"]

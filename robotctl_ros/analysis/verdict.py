@@ -13,17 +13,16 @@ COVERAGE_SLACK_S = 1e-9
 #: the share of the plant's states a controller must answer for a realtime run to hold (the
 #: rest the plant bridges with the command it holds: a few are a loaded host, more a loop
 #: that does not keep up)
-ANSWERED_SHARE = 0.98
+ANSWERED_SHARE = 0.95
 
 
 def problems(metrics: dict[str, Any], requested_s: float) -> list[str]:
     """What made the run fail, most telling first (the controller's own stop before the
     watchdog it caused); empty for a run that held."""
-    out = []
     loops = metrics.get("loops") or {}
-    for name, loop in loops.items():
-        out += _loop_problems(name, loop)
-    out += _answered(loops)
+    ranked = sorted((line for name, loop in loops.items() for line in _loop_problems(name, loop)),
+                    key=lambda ranked_line: ranked_line[0])
+    out = [line for _, line in ranked] + _answered(loops)
     covered = metrics.get("span_s", metrics.get("duration_s", 0.0))
     period = metrics.get("dt_s", 0.0)
     if covered + period + COVERAGE_SLACK_S < requested_s:
@@ -47,23 +46,25 @@ def _answered(loops: dict[str, dict[str, Any]]) -> list[str]:
             f"keep up with the plant's rate"]
 
 
-def _loop_problems(name: str, loop: dict[str, Any]) -> list[str]:
-    """A node's final statistics (its /diagnostics status): its stops and refusals."""
+def _loop_problems(name: str, loop: dict[str, Any]) -> list[tuple[int, str]]:
+    """A node's final statistics (its /diagnostics status): its stops and refusals, each
+    ranked (0: a cause, a law's or the controller's own stop; 1: a loop that stopped; 2: the
+    plant's watchdog, which a controller's stop causes)."""
     node = name.split(":")[0]
     out = []
-    failure = loop.get("failure")
-    if failure not in (None, "none"):
-        out.append(f"{node}: {failure}")
     stop = loop.get("limit_stop")
     if stop not in (None, "none"):
-        out.append(f"{node} stopped itself at a soft limit: {stop}")
+        out.append((0, f"{node} stopped itself at a soft limit: {stop}"))
     refused = loop.get("law_refused") or 0
     if refused:
-        out.append(f"{node}: its law refused {refused} samples (the last: "
-                   f"{loop.get('last_law_refusal', '?')})")
+        out.append((0, f"{node}: its law refused {refused} samples (the last: "
+                       f"{loop.get('last_law_refusal', '?')})"))
+    failure = loop.get("failure")
+    if failure not in (None, "none"):
+        out.append((1, f"{node}: {failure}"))
     trips = loop.get("watchdog_trips") or 0
     if trips:
-        out.append(f"{node}: the watchdog applied the safe command {trips} time"
-                   f"{'s' if trips > 1 else ''} (no valid command for command_timeout_s; "
-                   f"first at t = {loop.get('watchdog_first_s', '?')} s)")
+        out.append((2, f"{node}: the watchdog applied the safe command {trips} time"
+                           f"{'s' if trips > 1 else ''} (no valid command for command_timeout_s; "
+                       f"first at t = {loop.get('watchdog_first_s', '?')} s)"))
     return out

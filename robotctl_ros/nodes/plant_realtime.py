@@ -16,10 +16,13 @@ import numpy as np
 from rclpy.clock import Clock, ClockType
 
 from plant_sim.simulator import PlantDiverged
+from robotctl_ros.kernels.steps import TRUTH
 from robotctl_ros.nodes.diagnostics import now_ns
 from robotctl_ros.realtime import DeadlineLoop, OverloadGuard, Settling
 
 SETTLE_S = 0.5  # wait_for_subscribers: how long the readers must have been matched
+GRAPH_S = 0.01  # how often a plant waiting for its readers asks the graph (not every tick)
+SAY_WAITING_S = 5.0  # when a plant still waiting says what for
 GUARD_S = 0.5   # how often the command topic's publishers are checked besides the matched
 #                 events
 
@@ -36,6 +39,8 @@ class RealtimeMode:
                                    p.realtime)
         self.deadline_driven = deadline_driven
         self._settling = Settling(SETTLE_S)
+        self._waiting_since = self._asked_at = None
+        self._said = False
         #: wall-clock stamps (no /clock): sample 0 is stamped with the wall clock at the
         #: first tick, as a hardware driver stamps its samples
         self.wall_stamps = not p.telemetry.sim_clock
@@ -127,16 +132,41 @@ class RealtimeMode:
         node.done = True
 
     def _readers_settled(self) -> bool:
-        """``wait_for_subscribers``: the command publisher and the readers are matched (and
-        the recorder listens on the ring, where there is one), and have been for SETTLE_S (the
-        readers' side of discovery completes later than ours; a sample sent before that is
-        lost to them)."""
+        """``wait_for_subscribers``: the command publisher and the readers (of joint_states
+        and the ground truth: the controller reads one of them) are matched, and the recorder
+        listens on the ring, where there is one, and have been for SETTLE_S (the readers' side
+        of discovery completes later than ours; a sample sent before that is lost to them).
+        The graph is asked every GRAPH_S; what is missing is said once after SAY_WAITING_S."""
+        wanted = self.node.params.wait_for_subscribers
+        if not wanted:
+            return True
+        now = time.monotonic()
+        if self._asked_at is not None and now - self._asked_at < GRAPH_S:
+            return False
+        self._asked_at = now
+        missing = self._missing(wanted)
+        if self._waiting_since is None:
+            self._waiting_since = now
+        elif missing and not self._said and now - self._waiting_since >= SAY_WAITING_S:
+            self.node.get_logger().warning(f"not started after {SAY_WAITING_S:g} s: waiting "
+                                           f"for {missing}")
+            self._said = True
+        return self._settling.update(not missing)
+
+    def _missing(self, wanted: int) -> str:
+        """What the start still waits for ("" once everything is matched)."""
         node = self.node
-        wanted = node.params.wait_for_subscribers
-        return not wanted or self._settling.update(
-            node.count_publishers(node.commands.topic_name) > 0
-            and node.pub_state.get_subscription_count() >= wanted
-            and (node.ring is None or node.ring.ready))
+        readers = [node.pub_state] + [p for m, p in node.telemetry.items() if m == TRUTH]
+        count = sum(p.get_subscription_count() for p in readers)
+        missing = []
+        if node.count_publishers(node.commands.topic_name) == 0:
+            missing.append(f"a publisher of {node.commands.topic_name}")
+        if count < wanted:
+            missing.append(f"{wanted} subscribers of {' or '.join(p.topic_name for p in readers)}"
+                           f" ({count} matched)")
+        if node.ring is not None and not node.ring.ready:
+            missing.append(f"the recorder on the telemetry ring {node.ring.name}")
+        return ", ".join(missing)
 
     def _overloaded(self, lateness_ns: int) -> bool:
         """The guard's verdict on this tick; tripped: the safe command, the failure said."""
