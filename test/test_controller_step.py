@@ -33,7 +33,8 @@ def _states(n: int, count: int):
         yield k * MS, 0.1 * rng.standard_normal(n), 0.2 * rng.standard_normal(n)
 
 
-@pytest.mark.parametrize("scenario", ["scara_smc.yaml", "planar_afismc.yaml", "ur5e_fs_impedance_table.yaml"])
+@pytest.mark.parametrize("scenario", ["scara_smc.yaml", "planar_afismc.yaml",
+                                      "ur5e_fs_impedance_table.yaml"])
 def test_the_interpreted_step_commands_what_the_compiled_step_does(monkeypatch, scenario):
     compiled = load_scenario(CONFIG / scenario).controller()
     interpreted = _interpreted(monkeypatch, scenario)

@@ -159,7 +159,8 @@ def fault_runs(tmp_path_factory):
         mf = plant.message_faults
         did = (f"{plant.sim.k} samples; dropped {mf.dropped}, delayed {mf.delayed}, lost "
                f"{mf.lost}; controller refused {ctrl.rejected}; watchdog trips "
-               f"{plant.commands.watchdog.trips}; max abs(u) {np.abs(u).max():.1f}; RMS e {rms:.4f} rad")
+               f"{plant.commands.watchdog.trips}; max abs(u) {np.abs(u).max():.1f}; "
+               f"RMS e {rms:.4f} rad")
         print(f"| {name} | {FAULTS[name][1]} | {did} | {int((~np.isfinite(u)).sum())} | "
               f"{len(truth)} truth, {len(topics['/joint_states'])} states, "
               f"{len(topics['/commands/effort'])} commands |")
