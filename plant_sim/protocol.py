@@ -55,15 +55,18 @@ class CommandCount:
     states of a deactivation would admit a burst of commands later, and the loop would wait
     for commands that never come."""
 
-    #: floods beyond which the commands are taken to come from two senders (a controller
-    #: answers each state once: one late command is no flood, the outstanding cap absorbs it)
+    #: floods within :data:`FLOOD_WINDOW` published states beyond which the commands are
+    #: taken to come from two senders (a second sender floods about once per state; a
+    #: controller answering late now and then, at a tight rate, a few times per thousand)
     TWO_SENDERS = 10
+    FLOOD_WINDOW = 100
 
     def __init__(self, outstanding: int = 2):
         self.outstanding = outstanding
         self.states_out = 0
         self.commands_in = 0
         self.flooded = 0
+        self._floods: deque[int] = deque(maxlen=self.TWO_SENDERS + 1)   # (at states_out)
 
     def state_published(self) -> None:
         self.states_out += 1
@@ -73,13 +76,16 @@ class CommandCount:
         """A valid command arrived: True if a published state awaits one, else refused."""
         if self.commands_in >= self.states_out:
             self.flooded += 1
+            self._floods.append(self.states_out)
             return False
         self.commands_in += 1
         return True
 
     @property
     def two_senders(self) -> bool:
-        return self.flooded > self.TWO_SENDERS
+        """More than TWO_SENDERS floods within the last FLOOD_WINDOW states published."""
+        return (len(self._floods) > self.TWO_SENDERS
+                and self.states_out - self._floods[0] < self.FLOOD_WINDOW)
 
     @property
     def answered(self) -> bool:

@@ -32,7 +32,8 @@ class RealtimeParams:
     lock_memory: bool = spec(False, "mlockall(MCL_CURRENT | MCL_FUTURE) at start (no page faults "
                              "in the loop); a refusal is reported")
     spin_us: float = spec(500.0, "plant: busy-wait this long before each deadline instead of "
-                          "sleeping or servicing I/O (0: sleep until it)", unit="µs", low=0.0,
+                          "sleeping or servicing I/O, at most half the period (0: sleep "
+                          "until it)", unit="µs", low=0.0,
                           high=100000.0)
     max_consecutive_misses: int = spec(20, "overload: stop (safe command, run failed) after "
                                        "more than this many ticks in a row each more than "
@@ -87,7 +88,10 @@ class DeadlineLoop:
 
     def __init__(self, period_ns: int, spin_ns: int = 200_000,
                  clock: Callable[[], int] = time.monotonic_ns):
-        self.period_ns, self.spin_ns, self.clock = period_ns, spin_ns, clock
+        """``spin_ns``: the busy-wait before each deadline, at most half the period (a longer
+        one would leave no time to service I/O: a 10 kHz plant would never read a command)."""
+        self.period_ns, self.clock = period_ns, clock
+        self.spin_ns = min(spin_ns, period_ns // 2)
         self.next_ns: int | None = None
         self.skipped = 0
 

@@ -49,7 +49,12 @@ def record_run(path: Path, out: Path, duration: float | None, mode: str = "offli
     wall = time.perf_counter() - t0
     info["wall_time_s"] = round(wall, 3)
     _write_info(out, {**info, "status": "ok"})
-    report = write_report(out, f"{path.stem} ({MODES[mode]})")
+    try:
+        report = write_report(out, f"{path.stem} ({MODES[mode]})")
+    except BagError as err:          # (a run with nothing to analyse: no command was sent)
+        _failed(out, info, [f"the record cannot be analysed: {err}"])
+        raise RunFailed(f"{MODES[mode]} run of {path} failed: the record cannot be analysed: "
+                        f"{err}") from None
     metrics = json.loads((out / "metrics.json").read_text())
     failures = problems(metrics, requested)
     if failures:

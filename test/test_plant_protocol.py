@@ -117,6 +117,16 @@ def test_the_realtime_intake_holds_one_command_per_state_and_refuses_the_rest():
     assert intake.receive(np.zeros(2), 1.0)[0] == "two_senders"
 
 
+def test_late_commands_spread_over_a_long_run_are_no_second_sender():
+    intake = _intake()
+    for k in range(100_000):                     # 10 s at 10 kHz, a late command every 500
+        intake.count.state_published()
+        intake.receive(np.zeros(2), 1.0)
+        if k % 500 == 0:
+            assert intake.receive(np.zeros(2), 1.0)[0] == "refused"
+    assert intake.count.flooded == 200 and not intake.count.two_senders
+
+
 @pytest.mark.parametrize("safe", ["zero", "hold"])
 def test_the_realtime_intake_applies_the_safe_command_after_a_silence(safe):
     intake = _intake(safe=safe)
