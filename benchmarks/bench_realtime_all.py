@@ -13,7 +13,8 @@ controller's per-sample compute p50 / p99 [µs] (callback or tick start to its l
 plant's deadline misses and skipped deadlines as a share of its samples, the share of states
 the controller answered, the round trip (state published -> its command back at the plant)
 p50 / p99 [µs], the tracking against the offline run of the same duration (the largest
-relative difference of a joint's RMS error, %), the launcher's exit status, and this tree's
+relative difference of a joint's RMS error, %, and that joint's RMS error realtime vs offline
+[rad or m]), the launcher's exit status, and this tree's
 verdict on the bag (what ``robotctl run`` says of it: "held", or the first reason it failed,
 :func:`robotctl_ros.analysis.verdict.problems`).
 """
@@ -45,6 +46,8 @@ import sys
 from pathlib import Path
 from robotctl_ros.launch import run_processes
 from robotctl_ros.scenario import load_scenario
+import robotctl_ros
+print("package:", Path(robotctl_ros.__file__).parent, file=sys.stderr)
 run_processes(load_scenario(sys.argv[1]), Path(sys.argv[2]), float(sys.argv[3]),
               mode="realtime", record=sys.argv[4] == "1")
 """
@@ -56,8 +59,12 @@ def realtime(tree: Path, scenario: Path, seconds: float, record: bool) -> dict:
     out = Path(tempfile.mkdtemp(prefix="rt-")) / "run"
     env = {**os.environ, "PYTHONPATH": str(tree)}
     done = subprocess.run([sys.executable, "-c", RUN, str(scenario), str(out), str(seconds),
-                           str(int(record))], env=env, capture_output=True, text=True,
-                          timeout=600)
+                           str(int(record))], env=env, cwd=tree, capture_output=True,
+                          text=True, timeout=600)   # (cwd: ``-c`` puts it first on sys.path)
+    used = [ln.split(":", 1)[1].strip() for ln in done.stderr.splitlines()
+            if ln.startswith("package:")]
+    if not used or not used[0].startswith(str(tree)):
+        raise SystemExit(f"the run of {tree} imported the package from {used}")
     row = {"rc": done.returncode,
            "error": done.stderr.strip().splitlines()[-1] if done.returncode else "",
            "metrics": {}, "verdict": "-"}
@@ -100,8 +107,9 @@ def figures(row: dict, offline_rms: list[float] | None) -> list[str]:
     tracking = "-"
     if offline_rms and m.get("per_joint"):
         rms = m["per_joint"]["rms_error"]
-        diff = [abs(a - b) / b * 100 for a, b in zip(rms, offline_rms, strict=True) if b]
-        tracking = f"{max(diff):.2f}"
+        diff, worst = max((abs(a - b) / b * 100, (a, b))
+                          for a, b in zip(rms, offline_rms, strict=True) if b)
+        tracking = f"{diff:.2f} ({worst[0]:.2e} vs {worst[1]:.2e})"
     return [f"{us(plant, 'compute_p50_us')} / {us(plant, 'compute_p99_us')}",
             f"{us(ctl, 'compute_p50_us')} / {us(ctl, 'compute_p99_us')}",
             f"{misses:.3f}", f"{answered:.2f}",
@@ -122,7 +130,8 @@ def main() -> None:
     print(f"load average before: {load()}; {args.seconds:g} s each")
     print("| scenario | tree | recorded | plant compute p50 / p99 [µs] | controller compute "
           "p50 / p99 [µs] | plant misses + skipped [%] | states answered [%] | round trip "
-          "p50 / p99 [µs] | tracking vs offline [% RMS] | exit | verdict |")
+          "p50 / p99 [µs] | tracking vs offline [% RMS] (worst joint's RMS error, realtime vs "
+          "offline) | exit | verdict |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for name in names:
         scenario = REPO / "config" / f"{name}.yaml"
@@ -134,7 +143,7 @@ def main() -> None:
             print(f"| {name} | offline | | failed: {err} |")
         for tree_name, tree in trees:
             for record in (True, False) if args.unrecorded else (True,):
-                row = realtime(tree, scenario, args.seconds, record)
+                row = realtime(tree, tree / "config" / scenario.name, args.seconds, record)
                 cols = figures(row, offline_rms)
                 print(f"| {name} | {tree_name} | {'yes' if record else 'no'} | "
                       + " | ".join(cols) + " |"

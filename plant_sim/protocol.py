@@ -55,9 +55,10 @@ class CommandCount:
     states of a deactivation would admit a burst of commands later, and the loop would wait
     for commands that never come."""
 
-    #: floods within :data:`FLOOD_WINDOW` published states beyond which the commands are
-    #: taken to come from two senders (a second sender floods about once per state; a
-    #: controller answering late now and then, at a tight rate, a few times per thousand)
+    #: states within the last :data:`FLOOD_WINDOW` published that drew a flood, beyond which
+    #: the commands are taken to come from two senders (a second sender floods at about
+    #: every state; a loop that stalled receives its controller's queued late answers in one
+    #: burst, at one state)
     TWO_SENDERS = 10
     FLOOD_WINDOW = 100
 
@@ -66,7 +67,7 @@ class CommandCount:
         self.states_out = 0
         self.commands_in = 0
         self.flooded = 0
-        self._floods: deque[int] = deque(maxlen=self.TWO_SENDERS + 1)   # (at states_out)
+        self._floods: deque[int] = deque(maxlen=self.FLOOD_WINDOW)   # (at states_out)
 
     def state_published(self) -> None:
         self.states_out += 1
@@ -83,9 +84,9 @@ class CommandCount:
 
     @property
     def two_senders(self) -> bool:
-        """More than TWO_SENDERS floods within the last FLOOD_WINDOW states published."""
-        return (len(self._floods) > self.TWO_SENDERS
-                and self.states_out - self._floods[0] < self.FLOOD_WINDOW)
+        """Floods at more than TWO_SENDERS of the last FLOOD_WINDOW states published."""
+        recent = {k for k in self._floods if self.states_out - k < self.FLOOD_WINDOW}
+        return len(recent) > self.TWO_SENDERS
 
     @property
     def answered(self) -> bool:

@@ -87,6 +87,11 @@ class SimulatorParams:
                                      "ground_truth/joint_states this many subscribers between "
                                      "them (process runs: controller/observer and recorder; 0: "
                                      "at once)", low=0)
+    wait_for_first_command: bool = spec(False, "realtime: after sample 0, start the deadlines "
+                                        "once its command has come (at most 2 s), so that "
+                                        "the first period is integrated with it, as offline; "
+                                        "the stamps then trail the wall clock by that wait "
+                                        "(process runs: true)")
     realtime: RealtimeParams = spec(RealtimeParams, "deadline loop and OS real-time setup")
     telemetry: PlantTelemetry = spec(PlantTelemetry, "realtime: the clock, ground truth and "
                                      "wrench topics")
@@ -154,9 +159,12 @@ class Simulator:
         self.warm_up()
 
     def warm_up(self) -> None:
-        """Load (or compile) the step now (one tick of a copy of the state, nothing kept)."""
+        """Load (or compile) the steps now (a tick and a period's integration, as a realtime
+        plant makes them through a skipped deadline, on a copy of the state: nothing kept)."""
         keep = [a.copy() if isinstance(a, np.ndarray) else a for a in self.step.states]
         self.step.tick(1, 0, np.zeros(self.plant.n), self._draws, self._all)
+        self.step.actuate(1, np.zeros(self.plant.n))
+        self.step.law_status[:] = 0
         for a, b in zip(self.step.states, keep, strict=True):
             if isinstance(a, np.ndarray):
                 a[...] = b

@@ -148,6 +148,7 @@ def _plan(scenario: Scenario, out: Path, params: Path, duration: float, mode: st
                                   "-p", f"plant_sim:duration_s:={duration!r}",
                                   "-p", "plant_sim:autostart:=true",
                                   "-p", f"plant_sim:wait_for_subscribers:={readers}",
+                                  "-p", "plant_sim:wait_for_first_command:=true",
                                   *ring_args[PLANT_NODE]])]
 
 

@@ -152,7 +152,8 @@ def test_run_realtime_starts_one_process_per_node_records_and_reports(
     assert {"plant_sim: sample", "controller: control"} <= set(loops)
     plant = loops["plant_sim: sample"]
     period = load_scenario(out / "scenario.yaml").plant()[0].period_s
-    assert plant["samples"] == round(seconds / period)
+    n = round(seconds / period)            # (a skipped deadline's period integrated, unsent)
+    assert n - plant["deadlines_skipped"] <= plant["samples"] <= n
     assert plant["lateness_p50_us"] >= 0 and plant["period_p50_us"] > 0
     topics = read_topics(out / "bag")       # closed cleanly
     assert len(topics["/ground_truth/joint_states"]) >= recorded * plant["samples"]

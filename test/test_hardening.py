@@ -333,7 +333,9 @@ def test_a_flood_is_counted_and_refused_and_a_persisting_one_stops_the_plant(sce
             plant.commands.on_command(command(1.0, 2.0, 3.0))
         assert count.commands_in == 1 and count.flooded == 4
         assert plant.status()["flooded"] == "4" and not plant.done
-        for _ in range(10):                         # what two senders do: stop, safe command
+        for _ in range(11):                         # what two senders do: two commands per
+            count.state_published()                 # state; stop, safe command
+            plant.commands.on_command(command(1.0, 2.0, 3.0))
             plant.commands.on_command(command(1.0, 2.0, 3.0))
         assert plant.done and "two senders" in plant.failure and not held.u_hold.any()
         del rogue

@@ -242,3 +242,65 @@ def test_the_actuators_saturate_a_huge_command_and_the_plant_keeps_running(scena
         assert h.spin_until(lambda: plant.sim.k == 2) and np.isfinite(plant.sim.x).all()
     finally:
         h.close()
+
+
+def test_the_periods_of_skipped_deadlines_are_integrated_with_the_held_command(scenario_file):
+    """A realtime plant that stalled: the periods of the deadlines wholly past are integrated
+    with the command held (the arm moves on, as a real one does), so the next sample published
+    is the one its wall-clock stamp names, and its state the one of as many periods offline."""
+    from plant_sim.simulator import Simulator
+    from robotctl_ros.scenario import with_values
+    h = RosHarness(["--ros-args", "--params-file", str(scenario_file("scara_smc")),
+                    "-p", "plant_sim:mode:=realtime", "-p", "plant_sim:period_s:=0.01",
+                    "-p", "plant_sim:autostart:=true", "-p", "use_sim_time:=false",
+                    "-p", "controller:period_s:=0.01", *NO_OVERLOAD_GUARD])
+    try:
+        plant = h.add(PlantNode(context=h.context))
+        states: list[JointState] = []
+        h.add(Node("reader", context=h.context)).create_subscription(
+            JointState, "joint_states", states.append, 100)
+        mode, sim = plant.realtime, plant.sim
+        mode.tick(0)                                 # sample 0 (no readers are waited for)
+        mode.tick(0)                                 # sample 1
+        mode.deadline.skipped += 3                   # a stall: three deadlines wholly past
+        mode.tick(0)
+        assert sim.k == 5
+        assert h.spin_until(lambda: len(states) == 3)
+        stamps = [stamp_ns(s.header.stamp) for s in states]
+        assert np.diff(stamps).tolist() == [10_000_000, 40_000_000]   # 4 periods apart
+        sim_params, model = with_values(load_scenario(scenario_file("scara_smc")),
+                                        {"plant_sim.period_s": 0.01,
+                                         "controller.period_s": 0.01}).plant()
+        offline = Simulator(model, sim_params)
+        for _ in range(5):
+            offline.advance(np.zeros(3))             # (no controller: the zero command held)
+        np.testing.assert_array_equal(sim.x, offline.x)
+    finally:
+        h.close()
+
+
+def test_the_deadlines_wait_for_sample_0s_command(scenario_file):
+    """A launched realtime plant (``wait_for_first_command``) publishes sample 0 and starts its
+    deadlines once its command has come (the first message on each topic costs milliseconds;
+    offline, sample 0's command acts over the first period): nothing is integrated before."""
+    h = RosHarness(["--ros-args", "--params-file", str(scenario_file("scara_smc")),
+                    "-p", "plant_sim:mode:=realtime", "-p", "plant_sim:period_s:=0.01",
+                    "-p", "plant_sim:autostart:=true", "-p", "plant_sim:wait_for_subscribers:=1",
+                    "-p", "plant_sim:wait_for_first_command:=true",
+                    "-p", "use_sim_time:=false", "-p", "controller:period_s:=0.01",
+                    *NO_OVERLOAD_GUARD])
+    try:
+        plant = h.add(PlantNode(context=h.context))
+        fake = h.add(Node("fake_controller", context=h.context))
+        states: list[JointState] = []
+        fake.create_subscription(JointState, "joint_states", states.append, 100)
+        pub = fake.create_publisher(Float64MultiArray, "commands/effort", 10)
+        assert h.spin_until(lambda: plant.started, 10.0)
+        t0 = time.monotonic()
+        h.spin_until(lambda: False, 0.3)             # 30 periods, no answer
+        assert plant.sim.k == 0 and len(states) == 1 and time.monotonic() - t0 < 2.0
+        send(pub, [1.0, 2.0, 3.0])                   # sample 0's command: the clock starts
+        assert h.spin_until(lambda: plant.sim.k >= 3, 5.0)
+        np.testing.assert_array_equal(plant.sim.u_applied, [1.0, 2.0, 3.0])
+    finally:
+        h.close()

@@ -112,9 +112,14 @@ def test_the_realtime_intake_holds_one_command_per_state_and_refuses_the_rest():
     verdict, line = intake.receive(np.array([9.0, 9.0]), 1.0)   # no state awaits it
     assert verdict == "refused" and "commands/effort: more commands than states" in line
     np.testing.assert_array_equal(intake.u_hold, [1.0, 2.0])    # the refused one never applied
-    for _ in range(CommandCount.TWO_SENDERS):
-        intake.receive(np.zeros(2), 1.0)
-    assert intake.receive(np.zeros(2), 1.0)[0] == "two_senders"
+    for _ in range(CommandCount.TWO_SENDERS):      # (a burst at one state: a stalled loop)
+        assert intake.receive(np.zeros(2), 1.0)[0] == "refused"
+    verdicts = []
+    for _ in range(CommandCount.TWO_SENDERS):      # two senders: two commands per state
+        intake.count.state_published()
+        verdicts += [intake.receive(np.zeros(2), 1.0), intake.receive(np.zeros(2), 1.0)]
+    assert verdicts[-1][0] == "two_senders"
+    assert all(v is None or v[0] == "refused" for v in verdicts[:-1])
 
 
 def test_late_commands_spread_over_a_long_run_are_no_second_sender():

@@ -172,12 +172,13 @@ def test_fault_table_no_crash_no_non_finite_complete_bag(fault_runs):
     for name, (plant, _, topics) in fault_runs.items():
         truth = topics["/ground_truth/joint_states"]
         assert plant.sim.k > 100, name                               # it ran (1.5 s at 200 Hz)
-        assert len(truth) == plant.sim.k + 1, name                   # every sample recorded
+        published = plant.sim.k + 1 - plant.realtime.periods_skipped  # (a stall's periods are
+        assert len(truth) == published, name     # integrated, unpublished): every one recorded
         assert all(np.isfinite(m.effort).all() for m in truth), name
         assert plant.rejected == 0, name                             # no bad command arrived
         states = len(topics["/joint_states"])
         faults = plant.message_faults
-        assert states == plant.sim.k + 1 - faults.dropped - faults.pending, name
+        assert states == published - faults.dropped - faults.pending, name
 
 
 @pytest.mark.slow

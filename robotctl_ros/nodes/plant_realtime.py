@@ -23,6 +23,7 @@ from robotctl_ros.realtime import DeadlineLoop, OverloadGuard, Settling
 SETTLE_S = 0.5  # wait_for_subscribers: how long the readers must have been matched
 GRAPH_S = 0.01  # how often a plant waiting for its readers asks the graph (not every tick)
 SAY_WAITING_S = 5.0  # when a plant still waiting says what for
+FIRST_ANSWER_S = 2.0  # how long the deadlines wait for sample 0's command (wait_for_first_command)
 GUARD_S = 0.5   # how often the command topic's publishers are checked besides the matched
 #                 events
 
@@ -45,7 +46,10 @@ class RealtimeMode:
         #: first tick, as a hardware driver stamps its samples
         self.wall_stamps = not p.telemetry.sim_clock
         self._epoch_ns = 0
-        self._skipped_at_start = 0      # deadlines skipped before sample 0 (not the run's)
+        self._skipped_seen = 0          # deadlines skipped up to the last tick (integrated)
+        self._skipped_base = 0          # deadlines skipped before the run's clock started
+        #: while sample 0 awaits its command: when the deadlines start anyway (monotonic [s])
+        self._first_answer_by: float | None = None
         self.latency_ns: int | None = None  # the last sample -> its command round trip
         #: the sample time [s] of the watchdog's first trip (None: it never tripped)
         self.watchdog_first_s: float | None = None
@@ -58,11 +62,8 @@ class RealtimeMode:
 
     def stamp(self, t_ns: int) -> int:
         """The stamp of the sample at simulated time t_ns: on wall stamps, the deadline's wall
-        time (skipped deadlines passed too)."""
-        if not self.wall_stamps:
-            return t_ns
-        return (self._epoch_ns + t_ns
-                + (self.deadline.skipped - self._skipped_at_start) * self.node.sim.period_ns)
+        time (the simulated time runs through skipped deadlines: :meth:`_catch_up`)."""
+        return self._epoch_ns + t_ns if self.wall_stamps else t_ns
 
     def command(self, u: np.ndarray, start_ns: int) -> None:
         """A valid command: held for the next ticks, or refused, lost, or two senders."""
@@ -80,6 +81,12 @@ class RealtimeMode:
         else:
             node.say_fault(node.message_faults.lost, "lost", verdict[1])
 
+    @property
+    def periods_skipped(self) -> int:
+        """The periods of deadlines skipped since the run's clock started: integrated with the
+        command held, no sample published for them."""
+        return self.deadline.skipped - self._skipped_base if self.node.started else 0
+
     def answered(self) -> bool:
         """As many valid commands have arrived as states were published (commands carry no
         stamp, so this count is how a command is matched to its sample; a missing answer keeps
@@ -88,38 +95,89 @@ class RealtimeMode:
 
     def tick(self, lateness_ns: int | None = None) -> None:
         """One sample: advance with the held command, publish; ``lateness_ns``: how late this
-        tick is behind its absolute deadline (a skipped deadline delays the simulated time, and
-        is counted). Sustained misses stop the run with the safe command applied."""
+        tick is behind its absolute deadline (the periods of skipped deadlines are integrated
+        first, and counted). Sustained misses stop the run with the safe command applied."""
         node = self.node
         start = now_ns()
-        if node.done:
+        if node.done or (lateness_ns is not None and node.started
+                         and self._first_answer_by is None and self._overloaded(lateness_ns)):
             return
-        if lateness_ns is not None and node.started and self._overloaded(lateness_ns):
-            return
+        self._watchdog()
+        if not node.started:
+            published = self._start()
+        elif self._first_answer_by is not None:
+            published = self._first_answered()
+        else:
+            published = self._next_sample()
+        if published:
+            stats = node.diagnostics.stats
+            stats.sample(start, now_ns(), self.latency_ns, lateness_ns)
+            stats.deadlines_skipped = self.periods_skipped
+            self.latency_ns = None
+
+    def _watchdog(self) -> None:
         line = self.held.check(time.monotonic())     # the watchdog, said once
         if line is not None:
-            node.get_logger().error(line)
+            self.node.get_logger().error(line)
             if self.watchdog_first_s is None:
-                self.watchdog_first_s = node.sim.k * node.sim.period_ns * 1e-9
-        if not node.started:
-            if not node.params.autostart or not self._readers_settled():
-                return
-            node.started = True
-            if self.wall_stamps:
-                self._epoch_ns = time.time_ns()
-                self._skipped_at_start = self.deadline.skipped
-            gc.freeze()          # what exists now is never collected: short gen-2 pauses
-            if not node.publish_sample():
-                return
-        elif node.last_sample():
+                self.watchdog_first_s = self.node.sim.k * self.node.sim.period_ns * 1e-9
+
+    def _start(self) -> bool:
+        """Sample 0, once the readers are there (``wait_for_subscribers``); the deadlines then
+        wait for its command, where asked (``wait_for_first_command``, :meth:`_first_answered`)."""
+        node = self.node
+        if not node.params.autostart or not self._readers_settled():
+            return False
+        node.started = True
+        if self.wall_stamps:
+            self._epoch_ns = time.time_ns()
+        gc.freeze()          # what exists now is never collected: short gen-2 pauses
+        if node.params.wait_for_first_command:
+            self._first_answer_by = time.monotonic() + FIRST_ANSWER_S
+        self._skipped_seen = self._skipped_base = self.deadline.skipped
+        return node.publish_sample()
+
+    def _first_answered(self) -> bool:
+        """Whether sample 0's command has come (or FIRST_ANSWER_S passed): then the deadlines
+        start afresh from now, so the first period is integrated with the first command, as
+        offline (the first message on each topic costs milliseconds: a clock started before
+        it would hold zero effort over the first periods while the arm falls). Nothing is
+        published here; the periods waited are not the run's."""
+        if not self.node.commands.count.answered and time.monotonic() < self._first_answer_by:
+            return False
+        self._first_answer_by = None
+        self.deadline.restart()
+        self._skipped_seen = self._skipped_base = self.deadline.skipped
+        return False
+
+    def _next_sample(self) -> bool:
+        """The period ending now (after those of skipped deadlines) with the command held,
+        then the next sample published (the last period: integrated only)."""
+        node = self.node
+        if not self._catch_up():
+            return False
+        if node.last_sample():
             self._last(self.held.u_hold)
-            return
-        elif not node.publish_sample(self.held.u_hold):
-            return
-        stats = node.diagnostics.stats
-        stats.sample(start, now_ns(), self.latency_ns, lateness_ns)
-        stats.deadlines_skipped = self.deadline.skipped
-        self.latency_ns = None
+            return False
+        return node.publish_sample(self.held.u_hold)
+
+    def _catch_up(self) -> bool:
+        """The periods of the deadlines skipped since the last tick, integrated with the held
+        command: the simulated arm moves on while the loop stalls, as a real one does, so the
+        sample published next is the one its stamp names (its reference time the controller's
+        too). False if the state diverged (the run then stops)."""
+        node = self.node
+        passed, self._skipped_seen = self.deadline.skipped - self._skipped_seen, \
+            self.deadline.skipped
+        try:
+            for _ in range(passed):
+                if node.last_sample():
+                    break
+                node.sim.advance(self.held.u_hold)
+        except PlantDiverged as err:
+            node.stop(str(err))
+            return False
+        return True
 
     def _last(self, u: np.ndarray) -> None:
         """The run's last period: integrated, nothing more published."""
