@@ -144,8 +144,11 @@ def test_run_realtime_starts_one_process_per_node_records_and_reports(
         assert code == 0 and info["status"] == "ok"
     else:
         assert code == 1 and info["status"] == "failed"
-        answered = [p for p in info["problems"] if p.startswith("the controller answered")]
-        assert answered and "did not keep up" in answered[0]     # (a law may refuse first)
+        # the controller not keeping up, or what it led to: the plant, integrating with the
+        # commands it got, stopped when its state left the finite range (either is named)
+        said = [p for p in info["problems"]
+                if "did not keep up" in p or "left the finite range" in p]
+        assert said, info["problems"]
         assert (out / "report.md").read_text().startswith(f"**Failed**: {info['error']}")
     metrics = json.loads((out / "metrics.json").read_text())
     loops = metrics["loops"]
@@ -153,7 +156,9 @@ def test_run_realtime_starts_one_process_per_node_records_and_reports(
     plant = loops["plant_sim: sample"]
     period = load_scenario(out / "scenario.yaml").plant()[0].period_s
     n = round(seconds / period)            # (a skipped deadline's period integrated, unsent)
-    assert n - plant["deadlines_skipped"] <= plant["samples"] <= n
+    stopped = any("left the finite range" in p for p in info.get("problems", []))
+    assert stopped or n - plant["deadlines_skipped"] <= plant["samples"]
+    assert plant["samples"] <= n
     assert plant["lateness_p50_us"] >= 0 and plant["period_p50_us"] > 0
     topics = read_topics(out / "bag")       # closed cleanly
     assert len(topics["/ground_truth/joint_states"]) >= recorded * plant["samples"]
