@@ -27,6 +27,9 @@
   <exec_depend>python3-rosbags-pip</exec_depend>
   <exec_depend>mcap-ros2-support</exec_depend>
   <exec_depend>python3-numba</exec_depend>
+  <!-- the optional MuJoCo plant engine (extra [mujoco]); a pip key: on Ubuntu 24.04 run rosdep
+       with PIP_BREAK_SYSTEM_PACKAGES=1 -->
+  <exec_depend>python3-mujoco-pip</exec_depend>
   <!-- pip only (rosdep has no key): foxglove-sdk (the live view), pyarrow (robotctl sweep),
        distributed (the Dask engine of robotctl sweep) -->
 

@@ -84,7 +84,10 @@ setup(
     # 24.04 + Jazzy) to the newest (requirements.lock); ROS installs take numpy, PyYAML,
     # matplotlib, numba and Pinocchio from apt via rosdep (package.xml)
     install_requires=["numpy>=1.26", "PyYAML>=6.0.1", "matplotlib>=3.8", "numba>=0.59.1",
-                      "pin>=2.7", "rosbags>=0.11.9", "mcap-ros2-support>=0.6"],
+                      "pin>=2.7",
+                      # bags: written with mcap's writer, read with rosbags (bounded: a
+                      # newer major is tried here before the range moves)
+                      "mcap>=1.6,<2", "rosbags>=0.11.9,<0.12", "mcap-ros2-support>=0.6,<0.7"],
     extras_require={"sweep": ["pyarrow>=21", "distributed>=2026.8"],
                     "live": ["foxglove-sdk>=0.30"],
                     # the URDFs of real arms the URDF kernels are also tested against

@@ -58,7 +58,7 @@ controller:
     law:
       kind: pd
       kp: [35.0, 0.0, 0.0]             # N·m/rad (seed 002: kp = 35, hub only)
-      kv: [25.0, 0.0, 0.0]             # N·m·s/rad (seed 002: kv = 25)
+      kd: [25.0, 0.0, 0.0]             # N·m·s/rad (seed 002: kv = 25)
 
 robotctl:
   ros__parameters:

@@ -50,11 +50,11 @@ controller:
       kind: fs_impedance
       output: effort               # τ = J_aᵀ u + ĝ(q) - k_q q̇ (a torque-driven arm)
       k_q: 5.0                     # N·m·s/rad: holds the redundant arm's self-motion, PROPOSED
-      M_r: [2.0, 2.0, 2.0, 0.2, 0.2, 0.2]          # PROPOSED target impedance
-      B_r: [200.0, 200.0, 200.0, 20.0, 20.0, 20.0]
-      K_r: [1500.0, 1500.0, 1500.0, 100.0, 100.0, 100.0]
-      k_p: 1000.0                  # PROPOSED (k_d·T_s against the wrist's small inertias
-      k_d: 20.0                    # bounds k_d at 1 kHz)
+      M_d: [2.0, 2.0, 2.0, 0.2, 0.2, 0.2]          # PROPOSED target impedance
+      D_d: [200.0, 200.0, 200.0, 20.0, 20.0, 20.0]
+      K_d: [1500.0, 1500.0, 1500.0, 100.0, 100.0, 100.0]
+      kp: 1000.0                  # PROPOSED (k_d·T_s against the wrist's small inertias
+      kd: 20.0                    # bounds k_d at 1 kHz)
       harmonics: 2
       omega_f: 3.141592653589793
       gamma: 200.0                 # PROPOSED

@@ -65,11 +65,11 @@ controller:
       orientation: [1.5707963267948966, 0.7853981633974483, 0.0]
     law:
       kind: fs_impedance
-      M_r: [0.5, 0.5, 0.5, 0.5, 0.5, 0.5]          # seed 003
-      B_r: [100.0, 100.0, 100.0, 100.0, 100.0, 100.0]
-      K_r: [1500.0, 1500.0, 1500.0, 1500.0, 1500.0, 1500.0]
-      k_p: 8000.0                                 # seed 003
-      k_d: 80.0
+      M_d: [0.5, 0.5, 0.5, 0.5, 0.5, 0.5]          # seed 003
+      D_d: [100.0, 100.0, 100.0, 100.0, 100.0, 100.0]
+      K_d: [1500.0, 1500.0, 1500.0, 1500.0, 1500.0, 1500.0]
+      kp: 8000.0                                 # seed 003
+      kd: 80.0
       harmonics: 2                                # 5 Fourier terms (seed 003)
       omega_f: 3.141592653589793                  # PROPOSED: the trajectory frequency
       gamma: 1.0e+6                               # PROPOSED; the reconstruction's 2e6 is unstable sampled (README)

@@ -69,7 +69,7 @@ controller:
       K_d: [100.0, 100.0]              # N/m     (steady yield |F|/K_d = 5 mm)
       Lambda1: [10.0, 10.0]            # 1/s
       Lambda2: [10.0, 10.0, 10.0, 10.0]  # 1/s
-      K_p: [0.5, 0.5]                  # N·m·s/rad
+      kp: [0.5, 0.5]                  # N·m·s/rad
       tau2: lqr                        # PROPOSED reading of eq. (33) (README); 'scalar' is
       Q_x: 1.0e+6                      #   the literal identity (K_v, epsilon)
       Q_e: 1.0

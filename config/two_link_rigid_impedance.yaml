@@ -67,7 +67,7 @@ controller:
       D_d: [20.0, 20.0]                # N·s/m
       K_d: [100.0, 100.0]              # N/m     (steady yield |F|/K_d = 5 mm)
       Lambda1: [10.0, 10.0]            # 1/s
-      K_p: [5.0, 5.0]                  # N·m·s/rad
+      kp: [5.0, 5.0]                  # N·m·s/rad
       tau_max: 10.0                    # N·m
 
 robotctl:

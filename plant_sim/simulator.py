@@ -17,6 +17,7 @@ from plant_sim.plants import PLANTS, Plant
 from plant_sim.plants.base import PlantWork
 from plant_sim.step import PlantStep
 from robotctl_ros.bag.cdr import JOINT_LABEL_SEPARATOR
+from robotctl_ros.errors import RobotctlError
 from robotctl_ros.kernels.loop import LoopStatus
 from robotctl_ros.params import (
     MAX_PERIOD_S,
@@ -266,11 +267,11 @@ class Simulator:
 STATE_LIMIT = 1e9
 
 
-class PlantDiverged(RuntimeError):
+class PlantDiverged(RobotctlError, RuntimeError):
     """The plant's state left the finite numbers or grew past :data:`STATE_LIMIT`."""
 
 
-class CommandError(ValueError):
+class CommandError(RobotctlError, ValueError):
     """A command message is unusable: wrong length or non-finite values."""
 
 

@@ -26,15 +26,12 @@ import time
 from datetime import UTC, datetime
 from pathlib import Path
 
-from plant_sim.simulator import PlantDiverged
 from robotctl_ros.analysis.report import write_comparison, write_report
 from robotctl_ros.bag.recover import recover
-from robotctl_ros.bag.writer import BagError
-from robotctl_ros.control.base import ControlLawError
-from robotctl_ros.launch import ProcessRunError, RunInterrupted
+from robotctl_ros.errors import RobotctlError, UsageError
+from robotctl_ros.launch import RunInterrupted
 from robotctl_ros.params import ParameterError
 from robotctl_ros.rundir import INPROCESS, MODES, record_run
-from robotctl_ros.runner import RunFailed, RunTimeout
 
 
 def _progress(done: int, total: int) -> None:
@@ -183,9 +180,8 @@ def _warm(args) -> int:
     return 0
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="robotctl", description=__doc__.split("\n")[0])
-    sub = parser.add_subparsers(dest="command", required=True)
+def _add_run_commands(sub) -> None:
+    """``simulate`` and ``run``."""
     for name, text in (("simulate", "run a scenario offline (no ROS), recorded to a bag"),
                        ("run", "run a scenario over ROS topics, nodes in-process, lockstep, "
                         "recorded by the recorder node")):
@@ -205,6 +201,9 @@ def main(argv=None) -> int:
             p.add_argument("--live", nargs="?", type=int, const=8765, default=None,
                            metavar="PORT", help="serve the run live to Foxglove on "
                            "ws://127.0.0.1:PORT (default port 8765)")
+
+
+def _add_sweep_command(sub) -> None:
     p = sub.add_parser("sweep", help="robustness study: many offline runs with sampled "
                        "parameters (Monte Carlo, grids), locally or on a Dask cluster")
     p.add_argument("scenario", help="scenario params file (config/*.yaml)")
@@ -223,6 +222,10 @@ def main(argv=None) -> int:
     p.add_argument("--run-timeout", type=float, default=None, metavar="S",
                    help="wall-time limit of one run (runs without a compiled loop)")
     p.add_argument("--worst", type=int, default=3, help="worst runs re-run with their bag")
+
+
+def _add_analysis_commands(sub) -> None:
+    """``report``, ``compare`` and ``figures``."""
     p = sub.add_parser("report", help="metrics.json, report.md and figures of a run or bag")
     p.add_argument("path", help="run directory or bag directory")
     p = sub.add_parser("compare", help="overlay runs and tabulate their metrics")
@@ -239,6 +242,10 @@ def main(argv=None) -> int:
                    "share/robotctl_ros/config, else the source tree's config/)")
     p.add_argument("--no-robustness", action="store_true", help="skip the robustness sweep "
                    "(the laws over a grid of one model error, robustness/)")
+
+
+def _add_tool_commands(sub) -> None:
+    """``bag recover``, ``params`` and ``warm``."""
     p = sub.add_parser("bag", help="bag utilities")
     bag_sub = p.add_subparsers(dest="bag_command", required=True)
     r = bag_sub.add_parser("recover", help="rebuild a bag whose recorder was killed")
@@ -251,34 +258,47 @@ def main(argv=None) -> int:
     p.add_argument("scenarios", nargs="*", help="scenario files (default: every shipped one)")
     p.add_argument("--jobs", type=int, default=None, help="worker processes (default: one "
                    "per core)")
-    args = parser.parse_args(argv)
+
+
+def parser() -> argparse.ArgumentParser:
+    """robotctl's command line."""
+    out = argparse.ArgumentParser(prog="robotctl", description=__doc__.split("\n")[0])
+    sub = out.add_subparsers(dest="command", required=True)
+    for add in (_add_run_commands, _add_sweep_command, _add_analysis_commands,
+                _add_tool_commands):
+        add(sub)
+    return out
+
+
+#: the commands that are not a run, by name
+TOOLS = {"params": _params, "warm": _warm, "report": _report, "compare": _compare,
+         "bag": _recover, "sweep": _sweep}
+
+
+def _dispatch(args) -> int:
+    if args.command in TOOLS:
+        return TOOLS[args.command](args)
+    if args.duration is not None and not args.duration > 0:
+        raise ParameterError("--duration", f"must be > 0, got {args.duration}")
+    if args.command == "figures":
+        return _figures(args)
+    return _run(args, ros=args.command == "run")
+
+
+def main(argv=None) -> int:
+    """robotctl: exit status 0 done, 1 the run failed, 2 what was given is wrong, 130
+    interrupted."""
+    args = parser().parse_args(argv)
     try:
-        if args.command == "params":
-            return _params(args)
-        if args.command == "warm":
-            return _warm(args)
-        if args.command == "report":
-            return _report(args)
-        if args.command == "compare":
-            return _compare(args)
-        if args.command == "bag":
-            return _recover(args)
-        if args.command == "sweep":
-            return _sweep(args)
-        if args.duration is not None and not args.duration > 0:
-            raise ParameterError("--duration", f"must be > 0, got {args.duration}")
-        if args.command == "figures":
-            return _figures(args)
-        return _run(args, ros=args.command == "run")
-    except (ParameterError, BagError) as err:           # what was given: a usage error
+        return _dispatch(args)
+    except UsageError as err:                           # what was given (a key, a bag)
         print(f"robotctl: error: {err}", file=sys.stderr)
         return 2
     except (RunInterrupted, KeyboardInterrupt) as err:
         print(f"robotctl: interrupted: {err or 'SIGINT'}; the run is incomplete (its "
               f"directory, where one was made, says so in run.json)", file=sys.stderr)
         return 130
-    except (ProcessRunError, RunTimeout, RunFailed, PlantDiverged, ControlLawError,
-            OSError) as err:                            # the run failed
+    except (RobotctlError, OSError) as err:             # the run failed
         print(f"robotctl: error: {err}", file=sys.stderr)
         return 1
 

@@ -23,6 +23,7 @@ from importlib.metadata import entry_points
 from pathlib import Path
 
 from robotctl_ros.bag.handoff import MessageRing
+from robotctl_ros.errors import RobotctlError
 from robotctl_ros.scenario import CONTROLLER_NODE, PLANT_NODE, Scenario
 
 #: the mode that runs the in-process control loop (its node, its telemetry process, the
@@ -30,11 +31,11 @@ from robotctl_ros.scenario import CONTROLLER_NODE, PLANT_NODE, Scenario
 INPROCESS = "realtime-inprocess"
 
 
-class ProcessRunError(RuntimeError):
+class ProcessRunError(RobotctlError, RuntimeError):
     """A node process crashed, hung or did not finish in time."""
 
 
-class RunInterrupted(RuntimeError):
+class RunInterrupted(RobotctlError, RuntimeError):
     """SIGINT or SIGTERM reached the launcher; the nodes were stopped."""
 
 

@@ -59,6 +59,25 @@ def _table(schema, prefix: str) -> list[str]:
     return rows
 
 
+def symbols() -> list[str]:
+    """The laws' keys beside the papers' symbols they stand for, and the keys they replace
+    (a schema's ``RENAMED``): one name per concept across the laws (gains ``kp``, ``kd``,
+    target impedance ``M_d``, ``D_d``, ``K_d``), whatever each paper calls it."""
+    rows = ["## Symbols and keys", "",
+            "The laws' parameters under one name per concept, beside each paper's symbol. A "
+            "key of an earlier release is refused with a line naming its new key.", "",
+            "| law | key | symbol (source) | earlier key |", "| --- | --- | --- | --- |"]
+    for kind in LAWS.names():
+        cls = LAWS.get(kind).Params
+        was = {new: old for old, new in getattr(cls, "RENAMED", {}).items()}
+        for info in describe(cls, "law."):
+            if info.symbol:
+                key = info.name.removeprefix("law.")
+                earlier = f"`law.{was[key]}`" if key in was else ""
+                rows.append(f"| `{kind}` | `{info.name}` | {info.symbol} | {earlier} |")
+    return [*rows, ""]
+
+
 def reference(kinds: Iterable[str] = ()) -> str:
     """The reference as Markdown; with ``kinds``, only those kinds' tables."""
     only = set(kinds)
@@ -75,4 +94,6 @@ def reference(kinds: Iterable[str] = ()) -> str:
                 out += [f"### `{node}`: `{prefix}kind: {kind}`", "",
                         f"{registry.what.capitalize()} `{source}`.", "",
                         *_table(cls.Params, prefix), ""]
+    if not only:
+        out += symbols()
     return "\n".join(out)

@@ -18,13 +18,15 @@ from typing import Any
 
 import numpy as np
 
+from robotctl_ros.errors import UsageError
+
 #: sample periods: at least 1 µs (1 MHz), at most 10 s
 MIN_PERIOD_S, MAX_PERIOD_S = 1e-6, 10.0
 #: the longest list a parameter may hold (per-joint vectors, tables, rule bases)
 MAX_LIST = 10_000
 
 
-class ParameterError(ValueError):
+class ParameterError(UsageError, ValueError):
     """A parameter is unknown, missing, mistyped, wrongly sized, non-finite or out of range."""
 
     def __init__(self, key: str, problem: str):
@@ -50,7 +52,7 @@ REQUIRED: Any = _Required()
 def spec(default: Any, doc: str, *, unit: str = "", low: float | None = None,
          high: float | None = None, strict_low: bool = False, size: int | None = None,
          min_size: int = 0, choices: tuple[str, ...] | None = None,
-         unique: bool = False, per: str | None = None) -> Any:
+         unique: bool = False, per: str | None = None, symbol: str = "") -> Any:
     """A schema field: default, description, unit and the checks applied to its value.
 
     ``default`` may be :data:`REQUIRED`: the value must then come from the params file (the
@@ -60,10 +62,11 @@ def spec(default: Any, doc: str, *, unit: str = "", low: float | None = None,
     :data:`MAX_LIST` values); ``unique`` refuses repeated entries; ``choices`` restricts a str.
     ``per`` declares a tuple with one value per ``per`` ("joint", "coordinate", ...), whose
     count only the class that uses the schema knows: it checks them all with
-    :func:`require_sizes`.
+    :func:`require_sizes`. ``symbol``: the paper's symbol for it and where it is defined
+    ("k_v, seed 002"), for the table of symbols and keys (docs/parameters.md).
     """
     meta = dict(doc=doc, unit=unit, low=low, high=high, strict_low=strict_low, size=size,
-                min_size=min_size, choices=choices, unique=unique, per=per)
+                min_size=min_size, choices=choices, unique=unique, per=per, symbol=symbol)
     if isinstance(default, type) and dataclasses.is_dataclass(default):
         return dataclasses.field(default_factory=default, metadata=meta)
     return dataclasses.field(default=default, metadata=meta)
@@ -80,6 +83,7 @@ class ParamInfo:
     constraints: str = ""
     low: float | None = None     # the bounds every element is checked against
     high: float | None = None
+    symbol: str = ""             # the paper's symbol, where the schema names it
 
 
 def _hints(cls: type) -> dict[str, Any]:
@@ -103,7 +107,7 @@ def describe(schema: Any, prefix: str = "") -> list[ParamInfo]:
         doc = f.metadata.get("doc", "")
         out.append(ParamInfo(name, getattr(defaults, f.name), f"{doc} [{unit}]" if unit else doc,
                              unit, _constraints(f.metadata), f.metadata.get("low"),
-                             f.metadata.get("high")))
+                             f.metadata.get("high"), f.metadata.get("symbol", "")))
     return out
 
 
@@ -196,10 +200,16 @@ def build(cls: type, flat: Mapping[str, Any], prefix: str = "",
     """Validate the keys of ``flat`` under ``prefix`` into an instance of schema ``cls``.
 
     Missing keys take their defaults. Keys consumed are added to ``used`` so the caller can
-    reject the rest with :func:`reject_unknown`. Cross-field checks run as ``cls.check(self)``,
-    which raises :class:`ParameterError` with a key relative to the schema.
+    reject the rest with :func:`reject_unknown`. A key the schema renamed (its class's
+    ``RENAMED``, old -> new) is refused naming the new one. Cross-field checks run as
+    ``cls.check(self)``, which raises :class:`ParameterError` with a key relative to the
+    schema.
     """
     used = set() if used is None else used
+    for old, new in getattr(cls, "RENAMED", {}).items():
+        if f"{prefix}{old}" in flat:
+            raise ParameterError(f"{prefix}{old}", f"renamed: set {prefix}{new} instead (the "
+                                 f"same value and unit; docs/parameters.md, symbols and keys)")
     hints = _hints(cls)
     kwargs: dict[str, Any] = {}
     for f in dataclasses.fields(cls):

@@ -20,7 +20,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from robotctl_ros.params import spec
+from robotctl_ros.params import ParameterError, spec
 
 MCL_CURRENT, MCL_FUTURE = 1, 2
 
@@ -179,3 +179,15 @@ class OverloadGuard:
                             f"({self.window_missed / self.window_seen:.1%} > "
                             f"realtime.max_miss_share = {p.max_miss_share:g}; period {ms:g} ms)")
         return self.tripped
+
+
+def split_cpus(cpu: int) -> tuple[tuple[int, ...], tuple[int, ...]]:
+    """(the loop's CPUs, the rest of this process's for its helpers), both empty for
+    ``cpu`` = -1; a ParameterError on ``cpu`` where it is not one of them or none is left."""
+    if cpu < 0:
+        return (), ()
+    available = sorted(os.sched_getaffinity(0))
+    if cpu not in available or len(available) < 2:
+        raise ParameterError("cpu", f"{cpu} is not one of this process's CPUs {available} "
+                             f"(or there is no other for the telemetry); -1: no pinning")
+    return (cpu,), tuple(c for c in available if c != cpu)

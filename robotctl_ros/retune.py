@@ -118,3 +118,14 @@ class Schedule:
         while self.pending and self.pending[0][0] <= k:
             out.append(self.pending.pop(0)[1])
         return out
+
+
+def prepared_events(scenario, prepare, period_s: float) -> list[tuple[int, dict, Any]]:
+    """The scenario's scheduled changes as (sample, values, ``prepare(scenario with the
+    changes up to this one)``), in order: each prepared ahead of the run, swapped in at its
+    sample (the in-process loop's, where no node applies its own)."""
+    out, applied = [], []
+    for node, change in scenario.events:
+        applied.append((node, change))
+        out.append((change.sample(period_s), change.values, prepare(scenario.changed(applied))))
+    return out

@@ -17,6 +17,7 @@ from robotctl_ros.bag.writer import BagWriter
 from robotctl_ros.compiled import CompiledLoop, unsupported
 from robotctl_ros.control.base import ControlLawError
 from robotctl_ros.control.limits import LimitExceeded, beyond_message
+from robotctl_ros.errors import RobotctlError
 from robotctl_ros.kernels.cdr import ReadStatus, read_command
 from robotctl_ros.kernels.loop import LoopStatus
 from robotctl_ros.kernels.steps import (
@@ -42,11 +43,11 @@ from robotctl_ros.visual.markers import RobotScene
 FLUSH_EVERY = 256
 
 
-class RunTimeout(RuntimeError):
+class RunTimeout(RobotctlError, RuntimeError):
     """A lockstep run did not complete within its wall-clock deadline."""
 
 
-class RunFailed(RuntimeError):
+class RunFailed(RobotctlError, RuntimeError):
     """A lockstep run stopped on an error (the plant's state diverged)."""
 
 

@@ -4,7 +4,6 @@ traceback or a silent result), and nothing lost (bags complete, no orphan proces
 from __future__ import annotations
 
 import errno
-import io
 import json
 import math
 import os
@@ -513,11 +512,10 @@ def test_a_recorder_whose_disk_fills_says_so_counts_the_loss_and_fails(tmp_path,
         pub.publish(Float64MultiArray(data=[1.0]))
         assert h.spin_until(lambda: rec.counts.get("/commands/effort") == 1)
 
-        class Full(io.BytesIO):
-            def write(self, *_a):
-                raise OSError(errno.ENOSPC, "No space left on device")
-        # (under BagWriter.write: the bytes of the pending chunk)
-        monkeypatch.setattr(rec.bag._writer.storage.chunk, "bio", Full())
+        def full(*_a):
+            raise OSError(errno.ENOSPC, "No space left on device")
+        # (under BagWriter.write: the MCAP writer taking the message)
+        monkeypatch.setattr(rec.bag._mcap, "add_message", full)
         for _ in range(3):
             pub.publish(Float64MultiArray(data=[2.0]))
         assert h.spin_until(lambda: rec.lost == 3)

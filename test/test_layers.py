@@ -12,8 +12,9 @@ from conftest import REPO
 
 #: lowest first; a module belongs to the layer of its longest matching prefix
 LAYERS = (
-    ("core", ("robotctl_ros", "robotctl_ros.params", "robotctl_ros.paramfile",
-              "robotctl_ros.sampling", "robotctl_ros.registry", "robotctl_ros.qos",
+    ("core", ("robotctl_ros", "robotctl_ros.errors", "robotctl_ros.params",
+              "robotctl_ros.paramfile", "robotctl_ros.sampling", "robotctl_ros.registry",
+              "robotctl_ros.qos",
               "robotctl_ros.realtime", "robotctl_ros.loopstats", "robotctl_ros.kernels",
               "robotctl_ros.models", "robotctl_ros.record", "robotctl_ros.retune")),
     ("messages and drawing", ("robotctl_ros.bag", "robotctl_ros.visual")),

@@ -31,3 +31,28 @@ def test_pure_core_imports_no_ros():
         path = REPO / entry
         for f in ([path] if path.suffix == ".py" else sorted(path.rglob("*.py"))):
             assert not ROS.search(f.read_text()), f"{f.relative_to(REPO)} imports ROS"
+
+
+#: the longest function outside the numba kernels (where a split can cost the constant
+#: folding measured in the compiled loop) and the longest node module, in lines
+MAX_FUNCTION, MAX_NODE = 60, 250
+
+
+def test_functions_are_short_and_nodes_thin():
+    import ast
+    long = []
+    for root in ("robotctl_ros", "plant_sim"):
+        for path in sorted((REPO / root).rglob("*.py")):
+            if "kernels" in path.relative_to(REPO).parts:
+                continue
+            for node in ast.walk(ast.parse(path.read_text())):
+                if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+                    size = node.end_lineno - node.lineno + 1
+                    if size > MAX_FUNCTION:
+                        long.append(f"{path.relative_to(REPO)}:{node.lineno} {node.name} "
+                                    f"({size} lines)")
+    fat = [f"{p.relative_to(REPO)} ({n} lines)" for p in sorted(
+        (REPO / "robotctl_ros" / "nodes").glob("*.py"))
+        if (n := len(p.read_text().splitlines())) > MAX_NODE]
+    assert not long, f"functions over {MAX_FUNCTION} lines: {long}"
+    assert not fat, f"node modules over {MAX_NODE} lines: {fat}"

@@ -19,8 +19,8 @@ ROSDEP = {"numpy": "python3-numpy", "yaml": "python3-yaml", "matplotlib": "pytho
           "websockets": "python3-websockets", "numba": "python3-numba",
           # pip only (rosdistro has no key): the live view, the sweep table, the Dask engine
           "foxglove": None, "pyarrow": None, "distributed": None,
-          # pip only, an optional extra: the MuJoCo plant
-          "mujoco": None}
+          # an optional extra, the MuJoCo plant: rosdistro's pip key
+          "mujoco": "python3-mujoco-pip"}
 ROS = {"rclpy", "ament_index_python", "builtin_interfaces", "rcl_interfaces"}
 OWN = {"robotctl_ros", "plant_sim", "conftest", "ros_helpers", "parallel", "test_lockstep_ros",
        "test_retune", "test_urdf_model", "arms"}    # (arms: scripts/arms.py, the shipped URDFs)

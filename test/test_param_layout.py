@@ -43,8 +43,8 @@ UNREACHED = {
     ("ismc", "adaptive"): ("ISMC packs no tuners: set, the flag would make the kernel read "
                            "past them", lambda v: v["adaptive"][0] == 0.0),
     ("ismc", "Phi"): ("read by ISMC's sat(s/Φ) only", lambda v: v["adaptive"][0] != 0.0),
-    ("ismc", "K_p"): ("fixed K_p: ISMC only", lambda v: v["adaptive"][0] != 0.0),
-    ("ismc", "K_i"): ("fixed K_i: ISMC only", lambda v: v["adaptive"][0] != 0.0),
+    ("ismc", "kp"): ("fixed K_p: ISMC only", lambda v: v["adaptive"][0] != 0.0),
+    ("ismc", "ki"): ("fixed K_i: ISMC only", lambda v: v["adaptive"][0] != 0.0),
     **{("ismc", f): ("the tuners: AFISMC only", lambda v: v["adaptive"][0] == 0.0)
        for f in ("kp_offset", "kp_scale", "ki_offset", "ki_scale", "kp_tuner", "ki_tuner",
                  "ks_tuner")},

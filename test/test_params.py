@@ -175,3 +175,39 @@ def test_describe_lists_units_and_defaults():
     values = {i.name: i.default for i in describe(loop.law.params, "law.")}
     assert values["law.lam"] == (2.5, 3.0, 14.0)
 
+
+
+@pytest.mark.parametrize("scenario, old, new", [
+    ("flexible_pd", "kv", "kd"),
+    ("puma_fs_impedance", "k_p", "kp"), ("puma_fs_impedance", "k_d", "kd"),
+    ("puma_fs_impedance", "M_r", "M_d"), ("puma_fs_impedance", "B_r", "D_d"),
+    ("puma_fs_impedance", "K_r", "K_d"),
+    ("puma_voltage_impedance", "B_r", "D_d"), ("puma_voltage_impedance", "K_r", "K_d"),
+    ("two_link_rigid_impedance", "K_p", "kp"), ("two_link_flexible_impedance", "K_p", "kp"),
+])
+def test_an_earlier_key_is_refused_naming_its_new_one(scenario, old, new):
+    """One name per concept (docs/parameters.md, symbols and keys): a scenario written for
+    the earlier key gets one line naming the key to set instead."""
+    flat = load_params_file(CONFIG / f"{scenario}.yaml")["controller"]
+    flat = {k: v for k, v in flat.items() if k != "use_sim_time"}
+    flat[f"law.{old}"] = flat.pop(f"law.{new}")
+    with pytest.raises(ParameterError, match=rf"controller\.law\.{old}': renamed: set "
+                                             rf"law\.{new} instead") as err:
+        parse_controller_node(flat)
+    assert "\n" not in str(err.value)
+
+
+def test_the_symbols_table_names_every_renamed_key_and_only_schema_keys():
+    from robotctl_ros.control import LAWS
+    from robotctl_ros.paramdoc import symbols
+    rows = [r for r in symbols() if r.startswith("| `")]
+    keys = {(r.split("|")[1].strip(" `"), r.split("|")[2].strip(" `")) for r in rows}
+    for kind in LAWS.names():
+        params = LAWS.get(kind).Params
+        names = {i.name for i in describe(params, "law.")}
+        assert {k for law, k in keys if law == kind} <= names, kind
+        for old, new in getattr(params, "RENAMED", {}).items():
+            assert (kind, f"law.{new}") in keys and old not in {n[4:] for n in names}, kind
+    # the PD gains are kp / kd in every law that has them
+    gains = {k for _, k in keys if k in ("law.kp", "law.kd", "law.kv", "law.k_p", "law.K_p")}
+    assert gains == {"law.kp", "law.kd"}

@@ -48,7 +48,7 @@ def send(pub, values):
 def test_each_command_answers_the_outstanding_sample(rig):
     h, plant, pub, states, raw = rig
     send(pub, [1.0, 2.0, 3.0])  # before start: no outstanding sample
-    assert h.spin_until(lambda: plant.pairing.unsolicited == 1)
+    assert h.spin_until(lambda: plant.lockstep.pairing.unsolicited == 1)
     assert plant.sim.k == 0
     plant.start()
     for k in range(50):
@@ -60,7 +60,7 @@ def test_each_command_answers_the_outstanding_sample(rig):
     assert h.spin_until(lambda: plant.done)
     assert plant.sim.k == 50 and len(states) == 50
     send(pub, [0.0, 0.0, 0.0])  # after the last sample: refused, no integration
-    assert h.spin_until(lambda: plant.pairing.unsolicited == 2)
+    assert h.spin_until(lambda: plant.lockstep.pairing.unsolicited == 2)
     assert plant.sim.k == 50
 
 
@@ -77,9 +77,11 @@ def test_bad_command_refused_state_untouched(rig, values, problem):
     assert h.spin_until(lambda: len(states) == 1)
     x0, k0 = plant.sim.x.copy(), plant.sim.k
     send(pub, values)
-    assert h.spin_until(lambda: plant.rejected == 1)
-    assert plant.last_rejection and __import__("re").search(problem, plant.last_rejection)
-    assert np.array_equal(plant.sim.x, x0) and plant.sim.k == k0 and plant.pairing.outstanding
+    assert h.spin_until(lambda: plant.commands.rejected == 1)
+    assert plant.commands.last_rejection and __import__("re").search(
+        problem, plant.commands.last_rejection)
+    assert np.array_equal(plant.sim.x, x0) and plant.sim.k == k0
+    assert plant.lockstep.pairing.outstanding
     send(pub, [0.0, 0.0, 0.0])  # a valid command then answers the same sample
     assert h.spin_until(lambda: plant.sim.k == k0 + 1)
 
@@ -115,7 +117,7 @@ def test_realtime_mode_holds_the_latest_command(scenario_file):
         assert np.array_equal(plant.sim.u_applied, np.zeros(3))
         ctrl = h.add(ControllerNode("rbfnn_fuzzy_smc", context=h.context))
         assert h.spin_until(lambda: plant.done, 20.0)
-        assert plant.sim.k == 50 and plant.rejected == 0
+        assert plant.sim.k == 50 and plant.commands.rejected == 0
         stamps = [stamp_ns(s.header.stamp) for s in states]
         assert stamps == sorted(set(stamps))  # one state per tick, in order
         # as a hardware driver: wall-clock stamps, the deadlines' (one period apart, or more
@@ -220,8 +222,8 @@ def test_a_labelled_command_in_another_order_is_refused_naming_both_orders(rig):
     msg = Float64MultiArray(data=[1.0, 2.0, 3.0])
     msg.layout.dim = [MultiArrayDimension(label="joint2,joint1,joint3", size=3, stride=3)]
     pub.publish(msg)
-    assert h.spin_until(lambda: plant.rejected == 1) and plant.sim.k == 0
-    assert plant.last_rejection.startswith(
+    assert h.spin_until(lambda: plant.commands.rejected == 1) and plant.sim.k == 0
+    assert plant.commands.last_rejection.startswith(
         "commands/effort: command labelled for the joints [joint2, joint1, joint3], this "
         "receiver takes [joint1, joint2, joint3] in that order")
 

@@ -69,11 +69,11 @@ def runs():
     out = {}
     for key, rec in records.items():
         law = jobs[key][0].nodes["controller"]
-        M_r = 0.0 if key == "baseline" else law["law.M_r"][0]
+        M_r = 0.0 if key == "baseline" else law["law.M_d"][0]
         target = rec.qd.copy()
         target[:, 0] = ideal_target_x(rec.t, rec.qd[:, 0], rec.dqd[:, 0],
                                       np.gradient(rec.dqd[:, 0], rec.t), M_r,
-                                      law["law.B_r"][0], law["law.K_r"][0], wall.x_e, wall.k_e)
+                                      law["law.D_d"][0], law["law.K_d"][0], wall.x_e, wall.k_e)
         f_target = wall.k_e * np.maximum(target[:, 0] - wall.x_e, 0.0)
         out[key] = rec, target, f_target
     print("\n| run | contact [s] | max abs(v) [V] | share at ±60 V | sign changes of v | RMS "

@@ -149,7 +149,7 @@ def test_compiled_dynamics_equal_pinocchio_at_random_states(plant):
 
 
 def test_euler_rate_matrix_inverse_in_closed_form():
-    from robotctl_ros.models.puma560 import euler_rate_matrix, euler_rate_matrix_inverse
+    from robotctl_ros.models.task_space import euler_rate_matrix, euler_rate_matrix_inverse
     for phi in np.random.default_rng(3).uniform(-1.4, 1.4, size=(50, 3)):
         np.testing.assert_allclose(euler_rate_matrix(phi) @ euler_rate_matrix_inverse(phi),
                                    np.eye(3), atol=1e-12)

@@ -175,7 +175,7 @@ def test_fault_table_no_crash_no_non_finite_complete_bag(fault_runs):
         published = plant.sim.k + 1 - plant.realtime.periods_skipped  # (a stall's periods are
         assert len(truth) == published, name     # integrated, unpublished): every one recorded
         assert all(np.isfinite(m.effort).all() for m in truth), name
-        assert plant.rejected == 0, name                             # no bad command arrived
+        assert plant.commands.rejected == 0, name           # no bad command arrived
         states = len(topics["/joint_states"])
         faults = plant.message_faults
         assert states == published - faults.dropped - faults.pending, name

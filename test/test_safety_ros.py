@@ -59,12 +59,12 @@ def test_a_driver_listing_joints_in_another_order_with_an_extra_one_tracks_as_of
             labels.add(m.layout.dim[0].label)
         relay.create_subscription(Float64MultiArray, "commands/effort", on_command, 1000)
         assert h.spin_until(lambda: plant.done, timeout_s=60.0), \
-            (plant.sim.k, plant.rejected, plant.last_rejection)
+            (plant.sim.k, plant.commands.rejected, plant.commands.last_rejection)
         assert h.spin_until(lambda: len(commands) >= 300, timeout_s=10.0)
     finally:
         h.close()
     offline = simulate(load_scenario(scenario), 0.3)
-    assert plant.rejected == 0 and labels == {"joint1,joint2,joint3"}
+    assert plant.commands.rejected == 0 and labels == {"joint1,joint2,joint3"}
     np.testing.assert_array_equal(np.array(commands[:300]), offline.u)
 
 

@@ -100,7 +100,7 @@ def runs():
     scen = {k: load_scenario(CONFIG / f"two_link_{k}_impedance.yaml")
             for k in ("flexible", "rigid")}
     scen["scalar"] = with_overrides(scen["flexible"], "controller", {
-        "law.tau2": "scalar", "law.K_p": [5.0, 5.0], "law.K_v": [0.5] * 4, "law.epsilon": 0.1})
+        "law.tau2": "scalar", "law.kp": [5.0, 5.0], "law.K_v": [0.5] * 4, "law.epsilon": 0.1})
     records = simulate_all({k: (s, None) for k, s in scen.items()})
     out = {}
     for key, rec in records.items():

@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar, NamedTuple
+from typing import Any, ClassVar, NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -46,6 +46,45 @@ class PlantWork:
     #: the RK4 stages of :meth:`Plant.integrate`
     #: (:func:`~robotctl_ros.kernels.integrate.work_array`)
     stages: np.ndarray
+
+
+@runtime_checkable
+class PlantEngine(Protocol):
+    """What the simulator, the plant node and the markers call on a plant: the contract a
+    plant engine fulfils. :class:`Plant` fulfils it for an ODE ẋ = f(t, x, u) (RK4 on its
+    kernels or its :meth:`Plant.derivative`); an engine that integrates itself (MuJoCo,
+    :class:`plant_sim.plants.mujoco.MujocoPlant`) overrides what it differs in: its state,
+    its own data per run (:meth:`make_work`, a :class:`PlantWork`), :meth:`integrate` and
+    the sensors it reads."""
+
+    kind: str
+    params: Any
+    joint_names: tuple[str, ...]
+    n: int
+    actuated: tuple[bool, ...]
+    input_kind: str
+    output_labels: tuple[str, ...]
+    truth_labels: tuple[str, ...]
+    velocity_sensors: bool
+    wrench_sensor: bool
+
+    def initial_state(self) -> np.ndarray: ...
+    def make_work(self, nx: int | None = None) -> PlantWork: ...
+    def integrate(self, t: float, x: np.ndarray, u: np.ndarray, period_s: float,
+                  substeps: int, work: PlantWork | None = None) -> np.ndarray: ...
+    def measure(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]: ...
+    def measured_effort(self, x: np.ndarray, u_applied: np.ndarray) -> np.ndarray: ...
+    def effort_limit(self) -> np.ndarray: ...
+    def check_step(self, step_s: float, key: str) -> None: ...
+    def outputs(self, t: float, x: np.ndarray, work: PlantWork | None = None
+                ) -> np.ndarray: ...
+    def ground_truth(self, x: np.ndarray, work: PlantWork | None = None
+                     ) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]: ...
+    def wrench(self, t: float, x: np.ndarray, work: PlantWork | None = None
+               ) -> np.ndarray: ...
+    def skeleton(self, q: np.ndarray) -> Skeleton: ...
+    def scenery(self) -> tuple[Box, ...]: ...
+    def link_frames(self, q: np.ndarray) -> list[tuple[str, np.ndarray, np.ndarray]]: ...
 
 
 class Plant:

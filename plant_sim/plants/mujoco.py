@@ -19,12 +19,17 @@ sensors not found, an actuator that is not a torque motor on its joint.
 """
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 
 import numpy as np
 
-from plant_sim.plants.base import Box, Plant, Skeleton
-from robotctl_ros.models.puma560 import TASK_COORDINATES, euler_rate_matrix_inverse, rpy_zyx
+from plant_sim.plants.base import Box, Plant, PlantWork, Skeleton
+from robotctl_ros.models.task_space import (
+    TASK_COORDINATES,
+    euler_rate_matrix_inverse,
+    rpy_zyx,
+)
 from robotctl_ros.models.urdf import resolve_path
 from robotctl_ros.params import REQUIRED, ParameterError, spec
 
@@ -63,14 +68,15 @@ def _mujoco():
     return mujoco
 
 
-class MujocoWork:
+@dataclass
+class MujocoWork(PlantWork):
     """One run's MuJoCo data (the model's ``MjData``: what ``mj_step`` and ``mj_forward``
-    write), and which state x its forward pass was last computed at (the wrench, the outputs
-    and the ground truth of a sample share one ``mj_forward``)."""
+    write; the compiled kernels' scratch and stages are empty: MuJoCo steps itself), and which
+    state x its forward pass was last computed at (the wrench, the outputs and the ground
+    truth of a sample share one ``mj_forward``)."""
 
-    def __init__(self, data):
-        self.data = data
-        self.forwarded: np.ndarray | None = None
+    data: object = None
+    forwarded: np.ndarray | None = None
 
 
 class MujocoPlant(Plant):
@@ -125,7 +131,9 @@ class MujocoPlant(Plant):
         self.output_labels = ("contact_force",) if self.wrench_sensor else ()
         self._state = (mj.mjtState.mjSTATE_QPOS | mj.mjtState.mjSTATE_QVEL
                        | mj.mjtState.mjSTATE_ACT | mj.mjtState.mjSTATE_WARMSTART)
-        self._own = MujocoWork(mj.MjData(m))   # (for the calls outside a run)
+        #: the model as loaded, never written after this; a step size's copy of it
+        #: (:meth:`_stepped`, opt.timestep set once) is what ``mj_step`` runs
+        self._by_step: dict[float, object] = {}
 
     @property
     def _mj(self):
@@ -193,7 +201,17 @@ class MujocoPlant(Plant):
 
     # -- state -------------------------------------------------------------------------------
     def make_work(self, nx: int | None = None) -> MujocoWork:
-        return MujocoWork(self._mj.MjData(self.mj_model))
+        """One caller's MuJoCo data (a run's, or a fresh one per call outside a run)."""
+        return MujocoWork(np.zeros(0), np.zeros((0, 0)), self._mj.MjData(self.mj_model))
+
+    def _stepped(self, step_s: float):
+        """The model with ``opt.timestep`` = step_s [s]: a copy made once per step size (the
+        loaded model stays as it was, whoever else integrates or draws with it)."""
+        model = self._by_step.get(step_s)
+        if model is None:
+            model = self._by_step[step_s] = copy.copy(self.mj_model)
+            model.opt.timestep = step_s
+        return model
 
     def _set(self, data, t: float, x: np.ndarray) -> None:
         self._mj.mj_setState(self.mj_model, data, np.asarray(x, float), self._state)
@@ -218,11 +236,10 @@ class MujocoPlant(Plant):
                   substeps: int, work: MujocoWork | None = None) -> np.ndarray:
         """x(t + period_s): ``substeps`` calls of ``mj_step`` at period_s / substeps, the
         command held on the named joints' motors."""
-        mj, m = self._mj, self.mj_model
+        mj, m = self._mj, self._stepped(period_s / substeps)
         work = work or self.make_work()
         work.forwarded = None
         data = work.data
-        m.opt.timestep = period_s / substeps
         self._set(data, t, x)
         data.ctrl[:] = 0.0
         data.ctrl[self._act] = u
@@ -249,7 +266,7 @@ class MujocoPlant(Plant):
         """The data with everything MuJoCo computes at state x (one ``mj_forward`` per state:
         the wrench, the outputs and the ground truth of a sample share it; nothing in these
         models depends on the time)."""
-        work = work if work is not None else self._own
+        work = work if work is not None else self.make_work()
         if work.forwarded is None or not np.array_equal(work.forwarded, x):
             self._set(work.data, 0.0, x)
             self._mj.mj_forward(self.mj_model, work.data)
@@ -292,8 +309,7 @@ class MujocoPlant(Plant):
 
     # -- drawing ----------------------------------------------------------------------------
     def _posed(self, q: np.ndarray):
-        self._own.forwarded = None
-        data = self._own.data
+        data = self.make_work().data
         data.qpos[:] = self.mj_model.qpos0
         data.qpos[self._qadr] = q
         self._mj.mj_kinematics(self.mj_model, data)

@@ -21,7 +21,8 @@ import numpy as np
 from plant_sim.plants.base import Box, Plant, Skeleton
 from robotctl_ros.kernels import puma as kernels
 from robotctl_ros.models.pmdc import PmdcDrives, PmdcParams
-from robotctl_ros.models.puma560 import JOINTS, TASK_COORDINATES, Puma560Model, Puma560Params
+from robotctl_ros.models.puma560 import JOINTS, Puma560Model, Puma560Params
+from robotctl_ros.models.task_space import TASK_COORDINATES
 from robotctl_ros.params import REQUIRED, ParameterError, spec
 
 

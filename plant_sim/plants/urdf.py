@@ -17,7 +17,7 @@ import numpy as np
 from plant_sim.plants.base import Box, Plant, Skeleton
 from robotctl_ros.kernels import chain
 from robotctl_ros.kernels import urdf_arm as kernels
-from robotctl_ros.models.puma560 import TASK_COORDINATES
+from robotctl_ros.models.task_space import TASK_COORDINATES
 from robotctl_ros.models.urdf import UrdfModel, UrdfModelParams
 from robotctl_ros.params import ParameterError, spec
 
@@ -73,7 +73,10 @@ class UrdfPlant(Plant):
     wrench_frame = "base"
 
     def __init__(self, params: UrdfPlantParams):
-        self.model = UrdfModel(params.model)
+        try:
+            self.model = UrdfModel(params.model)
+        except ParameterError as err:        # (its keys are the model section's)
+            raise err.under("plant.model.") from None
         c = self.model.chain
         names = tuple(params.joint_names) or c.joint_names
         unknown = [j for j in names if j not in c.joint_names]

@@ -1,6 +1,7 @@
 """The topic contract as message types, and the QoS its publishers offer."""
 from __future__ import annotations
 
+import yaml
 from rosbags.interfaces import (
     Qos,
     QosDurability,
@@ -79,3 +80,36 @@ def qos_from_dict(d: dict) -> Qos:
                QosDurability(d["durability"]), QosTime(*d["deadline"]), QosTime(*d["lifespan"]),
                QosLiveliness(d["liveliness"]), QosTime(*d["liveliness_lease_duration"]),
                d["avoid_ros_namespace_conventions"])
+
+
+_TIMES = ("deadline", "lifespan", "liveliness_lease_duration")
+_POLICIES = {"history": QosHistory, "reliability": QosReliability,
+             "durability": QosDurability, "liveliness": QosLiveliness}
+
+
+def dump_qos(profiles: list[Qos]) -> str:
+    """rosbag2's ``offered_qos_profiles`` string (bag version 8: the policies as rmw's
+    numbers, the durations as sec / nsec), "" for none."""
+    if not profiles:
+        return ""
+    return yaml.safe_dump([{
+        "history": q.history.value, "depth": q.depth, "reliability": q.reliability.value,
+        "durability": q.durability.value, "liveliness": q.liveliness.value,
+        "avoid_ros_namespace_conventions": bool(q.avoid_ros_namespace_conventions),
+        **{name: {"sec": t.sec, "nsec": t.nsec} for name, t in zip(
+            _TIMES, (q.deadline, q.lifespan, q.liveliness_lease_duration), strict=True)}}
+        for q in profiles], default_flow_style=None).rstrip("\n")
+
+
+def parse_qos(text: str) -> list[Qos]:
+    """The profiles of an ``offered_qos_profiles`` string (:func:`dump_qos`'s, or rosbag2's
+    version 9 with the policies by name)."""
+    def policy(name: str, value):
+        kind = _POLICIES[name]
+        return kind(value) if isinstance(value, int) else kind[str(value).upper()]
+    return [Qos(policy("history", d["history"]), d["depth"],
+                policy("reliability", d["reliability"]), policy("durability", d["durability"]),
+                QosTime(**d["deadline"]), QosTime(**d["lifespan"]),
+                policy("liveliness", d["liveliness"]), QosTime(**d["liveliness_lease_duration"]),
+                d["avoid_ros_namespace_conventions"])
+            for d in (yaml.safe_load(text) or [])]

@@ -20,6 +20,7 @@ from multiprocessing import resource_tracker, shared_memory
 
 import numpy as np
 
+from robotctl_ros.errors import RobotctlError
 from robotctl_ros.kernels.ring import (
     CAPACITY,
     CLOSED,
@@ -47,7 +48,7 @@ def no_ring() -> tuple[np.ndarray, np.ndarray]:
     return np.zeros(HEADER, np.int64), np.zeros(0, np.uint8)
 
 
-class RingError(RuntimeError):
+class RingError(RobotctlError, RuntimeError):
     """A ring cannot be made or opened (the message names it and says what to do)."""
 
 

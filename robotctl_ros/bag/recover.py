@@ -13,8 +13,8 @@ from pathlib import Path
 
 from mcap.records import Channel, Chunk, Message, Schema
 from mcap.stream_reader import StreamReader
-from rosbags.rosbag2.metadata import parse_qos
 
+from robotctl_ros.bag.contract import parse_qos
 from robotctl_ros.bag.integrity import DamagedChunk, chunk_records
 from robotctl_ros.bag.writer import BagError, BagWriter
 

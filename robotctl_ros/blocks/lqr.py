@@ -12,9 +12,10 @@ from __future__ import annotations
 import numpy as np
 
 from robotctl_ros.blocks.impedance import expm
+from robotctl_ros.errors import RobotctlError
 
 
-class LqrError(ValueError):
+class LqrError(RobotctlError, ValueError):
     """No stabilising solution: the pair (Φ, Γ) is not stabilisable, or Q does not see a mode
     on the unit circle."""
 

@@ -37,19 +37,21 @@ from robotctl_ros.reference import Desired
 class AbsmcQfParams:
     c1: tuple[float, ...] = spec(REQUIRED, "backstepping gain c1 per coordinate (diagonal)",
                                  unit="1/s", low=0.0, strict_low=True, min_size=2,
-                                 per="coordinate")
+                                 per="coordinate", symbol="c1, seed 002")
     lam: tuple[float, ...] = spec(REQUIRED, "surface slope λ per coordinate", unit="1/s",
-                                  low=0.0, strict_low=True, min_size=2, per="coordinate")
+                                  low=0.0, strict_low=True, min_size=2, per="coordinate",
+                                  symbol="λ, seed 002")
     k: tuple[float, ...] = spec(REQUIRED, "linear surface gain k per coordinate",
                                 unit="N·m·s/rad", low=0.0, strict_low=True, min_size=2,
-                                per="coordinate")
+                                per="coordinate", symbol="k, seed 002")
     eta: tuple[float, ...] = spec(REQUIRED, "robust switching gain η per coordinate",
                                   unit="N·m/(unit of s)", low=0.0, min_size=2,
-                                  per="coordinate")
+                                  per="coordinate", symbol="η, seed 002")
     delta: float = spec(REQUIRED, "saturation level Δ of sat(s) = clip(s, -Δ, Δ)",
-                        unit="unit of s", low=0.0, strict_low=True)
+                        unit="unit of s", low=0.0, strict_low=True, symbol="Δ, seed 002")
     gamma: tuple[float, ...] = spec(REQUIRED, "adaptation gain Γ: one value (Γ = γ I) or one "
-                                    "per parameter", low=0.0, strict_low=True, min_size=1)
+                                    "per parameter", low=0.0, strict_low=True, min_size=1,
+                                    symbol="Γ, seed 002")
     theta_hat0: tuple[float, ...] = spec(REQUIRED, "initial estimate ϑ̂(0) of [J_t, h_i, μ_q, "
                                          "b, d_ij, k_i] (seed 002: zero)")
     actuated: tuple[bool, ...] = spec(REQUIRED, "which entries of U are applied (seed 002, "
@@ -62,7 +64,8 @@ class AbsmcQfParams:
 class AbsmcBlfParams(AbsmcQfParams):
     kb: tuple[float, ...] = spec(REQUIRED, "output-constraint bound kb per coordinate: "
                                  "|x1 - x1d| < kb (seed 002: kc1 - A0 = [0.25, 0.05, 0.05])",
-                                 unit="rad, kg^½·m", low=0.0, strict_low=True, min_size=2)
+                                 unit="rad, kg^½·m", low=0.0, strict_low=True, min_size=2,
+                                 symbol="k_b, seed 002")
     cancel_coupling: bool = spec(False, "add -Δ z1 to U, Δ = diag(1/(kb² - z1²)), cancelling "
                                  "the barrier's z1-s cross term in V̇2 (the standard BLF "
                                  "backstepping step, Tee et al. 2009): NOT in the paper, whose "

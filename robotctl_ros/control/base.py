@@ -11,6 +11,7 @@ from typing import Any, ClassVar, NamedTuple
 import numpy as np
 
 from robotctl_ros.control.state import StateLayout
+from robotctl_ros.errors import RobotctlError
 from robotctl_ros.kernels import as_f64
 from robotctl_ros.kernels.layout import ParamLayout
 from robotctl_ros.models import Model
@@ -19,7 +20,7 @@ from robotctl_ros.reference import Desired
 from robotctl_ros.registry import Registry
 
 
-class ControlLawError(ValueError):
+class ControlLawError(RobotctlError, ValueError):
     """The law cannot produce a command for this sample (e.g. a barrier Lyapunov function's
     constraint is violated, where the law is undefined); the message says why."""
 
@@ -102,9 +103,11 @@ class ControlLaw:
 
     Params: ClassVar[type]
     kind: ClassVar[str]
-    output: ClassVar[str] = "effort"
     signal_names: ClassVar[tuple[str, ...]] = ()
-    scalar_signal_names: ClassVar[tuple[str, ...]] = ()
+    #: what the law commands (``effort`` or ``voltage``), and its scalar signals' names: the
+    #: class's value, or the instance's where the parameters decide (set in ``__init__``)
+    output: str = "effort"
+    scalar_signal_names: tuple[str, ...] = ()
 
     #: the model the law needs as its nominal model (the controller's ``nominal`` section):
     #: None, :class:`~robotctl_ros.models.Model` for any, or the one arm's model it reads
@@ -115,8 +118,9 @@ class ControlLaw:
     #: hardware) when a scenario loads, and only those topics are subscribed
     reads: ClassVar[frozenset[str]] = frozenset()
     #: compiled ``step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u,
-    #: signals)``, or None
-    step_kernel: ClassVar = None
+    #: signals)``, or None: the class's, or the instance's where it is bound to the law's
+    #: nominal model (set in ``__init__``)
+    step_kernel = None
     #: the law state z, typed (:class:`StateLayout`): its named blocks in the kernel's order;
     #: per-joint sizes resolved for the law's joints (laws whose sizes depend on their
     #: parameters set it in ``__init__``)

@@ -40,17 +40,20 @@ def model_kernel(law: ControlLaw, template):
 @dataclass(frozen=True)
 class PdGravityParams:
     kp: tuple[float, ...] = spec(REQUIRED, "proportional gain K_p per joint",
-                                 unit="N·m/rad (N/m)", low=0.0, min_size=1, per="joint")
+                                 unit="N·m/rad (N/m)", low=0.0, min_size=1, per="joint",
+                                 symbol="K_p")
     kd: tuple[float, ...] = spec(REQUIRED, "derivative gain K_d per joint",
-                                 unit="N·m·s/rad (N·s/m)", low=0.0, min_size=1, per="joint")
+                                 unit="N·m·s/rad (N·s/m)", low=0.0, min_size=1, per="joint",
+                                 symbol="K_d")
 
 
 @dataclass(frozen=True)
 class ComputedTorqueParams:
     kp: tuple[float, ...] = spec(REQUIRED, "K_p per joint: ω² of the error dynamics",
-                                 unit="1/s^2", low=0.0, min_size=1, per="joint")
+                                 unit="1/s^2", low=0.0, min_size=1, per="joint",
+                                 symbol="K_p")
     kd: tuple[float, ...] = spec(REQUIRED, "K_d per joint: 2ζω", unit="1/s", low=0.0,
-                                 min_size=1, per="joint")
+                                 min_size=1, per="joint", symbol="K_d")
 
 
 class ModelBaseline(ControlLaw):
@@ -64,7 +67,7 @@ class ModelBaseline(ControlLaw):
         super().__init__(params, joint_names, period_s, section, model)
         self.step_kernel = model_kernel(self, type(self).TEMPLATE)
         self.work_size = 2 * self.n + model.work_size
-        self._packed = kernels.BASELINE.pack(self.n, k_p=params.kp, k_d=params.kd,
+        self._packed = kernels.BASELINE.pack(self.n, kp=params.kp, kd=params.kd,
                                              model=model.pack())
 
 

@@ -33,6 +33,7 @@ the same kernel's τ1.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -55,14 +56,21 @@ TASK = 2  # planar end-effector position
 
 @dataclass(frozen=True)
 class RigidImpedanceParams:
+    #: keys of an earlier release, refused naming the new one
+    RENAMED: ClassVar[dict[str, str]] = {"K_p": "kp"}
     M_d: tuple[float, ...] = spec(REQUIRED, "desired inertia M_d, 2 (diagonal) or 4 "
-                                  "(row-major) values, symmetric positive definite", unit="kg")
-    D_d: tuple[float, ...] = spec(REQUIRED, "desired damping D_d, as M_d", unit="N·s/m")
-    K_d: tuple[float, ...] = spec(REQUIRED, "desired stiffness K_d, as M_d", unit="N/m")
+                                  "(row-major) values, symmetric positive definite", unit="kg",
+                                  symbol="M_d (eq. 13)")
+    D_d: tuple[float, ...] = spec(REQUIRED, "desired damping D_d, as M_d", unit="N·s/m",
+                                  symbol="D_d (eq. 13)")
+    K_d: tuple[float, ...] = spec(REQUIRED, "desired stiffness K_d, as M_d", unit="N/m",
+                                  symbol="K_d (eq. 13)")
     Lambda1: tuple[float, ...] = spec(REQUIRED, "end-effector sub-manifold slope Λ1, "
-                                      "diagonal", unit="1/s", low=0.0, strict_low=True, size=2)
-    K_p: tuple[float, ...] = spec(REQUIRED, "feedback gain K_p on y, diagonal",
-                                  unit="N·m·s/rad", low=0.0, strict_low=True, size=2)
+                                      "diagonal", unit="1/s", low=0.0, strict_low=True, size=2,
+                                      symbol="Λ1")
+    kp: tuple[float, ...] = spec(REQUIRED, "feedback gain K_p on y, diagonal",
+                                 unit="N·m·s/rad", low=0.0, strict_low=True, size=2,
+                                 symbol="K_p (32)")
     tau_max: float = spec(REQUIRED, "torque limit per joint", unit="N·m", low=0.0,
                           strict_low=True)
     det_min: float = spec(0.02, "smallest |det J_θ| accepted (compensability, eq. 22)",
@@ -73,13 +81,13 @@ class RigidImpedanceParams:
 class FlexibleImpedanceParams(RigidImpedanceParams):
     Lambda2: tuple[float, ...] = spec(REQUIRED, "link-vibration sub-manifold slope Λ2, "
                                       "diagonal, one per mode", unit="1/s", low=0.0,
-                                      strict_low=True)
+                                      strict_low=True, symbol="Λ2")
     tau2: str = spec(REQUIRED, "vibration-suppression term τ2 (eq. 33): the scalar identity "
                      "or the linear-quadratic indirect compensation", choices=("scalar", "lqr"))
     K_v: tuple[float, ...] = spec((0.5,), "tau2 scalar: feedback gain K_v on w2, diagonal, one "
-                                  "per mode", low=0.0, strict_low=True)
+                                  "per mode", low=0.0, strict_low=True, symbol="K_v (33)")
     epsilon: float = spec(0.1, "tau2 scalar: regularisation ε of τ2 = β y / (yᵀy + ε)",
-                          unit="(rad/s)^2", low=0.0, strict_low=True)
+                          unit="(rad/s)^2", low=0.0, strict_low=True, symbol="ε (33)")
     Q_x: float = spec(1e6, "tau2 lqr: weight of ‖x̃‖² against ‖τ2‖²", unit="(N·m/m)^2",
                       low=0.0, strict_low=True)
     Q_e: float = spec(1.0, "tau2 lqr: weight of ‖e - e_d‖² against ‖τ2‖²", unit="(N·m/m)^2",
@@ -136,7 +144,7 @@ class RigidImpedance(ControlLaw):
         Lambda2, K_v, K_ee_inv = link_rows
         return FLEXIBLE_IMPEDANCE.pack(
             model=self.model.pack(), flexible=float(self.flexible), tau2=self.tau2_mode,
-            det_min=p.det_min, tau_max=p.tau_max, epsilon=epsilon, Lambda1=p.Lambda1, K_p=p.K_p,
+            det_min=p.det_min, tau_max=p.tau_max, epsilon=epsilon, Lambda1=p.Lambda1, kp=p.kp,
             M_d_inv=imp.M_inv, D_d=imp.D_d, K_d=imp.K_d, Phi=imp.Phi, Gamma=imp.Gamma,
             K_d_inv=np.linalg.inv(imp.K_d), Lambda2=Lambda2, K_v=K_v, K_ee_inv=K_ee_inv,
             G=self._gain)

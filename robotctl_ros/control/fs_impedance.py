@@ -25,6 +25,7 @@ nominal model.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -34,7 +35,7 @@ from robotctl_ros.kernels.baselines import no_inverse_dynamics
 from robotctl_ros.kernels.bind import bind
 from robotctl_ros.kernels.task_impedance import FS_IMPEDANCE, fs_impedance_step, fs_work_size
 from robotctl_ros.models import Model
-from robotctl_ros.models.puma560 import TASK_COORDINATES
+from robotctl_ros.models.task_space import TASK_COORDINATES
 from robotctl_ros.params import REQUIRED, ParameterError, spec
 
 AXES = 6
@@ -51,19 +52,26 @@ def lyapunov_2x2(k_p: float, k_d: float, q_diag: tuple[float, float]) -> np.ndar
 
 @dataclass(frozen=True)
 class FsImpedanceParams:
-    M_r: tuple[float, ...] = spec(REQUIRED, "target inertia, diagonal", unit="kg (kg·m²)",
-                                  low=0.0, strict_low=True, size=AXES)
-    B_r: tuple[float, ...] = spec(REQUIRED, "target damping, diagonal", unit="N·s/m",
-                                  low=0.0, size=AXES)
-    K_r: tuple[float, ...] = spec(REQUIRED, "target stiffness, diagonal", unit="N/m",
-                                  low=0.0, size=AXES)
-    k_p: float = spec(REQUIRED, "reference-model stiffness k_p", unit="1/s²", low=0.0,
-                      strict_low=True)
-    k_d: float = spec(REQUIRED, "reference-model damping k_d", unit="1/s", low=0.0,
-                      strict_low=True)
+    #: keys of an earlier release, refused naming the new one
+    RENAMED: ClassVar[dict[str, str]] = {"k_p": "kp", "k_d": "kd", "M_r": "M_d", "B_r": "D_d",
+                                         "K_r": "K_d"}
+    M_d: tuple[float, ...] = spec(REQUIRED, "target inertia M_d (seed 003: M_r), diagonal",
+                                  unit="kg (kg·m²)",
+                                  low=0.0, strict_low=True, size=AXES, symbol="M_r, seed 003 (17)")
+    D_d: tuple[float, ...] = spec(REQUIRED, "target damping D_d (seed 003: B_r), diagonal",
+                                  unit="N·s/m",
+                                  low=0.0, size=AXES, symbol="B_r, seed 003 (17)")
+    K_d: tuple[float, ...] = spec(REQUIRED, "target stiffness K_d (seed 003: K_r), diagonal",
+                                  unit="N/m",
+                                  low=0.0, size=AXES, symbol="K_r, seed 003 (17)")
+    kp: float = spec(REQUIRED, "reference-model stiffness k_p", unit="1/s²", low=0.0,
+                     strict_low=True, symbol="k_p, seed 003 (20)")
+    kd: float = spec(REQUIRED, "reference-model damping k_d", unit="1/s", low=0.0,
+                     strict_low=True, symbol="k_d, seed 003 (20)")
     harmonics: int = spec(REQUIRED, "Fourier harmonics N (seed 003: 5 terms = N 2)", low=0)
-    omega_f: float = spec(REQUIRED, "Fourier base frequency ω_f", unit="rad/s", low=0.0)
-    gamma: float = spec(REQUIRED, "adaptation gain Γ = γ I", low=0.0)
+    omega_f: float = spec(REQUIRED, "Fourier base frequency ω_f", unit="rad/s", low=0.0,
+                          symbol="ω_f, seed 003")
+    gamma: float = spec(REQUIRED, "adaptation gain Γ = γ I", low=0.0, symbol="γ, seed 003")
     Q: tuple[float, ...] = spec(REQUIRED, "diag of the Lyapunov Q of eq. (34)", low=0.0,
                                 strict_low=True, size=2)
     sigma: float = spec(REQUIRED, "σ-modification (seed 003: zero)", low=0.0)
@@ -103,7 +111,7 @@ class FsImpedance(ControlLaw):
         self.step_kernel = bind([fs_impedance_step], {
             "kinematics": kinematics,
             "inverse_dynamics": dynamics or no_inverse_dynamics}).fs_impedance_step
-        P = lyapunov_2x2(p.k_p, p.k_d, tuple(p.Q))
+        P = lyapunov_2x2(p.kp, p.kd, tuple(p.Q))
         self.terms = 1 + 2 * p.harmonics
         self.state_layout = StateLayout(
             StateField("started", 1, "0 before the first sample, then 1"),
@@ -114,9 +122,9 @@ class FsImpedance(ControlLaw):
                                                 "(terms per axis)"))
         self.work_size = fs_work_size(self.n, self.terms, model.work_size)
         self._packed = FS_IMPEDANCE.pack(
-            Ts=period_s, k_p=p.k_p, k_d=p.k_d, omega_f=p.omega_f,
+            Ts=period_s, kp=p.kp, kd=p.kd, omega_f=p.omega_f,
             Gamma=p.gamma, P12=P[0, 1], P22=P[1, 1], sigma=p.sigma, harmonics=p.harmonics,
-            M_r=p.M_r, B_r=p.B_r, K_r=p.K_r, effort=float(p.output == "effort"), k_q=p.k_q,
+            M_d=p.M_d, D_d=p.D_d, K_d=p.K_d, effort=float(p.output == "effort"), k_q=p.k_q,
             model=model.pack())
         self.scalar_signal_names = (
             tuple(f"{s}.{a}" for s in ("x_r", "x_err") for a in TASK_COORDINATES)

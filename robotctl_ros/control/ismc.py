@@ -34,13 +34,15 @@ from robotctl_ros.params import REQUIRED, ParameterError, check_rule_table, spec
 @dataclass(frozen=True)
 class IsmcParams:
     kp: tuple[float, ...] = spec(REQUIRED, "K_p of the integral surface, per joint", unit="1/s",
-                                 low=0.0, strict_low=True, min_size=1, per="joint")
+                                 low=0.0, strict_low=True, min_size=1, per="joint",
+                                 symbol="K_p, seed 001 (3.47)")
     ki: tuple[float, ...] = spec(REQUIRED, "K_i of the integral surface, per joint",
-                                 unit="1/s^2", low=0.0, strict_low=True, min_size=1, per="joint")
+                                 unit="1/s^2", low=0.0, strict_low=True, min_size=1, per="joint",
+                                 symbol="K_i, seed 001 (3.47)")
     ks: tuple[float, ...] = spec(REQUIRED, "switching gain K_s, per joint", unit="N·m",
-                                 low=0.0, min_size=1, per="joint")
+                                 low=0.0, min_size=1, per="joint", symbol="K_s, seed 001")
     phi: float = spec(REQUIRED, "boundary layer Φ of sat(s/Φ)", unit="rad/s", low=0.0,
-                      strict_low=True)
+                      strict_low=True, symbol="Φ, seed 001")
 
 
 class IntegralSmcBase(ControlLaw):
@@ -66,7 +68,7 @@ class IntegralSmcBase(ControlLaw):
         self._packed = ISMC.pack(
             self.n, adaptive=float(bool(tuners)), Ts=self.Ts, Phi=phi, kp_offset=kp_offset,
             kp_scale=kp_scale, ki_offset=ki_offset, ki_scale=ki_scale, model=self.model.pack(),
-            K_p=kp, K_i=ki, K_s=ks, kp_tuner=blocks[0], ki_tuner=blocks[1], ks_tuner=blocks[2],
+            kp=kp, ki=ki, ks=ks, kp_tuner=blocks[0], ki_tuner=blocks[1], ks_tuner=blocks[2],
             work_at=work_at)
 
 

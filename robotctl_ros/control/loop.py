@@ -195,8 +195,12 @@ def parse_controller_node(flat: Mapping[str, Any], node: str = "controller",
         model = None
         if "nominal.kind" in flat:
             model_cls, model_params = MODELS.build_section(flat, "nominal", used)
-            with numerically_sound("nominal"):
-                model = model_cls(model_params)
+            try:
+                with numerically_sound("nominal"):
+                    model = model_cls(model_params)
+            except ParameterError as err:     # (a model's keys are its section's)
+                raise (err if err.key.startswith("nominal") else err.under("nominal.")) \
+                    from None
             params = replace(params, limits=model_limits(params.limits, model, flat))
         reject_unknown(flat, used, "", ignore)
         n = len(params.joint_names)

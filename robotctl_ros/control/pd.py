@@ -6,6 +6,7 @@ no modal feedback (zero gains on the modal coordinates, whose command entries mu
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 from robotctl_ros.control.base import ControlLaw
 from robotctl_ros.kernels.sliding import PD, pd_step
@@ -14,10 +15,15 @@ from robotctl_ros.params import REQUIRED, spec
 
 @dataclass(frozen=True)
 class PdParams:
+    #: keys of an earlier release, refused naming the new one
+    RENAMED: ClassVar[dict[str, str]] = {"kv": "kd"}
     kp: tuple[float, ...] = spec(REQUIRED, "proportional gain per joint", unit="N·m/rad",
-                                 low=0.0, min_size=1, per="joint")
-    kv: tuple[float, ...] = spec(REQUIRED, "derivative gain per joint", unit="N·m·s/rad",
-                                 low=0.0, min_size=1, per="joint")
+                                 low=0.0, min_size=1, per="joint",
+                                 symbol="k_p, seed 002 (section V)")
+    kd: tuple[float, ...] = spec(REQUIRED, "derivative gain k_v of seed 002, per joint",
+                                 unit="N·m·s/rad",
+                                 low=0.0, min_size=1, per="joint",
+                                 symbol="k_v, seed 002 (section V)")
 
 
 class Pd(ControlLaw):
@@ -28,4 +34,4 @@ class Pd(ControlLaw):
 
     def __init__(self, params: PdParams, joint_names, period_s, section="law", model=None):
         super().__init__(params, joint_names, period_s, section, model)
-        self._packed = PD.pack(self.n, k_p=params.kp, k_v=params.kv)
+        self._packed = PD.pack(self.n, kp=params.kp, kd=params.kd)

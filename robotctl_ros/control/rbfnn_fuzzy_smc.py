@@ -30,9 +30,11 @@ from robotctl_ros.params import REQUIRED, ParameterError, check_rule_table, spec
 @dataclass(frozen=True)
 class RbfnnFuzzySmcParams:
     lam: tuple[float, ...] = spec(REQUIRED, "sliding-surface slope λ per joint",
-                                  unit="1/s", low=0.0, strict_low=True, min_size=1, per="joint")
+                                  unit="1/s", low=0.0, strict_low=True, min_size=1, per="joint",
+                                  symbol="λ, seed 000")
     sigmoid_slope: float = spec(REQUIRED, "slope a of the shifted sigmoid h(s)",
-                                unit="1/(unit of s)", low=0.0, strict_low=True)
+                                unit="1/(unit of s)", low=0.0, strict_low=True,
+                                symbol="a, seed 000")
     k_max: tuple[float, ...] = spec(REQUIRED, "K at the PB output set, per joint",
                                     unit="N·m or N", low=0.0, min_size=1, per="joint")
     s_max: tuple[float, ...] = spec(REQUIRED, "universe of the fuzzy input s_i; s_i is "
@@ -52,7 +54,8 @@ class RbfnnFuzzySmcParams:
                                           "RBF centres c_j (shared by all inputs)", min_size=1)
     rbf_spreads: tuple[float, ...] = spec(REQUIRED, "RBF spreads σ_j",
                                           low=0.0, strict_low=True, min_size=1)
-    eta: float = spec(REQUIRED, "learning rate η of the weight update", low=0.0)
+    eta: float = spec(REQUIRED, "learning rate η of the weight update", low=0.0,
+                      symbol="η, seed 000")
 
     def check(self) -> None:
         check_rule_table("rules", self.rules, len(self.input_centres), "input set",
@@ -75,7 +78,6 @@ class RbfnnFuzzySmc(ControlLaw):
         super().__init__(params, joint_names, period_s, section, model)
         p = params
         self._lam = np.array(p.lam)
-        self._a = p.sigmoid_slope
         s_max = np.array(p.s_max)[:, None]
         alpha = s_max * np.array(p.input_centres)[None, :]
         theta = np.array(p.k_max)[:, None] * np.array(p.output_levels)[list(p.rules)][None, :]
@@ -88,7 +90,8 @@ class RbfnnFuzzySmc(ControlLaw):
                                       "(the joints' weights for each centre)"))
         self.work_size = rbf.c.size
         self._packed = RBFNN_FSMC.pack(
-            self.n, a=p.sigmoid_slope, Ts_eta=period_s * p.eta, M=f.alpha.size // self.n,
+            self.n, sigmoid_slope=p.sigmoid_slope, Ts_eta=period_s * p.eta,
+            M=f.alpha.size // self.n,
             lam=self._lam, alpha=f.alpha,
             sigma=f.sigma, theta=f.theta, lo=f.lo, hi=f.hi, c=rbf.c,
             inv_two_sigma2=rbf.inv_two_sigma2)

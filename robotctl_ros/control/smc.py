@@ -14,9 +14,11 @@ from robotctl_ros.params import REQUIRED, spec
 @dataclass(frozen=True)
 class SmcParams:
     lam: tuple[float, ...] = spec(REQUIRED, "sliding-surface slope λ per joint",
-                                  unit="1/s", low=0.0, strict_low=True, min_size=1, per="joint")
+                                  unit="1/s", low=0.0, strict_low=True, min_size=1, per="joint",
+                                  symbol="λ, seed 000")
     k: tuple[float, ...] = spec(REQUIRED, "switching gain K per joint",
-                                unit="N·m or N", low=0.0, min_size=1, per="joint")
+                                unit="N·m or N", low=0.0, min_size=1, per="joint",
+                                symbol="K, seed 000")
 
 
 class SignSmc(ControlLaw):
@@ -28,4 +30,4 @@ class SignSmc(ControlLaw):
 
     def __init__(self, params: SmcParams, joint_names, period_s, section="law", model=None):
         super().__init__(params, joint_names, period_s, section, model)
-        self._packed = SMC.pack(self.n, lam=params.lam, K=params.k)
+        self._packed = SMC.pack(self.n, lam=params.lam, k=params.k)

@@ -15,6 +15,7 @@ clamps the result at v_max. The sample is the kernel
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -32,10 +33,14 @@ from robotctl_ros.params import REQUIRED, require_size, spec
 
 @dataclass(frozen=True)
 class VoltageImpedanceParams:
-    B_r: tuple[float, ...] = spec(REQUIRED, "target damping, diagonal", unit="N·s/m",
-                                  low=0.0, strict_low=True, size=6)
-    K_r: tuple[float, ...] = spec(REQUIRED, "target stiffness, diagonal", unit="N/m",
-                                  low=0.0, size=6)
+    #: keys of an earlier release, refused naming the new one
+    RENAMED: ClassVar[dict[str, str]] = {"B_r": "D_d", "K_r": "K_d"}
+    D_d: tuple[float, ...] = spec(REQUIRED, "target damping D_d (seed 003: B_r), diagonal",
+                                  unit="N·s/m",
+                                  low=0.0, strict_low=True, size=6, symbol="B_r, seed 003")
+    K_d: tuple[float, ...] = spec(REQUIRED, "target stiffness K_d (seed 003: K_r), diagonal",
+                                  unit="N/m",
+                                  low=0.0, size=6, symbol="K_r, seed 003")
     motors: PmdcParams = spec(PmdcParams, "the motor values the law assumes (R, L, K_b, r are "
                               "used)")
 
@@ -60,8 +65,8 @@ class VoltageImpedance(ControlLaw):
         super().__init__(params, joint_names, period_s, section, model)
         require_size("joint_names", self.joint_names, 6, "task axis")
         d = PmdcDrives(params.motors, self.n, f"{section}.motors")
-        self._packed = VOLTAGE_IMPEDANCE.pack(model=model.pack(), Ts=period_s, B_r=params.B_r,
-                                              K_r=params.K_r, R=d.R, L=d.L, emf=d.emf_per_rate)
+        self._packed = VOLTAGE_IMPEDANCE.pack(model=model.pack(), Ts=period_s, D_d=params.D_d,
+                                              K_d=params.K_d, R=d.R, L=d.L, emf=d.emf_per_rate)
 
     def failure(self, status, measured, desired) -> str:
         return (f"law 'voltage_impedance': J_a(q) is singular at q = "

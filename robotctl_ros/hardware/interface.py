@@ -13,12 +13,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robotctl_ros.errors import RobotctlError
 from robotctl_ros.params import REQUIRED, spec
 from robotctl_ros.qos import InputQos, SensorQos
 from robotctl_ros.realtime import RealtimeParams
 
 
-class HardwareError(RuntimeError):
+class HardwareError(RobotctlError, RuntimeError):
     """The arm cannot be read or written (a lost connection, an impossible time step); the loop
     that drives it stops with the message, the safe command written where it still can be."""
 

@@ -20,8 +20,8 @@ from robotctl_ros.kernels.layout import ParamField, ParamLayout
 
 BASELINE = ParamLayout(
     "model_baseline",
-    ParamField("k_p", "joint", "position gain K_p [N·m/rad] (computed torque: [1/s²])"),
-    ParamField("k_d", "joint", "velocity gain K_d [N·m·s/rad] (computed torque: [1/s])"),
+    ParamField("kp", "joint", "position gain K_p [N·m/rad] (computed torque: [1/s²])"),
+    ParamField("kd", "joint", "velocity gain K_d [N·m·s/rad] (computed torque: [1/s])"),
     ParamField("model", "any", "the nominal model's packed vector"))
 B, J = BASELINE.base, BASELINE.per_joint
 
@@ -33,7 +33,7 @@ inverse_dynamics = slot("inverse_dynamics", "(mp, q, dq, a, w, tau)")
 def pd_gravity_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u, signals):
     """τ = -K_p e - K_d ė + ĝ(q); signals e, ĝ."""
     n = q.size
-    kp, kd = B.k_p + J.k_p * n, B.k_d + J.k_d * n
+    kp, kd = B.kp + J.kp * n, B.kd + J.kd * n
     mp = p[B.model + J.model * n:]
     w = work[2 * n:]
     for i in range(n):
@@ -53,7 +53,7 @@ def computed_torque_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_
                          signals):
     """τ = M̂ v + Ĉ q̇ + ĝ, v = q̈_d - K_d ė - K_p e; signals e, v."""
     n = q.size
-    kp, kd = B.k_p + J.k_p * n, B.k_d + J.k_d * n
+    kp, kd = B.kp + J.kp * n, B.kd + J.kd * n
     mp = p[B.model + J.model * n:]
     w = work[2 * n:]
     for i in range(n):

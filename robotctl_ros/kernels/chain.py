@@ -42,14 +42,35 @@ CHAIN_MODEL = ParamLayout(
                                "it (xx, xy, xz, yy, yz, zz) [kg·m²] in the joint's "
                                "frame, the rotor armature [kg·m², kg]"))
 _C = CHAIN_MODEL.base    # (no per-joint fields: constant offsets)
-#: entries of one joint in ``links``: R (9), p (3), axis (3), kind, mass, com (3), inertia (6),
-#: armature
-LINK = 27
-_PR, _PP, _AX, _KIND, _MASS, _COM, _IN, _ARM = 0, 9, 12, 15, 16, 17, 20, 26
-#: scratch per joint: frame R (9), p (3), S (6), v (6), a (6), body inertia at the origin
-#: (m, h (3), I_O xx xy xz yy yz zz: 10), force f (6), composite inertia (10)
-PER_JOINT = 56
-_R, _P, _S, _V, _A, _I, _F, _IC = 0, 9, 12, 18, 24, 30, 40, 46
+#: one joint's entries in ``links``, in order
+CHAIN_LINK = ParamLayout(
+    "chain_link",
+    ParamField("R", 9, "the joint's placement in the frame before: rotation, row-major"),
+    ParamField("p", 3, "and origin [m]"),
+    ParamField("axis", 3, "the joint axis in its frame (unit)"),
+    ParamField("kind", 1, "0 revolute, 1 prismatic, 2 revolute about +z"),
+    ParamField("mass", 1, "the moving body's mass [kg]"),
+    ParamField("com", 3, "its centre of mass in the joint's frame [m]"),
+    ParamField("inertia", 6, "its inertia about the centre of mass: xx, xy, xz, yy, yz, zz "
+                             "[kg·m²]"),
+    ParamField("armature", 1, "the rotor armature [kg·m², kg]"))
+#: one joint's block of the scratch ``w`` (the tool frame's block after the joints')
+CHAIN_SCRATCH = ParamLayout(
+    "chain_joint_scratch",
+    ParamField("R", 9, "the joint frame's rotation in the root frame, row-major"),
+    ParamField("p", 3, "its origin [m]"),
+    ParamField("S", 6, "the joint's motion subspace [v; ω]"),
+    ParamField("v", 6, "the body's spatial velocity"),
+    ParamField("a", 6, "its spatial acceleration"),
+    ParamField("I", 10, "its inertia at the joint's origin: m, h (3), I_O xx xy xz yy yz zz"),
+    ParamField("f", 6, "the force it transmits"),
+    ParamField("Ic", 10, "the composite inertia of the subtree, as I"))
+#: entries of one joint in ``links``
+LINK = CHAIN_LINK.size
+_PR, _PP, _AX, _KIND, _MASS, _COM, _IN, _ARM = CHAIN_LINK.offsets
+#: scratch entries per joint
+PER_JOINT = CHAIN_SCRATCH.size
+_R, _P, _S, _V, _A, _I, _F, _IC = CHAIN_SCRATCH.offsets
 
 
 def work_size(n: int) -> int:

@@ -31,7 +31,7 @@ FLEXIBLE_IMPEDANCE = ParamLayout(
     ParamField("tau_max", 1, "torque saturation τ_max [N·m]"),
     ParamField("epsilon", 1, "ε of the scalar τ2 (33)"),
     ParamField("Lambda1", TASK, "Λ1 of r1 = ẋ_d - Λ1 x̃ [1/s]"),
-    ParamField("K_p", TASK, "K_p of τ1 (32)"),
+    ParamField("kp", TASK, "K_p of τ1 (32)"),
     ParamField("M_d_inv", 4, "M_d⁻¹ of the impedance trajectory (2 × 2, row-major) [1/kg]"),
     ParamField("D_d", 4, "D_d (2 × 2) [N·s/m]"),
     ParamField("K_d", 4, "K_d (2 × 2) [N/m]"),
@@ -143,7 +143,7 @@ def tracking(p, phi, dphi, xd0, xd1, dxd0, dxd1, ddxd0, ddxd1, fx, fy, w):
         a1 -= w[T + N + TASK + b] * w[W2 + b]
     y0, y1 = i00 * a0 + i01 * a1, i10 * a0 + i11 * a1
     w[Y], w[Y + 1] = y0, y1
-    kp = _LEAD.K_p
+    kp = _LEAD.kp
     w[TAU] = w[H] - (j00 * fx + j10 * fy) - p[kp] * y0
     w[TAU + 1] = w[H + 1] - (j01 * fx + j11 * fy) - p[kp + 1] * y1
     return 0, det

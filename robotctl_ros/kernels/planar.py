@@ -35,9 +35,9 @@ ISMC = ParamLayout(
     ParamField("ki_offset", 1, "K_i = ki_offset + ki_scale y_Ki (AFISMC) [1/s²]"),
     ParamField("ki_scale", 1, "[1/s²]"),
     ParamField("model", "any", "the nominal model's packed vector (its inverse dynamics)"),
-    ParamField("K_p", "joint", "fixed K_p (ISMC) [1/s]"),
-    ParamField("K_i", "joint", "fixed K_i (ISMC) [1/s²]"),
-    ParamField("K_s", "joint", "K_s (ISMC), or K̄_s / y_max (AFISMC) [N·m]"),
+    ParamField("kp", "joint", "fixed K_p (ISMC) [1/s]"),
+    ParamField("ki", "joint", "fixed K_i (ISMC) [1/s²]"),
+    ParamField("ks", "joint", "K_s (ISMC), or K̄_s / y_max (AFISMC) [N·m]"),
     ParamField("kp_tuner", "any", "the K_p tuner (AFISMC only)", MAMDANI),
     ParamField("ki_tuner", "any", "the K_i tuner", MAMDANI),
     ParamField("ks_tuner", "any", "the K_s tuner", MAMDANI),
@@ -221,7 +221,7 @@ def ismc_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u, si
     kp_off, kp_scale = scalar(p, F.kp_offset), scalar(p, F.kp_scale)
     ki_off, ki_scale = scalar(p, F.ki_offset), scalar(p, F.ki_scale)
     mp = field(p, F.model)
-    kp0, ki0, ks = field(p, F.K_p), field(p, F.K_i), field(p, F.K_s)
+    kp0, ki0, ks = field(p, F.kp), field(p, F.ki), field(p, F.ks)
     tkp, tki, tks = field(p, F.kp_tuner), field(p, F.ki_tuner), field(p, F.ks_tuner)
     s, kp, ki = signals[:n], signals[n:2 * n], signals[2 * n:3 * n]
     tau_eq, tau_1 = signals[3 * n:4 * n], signals[4 * n:5 * n]

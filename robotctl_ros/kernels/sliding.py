@@ -19,12 +19,12 @@ from robotctl_ros.kernels.blocks import rbf_hidden, singleton_fuzzy
 from robotctl_ros.kernels.layout import ParamField, ParamLayout, size
 
 SMC = ParamLayout("smc", ParamField("lam", "joint", "sliding-surface slope λ [1/s]"),
-                  ParamField("K", "joint", "switching gain K [N·m or N]"))
-PD = ParamLayout("pd", ParamField("k_p", "joint", "proportional gain [N·m/rad or N/m]"),
-                 ParamField("k_v", "joint", "derivative gain [N·m·s/rad or N·s/m]"))
+                  ParamField("k", "joint", "switching gain K [N·m or N]"))
+PD = ParamLayout("pd", ParamField("kp", "joint", "proportional gain [N·m/rad or N/m]"),
+                 ParamField("kd", "joint", "derivative gain [N·m·s/rad or N·s/m]"))
 RBFNN_FSMC = ParamLayout(
     "rbfnn_fuzzy_smc",
-    ParamField("a", 1, "slope of the shifted sigmoid h(s) [1/(unit of s)]"),
+    ParamField("sigmoid_slope", 1, "slope of the shifted sigmoid h(s) [1/(unit of s)]"),
     ParamField("Ts_eta", 1, "the sample period times the learning rate, T_s η"),
     ParamField("M", 1, "fuzzy sets per joint, the size of α, σ, θ over n (packed: the kernel "
                        "then needs no integer division)"),
@@ -47,7 +47,7 @@ def smc_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u, sig
     """u = -K sgn(s), s = (q̇ - q̇_d) + λ (q - q_d) (seed 000, eq. (5)); p: :data:`SMC`;
     signals: s."""
     n = q.size
-    lam, K = _SMC_B.lam + _SMC_J.lam * n, _SMC_B.K + _SMC_J.K * n
+    lam, K = _SMC_B.lam + _SMC_J.lam * n, _SMC_B.k + _SMC_J.k * n
     for i in range(n):
         signals[i] = (dq[i] - dqd[i]) + p[lam + i] * (q[i] - qd[i])
         u[i] = -p[K + i] * np.sign(signals[i])
@@ -64,7 +64,7 @@ def rbfnn_fsmc_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next,
     """
     F, L = RBFNN_FSMC_AT, _RBFNN_FSMC_LEAD
     n, J = q.size, size(p, F.c)
-    a, ts_eta, M, lam = p[L.a], p[L.Ts_eta], int(p[L.M]), L.lam
+    a, ts_eta, M, lam = p[L.sigmoid_slope], p[L.Ts_eta], int(p[L.M]), L.lam
     alpha, sigma, theta = int(p[F.alpha]), int(p[F.sigma]), int(p[F.theta])
     lo, hi, c, inv2s2 = int(p[F.lo]), int(p[F.hi]), int(p[F.c]), int(p[F.inv_two_sigma2])
     s, g = signals, work
@@ -96,7 +96,7 @@ def rbfnn_fsmc_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next,
 def pd_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_next, u, signals):
     """u = -k_p (q - q_d) - k_v (q̇ - q̇_d) per coordinate; p: :data:`PD`."""
     n = q.size
-    kp, kv = _PD_B.k_p + _PD_J.k_p * n, _PD_B.k_v + _PD_J.k_v * n
+    kp, kv = _PD_B.kp + _PD_J.kp * n, _PD_B.kd + _PD_J.kd * n
     for i in range(n):
         u[i] = -p[kp + i] * (q[i] - qd[i]) - p[kv + i] * (dq[i] - dqd[i])
     return 0

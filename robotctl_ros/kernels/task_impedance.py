@@ -34,25 +34,25 @@ _MODEL = ParamField("model", MODEL_SIZE, "the nominal PUMA 560", PUMA_MODEL)
 _TS = ParamField("Ts", 1, "sample period T_s [s]")
 FS_IMPEDANCE = ParamLayout(
     "fs_impedance", _TS,
-    ParamField("k_p", 1, "position gain k_p of the inner loop (20) [1/s²]"),
-    ParamField("k_d", 1, "velocity gain k_d (20) [1/s]"),
+    ParamField("kp", 1, "position gain k_p of the inner loop (20) [1/s²]"),
+    ParamField("kd", 1, "velocity gain k_d (20) [1/s]"),
     ParamField("omega_f", 1, "the Fourier series' base frequency ω_f [rad/s]"),
     ParamField("Gamma", 1, "adaptation gain Γ (31)"),
     ParamField("P12", 1, "P₁₂ of the Lyapunov matrix P (31)"),
     ParamField("P22", 1, "P₂₂ of P (31)"),
     ParamField("sigma", 1, "σ-modification of the adaptation (31)"),
     ParamField("harmonics", 1, "harmonics N of the Fourier series Z(t) (1 + 2N terms)"),
-    ParamField("M_r", AXES, "target inertia M_r (17) [kg, kg·m²]"),
-    ParamField("B_r", AXES, "target damping B_r (17) [N·s/m, N·m·s/rad]"),
-    ParamField("K_r", AXES, "target stiffness K_r (17) [N/m, N·m/rad]"),
+    ParamField("M_d", AXES, "target inertia M_r (17) [kg, kg·m²]"),
+    ParamField("D_d", AXES, "target damping B_r (17) [N·s/m, N·m·s/rad]"),
+    ParamField("K_d", AXES, "target stiffness K_r (17) [N/m, N·m/rad]"),
     ParamField("effort", 1, "1: the effort form τ = J_aᵀ u + ĝ(q) - k_q q̇; 0: the "
                             "voltages v = J_aᵀ u (16)"),
     ParamField("k_q", 1, "the effort form's joint damping k_q [N·m·s/rad]"),
     ParamField("model", "any", "the nominal model's packed vector (its task kinematics)"))
 VOLTAGE_IMPEDANCE = ParamLayout(
     "voltage_impedance", _MODEL, _TS,
-    ParamField("B_r", AXES, "target damping B_r [N·s/m, N·m·s/rad]"),
-    ParamField("K_r", AXES, "target stiffness K_r [N/m, N·m/rad]"),
+    ParamField("D_d", AXES, "target damping B_r [N·s/m, N·m·s/rad]"),
+    ParamField("K_d", AXES, "target stiffness K_r [N/m, N·m/rad]"),
     ParamField("R", AXES, "armature resistance R [Ω]"),
     ParamField("L", AXES, "armature inductance L [H]"),
     ParamField("emf", AXES, "back-EMF per joint rate K_b r⁻¹ [V·s/rad]"))
@@ -91,9 +91,9 @@ def fs_impedance_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, z_nex
     v = J_aᵀ u (16), or in the effort form τ = J_aᵀ u + ĝ(q) - k_q q̇."""
     O = FS
     n = q.size
-    Ts, k_p, k_d, w_f, gamma = p[O.Ts], p[O.k_p], p[O.k_d], p[O.omega_f], p[O.Gamma]
+    Ts, k_p, k_d, w_f, gamma = p[O.Ts], p[O.kp], p[O.kd], p[O.omega_f], p[O.Gamma]
     P12, P22, sigma = p[O.P12], p[O.P22], p[O.sigma]
-    M_r, B_r, K_r = O.M_r, O.B_r, O.K_r
+    M_r, B_r, K_r = O.M_d, O.D_d, O.K_d
     N = int(p[O.harmonics])
     T = 1 + 2 * N
     _X, _J = 0, AXES
@@ -164,7 +164,7 @@ def voltage_impedance_step(t, z, q, dq, effort, wrench, qd, dqd, ddqd, p, work, 
     p: :data:`VOLTAGE_IMPEDANCE`."""
     O = _V
     Ts = p[O.Ts]
-    B_r, K_r, R, L, emf = O.B_r, O.K_r, O.R, O.L, O.emf
+    B_r, K_r, R, L, emf = O.D_d, O.K_d, O.R, O.L, O.emf
     _kinematics(p[O.model:O.model + MODEL_SIZE], q, work)
     B = KINEMATICS_WORK
     for i in range(AXES):

@@ -2,11 +2,22 @@
 nominal model (``nominal.kind``; its values may differ from the plant's true ones)."""
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
 
 from robotctl_ros.kernels.layout import ParamLayout
+
+
+@dataclass
+class ModelData:
+    """What a model's algorithms write: the scratch of its kernels (``work_size`` entries),
+    owned by the caller (:meth:`Model.create_data`), as Pinocchio's ``Data`` beside its
+    ``Model``: the model itself never changes once loaded, so one model serves any number of
+    callers, each with its own data."""
+
+    work: np.ndarray
 
 
 class Model:
@@ -40,6 +51,14 @@ class Model:
     def pack(self) -> np.ndarray:
         """The packed parameters of the model's kernels (laid out by ``param_layout``)."""
         raise NotImplementedError
+
+    def create_data(self) -> ModelData:
+        """A new data object for this model's algorithms (one per caller that keeps it)."""
+        return ModelData(np.zeros(self.work_size))
+
+    def _work(self, data: ModelData | None) -> np.ndarray:
+        """The caller's scratch, or a fresh one for a call that brings none."""
+        return (data if data is not None else self.create_data()).work
 
     def default_limits(self) -> dict[str, tuple[float, ...]]:
         """Defaults of the controller's ``limits.*`` the model knows (a URDF's), by field of

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robotctl_ros.errors import RobotctlError
 from robotctl_ros.kernels.rigid import (
     PLANAR3_MODEL,
     planar3_forward_dynamics,
@@ -29,7 +30,7 @@ from robotctl_ros.models.base import Model
 from robotctl_ros.params import REQUIRED, spec
 
 
-class KinematicsError(ValueError):
+class KinematicsError(RobotctlError, ValueError):
     """A pose is unreachable or a configuration singular; the message names it."""
 
 

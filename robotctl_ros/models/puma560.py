@@ -20,6 +20,7 @@ import pinocchio as pin
 
 from robotctl_ros.kernels.puma import FRAMES, PUMA_MODEL, task_kinematics
 from robotctl_ros.models.base import Model
+from robotctl_ros.models.task_space import euler_rate_matrix_inverse, rpy_zyx
 from robotctl_ros.params import REQUIRED, spec
 
 JOINTS = 6
@@ -27,9 +28,6 @@ JOINTS = 6
 #: ignores it there, so the model adds it itself
 _ARMATURE_IN_DYNAMICS = int(pin.__version__.split(".")[0]) >= 3
 #: names of the task coordinates x = [p, φ] (ground truth, task-space references)
-TASK_COORDINATES = ("x", "y", "z", "phi_x", "phi_y", "phi_z")
-
-
 @dataclass(frozen=True)
 class Puma560Params:
     a: tuple[float, ...] = spec(REQUIRED, "DH link lengths a_j", unit="m", size=JOINTS)
@@ -43,28 +41,6 @@ class Puma560Params:
                                       "DH frame j axes, 3 per link (Ixx1, Iyy1, Izz1, ..)",
                                       unit="kg·m^2", low=0.0, size=3 * JOINTS)
     g: float = spec(REQUIRED, "gravity along -z0", unit="m/s^2", low=0.0)
-
-
-def rpy_zyx(R: np.ndarray) -> np.ndarray:
-    """[φ_x, φ_y, φ_z] with R = Rz(φ_z) Ry(φ_y) Rx(φ_x) (docs/models/puma_pmdc.md 1.2)."""
-    return np.array([math.atan2(R[2, 1], R[2, 2]),
-                     math.atan2(-R[2, 0], math.hypot(R[0, 0], R[1, 0])),
-                     math.atan2(R[1, 0], R[0, 0])])
-
-
-def euler_rate_matrix(phi: np.ndarray) -> np.ndarray:
-    """T(φ) with ω = T(φ) φ̇ for the ZYX convention; singular at φ_y = ±π/2."""
-    cy, sy = math.cos(phi[1]), math.sin(phi[1])
-    cz, sz = math.cos(phi[2]), math.sin(phi[2])
-    return np.array([[cy * cz, -sz, 0.0], [cy * sz, cz, 0.0], [-sy, 0.0, 1.0]])
-
-
-def euler_rate_matrix_inverse(phi: np.ndarray) -> np.ndarray:
-    """T(φ)⁻¹ in closed form (φ̇ = T⁻¹ ω)."""
-    cy, sy = math.cos(phi[1]), math.sin(phi[1])
-    cz, sz = math.cos(phi[2]), math.sin(phi[2])
-    return np.array([[cz / cy, sz / cy, 0.0], [-sz, cz, 0.0],
-                     [cz * sy / cy, sz * sy / cy, 1.0]])
 
 
 def _dh(d: float, a: float, alpha: float) -> pin.SE3:

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from robotctl_ros.kernels import chain as kernels
-from robotctl_ros.models.base import Model
+from robotctl_ros.models.base import Model, ModelData
 from robotctl_ros.params import REQUIRED, ParameterError, spec
 
 #: the joint types the kernels support, and how Pinocchio names their models
@@ -194,18 +194,18 @@ def _parent_joint(frame) -> int:
     return frame.parentJoint if hasattr(frame, "parentJoint") else frame.parent
 
 
-@functools.lru_cache(maxsize=16)
-def load_chain(text: str, key: str, root_link: str, tip_link: str) -> Chain:
-    """The chain root_link -> tip_link of the URDF ``text`` (``key``: where the text came
-    from, for errors). Cached: the same URDF and links parse once per process."""
+def _chain_model(text: str, key: str, root_link: str, tip_link: str):
+    """The URDF's Pinocchio model reduced to the joints root_link -> tip_link (the others
+    locked at neutral), its data at q = 0 (frames and joint Jacobians), and the root link's
+    placement. Links are looked up as body frames (a joint may share a link's name)."""
     import pinocchio as pin
-    _check_xml(text, key, root_link, tip_link)
     try:
         full = pin.buildModelFromXML(text)
     except Exception as err:    # (Pinocchio's parser: its own words)
         raise _bad(key, f"Pinocchio cannot build a model from this URDF: {err}") from None
-    tip_parent = _parent_joint(full.frames[full.getFrameId(tip_link)])
-    root_parent = _parent_joint(full.frames[full.getFrameId(root_link)])
+    body = pin.FrameType.BODY
+    tip_parent = _parent_joint(full.frames[full.getFrameId(tip_link, body)])
+    root_parent = _parent_joint(full.frames[full.getFrameId(root_link, body)])
     support = list(full.supports[tip_parent])
     chain_ids = support[support.index(root_parent) + 1:]
     lock = [j for j in range(1, full.njoints) if j not in chain_ids]
@@ -214,77 +214,89 @@ def load_chain(text: str, key: str, root_link: str, tip_link: str) -> Chain:
     q0 = pin.neutral(model)
     pin.framesForwardKinematics(model, data, q0)
     pin.computeJointJacobians(model, data, q0)
-    root = data.oMf[model.getFrameId(root_link)]
-    tip = model.frames[model.getFrameId(tip_link)]
-    n = model.njoints - 1
-    names, kinds, continuous, axes = [], [], [], []
-    R, p, mass, com, inertia = [], [], [], [], []
-    lower, upper, velocity, effort, damping, friction = [], [], [], [], [], []
-    for i in range(1, n + 1):
-        joint = model.joints[i]
-        short = joint.shortname()
-        name = model.names[i]
-        if short not in _REVOLUTE | _CONTINUOUS | _PRISMATIC:
-            raise _bad(key, f"<joint name='{name}'>: Pinocchio made it a {short}, which the "
-                       f"kernels do not support")
-        placement = model.jointPlacements[i] if i > 1 else root.inverse() * \
-            model.jointPlacements[i]
-        S = pin.getJointJacobian(model, data, i, pin.ReferenceFrame.LOCAL)[:, joint.idx_v]
-        prismatic = short in _PRISMATIC
-        axis = S[:3] if prismatic else S[3:]
-        body = model.inertias[i]
-        if not body.mass > 0.0:
-            raise _bad(key, f"<joint name='{name}'> moves a body without mass: give its child "
-                       f"link an <inertial> (mass and inertia)")
-        names.append(name)
-        kinds.append(1.0 if prismatic else (2.0 if short in ("JointModelRZ", "JointModelRUBZ")
-                                            else 0.0))
-        continuous.append(short in _CONTINUOUS)
-        axes.append(axis / np.linalg.norm(axis) if short not in ("JointModelRZ",
-                                                                 "JointModelRUBZ")
-                    else np.array([0.0, 0.0, 1.0]))
-        R.append(placement.rotation.copy())
-        p.append(placement.translation.copy())
-        mass.append(body.mass)
-        com.append(body.lever.copy())
-        inertia.append(body.inertia.copy())
-        iq, iv = joint.idx_q, joint.idx_v
-        bounded = short not in _CONTINUOUS
-        lower.append(model.lowerPositionLimit[iq] if bounded else -np.inf)
-        upper.append(model.upperPositionLimit[iq] if bounded else np.inf)
-        velocity.append(model.velocityLimit[iv] if model.velocityLimit[iv] > 0 else np.inf)
-        effort.append(model.effortLimit[iv] if model.effortLimit[iv] > 0 else np.inf)
-        damping.append(model.damping[iv])
-        friction.append(model.friction[iv])
-    if _parent_joint(tip) != n:
-        raise _bad("tip_link", f"<link name='{tip_link}'> does not move with the chain's last "
-                   f"joint")
+    return model, data, data.oMf[model.getFrameId(root_link, body)]
+
+
+def _joint(model, data, i: int, root, key: str) -> dict:
+    """Joint i of the reduced model as the chain's per-joint entries (:class:`Chain`)."""
+    import pinocchio as pin
+    joint, name = model.joints[i], model.names[i]
+    short = joint.shortname()
+    if short not in _REVOLUTE | _CONTINUOUS | _PRISMATIC:
+        raise _bad(key, f"<joint name='{name}'>: Pinocchio made it a {short}, which the "
+                   f"kernels do not support")
+    placement = model.jointPlacements[i] if i > 1 else root.inverse() * model.jointPlacements[i]
+    S = pin.getJointJacobian(model, data, i, pin.ReferenceFrame.LOCAL)[:, joint.idx_v]
+    prismatic, about_z = short in _PRISMATIC, short in ("JointModelRZ", "JointModelRUBZ")
+    axis = S[:3] if prismatic else S[3:]
+    body = model.inertias[i]
+    if not body.mass > 0.0:
+        raise _bad(key, f"<joint name='{name}'> moves a body without mass: give its child "
+                   f"link an <inertial> (mass and inertia)")
+    iq, iv = joint.idx_q, joint.idx_v
+    bounded = short not in _CONTINUOUS
+    return {"joint_names": name, "kinds": 1.0 if prismatic else (2.0 if about_z else 0.0),
+            "continuous": not bounded,
+            "axis": np.array([0.0, 0.0, 1.0]) if about_z else axis / np.linalg.norm(axis),
+            "placement_R": placement.rotation.copy(),
+            "placement_p": placement.translation.copy(), "mass": body.mass,
+            "com": body.lever.copy(), "inertia": body.inertia.copy(),
+            "lower": model.lowerPositionLimit[iq] if bounded else -np.inf,
+            "upper": model.upperPositionLimit[iq] if bounded else np.inf,
+            "velocity": model.velocityLimit[iv] if model.velocityLimit[iv] > 0 else np.inf,
+            "effort": model.effortLimit[iv] if model.effortLimit[iv] > 0 else np.inf,
+            "damping": model.damping[iv], "friction": model.friction[iv]}
+
+
+def _link_frames(model, root) -> tuple:
+    """Every body frame: (name, the chain joint it moves with (-1: the root), its rotation
+    and origin in that joint's frame)."""
+    import pinocchio as pin
     frames = []
     for frame in model.frames:
         if frame.type == pin.FrameType.BODY:
             j = _parent_joint(frame)
             place = frame.placement if j > 0 else root.inverse() * frame.placement
             frames.append((frame.name, j - 1, place.rotation.copy(), place.translation.copy()))
+    return tuple(frames)
+
+
+@functools.lru_cache(maxsize=16)
+def load_chain(text: str, key: str, root_link: str, tip_link: str) -> Chain:
+    """The chain root_link -> tip_link of the URDF ``text`` (``key``: where the text came
+    from, for errors). Cached: the same URDF and links parse once per process."""
+    import pinocchio as pin
+    _check_xml(text, key, root_link, tip_link)
+    model, data, root = _chain_model(text, key, root_link, tip_link)
+    n = model.njoints - 1
+    joints = [_joint(model, data, i, root, key) for i in range(1, n + 1)]
+    if not joints:
+        raise _bad("tip_link", f"no moving joint between <link name='{root_link}'> and "
+                   f"<link name='{tip_link}'>")
+    tip = model.frames[model.getFrameId(tip_link, pin.FrameType.BODY)]
+    if _parent_joint(tip) != n:
+        raise _bad("tip_link", f"<link name='{tip_link}'> does not move with the chain's last "
+                   f"joint")
+    column = {name: [j[name] for j in joints] for name in joints[0]}
     return Chain(
-        joint_names=tuple(names), kinds=np.array(kinds), continuous=tuple(continuous),
-        placement_R=np.array(R), placement_p=np.array(p), axis=np.array(axes),
-        mass=np.array(mass), com=np.array(com), inertia=np.array(inertia),
+        joint_names=tuple(column["joint_names"]), continuous=tuple(column["continuous"]),
+        **{name: np.array(column[name]) for name in column
+           if name not in ("joint_names", "continuous")},
         tool_R=tip.placement.rotation.copy(), tool_p=tip.placement.translation.copy(),
         root_R=root.rotation.copy(), root_p=root.translation.copy(),
-        lower=np.array(lower), upper=np.array(upper), velocity=np.array(velocity),
-        effort=np.array(effort), damping=np.array(damping), friction=np.array(friction),
-        link_frames=tuple(frames), urdf_text=text)
+        link_frames=_link_frames(model, root), urdf_text=text)
 
 
 def pack_chain(chain: Chain, armature: np.ndarray, gravity_world: np.ndarray) -> np.ndarray:
     """The packed model ``mp`` of the chain kernels (:data:`~robotctl_ros.kernels.chain.
     CHAIN_MODEL`), gravity turned into the root frame."""
     I = chain.inertia
-    links = np.column_stack([
-        chain.placement_R.reshape(chain.n, 9), chain.placement_p, chain.axis, chain.kinds,
-        chain.mass, chain.com, I[:, 0, 0], I[:, 0, 1], I[:, 0, 2], I[:, 1, 1], I[:, 1, 2],
-        I[:, 2, 2], armature])
-    assert links.shape[1] == kernels.LINK
+    columns = {"R": chain.placement_R.reshape(chain.n, 9), "p": chain.placement_p,
+               "axis": chain.axis, "kind": chain.kinds, "mass": chain.mass, "com": chain.com,
+               "inertia": np.column_stack([I[:, 0, 0], I[:, 0, 1], I[:, 0, 2], I[:, 1, 1],
+                                           I[:, 1, 2], I[:, 2, 2]]), "armature": armature}
+    links = np.vstack([kernels.CHAIN_LINK.pack(**{k: v[j] for k, v in columns.items()})
+                       for j in range(chain.n)])
     return kernels.CHAIN_MODEL.pack(chain.n, n=chain.n, gravity=chain.root_R.T @ gravity_world,
                                     tool_R=chain.tool_R.ravel(), tool_p=chain.tool_p,
                                     links=links.ravel())
@@ -312,9 +324,8 @@ class UrdfModel(Model):
                                  f"{len(p.armature)}")
         self.armature = np.array(p.armature, float) if p.armature else np.zeros(self.n)
         self._packed = pack_chain(self.chain, self.armature, np.array(p.gravity, float))
-        #: scratch entries of the kernels
+        #: scratch entries of the kernels (a caller's :meth:`create_data`)
         self.work_size = kernels.work_size(self.n)
-        self._w = np.zeros(self.work_size)
 
     def pack(self) -> np.ndarray:
         """The packed model ``mp`` (:data:`~robotctl_ros.kernels.chain.CHAIN_MODEL`)."""
@@ -324,62 +335,70 @@ class UrdfModel(Model):
         return np.ascontiguousarray(q, dtype=float)
 
     # -- dynamics ---------------------------------------------------------------------------
-    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
-        """M(q) + diag(armature), (n, n) [kg·m², kg]."""
+    def mass_matrix(self, q: np.ndarray, data: ModelData | None = None) -> np.ndarray:
+        """M(q) + diag(armature), (n, n) [kg·m², kg]; ``data``: the caller's
+        (:meth:`create_data`), written, or a fresh one (as every method here)."""
         M = np.empty(self.n * self.n)
-        kernels.model_mass(self._packed, self._q(q), self._w, M)
+        kernels.model_mass(self._packed, self._q(q), self._work(data), M)
         return M.reshape(self.n, self.n)
 
-    def bias(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+    def bias(self, q: np.ndarray, dq: np.ndarray, data: ModelData | None = None) -> np.ndarray:
         """C(q, q̇) q̇ + g(q) [N·m, N]."""
         b = np.empty(self.n)
-        kernels.model_bias(self._packed, self._q(q), self._q(dq), self._w, b)
+        kernels.model_bias(self._packed, self._q(q), self._q(dq), self._work(data), b)
         return b
 
-    def gravity(self, q: np.ndarray) -> np.ndarray:
+    def gravity(self, q: np.ndarray, data: ModelData | None = None) -> np.ndarray:
         """g(q): the torques that hold the arm still [N·m, N]."""
-        return self.bias(q, np.zeros(self.n))
+        return self.bias(q, np.zeros(self.n), data)
 
-    def inverse_dynamics(self, q, dq, ddq) -> np.ndarray:
+    def inverse_dynamics(self, q, dq, ddq, data: ModelData | None = None) -> np.ndarray:
         """τ = M(q) q̈ + C(q, q̇) q̇ + g(q) (armature included) [N·m, N]."""
         tau = np.empty(self.n)
-        kernels.model_inverse(self._packed, self._q(q), self._q(dq), self._q(ddq), self._w, tau)
+        kernels.model_inverse(self._packed, self._q(q), self._q(dq), self._q(ddq),
+                              self._work(data), tau)
         return tau
 
-    def forward_dynamics(self, q, dq, tau) -> np.ndarray:
+    def forward_dynamics(self, q, dq, tau, data: ModelData | None = None) -> np.ndarray:
         """q̈ = (M + armature)⁻¹ (τ - C q̇ - g) [rad/s², m/s²]."""
         ddq = np.empty(self.n)
-        kernels.model_forward(self._packed, self._q(q), self._q(dq), self._q(tau), self._w, ddq)
+        kernels.model_forward(self._packed, self._q(q), self._q(dq), self._q(tau),
+                              self._work(data), ddq)
         return ddq
 
     # -- kinematics -------------------------------------------------------------------------
-    def pose(self, q: np.ndarray) -> np.ndarray:
+    def pose(self, q: np.ndarray, data: ModelData | None = None) -> np.ndarray:
         """The tool frame's x = [p, φ_x, φ_y, φ_z] in the root frame (R = Rz Ry Rx)."""
-        x, J = np.empty(6), np.empty(6 * self.n)
-        kernels.model_kinematics(self._packed, self._q(q), self._w, x, J)
-        return x
+        return self._kinematics(q, data)[0]
 
-    def jacobian(self, q: np.ndarray) -> np.ndarray:
+    def jacobian(self, q: np.ndarray, data: ModelData | None = None) -> np.ndarray:
         """The tool frame's geometric Jacobian [v; ω] in root axes, (6, n)."""
-        x, J = np.empty(6), np.empty(6 * self.n)
-        kernels.model_kinematics(self._packed, self._q(q), self._w, x, J)
-        return J.reshape(6, self.n)
+        return self._kinematics(q, data)[1].reshape(6, self.n)
 
-    def frame_poses(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(R (n + 1, 3, 3), p (n + 1, 3)): every joint frame and the tool frame, root frame."""
-        kernels.model_kinematics(self._packed, self._q(q), self._w, np.empty(6),
-                                 np.empty(6 * self.n))
-        W = kernels.PER_JOINT
-        rows = self._w[:W * (self.n + 1)].reshape(self.n + 1, W)
-        return rows[:, :9].reshape(-1, 3, 3).copy(), rows[:, 9:12].copy()
+    def _kinematics(self, q, data: ModelData | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(x, J (6 n), the scratch the kernel wrote: every frame, :data:`CHAIN_SCRATCH`)."""
+        x, J, w = np.empty(6), np.empty(6 * self.n), self._work(data)
+        kernels.model_kinematics(self._packed, self._q(q), w, x, J)
+        return x, J, w
 
-    def joint_points(self, q: np.ndarray) -> np.ndarray:
+    def frame_poses(self, q: np.ndarray, data: ModelData | None = None
+                    ) -> tuple[np.ndarray, np.ndarray]:
+        """(R (n + 1, 3, 3), p (n + 1, 3)): every joint frame and the tool frame, root frame
+        (the kernel's per-joint scratch blocks, :data:`~robotctl_ros.kernels.chain.
+        CHAIN_SCRATCH`)."""
+        w = self._kinematics(q, data)[2]
+        view = kernels.CHAIN_SCRATCH.slices(np.empty(kernels.PER_JOINT))
+        rows = w[:kernels.PER_JOINT * (self.n + 1)].reshape(self.n + 1, kernels.PER_JOINT)
+        return (rows[:, view["R"]].reshape(-1, 3, 3).copy(), rows[:, view["p"]].copy())
+
+    def joint_points(self, q: np.ndarray, data: ModelData | None = None) -> np.ndarray:
         """The root origin, every joint origin and the tool origin (n + 2, 3) [m], root frame."""
-        return np.vstack([np.zeros(3), self.frame_poses(q)[1]])
+        return np.vstack([np.zeros(3), self.frame_poses(q, data)[1]])
 
-    def link_poses(self, q: np.ndarray) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    def link_poses(self, q: np.ndarray, data: ModelData | None = None
+                   ) -> list[tuple[str, np.ndarray, np.ndarray]]:
         """Every link frame of the URDF (name, R, p), root frame: what the markers draw."""
-        R, p = self.frame_poses(q)
+        R, p = self.frame_poses(q, data)
         out = []
         for name, j, Rl, pl in self.chain.link_frames:
             Rj, pj = (np.eye(3), np.zeros(3)) if j < 0 else (R[j], p[j])

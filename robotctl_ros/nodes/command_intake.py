@@ -88,7 +88,7 @@ class CommandIntake:
         if node.realtime is not None:
             node.realtime.command(u, start)
         else:
-            node.lockstep_command(u, start)
+            node.lockstep.command(u, start)
 
     def check_publishers(self) -> int:
         """One commander, checked whenever a publisher is matched or unmatched (and in realtime

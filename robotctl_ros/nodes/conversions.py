@@ -6,11 +6,13 @@ import numpy as np
 from builtin_interfaces.msg import Time
 from sensor_msgs.msg import JointState
 
+from robotctl_ros.errors import RobotctlError
+
 #: depth of every contract topic (reliable, volatile, keep-last)
 QOS_DEPTH = 100
 
 
-class StateError(ValueError):
+class StateError(RobotctlError, ValueError):
     """An incoming JointState is unusable (missing joints, wrong sizes, non-finite values)."""
 
 

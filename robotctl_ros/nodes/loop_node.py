@@ -1,41 +1,22 @@
 """The in-process control loop node (``control_loop``): the hardware and the law in one
 deadline loop, for rates topics cannot carry, the way ros2_control runs its controllers inside
-the hardware's loop.
+the hardware's loop (docs/realtime.md, "The in-process loop").
 
-Sample 0 runs once the readers are matched (``wait_for_subscribers``), its telemetry published
-at once (the first message on each topic costs milliseconds); then every deadline
-t_k = t_1 + (k - 1)·T (CLOCK_MONOTONIC; the loop busy-waits, and services the node's own I/O
-once a second in the time left before a deadline) runs one sample: the hardware's ``read()``,
-the observer (where the scenario has one), the reference and the law, the checked command
-``write()``-n at once. The hardware is the scenario's simulated plant (``hardware:
-simulated``: one compiled call per sample, :class:`~robotctl_ros.hardware.cycle.CompiledCycle`,
-where the scenario has kernels) or a user's
-:class:`~robotctl_ros.hardware.interface.HardwareInterface` subclass (``hardware:
-my_pkg.my_arm:MyArm``, built by ``MyArm.from_scenario(scenario)``, stepped by
-:class:`~robotctl_ros.hardware.cycle.ControlCycle`).
-
-Telemetry, for monitoring and recording, every round(f_s / ``telemetry_rate_hz``) samples: the
-contract topics (``joint_states``, ``wrench``, ``ground_truth/joint_states``, ``plant/outputs``,
-``observer/joint_states``, ``reference``, ``controller/state``) stamped t_wall,0 + k·T
-(t_wall,0: the wall clock at sample 0), the applied command on
-``telemetry/commands/<effort|voltage>`` (never ``commands/...``, which a driver would act on),
-and ``robot_markers`` at ``markers.rate_hz``. The loop only writes a row of numbers per such
-sample into shared memory; the node's telemetry process (``<node>_telemetry``,
-:mod:`robotctl_ros.nodes.telemetry_node`, on the other CPUs with ``cpu``) publishes them, so
-that neither publishing nor the DDS threads that serve it take the loop's time. A bag of them
-gives the run's metrics at the telemetry rate. ``/diagnostics`` (1 Hz, from the loop): the
-loop statistics, ``time_origin_ns`` (the stamp of sample 0) and ``telemetry_lost``.
-
-A skipped deadline is counted (the simulated arm's time is the sample count, so a run equals
-the offline run; a real arm's time passes). Sustained misses
-(:class:`~robotctl_ros.realtime.OverloadGuard`), a non-finite command, a law that cannot
-answer or a diverging plant write the hardware's safe command and stop the node with the
-error (exit 1).
+Sample 0 runs once the readers are matched (``wait_for_subscribers``); then every deadline
+t_k = t_1 + (k - 1)·T (CLOCK_MONOTONIC, busy-waiting; the node's own I/O serviced once a second
+before a deadline) runs one sample of the cycle (:mod:`robotctl_ros.hardware.build`: the
+simulated arm in one compiled call, or a user's HardwareInterface read -> update -> write).
+Every round(f_s / ``telemetry_rate_hz``) samples a row of numbers goes into shared memory, and
+the node's telemetry process (:mod:`robotctl_ros.nodes.telemetry_node`, on the other CPUs with
+``cpu``) publishes the contract topics from it, stamped t_wall,0 + k·T, the applied command on
+``telemetry/commands/...`` and the markers; ``/diagnostics`` (1 Hz) carries the loop
+statistics, ``time_origin_ns`` and ``telemetry_lost``. A skipped deadline is counted; sustained
+misses, a non-finite command, a law that cannot answer or a diverging plant write the
+hardware's safe command and stop the node with the error (exit 1).
 """
 from __future__ import annotations
 
 import gc
-import importlib
 import multiprocessing
 import os
 import time
@@ -43,19 +24,16 @@ from functools import partial
 
 from rclpy.node import Node
 
-from plant_sim.simulator import CommandError, PlantDiverged
-from robotctl_ros.compiled import unsupported
-from robotctl_ros.control.base import ControlLawError
-from robotctl_ros.hardware.cycle import CompiledCycle, ControlCycle, telemetry_every
-from robotctl_ros.hardware.interface import HardwareError, HardwareInterface
-from robotctl_ros.hardware.loop_params import SIMULATED, LoopNodeParams
+from robotctl_ros.errors import RobotctlError
+from robotctl_ros.hardware.build import build_cycle
+from robotctl_ros.hardware.cycle import telemetry_every
+from robotctl_ros.hardware.loop_params import LoopNodeParams
 from robotctl_ros.hardware.simulated import SimulatedArm
 from robotctl_ros.hardware.telemetry import (
     FRAME,
     LOST,
     READERS,
     TELEMETRY,
-    TelemetryFields,
     TelemetryRing,
 )
 from robotctl_ros.nodes import telemetry_node
@@ -68,9 +46,9 @@ from robotctl_ros.nodes.ros_params import (
 )
 from robotctl_ros.nodes.spin import run_node
 from robotctl_ros.params import ParameterError
-from robotctl_ros.realtime import DeadlineLoop, OverloadGuard, Settling
-from robotctl_ros.retune import is_live
-from robotctl_ros.sampling import n_samples, period_ns
+from robotctl_ros.realtime import DeadlineLoop, OverloadGuard, Settling, split_cpus
+from robotctl_ros.retune import is_live, prepared_events
+from robotctl_ros.sampling import n_samples
 from robotctl_ros.scenario import CONTROLLER_NODE, load_scenario, validate
 from robotctl_ros.visual.markers import RobotScene
 
@@ -79,21 +57,6 @@ SETTLE_S = 0.5      # readers matched this long before the first sample (their d
 SERVICE_S = 1.0     # how often the node's own I/O (parameter services) is serviced
 RING_SLOTS = 8192   # telemetry rows the telemetry process may lag behind
 STOP_S = 10.0       # how long the telemetry process may take to publish the rest and exit
-
-
-def build_hardware(spec_: str, scenario: str) -> HardwareInterface:
-    """``simulated`` or ``module:Class`` -> the hardware, or a ParameterError on ``hardware``."""
-    if spec_ == SIMULATED:
-        return SimulatedArm.from_scenario(scenario)
-    module, _, name = spec_.partition(":")
-    try:
-        cls = getattr(importlib.import_module(module), name)
-    except (ImportError, AttributeError, ValueError) as err:
-        raise ParameterError("hardware", f"'{spec_}': cannot import it ({err}); expected "
-                             f"'{SIMULATED}' or module:Class") from None
-    if not (isinstance(cls, type) and issubclass(cls, HardwareInterface)):
-        raise ParameterError("hardware", f"'{spec_}' is not a HardwareInterface subclass")
-    return cls.from_scenario(scenario)
 
 
 class ControlLoopNode(Node):
@@ -106,14 +69,8 @@ class ControlLoopNode(Node):
         p = self.params = node_params(self, LoopNodeParams)
         try:
             scenario = load_scenario(p.scenario)
-            parts = scenario.build()
-            if p.hardware == SIMULATED and unsupported(scenario, parts) is None:
-                self.cycle = CompiledCycle(scenario, parts)
-            else:
-                self.cycle = ControlCycle(build_hardware(p.hardware, p.scenario), parts.loop,
-                                          parts.observer, scenario.run.controller_input,
-                                          period_ns(parts.loop.params.period_s))
-            cpus = _cpus(p.cpu)
+            self.cycle = build_cycle(p.hardware, p.scenario, scenario, scenario.build())
+            cpus = split_cpus(p.cpu)
             period_s = self.cycle.loop.params.period_s
             if p.telemetry_rate_hz * period_s > 1.0:
                 raise ParameterError("telemetry_rate_hz", f"{p.telemetry_rate_hz} Hz is faster "
@@ -169,12 +126,7 @@ class ControlLoopNode(Node):
         self.live = LiveParameters(self, CONTROLLER_NODE, base.nodes[CONTROLLER_NODE],
                                    self._prepared, loop.params.period_s)
         self._plant_changes: dict = {}
-        self.scheduled: list[tuple[int, dict, object]] = []
-        applied = []
-        for node, change in scenario.events:       # prepared now, in order
-            applied.append((node, change))
-            self.scheduled.append((change.sample(loop.params.period_s), change.values,
-                                   self.cycle.prepare(scenario.changed(applied))))
+        self.scheduled = prepared_events(scenario, self.cycle.prepare, loop.params.period_s)
 
     def _prepared(self, controller_flat: dict):
         """A change of the controller's values, validated with the scenario's checks and
@@ -184,21 +136,12 @@ class ControlLoopNode(Node):
 
     def _start_telemetry(self, scenario: str, cpus: tuple[int, ...]) -> None:
         """The shared-memory ring and the telemetry process that publishes it."""
-        hw, cycle = self.hw, self.cycle
-        truth_names = tuple(hw.truth()[0]) if hw.has_truth else ()
-        self.fields = TelemetryFields(
-            len(hw.joint_names), hw.velocity_sensors, hw.wrench_sensor, len(truth_names),
-            len(hw.output_labels), cycle.observer is not None,
-            len(cycle.loop.reference_names), len(cycle.loop.signal_labels))
+        spec = telemetry_node.spec_of(self.cycle, f"{self.get_name()}_telemetry",
+                                      self.get_namespace(),
+                                      scenario if self.scene is not None else "", cpus)
+        self.fields = spec.fields
         self.ring = TelemetryRing.create(self.fields.width, RING_SLOTS, self.period_ns,
                                          multiprocessing.get_context("spawn").Lock())
-        spec = telemetry_node.TelemetrySpec(
-            f"{self.get_name()}_telemetry", self.get_namespace(), self.fields,
-            tuple(hw.joint_names), hw.command_kind, hw.wrench_frame, truth_names,
-            tuple(hw.output_labels),
-            tuple(cycle.observer.joint_names) if cycle.observer is not None else (),
-            tuple(cycle.loop.reference_names), tuple(cycle.loop.signal_labels),
-            scenario if self.scene is not None else "", cpus)
         self.telemetry = telemetry_node.start(spec, self.ring)
 
     def status(self) -> dict[str, str]:
@@ -274,7 +217,7 @@ class ControlLoopNode(Node):
             self.live.took_effect(stamp, values)
         try:
             sample = self.cycle.step(k, self._epoch_ns + k * self.period_ns, bool(flags))
-        except (CommandError, ControlLawError, PlantDiverged, HardwareError) as err:
+        except RobotctlError as err:     # (a command, the law, the plant, the hardware)
             self._stop(str(err))
             return
         if flags:
@@ -301,17 +244,6 @@ class ControlLoopNode(Node):
                                     f"more than {RING_SLOTS} rows behind)")
         self.ring.release()
         super().destroy_node()
-
-
-def _cpus(cpu: int) -> tuple[tuple[int, ...], tuple[int, ...]]:
-    """(the loop's CPUs, the telemetry process's), both empty for ``cpu`` = -1."""
-    if cpu < 0:
-        return (), ()
-    available = sorted(os.sched_getaffinity(0))
-    if cpu not in available or len(available) < 2:
-        raise ParameterError("cpu", f"{cpu} is not one of this process's CPUs {available} "
-                             f"(or there is no other for the telemetry); -1: no pinning")
-    return (cpu,), tuple(c for c in available if c != cpu)
 
 
 def main(args=None) -> None:

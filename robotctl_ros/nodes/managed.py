@@ -23,6 +23,7 @@ from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallba
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_policy_name_from_kind
 
+from robotctl_ros.errors import RobotctlError
 from robotctl_ros.nodes.handover import Handover, publisher
 from robotctl_ros.nodes.outlets import telemetry_publisher
 from robotctl_ros.qos import TopicQos
@@ -84,7 +85,7 @@ class ManagedNode(LifecycleNode):
                     ) -> TransitionCallbackReturn:
         try:
             action()
-        except (ValueError, RuntimeError) as err:   # (ParameterError, ControlLawError too)
+        except RobotctlError as err:        # (a ParameterError, a ControlLawError, ...)
             self.get_logger().error(f"{name} failed: {err}")
             return FAILURE
         self.lifecycle_state = to

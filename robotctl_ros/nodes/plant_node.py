@@ -3,21 +3,15 @@ docs/protocol.md; its pure parts :mod:`plant_sim.protocol`).
 
 Each sample is one compiled call (:meth:`plant_sim.simulator.Simulator.tick`: the period
 ending at it with the command held, then its sensors and messages): ``joint_states`` (what the
-sensors measure; effort = the command applied over the period that ended at the stamp; no
-velocity without rate sensors), ``wrench``, ``ground_truth/joint_states``, ``plant/outputs``
-(extra outputs by label) and ``/clock``; ``robot_markers`` draws the arm
-(:mod:`robotctl_ros.nodes.marker_output`). ``joint_states`` goes onto DDS (the control path);
-the rest while a subscription is matched, and with ``telemetry.ring`` (``robotctl run --mode
-realtime`` sets it) every message to the recorder's ring in the same call
-(:mod:`robotctl_ros.bag.handoff`). The command (``commands/<effort|voltage>``,
-std_msgs/Float64MultiArray in ``joint_names`` order; a ``layout.dim[0].label`` of another order
-is refused naming both) is read from its bytes by compiled code.
-
-Realtime: :class:`robotctl_ros.nodes.plant_realtime.RealtimeMode` (deadlines, the held
-command, the watchdog, the overload stop, wall-clock stamps). Loop statistics on
-``/diagnostics`` (:mod:`robotctl_ros.nodes.diagnostics`). A state that leaves the finite
-numbers stops the run with an error. Message faults (``faults.*``: dropped and delayed
-``joint_states``, lost commands; realtime only) are counted and said once.
+sensors measure; effort = the command applied over the period that ended at the stamp) onto
+DDS, the control path; ``wrench``, ``ground_truth/joint_states``, ``plant/outputs``, ``/clock``
+and ``robot_markers`` while a subscription is matched, and with ``telemetry.ring`` every
+message to the recorder's ring in the same call (:mod:`robotctl_ros.bag.handoff`). The command
+(``commands/<effort|voltage>`` in ``joint_names`` order, a labelled other order refused) is read
+from its bytes by compiled code. The modes: :class:`~robotctl_ros.nodes.plant_lockstep.
+LockstepMode` and :class:`~robotctl_ros.nodes.plant_realtime.RealtimeMode`. A state that
+leaves the finite numbers stops the run with an error; message faults (``faults.*``, realtime)
+are counted and said once.
 """
 from __future__ import annotations
 
@@ -26,12 +20,11 @@ from functools import partial
 
 import numpy as np
 from geometry_msgs.msg import WrenchStamped
-from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 
-from plant_sim.protocol import LockstepPairing, MessageFaults
+from plant_sim.protocol import MessageFaults
 from plant_sim.simulator import PlantDiverged, Simulator, parse_plant_node
 from robotctl_ros.kernels.steps import CLOCK, JOINT_STATES, OUTPUTS, TRUTH, WRENCH
 from robotctl_ros.nodes.command_intake import CommandIntake
@@ -40,6 +33,7 @@ from robotctl_ros.nodes.diagnostics import LoopDiagnostics, now_ns, set_up_realt
 from robotctl_ros.nodes.handover import Handover, publisher
 from robotctl_ros.nodes.marker_output import MarkerOutput
 from robotctl_ros.nodes.outlets import open_ring, telemetry_publisher
+from robotctl_ros.nodes.plant_lockstep import LockstepMode
 from robotctl_ros.nodes.plant_realtime import RealtimeMode
 from robotctl_ros.nodes.ros_params import (
     LiveParameters,
@@ -53,8 +47,6 @@ from robotctl_ros.params import ParameterError
 from robotctl_ros.retune import is_live, split_schedule
 from robotctl_ros.sampling import n_samples
 from robotctl_ros.scenario import PLANT_NODE, ROS_BUILTIN
-
-RESEND_S = 0.25
 
 
 class PlantNode(Node):
@@ -84,21 +76,18 @@ class PlantNode(Node):
         self.started = self.done = False
         self.failure = ""   # why the run stopped early (a diverging state), if it did
         self.throttle = Throttle()      # (per-sample log lines: once a second per kind)
-        self.pairing = LockstepPairing(round(RESEND_S * 1e9))
         self.message_faults = MessageFaults(self.sim.faults)
         self.sent_at_ns = 0   # monotonic time the current sample was published
         self.diagnostics = LoopDiagnostics(self, "sample", self.params.period_s,
                                            status=self.status)
         set_up_realtime(self, self.params.realtime)
-        #: the realtime mode (None in lockstep), and what ``run_node`` drives it by
+        #: the mode: realtime (and what ``run_node`` drives it by), else lockstep
         self.realtime = RealtimeMode(self, deadline_driven) if realtime else None
+        self.lockstep = None if realtime else LockstepMode(self)
         self.deadline_driven = realtime and deadline_driven
         if realtime:
             self.deadline, self.answered = self.realtime.deadline, self.realtime.answered
             self.realtime_tick = self.realtime.tick
-        else:
-            steady = Clock(clock_type=ClockType.STEADY_TIME)  # the plant: the sim-time source
-            self.create_timer(RESEND_S / 5, self._lockstep_watch, clock=steady)
         self.get_logger().info(
             f"plant '{plant.kind}' ({self.params.mode}, {1 / self.params.period_s:.0f} Hz, "
             f"{self.params.substeps} RK4 substeps), input {self.commands.topic}; actuator "
@@ -169,14 +158,15 @@ class PlantNode(Node):
             self.stop(str(err))
             return False
         self._publish_state(fault)
-        box = sim.step.outbox
-        self._inputs = []            # (what a lockstep re-send publishes again)
+        box, inputs = sim.step.outbox, []
         for m, pub in self.telemetry.items():
             if self._due[m] and getattr(pub, "subscribers", True):
                 data = box.message(m)
                 pub.publish(data)
                 if m == WRENCH:
-                    self._inputs.append((pub, data))
+                    inputs.append((pub, data))
+        if self.lockstep is not None:
+            self.lockstep.inputs = inputs
         if self.markers.due(k):
             self.markers.sample(k, stamp, sim.x[:sim.plant.n].copy(),
                                 sim.step.s["wrench"].copy())
@@ -199,7 +189,8 @@ class PlantNode(Node):
             if self.ring is not None:
                 self.ring.put(self.pub_state.topic_name, time.time_ns(), late)
         self.sent_at_ns = now_ns()
-        self.pairing.sent(self.sent_at_ns)
+        if self.lockstep is not None:
+            self.lockstep.pairing.sent(self.sent_at_ns)
 
     def _send(self, state: bytes) -> None:
         self.pub_state.publish(state)
@@ -208,7 +199,8 @@ class PlantNode(Node):
 
     def status(self) -> dict[str, str]:
         """Refusals and faults for /diagnostics, beside the loop statistics."""
-        out = {**self.commands.status(), "unsolicited": str(self.pairing.unsolicited),
+        unsolicited = self.lockstep.pairing.unsolicited if self.lockstep is not None else 0
+        out = {**self.commands.status(), "unsolicited": str(unsolicited),
                "saturated": str(self.sim.saturated), "failure": self.failure or "none"}
         if self.ring is not None:
             out["telemetry_lost"] = str(self.ring.lost)
@@ -232,21 +224,12 @@ class PlantNode(Node):
         """The plant simulated now (values changed while running included)."""
         return self.sim.plant
 
-    @property
-    def rejected(self) -> int:
-        return self.commands.rejected
-
-    @property
-    def last_rejection(self) -> str:
-        return self.commands.last_rejection
-
     def stop(self, failure: str) -> None:
         """The run ends with the error (logged; the node's process exits 1)."""
         self.failure = failure
         self.done = True
         self.get_logger().error(failure)
 
-    # -- lockstep ---------------------------------------------------------------------------
     def start(self) -> None:
         """Publish sample 0 (lockstep) or begin ticking (realtime)."""
         if self.started:
@@ -254,41 +237,6 @@ class PlantNode(Node):
         self.started = True
         if self.params.mode == "lockstep":
             self.publish_sample()
-
-    def controller_connected(self) -> bool:
-        """A command publisher and a joint_states reader (controller or observer) exist."""
-        return self.count_publishers(self.commands.topic_name) > 0 and \
-            self.pub_state.get_subscription_count() > 0
-
-    def _lockstep_watch(self) -> None:
-        self.commands.check_publishers()
-        if not self.started:
-            if self.params.autostart and self.controller_connected():
-                self.start()
-        elif self.pairing.resend_due(now_ns()):
-            self.pub_state.publish(self.last_state)     # the same sample, the same bytes:
-            for pub, data in self._inputs:              # the controller's inputs
-                pub.publish(data)
-            self.pairing.sent(now_ns())
-
-    def lockstep_command(self, u: np.ndarray, start: int) -> None:
-        """Lockstep: the command answers the outstanding sample; the next one is published."""
-        if not self.pairing.answer():
-            if self.throttle.due("unsolicited"):
-                self.get_logger().warning(f"{self.commands.topic}: command with no "
-                                          f"outstanding sample refused")
-            return
-        latency = start - self.sent_at_ns  # sample k published -> its command back
-        if self.last_sample():
-            try:
-                self.sim.advance(u)
-            except PlantDiverged as err:
-                self.stop(str(err))
-                return
-            self.done = True
-        elif not self.publish_sample(u):
-            return
-        self.diagnostics.stats.sample(start, now_ns(), latency)
 
 
 def main(args=None) -> None:

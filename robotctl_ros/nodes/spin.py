@@ -14,6 +14,7 @@ from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
+from robotctl_ros.errors import RobotctlError
 from robotctl_ros.nodes.managed import ManagedNode
 from robotctl_ros.paramfile import load_params_file
 from robotctl_ros.params import ParameterError
@@ -57,8 +58,8 @@ def run_node(factory: Callable[[], Node], args=None, graceful: bool = False) -> 
     try:
         try:
             node = factory()
-        except ParameterError as err:
-            # a one-line reason, no traceback: the parameters are the user's to fix
+        except RobotctlError as err:
+            # a one-line reason, no traceback: what was given is the user's to fix
             print(f"[ERROR] {err}", file=sys.stderr, flush=True)
             raise SystemExit(1) from None
         executor = make_executor()

@@ -57,6 +57,22 @@ class TelemetrySpec:
     cpus: tuple[int, ...]  # where to run (empty: anywhere)
 
 
+def spec_of(cycle, node: str, namespace: str, scenario: str,
+            cpus: tuple[int, ...]) -> TelemetrySpec:
+    """What the telemetry process of the in-process loop's ``cycle`` publishes: its arm's
+    joints, sensors and truth, its observer's, its law's reference and signals."""
+    hw, loop, observer = cycle.arm, cycle.loop, cycle.observer
+    truth_names = tuple(hw.truth()[0]) if hw.has_truth else ()
+    fields = TelemetryFields(len(hw.joint_names), hw.velocity_sensors, hw.wrench_sensor,
+                             len(truth_names), len(hw.output_labels), observer is not None,
+                             len(loop.reference_names), len(loop.signal_labels))
+    return TelemetrySpec(node, namespace, fields, tuple(hw.joint_names), hw.command_kind,
+                         hw.wrench_frame, truth_names, tuple(hw.output_labels),
+                         tuple(observer.joint_names) if observer is not None else (),
+                         tuple(loop.reference_names), tuple(loop.signal_labels), scenario,
+                         cpus)
+
+
 def start(spec: TelemetrySpec, ring: TelemetryRing) -> multiprocessing.Process:
     """The telemetry process for ``ring`` (spawned: a fresh interpreter with its own rclpy)."""
     ctx = multiprocessing.get_context("spawn")

@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from robotctl_ros.kernels.references import TASK_CIRCLE, task_circle_sample
-from robotctl_ros.models.puma560 import TASK_COORDINATES
+from robotctl_ros.models.task_space import TASK_COORDINATES
 from robotctl_ros.params import REQUIRED, spec
 from robotctl_ros.reference.base import Reference
 
