@@ -140,7 +140,10 @@ def main() -> None:
             path = str(REPO / "config" / f"{name}.yaml")
             scen = load_scenario(path)
             n = scen.samples(args.seconds)
-            rows = {"baseline": run(TIMING, [path, str(args.seconds), "0"], str(base)),
+            # (the baseline reads its own copy of the scenario: its keys may be earlier ones)
+            own = base / "config" / f"{name}.yaml"
+            rows = {"baseline": run(TIMING, [str(own) if own.is_file() else path,
+                                             str(args.seconds), "0"], str(base)),
                     "per-sample": run(TIMING, [path, str(args.seconds), "1"])}
             if unsupported(scen) is None:
                 rows["compiled"] = run(TIMING, [path, str(args.seconds), "0"])

@@ -28,6 +28,25 @@ class RclLoader(yaml.SafeLoader):
     checks this against rcl on a table of scalars."""
 
 
+class AliasRefused(yaml.YAMLError):
+    """A params file that uses a YAML alias (``*name``): refused while it is read, before
+    any expansion (a "billion laughs" file would otherwise take seconds to minutes)."""
+
+    def __init__(self, event):
+        super().__init__(f"line {event.start_mark.line + 1}: the alias *{event.anchor} is "
+                         f"refused: a params file takes no YAML anchors or aliases (write the "
+                         f"values out)")
+
+
+def _compose_node(loader, parent, index):
+    if loader.check_event(yaml.AliasEvent):
+        raise AliasRefused(loader.peek_event())
+    return yaml.SafeLoader.compose_node(loader, parent, index)
+
+
+RclLoader.compose_node = _compose_node
+
+
 def _string_keys(loader, node, deep=False):
     """A mapping whose keys stay the text they are written as (rcl's node and parameter
     names: a key ``n`` is not a bool)."""
@@ -144,6 +163,8 @@ def load_params_file(path: str | Path) -> dict[str, dict[str, Any]]:
         raise ParameterError(str(path), "is a directory, not a params file") from None
     except (PermissionError, UnicodeDecodeError) as err:
         raise ParameterError(str(path), f"cannot be read ({err})") from None
+    except AliasRefused as err:
+        raise ParameterError(str(path), str(err)) from None
     except yaml.YAMLError as err:
         raise ParameterError(str(path), f"not valid YAML: {err}") from None
     if not isinstance(doc, dict) or not doc:

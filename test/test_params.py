@@ -211,3 +211,17 @@ def test_the_symbols_table_names_every_renamed_key_and_only_schema_keys():
     # the PD gains are kp / kd in every law that has them
     gains = {k for _, k in keys if k in ("law.kp", "law.kd", "law.kv", "law.k_p", "law.K_p")}
     assert gains == {"law.kp", "law.kd"}
+
+
+def test_a_yaml_alias_bomb_is_refused_at_once_in_one_line(tmp_path):
+    """A "billion laughs" params file: refused at its first alias, before any expansion."""
+    import time
+    lines = ["a0: &a0 [x, x, x, x, x, x, x, x, x, x]"]
+    lines += [f"a{i}: &a{i} [{', '.join([f'*a{i - 1}'] * 10)}]" for i in range(1, 10)]
+    path = tmp_path / "bomb.yaml"
+    path.write_text("controller:\n  ros__parameters:\n" + "".join(
+        f"    {line}\n" for line in lines))
+    start = time.monotonic()
+    with pytest.raises(ParameterError, match=r"line 4: the alias \*a0 is refused") as err:
+        load_params_file(path)
+    assert time.monotonic() - start < 1.0 and "\n" not in str(err.value)

@@ -351,3 +351,62 @@ def test_a_missing_file_and_both_or_no_sources_are_refused():
     with pytest.raises(ParameterError, match="package 'no_such_package' not found"):
         UrdfModel(UrdfModelParams(urdf="package://no_such_package/x.urdf", root_link="a",
                                   tip_link="b"))
+
+
+def test_a_urdf_too_large_to_be_an_arm_is_refused_before_parsing(tmp_path):
+    """A URDF over MAX_URDF_BYTES (file or text) is refused at once, naming its key."""
+    import time
+
+    from robotctl_ros.models.urdf import MAX_URDF_BYTES
+    padding = "<!-- " + "x" * MAX_URDF_BYTES + " -->"
+    big = SYNTHETIC.replace("</robot>", padding + "</robot>")
+    path = tmp_path / "big.urdf"
+    path.write_text(big)
+    for kwargs, key in (({"urdf": str(path)}, "urdf"),
+                        ({"robot_description": big}, "robot_description")):
+        start = time.monotonic()
+        with pytest.raises(ParameterError, match="refused before parsing") as err:
+            UrdfModel(UrdfModelParams(root_link="world", tip_link="tool", **kwargs))
+        assert err.value.key == key and time.monotonic() - start < 1.0
+
+
+def test_a_joint_named_as_a_link_builds_links_are_found_as_bodies():
+    """Legal URDF (Unitree's Z1 names a link and a joint ``gripperStator``): the chain's links
+    are looked up as body frames, so the same model results."""
+    same = SYNTHETIC.replace('<joint name="tool_fixed"', '<joint name="tool"')
+    assert same != SYNTHETIC
+    np.testing.assert_array_equal(_model(same).pack(), _model(SYNTHETIC).pack())
+
+
+@pytest.mark.parametrize(("edit", "words"), [
+    (lambda s: s.replace('<mass value="0.7"/>', '<mass value="-0.7"/>'),
+     "<link name='d'>/<inertial>/<mass value='-0.7'>: a mass must be >= 0 kg"),
+    (lambda s: s.replace('ixx="0.001" ixy="0.0001"', 'ixx="inf" ixy="0.0001"'),
+     "<link name='d'>/<inertial>/<inertia> ixx='inf': not finite"),
+    (lambda s: s.replace('ixx="0.001" ixy="0.0001"', 'ixx="nan" ixy="0.0001"'),
+     "<link name='d'>/<inertial>/<inertia> ixx='nan': not finite"),
+    (lambda s: s.replace('ixx="0.001" ixy="0.0001"', 'ixx="-0.001" ixy="0.0001"'),
+     "<link name='d'>/<inertial>/<inertia ixx='-0.001' ... izz='0.001'>: not positive "
+     "semidefinite"),
+    (lambda s: s.replace('<origin xyz="0.01 0.02 0.03"/><mass value="0.7"/>',
+                         '<origin xyz="0.01 nan 0.03"/><mass value="0.7"/>'),
+     "<link name='d'>/<inertial>/<origin> xyz='0.01 nan 0.03': not finite"),
+    (lambda s: s.replace('<axis xyz="1 0 0"/>\n    <limit lower="-3"',
+                         '<axis xyz="0 0 0"/>\n    <limit lower="-3"'),
+     "<joint name='j4'>/<axis xyz='0 0 0'>: an axis needs three values, not all zero"),
+    (lambda s: s.replace('<limit lower="-3" upper="3" effort="10" velocity="5"/>',
+                         '<limit lower="-3" upper="inf" effort="10" velocity="5"/>'),
+     "<joint name='j4'>/<limit> upper='inf': not finite"),
+    (lambda s: s.replace('<limit lower="-3" upper="3" effort="10" velocity="5"/>',
+                         '<limit lower="-3" upper="3" effort="-10" velocity="5"/>'),
+     "<joint name='j4'>/<limit effort='-10'>: must be >= 0"),
+])
+def test_physically_impossible_urdf_values_are_refused_before_parsing(edit, words):
+    """Checked before Pinocchio's parser (its stderr never is the message), one line naming
+    the element; the key is where the URDF came from (the scenario adds its section)."""
+    text = edit(SYNTHETIC)
+    assert text != SYNTHETIC
+    with pytest.raises(ParameterError) as err:
+        _model(text)
+    assert err.value.key == "robot_description" and words in err.value.problem, str(err.value)
+    assert "\n" not in str(err.value)

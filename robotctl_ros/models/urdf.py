@@ -104,16 +104,27 @@ def _bad(key: str, problem: str) -> ParameterError:
     return ParameterError(key, problem)
 
 
+#: a URDF larger than this is refused before it is parsed (a 7-joint arm's is tens of kB;
+#: meshes are referenced, not inlined)
+MAX_URDF_BYTES = 2 << 20
+
+
 def read_urdf(urdf: str, robot_description: str) -> tuple[str, str]:
     """(URDF text, the key it came from): from the file ``urdf`` or the text
-    ``robot_description`` (exactly one given)."""
+    ``robot_description`` (exactly one given), at most :data:`MAX_URDF_BYTES`."""
     if bool(urdf) == bool(robot_description):
         raise _bad("urdf", "give the URDF as a file (urdf) or as text (robot_description), "
                    "exactly one of them")
+    too_big = (f"a URDF over {MAX_URDF_BYTES} bytes is refused before parsing (an arm's is "
+               f"tens of kB: are meshes inlined?)")
     if robot_description:
+        if len(robot_description) > MAX_URDF_BYTES:
+            raise _bad("robot_description", f"{len(robot_description)} characters: {too_big}")
         return robot_description, "robot_description"
     path = resolve_path(urdf)
     try:
+        if path.is_file() and path.stat().st_size > MAX_URDF_BYTES:
+            raise _bad("urdf", f"'{urdf}' has {path.stat().st_size} bytes: {too_big}")
         return path.read_text(encoding="utf-8"), "urdf"
     except OSError as err:
         raise _bad("urdf", f"cannot read the URDF file '{urdf}' ({path}): "
@@ -146,6 +157,7 @@ def _check_xml(text: str, key: str, root_link: str, tip_link: str) -> None:
         raise _bad(key, f"malformed URDF XML at line {line}, column {col}: {err}") from None
     if robot.tag != "robot":
         raise _bad(key, f"the URDF's root element is <{robot.tag}>, not <robot>")
+    _check_physics(robot, key)
     links = [link.get("name") for link in robot.findall("link")]
     parent_of: dict[str, ET.Element] = {}
     for joint in robot.findall("joint"):
@@ -188,6 +200,84 @@ def _check_xml(text: str, key: str, root_link: str, tip_link: str) -> None:
     if not any(j.get("type") in _MOVING_TYPES for j in path):
         raise _bad("tip_link", f"no moving joint between <link name='{root_link}'> and "
                    f"<link name='{tip_link}'>")
+
+
+def _numbers(element: ET.Element, attribute: str, where: str, key: str,
+             default: str = "0 0 0") -> np.ndarray:
+    """The numbers of ``attribute`` (space-separated), refused unless all finite."""
+    text = element.get(attribute, default)
+    try:
+        values = np.array([float(v) for v in text.split()])
+    except ValueError:
+        raise _bad(key, f"{where} {attribute}='{text}': not numbers") from None
+    if not np.all(np.isfinite(values)):
+        raise _bad(key, f"{where} {attribute}='{text}': not finite")
+    return values
+
+
+_INERTIA = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+
+
+def _check_inertial(link: ET.Element, key: str) -> None:
+    """A link's <inertial>: finite, mass >= 0, the inertia (about the centre of mass)
+    positive semidefinite. (Positive definite with the triangle inequalities is what a rigid
+    body has; the PUMA 560's published link 1, Izz alone, is not, and is kept.)"""
+    inertial = link.find("inertial")
+    if inertial is None:
+        return
+    where = f"<link name='{link.get('name')}'>/<inertial>"
+    mass_el, inertia_el = inertial.find("mass"), inertial.find("inertia")
+    mass = _numbers(mass_el, "value", f"{where}/<mass>", key, "0")[0] \
+        if mass_el is not None else 0.0
+    if mass < 0.0:
+        raise _bad(key, f"{where}/<mass value='{mass:g}'>: a mass must be >= 0 kg")
+    origin = inertial.find("origin")
+    if origin is not None:
+        for attribute in ("xyz", "rpy"):
+            _numbers(origin, attribute, f"{where}/<origin>", key)
+    if inertia_el is None:
+        return
+    i = {name: _numbers(inertia_el, name, f"{where}/<inertia>", key, "0")[0]
+         for name in _INERTIA}
+    I = np.array([[i["ixx"], i["ixy"], i["ixz"]], [i["ixy"], i["iyy"], i["iyz"]],
+                  [i["ixz"], i["iyz"], i["izz"]]])
+    moments = np.linalg.eigvalsh(I)
+    if moments[0] < -1e-12 * max(abs(moments).max(), 1e-300):
+        raise _bad(key, f"{where}/<inertia ixx='{i['ixx']:g}' ... izz='{i['izz']:g}'>: not "
+                   f"positive semidefinite (principal moments "
+                   f"{[float(f'{m:.6g}') for m in moments]} kg·m²): no body has it")
+
+
+def _check_joint_numbers(joint: ET.Element, key: str) -> None:
+    """A joint's <origin>, <axis> (a non-zero axis, normalised by the parser) and <limit>:
+    finite, the limits ordered and the effort and velocity limits >= 0."""
+    where = f"<joint name='{joint.get('name')}'>"
+    origin = joint.find("origin")
+    if origin is not None:
+        for attribute in ("xyz", "rpy"):
+            _numbers(origin, attribute, f"{where}/<origin>", key)
+    axis = joint.find("axis")
+    if axis is not None and joint.get("type") != "fixed":
+        xyz = _numbers(axis, "xyz", f"{where}/<axis>", key, "1 0 0")
+        if xyz.size != 3 or not np.linalg.norm(xyz) > 0.0:
+            raise _bad(key, f"{where}/<axis xyz='{axis.get('xyz')}'>: an axis needs three "
+                       f"values, not all zero")
+    limit = joint.find("limit")
+    if limit is not None:
+        values = {a: _numbers(limit, a, f"{where}/<limit>", key, "0")[0]
+                  for a in ("lower", "upper", "effort", "velocity")}
+        for a in ("effort", "velocity"):
+            if values[a] < 0.0:
+                raise _bad(key, f"{where}/<limit {a}='{values[a]:g}'>: must be >= 0")
+
+
+def _check_physics(robot: ET.Element, key: str) -> None:
+    """Every link's inertial and every joint's numbers, physically possible (before
+    Pinocchio's parser sees the file)."""
+    for link in robot.findall("link"):
+        _check_inertial(link, key)
+    for joint in robot.findall("joint"):
+        _check_joint_numbers(joint, key)
 
 
 def _parent_joint(frame) -> int:

@@ -10,7 +10,6 @@ import numpy as np
 from rclpy.clock import Clock, ClockType
 
 from plant_sim.protocol import LockstepPairing
-from plant_sim.simulator import PlantDiverged
 from robotctl_ros.nodes.diagnostics import now_ns
 
 RESEND_S = 0.25     # the outstanding sample is published again after this long unanswered
@@ -57,12 +56,7 @@ class LockstepMode:
             return
         latency = start - node.sent_at_ns  # sample k published -> its command back
         if node.last_sample():
-            try:
-                node.sim.advance(u)
-            except PlantDiverged as err:
-                node.stop(str(err))
-                return
-            node.done = True
+            node.last_period(u)
         elif not node.publish_sample(u):
             return
         node.diagnostics.stats.sample(start, now_ns(), latency)

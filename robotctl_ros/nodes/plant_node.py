@@ -1,17 +1,15 @@
 """The generic plant node: any registered plant, lockstep or realtime (the protocol:
-docs/protocol.md; its pure parts :mod:`plant_sim.protocol`).
+docs/protocol.md; its pure parts :mod:`plant_sim.protocol`; the modes
+:class:`~robotctl_ros.nodes.plant_lockstep.LockstepMode` and
+:class:`~robotctl_ros.nodes.plant_realtime.RealtimeMode`).
 
-Each sample is one compiled call (:meth:`plant_sim.simulator.Simulator.tick`: the period
-ending at it with the command held, then its sensors and messages): ``joint_states`` (what the
-sensors measure; effort = the command applied over the period that ended at the stamp) onto
-DDS, the control path; ``wrench``, ``ground_truth/joint_states``, ``plant/outputs``, ``/clock``
-and ``robot_markers`` while a subscription is matched, and with ``telemetry.ring`` every
-message to the recorder's ring in the same call (:mod:`robotctl_ros.bag.handoff`). The command
-(``commands/<effort|voltage>`` in ``joint_names`` order, a labelled other order refused) is read
-from its bytes by compiled code. The modes: :class:`~robotctl_ros.nodes.plant_lockstep.
-LockstepMode` and :class:`~robotctl_ros.nodes.plant_realtime.RealtimeMode`. A state that
-leaves the finite numbers stops the run with an error; message faults (``faults.*``, realtime)
-are counted and said once.
+Each sample is one compiled call (:meth:`plant_sim.simulator.Simulator.tick`: the period with
+the command held, then the sensors and every message): ``joint_states`` (effort: the command
+applied over the period that ended at the stamp) onto DDS, the control path; ``wrench``,
+``ground_truth/joint_states``, ``plant/outputs``, ``/clock`` and ``robot_markers`` while a
+subscription is matched, and with ``telemetry.ring`` to the recorder's ring in the same call.
+The command's bytes are read by compiled code (a labelled other joint order refused). A state
+leaving the finite numbers stops the run; message faults (``faults.*``) are counted.
 """
 from __future__ import annotations
 
@@ -223,6 +221,14 @@ class PlantNode(Node):
     def plant(self):
         """The plant simulated now (values changed while running included)."""
         return self.sim.plant
+
+    def last_period(self, u: np.ndarray) -> None:
+        """The run's last period integrated with ``u``, nothing more published (either mode)."""
+        try:
+            self.sim.advance(u)
+        except PlantDiverged as err:
+            return self.stop(str(err))
+        self.done = True
 
     def stop(self, failure: str) -> None:
         """The run ends with the error (logged; the node's process exits 1)."""

@@ -157,7 +157,7 @@ class RealtimeMode:
         if not self._catch_up():
             return False
         if node.last_sample():
-            self._last(self.held.u_hold)
+            self.node.last_period(self.held.u_hold)
             return False
         return node.publish_sample(self.held.u_hold)
 
@@ -178,16 +178,6 @@ class RealtimeMode:
             node.stop(str(err))
             return False
         return True
-
-    def _last(self, u: np.ndarray) -> None:
-        """The run's last period: integrated, nothing more published."""
-        node = self.node
-        try:
-            node.sim.advance(u)
-        except PlantDiverged as err:
-            node.stop(str(err))
-            return
-        node.done = True
 
     def _readers_settled(self) -> bool:
         """``wait_for_subscribers``: the command publisher and the readers (of joint_states
