@@ -136,6 +136,36 @@ def actuator_limit(params: SimulatorParams, faults: FaultInjector, plant: Plant)
     return np.minimum(limit, faults.limit)
 
 
+#: the joint acceleration [rad/s² or m/s²] no arm's actuator gives (100,000 g at 1 m; a light
+#: flexible link's hub takes 1e4 under a barrier law's last commands): where the actuators do
+#: not saturate, a command to the plant node that would accelerate a joint this much from the
+#: initial state is refused (:func:`command_bound`)
+ACCELERATION_BOUND = 1e6
+
+
+def command_bound(plant: Plant, limit: np.ndarray, period_s: float, substeps: int
+                  ) -> np.ndarray:
+    """|u_i| the plant takes, per joint: inf where the actuators saturate (``limit`` finite:
+    they clip instead), 0 on an undriven coordinate, else the command that would accelerate
+    joint i by :data:`ACCELERATION_BOUND` from the initial state (from the model: the
+    response of q_i over one period to a unit command, less the unforced one, is ½ a h²)."""
+    x0 = plant.initial_state()
+    work = plant.make_work(len(x0))
+    u = np.zeros(plant.n)
+    free = plant.measure(plant.integrate(0.0, x0, u, period_s, substeps, work))[0]
+    bound = np.zeros(plant.n)
+    for i in range(plant.n):
+        if not plant.actuated[i]:
+            continue
+        u[:] = 0.0
+        u[i] = 1.0
+        moved = plant.measure(plant.integrate(0.0, x0, u, period_s, substeps, work))[0][i]
+        gain = 2.0 * abs(moved - free[i]) / period_s ** 2   # [rad/s² per N·m, N or V]
+        bound[i] = np.inf if np.isfinite(limit[i]) or not gain > 0.0 else \
+            ACCELERATION_BOUND / gain
+    return bound
+
+
 class Simulator:
     """Holds the plant state x_k and advances it one sample period at a time: the plant's
     compiled step (:class:`plant_sim.step.PlantStep`), its measurements and the applied input
@@ -147,7 +177,10 @@ class Simulator:
         self.substeps = params.substeps
         self.limit = actuator_limit(params, self.faults, plant)
         self.saturates = bool(np.isfinite(self.limit).any())
+        #: |u_i| a command may hold (:func:`command_bound`): beyond it, refused
+        self.bound = command_bound(plant, self.limit, params.period_s, params.substeps)
         self.k = 0
+        self._why = ""       # what an engine said when its step failed
         self.step = PlantStep(plant, self.period_ns, params.substeps, self.limit,
                               self.faults.noise_q,
                               self.faults.noise_dq if plant.velocity_sensors else
@@ -158,6 +191,14 @@ class Simulator:
         self._all = np.ones(5, np.bool_)
         self._measure = np.zeros(5, np.bool_)
         self.warm_up()
+
+    def actuators(self) -> str:
+        """The actuators' limits and the command bound, in words (the start-up line)."""
+        limits = (f"{self.limit.tolist()} (saturated samples counted)" if self.saturates
+                  else "none (limits.effort not set)")
+        return (f"actuator limits: {limits}; commands refused beyond "
+                f"{[float(f'{b:.4g}') for b in self.bound]} (inf: saturated instead, 0: "
+                f"undriven)")
 
     def warm_up(self) -> None:
         """Load (or compile) the steps now (a tick and a period's integration, as a realtime
@@ -248,9 +289,11 @@ class Simulator:
         self.k += 1
 
     def _run(self, call) -> int:
+        self._why = ""
         try:
             return call()
-        except (ArithmeticError, ValueError):        # an engine's overflow, math.cos(inf)
+        except (ArithmeticError, ValueError) as err:  # an engine's overflow, math.cos(inf)
+            self._why = f" ({err})"
             return LoopStatus.DIVERGED
 
     def _diverged(self, status: int, u) -> None:
@@ -258,8 +301,9 @@ class Simulator:
             raise PlantDiverged(
                 f"plant '{self.plant.kind}': the state left the finite range (|x| > "
                 f"{STATE_LIMIT:g} or not a number) integrating from t = "
-                f"{seconds(self.t_ns):.6f} s with the command {np.asarray(u).tolist()}; the run "
-                f"stops (a command or gain too large, or a step too coarse: substeps)")
+                f"{seconds(self.t_ns):.6f} s with the command {np.asarray(u).tolist()}"
+                f"{self._why}; the run stops (a command or gain too large, or a step too "
+                f"coarse: substeps)")
 
 
 #: the largest |state| a plant may reach [rad, m, rad/s, A, modal units]: far beyond any arm,
@@ -282,10 +326,12 @@ def command_label(layout) -> str:
 
 
 def check_command(data, joint_names: tuple[str, ...], topic: str,
-                  actuated: tuple[bool, ...] | None = None, label: str = "") -> np.ndarray:
+                  actuated: tuple[bool, ...] | None = None, label: str = "",
+                  bound: np.ndarray | None = None) -> np.ndarray:
     """The command as a float array, or :class:`CommandError` naming the topic and problem
     (labelled for other joints or in another order than ``joint_names``, wrong length,
-    non-finite, non-zero on a coordinate ``actuated`` marks as undriven). Values are in the
+    non-finite, non-zero on a coordinate ``actuated`` marks as undriven, beyond the plant's
+    ``bound``: :func:`command_bound`). Values are in the
     receiver's ``joint_names`` order (ros2_control's forward-command convention); ``label``
     (the command's ``layout.dim[0].label``, comma-separated joint names) makes it checkable."""
     if label and tuple(label.split(JOINT_LABEL_SEPARATOR)) != tuple(joint_names):
@@ -308,4 +354,11 @@ def check_command(data, joint_names: tuple[str, ...], topic: str,
                 raise CommandError(f"{topic}: {value} for {joint_names[i]} (index {i}), which "
                                    f"no actuator drives (must be 0); command rejected, state "
                                    f"untouched")
+    if bound is not None and (np.abs(u) > bound).any():
+        i = int(np.argmax(np.abs(u) > bound))
+        raise CommandError(f"{topic}: {u[i]:g} for {joint_names[i]} (index {i}) is beyond the "
+                           f"plant's bound {bound[i]:.4g} (what would accelerate it by "
+                           f"{ACCELERATION_BOUND:g}/s² from rest: no actuator gives it); "
+                           f"command rejected, state untouched (limits.effort saturates "
+                           f"instead)")
     return u

@@ -24,6 +24,10 @@ from robotctl_ros.errors import UsageError
 MIN_PERIOD_S, MAX_PERIOD_S = 1e-6, 10.0
 #: the longest list a parameter may hold (per-joint vectors, tables, rule bases)
 MAX_LIST = 10_000
+#: |x| of a real-valued parameter without a declared ``high``: no gain, rate, mass or
+#: stiffness of an arm, its model or its law is larger in SI units (steel's Young's modulus
+#: is 2e11 Pa); 1e308 gains are refused in every path (file, node, live set, event)
+MAX_MAGNITUDE = 1e12
 
 
 class ParameterError(UsageError, ValueError):
@@ -130,10 +134,13 @@ def _is_number(v: Any) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
-def _check_bounds(key: str, x: float, meta: Mapping[str, Any]) -> None:
+def _check_bounds(key: str, x: float, meta: Mapping[str, Any], real: bool = True) -> None:
     if not math.isfinite(x):
         raise ParameterError(key, f"must be finite, got {x!r}")
     low, high = meta.get("low"), meta.get("high")
+    if real and high is None and abs(x) > MAX_MAGNITUDE:
+        raise ParameterError(key, f"{x!r} is beyond ±{MAX_MAGNITUDE:g}: no quantity of an "
+                             f"arm, its model or its law is that large in SI units")
     if low is not None:
         if meta.get("strict_low") and not x > low:
             raise ParameterError(key, f"must be > {low}, got {x!r}")
@@ -153,7 +160,7 @@ def _coerce(key: str, value: Any, hint: Any, meta: Mapping[str, Any]) -> Any:
     if hint is int:
         if not isinstance(value, int) or isinstance(value, bool):
             raise ParameterError(key, f"expected an integer, got {type(value).__name__} {value!r}")
-        _check_bounds(key, float(value), meta)
+        _check_bounds(key, float(value), meta, real=False)
         return int(value)
     if hint is bool:
         if not isinstance(value, bool):

@@ -92,7 +92,9 @@ class OfflineGraph:
         self.topic = f"commands/{plant.input_kind}"
         self.u = np.zeros(plant.n)
         self.label = np.frombuffer(cdr.joint_label(plant.joint_names).encode(), np.uint8)
-        self.actuated = np.array(plant.actuated, np.float64)
+        #: |u_i| the offline wire takes: any on a driven coordinate, 0 on an undriven one (the
+        #: plant node's bound on outside commands, Simulator.bound, is not the offline run's)
+        self.undriven = np.where(plant.actuated, np.inf, 0.0)
         self._one = np.zeros(1)
         if observer is not None:  # (the controller's joints are the plant's, in order)
             self.obs_idx = [plant.joint_names.index(j) for j in observer.joint_names]
@@ -213,7 +215,7 @@ class OfflineGraph:
     def _command(self, raw: np.ndarray, u: np.ndarray) -> None:
         """The plant's reading of the command (its joints, in order, finite)."""
         plant = self.sim.plant
-        if read_command(raw, self.label, self.actuated, self.u, self._one,
+        if read_command(raw, self.label, self.undriven, self.u, self._one,
                         self._one.view(np.uint8)) != ReadStatus.OK:
             self.u[:] = check_command(u, plant.joint_names, self.topic, plant.actuated)
 

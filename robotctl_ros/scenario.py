@@ -131,6 +131,11 @@ class Scenario:
             raise ParameterError(f"{RUN_NODE}.max_samples", f"{duration} s at "
                                  f"{sim.period_s} s is {n} samples > {self.run.max_samples}: "
                                  f"shorten the run or raise {RUN_NODE}.max_samples")
+        late = [e for _, e in self.events if e.t_s >= duration]
+        if late:
+            raise ParameterError(f"{RUN_NODE}.{EVENTS}{late[0].name}.t_s", f"{late[0].t_s} s "
+                                 f"is at or past the run's end ({duration} s): it would never "
+                                 f"apply (lengthen the run or drop the event)")
         return n
 
     def controller_remaps(self) -> list[str]:
@@ -253,6 +258,7 @@ def validate(path: Path, nodes: dict[str, dict[str, Any]]) -> Scenario:
     events = _events(scenario, nodes.get(RUN_NODE, {}), sim.period_s)
     if events:
         scenario = Scenario(path, nodes, run, events)
+        scenario.samples()      # (no event at or past the run's end)
     if loop.law.output != plant.input_kind:
         raise ParameterError(f"{CONTROLLER_NODE}.law.kind", f"'{loop.law.kind}' commands "
                              f"{loop.law.output}, the plant takes {plant.input_kind}")
@@ -374,14 +380,16 @@ def _check_wiring(scenario: Scenario, plant: Plant, loop: ControlLoop) -> None:
 def _check_first_command(scenario: Scenario, loop: ControlLoop, plant: Plant, x0, q0,
                          dq0) -> None:
     """The controller's first sample from the plant's start: a start beyond the soft limits, a
-    command no float can hold (values so large the law's arithmetic overflows), or one that
-    throws the plant out of the finite range within its first period (a gain of 1e308), is an
-    error naming what made the run meaningless, not a diverged plant later."""
+    command cut to ``limits.effort`` (gains the actuators cannot follow at the initial error),
+    a command no float can hold (values so large the law's arithmetic overflows), or one that
+    throws the plant out of the finite range within its first period, is an error naming what
+    made the run meaningless, not a diverged plant later."""
     dq = dq0 if dq0 is not None else np.zeros_like(q0)
     effort = plant.measured_effort(x0, np.zeros(plant.n))
     try:
         with np.errstate(all="ignore"):
-            u = loop.step(0.0, q0, dq, effort, plant.wrench(0.0, x0)).u
+            out = loop.step(0.0, q0, dq, effort, plant.wrench(0.0, x0))
+        u = out.u
     except LimitExceeded as err:
         raise ParameterError(f"{CONTROLLER_NODE}.limits", f"the plant starts beyond them: "
                              f"{err}") from None
@@ -389,6 +397,15 @@ def _check_first_command(scenario: Scenario, loop: ControlLoop, plant: Plant, x0
         return          # (a law undefined at the start says so itself: check_start)
     finally:
         loop.reset()
+    limit = np.array(loop.params.limits.effort or np.inf)
+    if loop.params.limits.limits_command and out.signals[-1] > 0 and \
+            (np.abs(u) >= limit).any():        # (cut to the effort limit, not the rate's)
+        name, value = largest_value(loop.law.params)
+        raise ParameterError(f"{CONTROLLER_NODE}.{name}", f"the first command, at the "
+                             f"initial error, is cut to limits.effort "
+                             f"{list(loop.params.limits.effort)}: {np.round(u, 6).tolist()} "
+                             f"(the law's largest value: {name} = {value:g}); lower the gains, "
+                             f"set approach_s, or check limits.effort holds the arm")
     problem = None
     if not np.isfinite(u).all():
         problem = "is not finite"

@@ -3,6 +3,7 @@ bags), batched runs equal to single runs, failures reported as the per-sample lo
 them, and the kernel cache keyed by the kernels' sources."""
 from __future__ import annotations
 
+import math
 import shutil
 import subprocess
 import sys
@@ -132,7 +133,8 @@ def test_batch_equals_single_runs():
     assert not np.array_equal(rec[0], rec[1])
 
 
-def test_non_finite_command_is_the_plant_nodes_error():
+def test_non_finite_command_is_the_plant_nodes_error(monkeypatch):
+    monkeypatch.setattr("robotctl_ros.params.MAX_MAGNITUDE", math.inf)  # (beyond the schemas)
     scenario = unchecked(SCARA, {"controller.reference.amplitude": [1e308, 0.1, 0.1],
                                  "controller.reference.omega": [1e10, 3.0, 3.0]})
     assert "non-finite value" in same_failure(scenario, 0.5, CommandError)

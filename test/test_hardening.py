@@ -24,7 +24,7 @@ from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from conftest import CONFIG
+from conftest import CONFIG, scenarios
 from plant_sim.simulator import PlantDiverged, Simulator
 from robotctl_ros.bag.writer import BagWriter
 from robotctl_ros.cli import main
@@ -110,8 +110,10 @@ SCENARIO_CASES = [
      "of periods of 0.001 s"),
     ("plant_sim", "duration_s", 0.0025, "plant_sim.duration_s': 0.0025 s is not a whole"),
     # a gain whose command makes the run meaningless: named, not "the state left the range"
-    ("controller", "law.k_max", [1e308, 1e308, 1e308], "controller.law': the first command from "
-     "the plant's start"),
+    # values no arm has: refused by the schema in every path (file, node, live set, event)
+    ("controller", "law.k_max", [1e308, 1e308, 1e308], "controller.law.k_max[0]': 1e+308 is "
+     "beyond ±1e+12"),
+    ("plant_sim", "plant.model.m", [1.0, -1e13, 1.0], "plant_sim.plant.model.m[1]': "),
 ]
 
 
@@ -123,13 +125,44 @@ def test_scenario_values_are_refused_naming_the_key(node, key, value, problem):
     assert problem in str(err.value)
 
 
-def test_finite_but_absurd_model_values_are_refused_naming_the_section():
-    """1e308 N·m² of stiffness overflows the modal analysis: a ParameterError, no traceback."""
+def test_a_first_command_that_throws_the_plant_out_names_the_law():
+    """Values inside the bounds that make the run meaningless: the gain the law's largest."""
+    nodes = load_params_file(SCARA)
+    nodes["controller"] = {**nodes["controller"], "law.k_max": [1e12] * 3}
+    nodes["plant_sim"] = {**nodes["plant_sim"], "plant.model.m": [1e-6] * 3}
+    with pytest.raises(ParameterError, match=r"controller.law': the first command from the "
+                       r"plant's start .* \(the largest: law.k_max = 1e\+12\)"):
+        validate(SCARA, nodes)
+
+
+def test_finite_but_absurd_model_values_are_refused_naming_the_key():
+    """1e308 N·m² of stiffness (it would overflow the modal analysis): the schema's bound."""
     path = CONFIG / "flexible_absmc_blf.yaml"
     nodes = load_params_file(path)
     nodes["plant_sim"] = {**nodes["plant_sim"], "plant.model.EI": 1e308}
-    with pytest.raises(ParameterError, match=r"plant_sim.plant': these values cannot be used"):
+    with pytest.raises(ParameterError, match=r"plant_sim.plant.model.EI': 1e\+308 is beyond"):
         validate(path, nodes)
+
+
+@pytest.mark.parametrize(("q1", "refused"), [(0.01, False), (0.2, True)])
+def test_gains_the_actuators_cannot_follow_at_the_initial_error_are_refused(q1, refused):
+    """The UR5e's PD (kp 2000 N·m/rad, limits.effort 150 N·m from its URDF): 0.01 rad of
+    initial error asks 20 N·m, fine; 0.2 rad asks 400 N·m, which the actuators cannot give
+    from the first sample on: refused naming the law's largest gain. A soft start
+    (approach_s: the reference starts at the posture) takes the same error."""
+    path = CONFIG / "ur5e_pd_gravity.yaml"
+    nodes = load_params_file(path)
+    q0 = [q1, -1.571, 1.571, -1.571, -1.571, 0.0]
+    nodes["plant_sim"] = {**nodes["plant_sim"], "plant.q0": q0}
+    if not refused:
+        validate(path, nodes)
+        return
+    with pytest.raises(ParameterError, match=r"the first command, at the initial error, is "
+                       r"cut to limits.effort \[150.0, 150.0, 150.0, 28.0") as err:
+        validate(path, nodes)
+    assert err.value.key == "controller.law.kp" and "kp = 2000" in err.value.problem
+    nodes["controller"] = {**nodes["controller"], "approach_s": 1.0}
+    validate(path, nodes)
 
 
 def test_a_node_given_an_empty_list_names_the_key(tmp_path):
@@ -302,6 +335,44 @@ def test_an_absurd_command_stops_the_plant_instead_of_making_nan():
     assert sim.k == 0
 
 
+@pytest.mark.parametrize("path", scenarios())
+def test_every_plant_bounds_the_commands_its_actuators_do_not_saturate(path):
+    """Where no effort limit saturates, a command that would accelerate a joint by 1e6 rad/s²
+    (m/s²) from the initial state is refused: the bound is the model's, per joint (0 on an
+    undriven coordinate), and neither blocks a command inside it nor passes one beyond."""
+    from plant_sim.simulator import ACCELERATION_BOUND, CommandError, check_command
+    sim_params, plant = load_scenario(path).plant()
+    sim = Simulator(plant, sim_params)
+    actuated = np.array(plant.actuated)
+    assert (sim.bound[~actuated] == 0).all()
+    assert (np.isinf(sim.bound[actuated]) == np.isfinite(sim.limit[actuated])).all()
+    finite = np.isfinite(sim.bound) & actuated
+    assert (sim.bound[finite] > 0).all()
+    names, topic = plant.joint_names, f"commands/{plant.input_kind}"
+    check_command(np.where(finite, 0.5 * sim.bound, 0.0), names, topic, plant.actuated,
+                  bound=sim.bound)
+    for i in np.flatnonzero(finite):
+        u = np.zeros(plant.n)
+        u[i] = -2.0 * sim.bound[i]
+        with pytest.raises(CommandError, match=f"for {names[i]} .* beyond the plant's bound"):
+            check_command(u, names, topic, plant.actuated, bound=sim.bound)
+        # what the bound means: that command accelerates the joint by about 1e6 rad/s² (the
+        # probe's gain, friction and coupling included: within 2x), unless the plant's own
+        # drive clamps first (a PMDC supply: ten times the command, the same acceleration)
+        a, a10 = (acceleration(plant, sim_params, i, c * sim.bound[i]) for c in (1.0, 10.0))
+        assert a <= 2 * ACCELERATION_BOUND, (names[i], a)
+        assert a10 < 5 * a or a >= 0.5 * ACCELERATION_BOUND, (names[i], a)
+
+
+def acceleration(plant, sim_params, i: int, command: float) -> float:
+    """q̈_i [rad/s²] over the first period of ``command`` on joint i alone, less the unforced."""
+    x0, h, m = plant.initial_state(), sim_params.period_s, sim_params.substeps
+    u = np.zeros(plant.n)
+    free = plant.measure(plant.integrate(0.0, x0, u, h, m))[0][i]
+    u[i] = command
+    return 2 * abs(plant.measure(plant.integrate(0.0, x0, u, h, m))[0][i] - free) / h ** 2
+
+
 # -- messages into the nodes ---------------------------------------------------------------------
 # (before the module's controller fixture: its node publishes commands on this domain until
 # the module ends, a second commander for any plant here)
@@ -338,6 +409,28 @@ def test_a_flood_is_counted_and_refused_and_a_persisting_one_stops_the_plant(sce
             plant.commands.on_command(command(1.0, 2.0, 3.0))
         assert plant.done and "two senders" in plant.failure and not held.u_hold.any()
         del rogue
+    finally:
+        h.close()
+
+
+def test_a_command_beyond_the_bound_is_refused_counted_and_the_good_one_held(scenario_file):
+    """The SCARA sets no limits.effort: 1e308 (finite) is refused like a non-finite command,
+    the last good command held, the run going on; the start-up line gives the bound."""
+    h, plant = realtime_plant(scenario_file)
+    try:
+        plant.started = True
+        held, count = plant.realtime.held, plant.commands.count
+        count.states_out = 1
+        plant.commands.on_command(command(1.0, 2.0, 3.0))
+        for values in ([1e308, 0.0, 0.0], [0.0, -1e9, 0.0], [0.0, 0.0, float("inf")]):
+            count.state_published()
+            before = plant.commands.rejected
+            plant.commands.on_command(command(*values))
+            assert plant.commands.rejected == before + 1
+            assert "beyond the plant's bound" in plant.commands.last_rejection or \
+                "non-finite" in plant.commands.last_rejection, plant.commands.last_rejection
+            np.testing.assert_array_equal(held.u_hold, [1.0, 2.0, 3.0])
+        assert not plant.done and plant.status()["rejected"] == "3"
     finally:
         h.close()
 

@@ -3,6 +3,7 @@ simulated arm (Python and compiled) against the offline run bit for bit, the tel
 their shared-memory ring, the message templates."""
 from __future__ import annotations
 
+import math
 import multiprocessing
 
 import numpy as np
@@ -126,7 +127,9 @@ def test_the_stepper_draws_sensor_noise_as_the_whole_run_does(scenario_file, mon
         assert np.array_equal(stepper.row, rec[k]), k
 
 
-def test_a_failed_compiled_sample_raises_what_the_offline_run_raises(scenario_file):
+def test_a_failed_compiled_sample_raises_what_the_offline_run_raises(scenario_file,
+                                                                     monkeypatch):
+    monkeypatch.setattr("robotctl_ros.params.MAX_MAGNITUDE", math.inf)  # (beyond the schemas)
     scen = unchecked(load_scenario(scenario_file("scara_smc")),
                      {"controller.law.k": [1e308] * 3, "controller.law.lam": [1e308] * 3})
     with pytest.raises(Exception) as offline:

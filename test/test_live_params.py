@@ -17,6 +17,7 @@ from robotctl_ros.bag.changes import decode
 from robotctl_ros.bag.reader import read_topics, record_from_bag
 from robotctl_ros.nodes.controller_node import ControllerNode
 from robotctl_ros.nodes.inprocess import run_lockstep
+from robotctl_ros.params import ParameterError
 from robotctl_ros.runner import simulate
 from robotctl_ros.scenario import load_scenario, with_values
 from ros_helpers import RosHarness, clock_msg, joint_state_msg, plant_rig
@@ -54,6 +55,32 @@ class Tuner:
 
     def __call__(self, *params: Parameter):
         return self.call(self.set, SetParameters.Request(parameters=list(params))).results[0]
+
+
+@pytest.mark.parametrize(("node", "extra", "key", "words"), [
+    ("controller", ["-p", "controller:events.bad.t_s:=0.2",
+                    "-p", "controller:events.bad.set.law.k:=[60.0, -1.0, 100.0]"],
+     "controller.events.bad.set.law.k[1]", "(at t = 0.2 s) must be >= 0"),
+    ("plant_sim", ["-p", "plant_sim:duration_s:=1.0", "-p", "plant_sim:events.late.t_s:=1.5",
+                   "-p", "plant_sim:events.late.set.plant.model.m:=[1.0, 1.0, 3.0]"],
+     "plant_sim.events.late.t_s", "1.5 s is at or past the run's end"),
+])
+def test_a_nodes_own_bad_event_is_refused_at_start_naming_it(node, extra, key, words):
+    """Started by hand: a node's own scheduled change is validated as a live set would be,
+    at start, and one past the run's end is refused, not left to run with no word."""
+    from robotctl_ros.nodes.plant_node import PlantNode
+    h = RosHarness(["--ros-args", "--params-file", str(SMC), *extra])
+    try:
+        with pytest.raises(ParameterError) as err:
+            if node == "controller":
+                ControllerNode("smc", context=h.context)
+            else:
+                PlantNode(context=h.context)
+        assert err.value.key.removeprefix(f"{node}.") == key.removeprefix(f"{node}."), \
+            str(err.value)
+        assert words in str(err.value)
+    finally:
+        h.close()
 
 
 @pytest.fixture

@@ -183,12 +183,20 @@ def test_sim_time_without_a_clock_is_refused_and_reported(rig):
 
 
 def test_a_stamp_from_the_future_is_refused_and_the_next_ones_answered(rig):
+    """More than one period ahead of the node clock is from the future (well inside
+    state_timeout_s too); within a period is answered."""
     r = rig()
     assert r.connected()
-    now = wall_ns()
-    r.send(now + 5_000 * MS)
-    assert r.h.spin_until(lambda: r.node.rejected == 1)
-    assert "from the future" in r.node.last_rejection
+    period_ns = round(r.node.loop.params.period_s * 1e9)
+    assert 5 * period_ns < r.node.loop.params.state_timeout_s * 1e9
+    for ahead_ns in (5_000 * MS, 5 * period_ns, period_ns + 200 * MS):
+        before = r.node.rejected
+        r.send(wall_ns() + ahead_ns)
+        assert r.h.spin_until(lambda before=before: r.node.rejected == before + 1)
+        assert "from the future" in r.node.last_rejection and "more than one period" in \
+            r.node.last_rejection, r.node.last_rejection
+    r.send(wall_ns() + period_ns // 2)
+    assert r.h.spin_until(lambda: len(r.commands) == 1)
     r.send(wall_ns())
     assert r.h.spin_until(lambda: len(r.commands) == 1)
     r.send(wall_ns())

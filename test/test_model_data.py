@@ -8,7 +8,7 @@ import copy
 import numpy as np
 import pytest
 
-from conftest import CONFIG, REPO
+from conftest import CONFIG, REPO, scenarios
 from plant_sim.plants import PLANTS
 from plant_sim.plants.base import PlantEngine, PlantWork
 from robotctl_ros.errors import RobotctlError, UsageError
@@ -47,9 +47,9 @@ def test_the_mujoco_model_keeps_its_step_whoever_integrates():
     assert not np.array_equal(coarse, fine)
 
 
-@pytest.mark.parametrize("scenario", sorted(p.stem for p in CONFIG.glob("*.yaml")))
-def test_every_shipped_plant_fulfils_the_engine_contract(scenario):
-    plant = load_scenario(CONFIG / f"{scenario}.yaml").plant()[1]
+@pytest.mark.parametrize("path", scenarios())
+def test_every_shipped_plant_fulfils_the_engine_contract(path):
+    plant = load_scenario(path).plant()[1]
     assert isinstance(plant, PlantEngine), type(plant).__name__
     assert isinstance(plant.make_work(), PlantWork)
 

@@ -135,6 +135,58 @@ def test_bad_mujoco_models_are_refused_naming_the_key(tmp_path, text, kw, key, w
     assert "\n" not in str(err.value)
 
 
+ARM = """<mujoco><worldbody><body name="a" pos="{pos}"><joint name="j" type="hinge" axis="{axis}"
+damping="{damping}"/><inertial pos="0 0 0" mass="{mass}" diaginertia="{inertia}"/></body>
+</worldbody><actuator><motor name="m" joint="j" gear="{gear}"/></actuator></mujoco>"""
+GOOD = dict(pos="0 0 0", axis="0 0 1", damping="0.1", mass="1", inertia="0.1 0.1 0.1",
+            gear="1")
+
+
+@pytest.mark.parametrize(("edit", "words"), [
+    ({"mass": "nan"}, "MuJoCo warns: XML contains a 'NaN'"),
+    ({"mass": "-1"}, "mass and inertia of moving bodies must be larger than mjMINVAL; "
+                     "Element name 'a'"),
+    ({"inertia": "0.01 0.01 1"}, "inertia must satisfy A + B >= C"),
+    ({"axis": "0 0 0"}, "axis too small in joint; Element name 'j'"),
+    ({"pos": "0 inf 0"}, "body 'a' body_pos = [0.0, inf, 0.0]: not finite"),
+    ({"damping": "-1"}, "joint 'j' dof_damping = [-1.0]: not finite or negative"),
+    ({"damping": "inf"}, "joint 'j' dof_damping = [inf]: not finite or negative"),
+    ({"gear": "inf"}, "actuator 'm' actuator_gear = [inf, 0.0, 0.0, 0.0, 0.0, 0.0]: not "
+                      "finite"),
+])
+def test_physically_impossible_mujoco_models_are_refused_and_leave_no_log_file(
+        tmp_path, monkeypatch, edit, words):
+    """What MuJoCo compiles and what it refuses, each one line naming the element; MuJoCo's
+    warnings to the log, no MUJOCO_LOG.TXT in the working directory."""
+    monkeypatch.chdir(tmp_path)
+    path = tmp_path / "m.xml"
+    path.write_text(ARM.format(**{**GOOD, **edit}))
+    with pytest.raises(ParameterError) as err:
+        MujocoPlant(MujocoPlantParams(model=str(path), joint_names=("j",)))
+    assert err.value.key == "plant.model" and words in err.value.problem, str(err.value)
+    assert "\n" not in str(err.value)
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
+
+
+def test_a_step_mujoco_resets_stops_the_run_instead(tmp_path, monkeypatch, caplog):
+    """A command MuJoCo finds huge: MuJoCo would zero it and go on (a bad acceleration: reset
+    the state); the plant stops the run (PlantDiverged), MuJoCo's words in the message and the
+    log, no log file."""
+    from plant_sim.simulator import PlantDiverged, Simulator, SimulatorParams
+    monkeypatch.chdir(tmp_path)
+    path = tmp_path / "m.xml"
+    path.write_text(ARM.format(**GOOD))
+    sim = Simulator(MujocoPlant(MujocoPlantParams(model=str(path), joint_names=("j",))),
+                    SimulatorParams(period_s=0.001))
+    sim.advance(np.array([1.0]))
+    x = sim.x.copy()
+    with pytest.raises(PlantDiverged, match="Nan, Inf or huge value in CTRL"):
+        sim.advance(np.array([1e300]))
+    np.testing.assert_array_equal(sim.x, x)                 # the bad step is not taken
+    assert any("CTRL" in r.getMessage() for r in caplog.records)
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
+
+
 def test_without_mujoco_the_plant_says_which_extra_to_install(monkeypatch):
     monkeypatch.setitem(sys.modules, "mujoco", None)
     with pytest.raises(ParameterError, match=r"pip install 'robotctl_ros\[mujoco\]'"):

@@ -65,11 +65,23 @@ def test_a_nodes_schedule_is_read_from_its_events_keys_and_comes_due_in_order():
      r"controller.law.k\[1\]': must be >= 0.0"),
     ({"robotctl.events.x.node": "controller", "robotctl.events.x.set.law.k": [1.0] * 3},
      "robotctl.events.x.t_s", "required"),
+    ({"robotctl.events.x.t_s": 10.0, "robotctl.events.x.node": "controller",
+      "robotctl.events.x.set.law.k": [1.0] * 3}, "robotctl.events.x.t_s",
+     r"at or past the run's end \(10.0 s\)"),
 ])
 def test_a_bad_scheduled_change_is_refused_naming_its_key(values, key, problem):
     with pytest.raises(ParameterError, match=problem) as err:
         with_values(SMC, values)
     assert err.value.key == key
+
+
+def test_a_shorter_run_than_an_event_is_refused_naming_the_event():
+    scenario = with_values(SMC, {"robotctl.events.x.t_s": 2.0, "robotctl.events.x.node":
+                                 "controller", "robotctl.events.x.set.law.k": [1.0] * 3})
+    assert scenario.samples(3.0) == 3000
+    with pytest.raises(ParameterError, match="2.0 s is at or past the run's end") as err:
+        scenario.samples(1.0)
+    assert err.value.key == "robotctl.events.x.t_s"
 
 
 def test_a_scheduled_gain_step_and_payload_take_effect_at_their_samples():

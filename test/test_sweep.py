@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import pyarrow.parquet as pq
@@ -77,8 +78,11 @@ def _table(path):
     return pq.read_table(path / "results.parquet")
 
 
-def test_failed_runs_are_rows_and_the_sweep_completes(tmp_path):
-    """A non-finite command (the reference's rate overflows) fails its runs, not the sweep."""
+def test_failed_runs_are_rows_and_the_sweep_completes(tmp_path, monkeypatch):
+    """A non-finite command (the reference's rate overflows) fails its runs, not the sweep
+    (values beyond the schemas' bound, as a plant node started by hand with other checks might
+    meet them)."""
+    monkeypatch.setattr("robotctl_ros.params.MAX_MAGNITUDE", math.inf)
     p = plan("controller.reference.amplitude[0]=grid(1e308,0.1,2)", MASS, n=3)
     table = run_sweep(p, tmp_path / "s", 0.5, chunk=4)   # (a chunk starting with failures)
     rows = table.to_pylist()

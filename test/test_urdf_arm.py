@@ -106,11 +106,11 @@ def test_the_controllers_limits_default_to_the_urdfs_and_given_ones_win():
     assert limits.effort == (87.0,) * 4 + (12.0,) * 3
     assert limits.velocity == (2.175,) * 4 + (2.61,) * 3
     assert limits.position_lower[3] == -3.0718 and limits.position_upper[5] == 3.7525
-    given = with_values(scen, {"controller.limits.effort": [10.0] * 7,
+    given = with_values(scen, {"controller.limits.effort": [50.0] * 7,
                                "controller.limits.position_lower": [-9.0] * 7,
                                "controller.limits.position_upper": [9.0] * 7})
     limits = given.controller().params.limits
-    assert limits.effort == (10.0,) * 7 and limits.position_upper == (9.0,) * 7
+    assert limits.effort == (50.0,) * 7 and limits.position_upper == (9.0,) * 7
     assert limits.velocity == (2.175,) * 4 + (2.61,) * 3
 
 

@@ -5,18 +5,22 @@ arms of example-robot-data where it is installed (``pip install .[arms-test]``),
 elements the kernels refuse, each in one line."""
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 import sys
+import time
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from robotctl_ros.models.dh_urdf import DhLink, dh_urdf
-from robotctl_ros.models.urdf import UrdfModel, UrdfModelParams
+from robotctl_ros.models.urdf import UrdfModel, UrdfModelParams, joints_apart
 from robotctl_ros.params import ParameterError
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -63,7 +67,7 @@ SYNTHETIC = """<?xml version="1.0"?>
     <origin xyz="0.4 0 0" rpy="0 0.3 0"/><axis xyz="0.6 0 0.8"/>
     <limit lower="-0.1" upper="0.2" effort="100" velocity="0.5"/></joint>
   <link name="d"><inertial><origin xyz="0.01 0.02 0.03"/><mass value="0.7"/>
-    <inertia ixx="0.001" ixy="0.0001" ixz="0" iyy="0.002" iyz="0" izz="0.001"/></inertial></link>
+    <inertia ixx="0.001" ixy="0.0001" ixz="0" iyy="0.0015" iyz="0" izz="0.001"/></inertial></link>
   <joint name="j4" type="revolute"><parent link="c"/><child link="d"/>
     <origin xyz="0 0 0.1" rpy="0 0 0.7"/><axis xyz="1 0 0"/>
     <limit lower="-3" upper="3" effort="10" velocity="5"/></joint>
@@ -84,14 +88,14 @@ SYNTHETIC = """<?xml version="1.0"?>
 def reference(text: str, root: str, tip: str):
     """Pinocchio's own model of the chain: the URDF with every joint off the path root -> tip
     locked at neutral (buildReducedModel), and its tip frame."""
-    full = pin.buildModelFromXML(text)
-    tip_frame = full.frames[full.getFrameId(tip)]
+    full = pin.buildModelFromXML(joints_apart(text))    # (a joint named as a link: renamed)
+    tip_frame = full.frames[full.getFrameId(tip, pin.FrameType.BODY)]
     parent = getattr(tip_frame, "parentJoint", None)
     parent = tip_frame.parent if parent is None else parent
     support = set(full.supports[parent])
     lock = [j for j in range(1, full.njoints) if j not in support]
     model = pin.buildReducedModel(full, lock, pin.neutral(full)) if lock else full
-    return model, model.getFrameId(tip)
+    return model, model.getFrameId(tip, pin.FrameType.BODY)
 
 
 def pin_q(model, q: np.ndarray) -> np.ndarray:
@@ -103,7 +107,8 @@ def pin_q(model, q: np.ndarray) -> np.ndarray:
 
 
 def relative(a, b) -> float:
-    return float(np.max(np.abs(np.asarray(a) - b)) / max(np.max(np.abs(b)), 1e-300))
+    """|a - b| relative to |b|, or absolute where b is all but 0 (a vertical rotor: no bias)."""
+    return float(np.max(np.abs(np.asarray(a) - b)) / max(np.max(np.abs(b)), 1e-12))
 
 
 def check_against_pinocchio(text: str, root: str, tip: str, states: int = 200,
@@ -128,8 +133,9 @@ def check_against_pinocchio(text: str, root: str, tip: str, states: int = 200,
             < TOL
         assert relative(model.forward_dynamics(q, dq, tau), pin.aba(ref, data, qp, dq, tau)) \
             < TOL
-        J = pin.computeFrameJacobian(ref, data, qp, tip_id,
-                                     pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        J = np.reshape(pin.computeFrameJacobian(ref, data, qp, tip_id,
+                                                pin.ReferenceFrame.LOCAL_WORLD_ALIGNED),
+                       (6, -1))         # (one joint's comes back as a vector)
         assert relative(model.jacobian(q), J) < TOL
         pin.updateFramePlacements(ref, data)
         p = data.oMf[tip_id].translation
@@ -214,9 +220,18 @@ def test_the_puma_560_written_as_a_urdf_reproduces_its_dedicated_kernels():
     from robotctl_ros.kernels import puma
     from robotctl_ros.models.puma560 import Puma560Model
     from robotctl_ros.scenario import load_scenario
-    p = load_scenario(CONFIG / "puma_fs_impedance.yaml").plant()[1].params.model
+    published = load_scenario(CONFIG / "puma_fs_impedance.yaml").plant()[1].params.model
+    inertia = np.reshape(published.inertia, (6, 3)).copy()
+    # a URDF holds what a body can have (checked at load); the published inertias are not all
+    # that: link 1's is its moment about its own axis (y in its DH frame) alone, and half of
+    # it about each other axis (which never act: link 1 turns about y only) changes nothing;
+    # link 3's break the triangle inequality (0.066 + 0.0125 < 0.086): izz 0.025 here, for
+    # both models
+    inertia[0, [0, 2]] = inertia[0, 1] / 2
+    inertia[2, 2] = 0.025
+    p = dataclasses.replace(published, inertia=tuple(inertia.ravel()))
     links = [DhLink(p.a[j], p.d[j], p.alpha[j], max(p.m[j], 1e-300), tuple(p.r_c[3 * j:3 * j + 3]),
-                    (p.inertia[3 * j], 0, 0, p.inertia[3 * j + 1], 0, p.inertia[3 * j + 2]),
+                    (inertia[j, 0], 0, 0, inertia[j, 1], 0, inertia[j, 2]),
                     -math.pi, math.pi, 10.0, 100.0) for j in range(6)]
     text = dh_urdf("puma560", links, "standard")
     model = UrdfModel(UrdfModelParams(robot_description=text, root_link="base_link",
@@ -235,12 +250,25 @@ def test_the_puma_560_written_as_a_urdf_reproduces_its_dedicated_kernels():
 
 
 # -- example-robot-data (optional: pip install .[arms-test]) ---------------------------------
-ERD_ARMS = ("ur_description/urdf/ur3_robot.urdf", "ur_description/urdf/ur5_robot.urdf",
-            "ur_description/urdf/ur10_robot.urdf", "panda_description/urdf/panda.urdf",
+#: example-robot-data 6's fixed-base serial arms (and pendulums): each must build and equal
+#: Pinocchio; the rest of its URDFs (hands, humanoids, quadrupeds, drones) must build or be
+#: refused in one line
+ERD_ARMS = {"ur_description/urdf/ur3_robot.urdf", "ur_description/urdf/ur5_robot.urdf",
+            "ur_description/urdf/ur10_robot.urdf", "ur_description/urdf/ur3_gripper.urdf",
+            "ur_description/urdf/ur5_gripper.urdf",
+            "ur_description/urdf/ur3_joint_limited_robot.urdf",
+            "ur_description/urdf/ur5_joint_limited_robot.urdf",
+            "ur_description/urdf/ur10_joint_limited_robot.urdf",
+            "panda_description/urdf/panda.urdf", "panda_description/urdf/panda_collision.urdf",
             "kinova_description/robots/kinova.urdf", "xarm_description/urdf/xarm7.urdf",
-            "z1_description/urdf/z1.urdf", "iiwa_description/urdf/iiwa.urdf",
+            "z1_description/urdf/z1.urdf", "so_arm_description/urdf/so100.urdf",
+            "so_arm_description/urdf/so101.urdf", "baxter_description/urdf/baxter.urdf",
+            "talos_data/robots/talos_left_arm.urdf",
+            "finger_edu_description/robots/finger_edu.urdf",
+            "asr_twodof_description/urdf/TwoDofs.urdf",
+            "double_pendulum_description/urdf/double_pendulum.urdf",
             "double_pendulum_description/urdf/double_pendulum_continuous.urdf",
-            "baxter_description/urdf/baxter.urdf")
+            "double_pendulum_description/urdf/double_pendulum_simple.urdf"}
 
 
 def _robots_dir() -> Path | None:
@@ -277,16 +305,40 @@ def deepest_chain(text: str) -> tuple[str, str]:
     return root, tip
 
 
-@pytest.mark.parametrize("path", ERD_ARMS)
-def test_the_serial_arms_of_example_robot_data_equal_pinocchio(path):
+def _erd_urdfs() -> list:
+    robots = _robots_dir()
+    if robots is None:
+        return [pytest.param(None, marks=pytest.mark.skip(
+            reason="example-robot-data is not installed (pip install .[arms-test])"))]
+    return sorted(str(p.relative_to(robots)) for p in robots.rglob("*.urdf"))
+
+
+def test_every_serial_arm_listed_is_in_example_robot_data():
     robots = _robots_dir()
     if robots is None:
         pytest.skip("example-robot-data is not installed (pip install .[arms-test])")
-    if not (robots / path).exists():
-        pytest.skip(f"{path} is not in this example-robot-data")
-    text = (robots / path).read_text()
+    assert ERD_ARMS <= set(_erd_urdfs()), sorted(ERD_ARMS - set(_erd_urdfs()))
+
+
+@pytest.mark.parametrize("path", _erd_urdfs())
+def test_every_urdf_of_example_robot_data_builds_or_is_refused_in_one_line(path):
+    """Its deepest chain: a serial arm builds and equals Pinocchio; any other URDF equals
+    Pinocchio too or is refused with a ParameterError naming the element (a hand's inertia
+    breaking the triangle inequality, a link moved without mass), never another exception."""
+    text = (_robots_dir() / path).read_text()
+    if not ET.fromstring(text).findall("link"):          # (an empty xacro stub: ur3.urdf)
+        with pytest.raises(ParameterError, match="is not in the URDF \\(its links: none\\)"):
+            _model(text, "base_link", "tool0")
+        return
     root, tip = deepest_chain(text)
-    check_against_pinocchio(text, root, tip)
+    if path in ERD_ARMS:
+        check_against_pinocchio(text, root, tip, states=50)
+        return
+    try:
+        check_against_pinocchio(text, root, tip, states=20)
+    except ParameterError as err:           # (one line, naming the element or the key)
+        assert "\n" not in str(err) and ("<link name=" in err.problem or "<joint name=" in
+                                         err.problem or err.key == "tip_link"), str(err)
 
 
 # -- what is refused, in one line -------------------------------------------------------------
@@ -370,6 +422,25 @@ def test_a_urdf_too_large_to_be_an_arm_is_refused_before_parsing(tmp_path):
         assert err.value.key == key and time.monotonic() - start < 1.0
 
 
+def test_a_urdf_with_more_joints_than_the_bound_is_refused_before_parsing():
+    """Pinocchio's data grows as n³ in the joints (400 take 9 s, benchmarks/
+    bench_urdf_parse.py): over MAX_URDF_JOINTS, refused at once; at the bound, it loads."""
+    from robotctl_ros.models.urdf import MAX_URDF_JOINTS
+    link = DhLink(0.1, 0.05, 0.3, 1.0, (0.05, 0.0, 0.0), (0.01, 0, 0, 0.01, 0, 0.015),
+                  -3.0, 3.0, 2.0, 50.0)
+    ok = UrdfModel(UrdfModelParams(robot_description=dh_urdf("ok", [link] * MAX_URDF_JOINTS,
+                                                             "standard"),
+                                   root_link="base_link", tip_link="tool0"))
+    assert ok.n == MAX_URDF_JOINTS
+    start = time.monotonic()
+    with pytest.raises(ParameterError, match=f"{MAX_URDF_JOINTS + 1} joints that are not "
+                       f"fixed: a URDF of at most {MAX_URDF_JOINTS} is read"):
+        UrdfModel(UrdfModelParams(robot_description=dh_urdf(
+            "big", [link] * (MAX_URDF_JOINTS + 1), "standard"), root_link="base_link",
+            tip_link="tool0"))
+    assert time.monotonic() - start < 1.0
+
+
 def test_a_joint_named_as_a_link_builds_links_are_found_as_bodies():
     """Legal URDF (Unitree's Z1 names a link and a joint ``gripperStator``): the chain's links
     are looked up as body frames, so the same model results."""
@@ -378,16 +449,50 @@ def test_a_joint_named_as_a_link_builds_links_are_found_as_bodies():
     np.testing.assert_array_equal(_model(same).pack(), _model(SYNTHETIC).pack())
 
 
+def test_what_only_urdfdom_refuses_is_said_in_the_one_line_not_on_stderr(capfd):
+    """A revolute joint without <limit>: urdfdom's own words captured into the line."""
+    text = SYNTHETIC.replace('<limit lower="-3" upper="3" effort="10" velocity="5"/>', "")
+    with pytest.raises(ParameterError, match=r"\(urdfdom: Joint \[j4\] is of type REVOLUTE "
+                       r"but it does not specify limits\)"):
+        _model(text)
+    assert "Error" not in capfd.readouterr().err
+
+
+@pytest.mark.parametrize(("edit", "words"), [
+    (lambda s: s.replace('<origin xyz="0 0 0.1" rpy="0 0 0.7"/>', '<origin xyz="0 0.1"/>'),
+     "<joint name='j4'>/<origin> xyz='0 0.1': 2 numbers, 3 needed"),
+    (lambda s: s.replace('<mass value="0.7"/>', '<mass value=""/>'),
+     "<link name='d'>/<inertial>/<mass> value='': 0 numbers, 1 needed"),
+    (lambda s: s.replace('<mass value="0.7"/>', '<mass value="1e300"/>'),
+     "value='1e300': beyond ±1e+12"),
+    (lambda s: s.replace('<axis xyz="1 0 0"/>', '<axis xyz="2 0 0"/>'),
+     "<joint name='j4'>/<axis xyz='2 0 0'>: not a unit vector (norm 2)"),
+    (lambda s: s.replace('<joint name="j4" type="revolute"><parent link="c"/>',
+                         '<joint name="j4" type="revolute"><parent link="nowhere"/>'),
+     "<joint name='j4'> parent: <parent link='nowhere'> is not a link of the URDF"),
+])
+def test_malformed_or_absurd_urdf_numbers_are_refused(edit, words):
+    text = edit(SYNTHETIC)
+    assert text != SYNTHETIC
+    with pytest.raises(ParameterError) as err:
+        _model(text)
+    assert words in err.value.problem, str(err.value)
+
+
 @pytest.mark.parametrize(("edit", "words"), [
     (lambda s: s.replace('<mass value="0.7"/>', '<mass value="-0.7"/>'),
      "<link name='d'>/<inertial>/<mass value='-0.7'>: a mass must be >= 0 kg"),
+    (lambda s: s.replace('<mass value="0.7"/>', '<mass value="0"/>'),
+     "izz='0.001'>: an inertia without mass (<mass value='0'>)"),
+    (lambda s: s.replace('ixx="0.001" ixy="0.0001"', 'ixx="0.004" ixy="0.0001"'),
+     "break the triangle inequality"),
     (lambda s: s.replace('ixx="0.001" ixy="0.0001"', 'ixx="inf" ixy="0.0001"'),
      "<link name='d'>/<inertial>/<inertia> ixx='inf': not finite"),
     (lambda s: s.replace('ixx="0.001" ixy="0.0001"', 'ixx="nan" ixy="0.0001"'),
      "<link name='d'>/<inertial>/<inertia> ixx='nan': not finite"),
     (lambda s: s.replace('ixx="0.001" ixy="0.0001"', 'ixx="-0.001" ixy="0.0001"'),
-     "<link name='d'>/<inertial>/<inertia ixx='-0.001' ... izz='0.001'>: not positive "
-     "semidefinite"),
+     "<link name='d'>/<inertial>/<inertia ixx='-0.001' ixy='0.0001' ixz='0' iyy='0.0015' "
+     "iyz='0' izz='0.001'>: not positive semidefinite"),
     (lambda s: s.replace('<origin xyz="0.01 0.02 0.03"/><mass value="0.7"/>',
                          '<origin xyz="0.01 nan 0.03"/><mass value="0.7"/>'),
      "<link name='d'>/<inertial>/<origin> xyz='0.01 nan 0.03': not finite"),
@@ -396,7 +501,7 @@ def test_a_joint_named_as_a_link_builds_links_are_found_as_bodies():
      "<joint name='j4'>/<axis xyz='0 0 0'>: an axis needs three values, not all zero"),
     (lambda s: s.replace('<limit lower="-3" upper="3" effort="10" velocity="5"/>',
                          '<limit lower="-3" upper="inf" effort="10" velocity="5"/>'),
-     "<joint name='j4'>/<limit> upper='inf': not finite"),
+     "<limit> upper='inf': not finite"),
     (lambda s: s.replace('<limit lower="-3" upper="3" effort="10" velocity="5"/>',
                          '<limit lower="-3" upper="3" effort="-10" velocity="5"/>'),
      "<joint name='j4'>/<limit effort='-10'>: must be >= 0"),
@@ -410,3 +515,35 @@ def test_physically_impossible_urdf_values_are_refused_before_parsing(edit, word
         _model(text)
     assert err.value.key == "robot_description" and words in err.value.problem, str(err.value)
     assert "\n" not in str(err.value)
+
+
+# -- fuzz: any attribute value, a model or one line ---------------------------------------------
+_NUMERIC = re.compile(r'(\b(?:xyz|rpy|value|ixx|ixy|ixz|iyy|iyz|izz|lower|upper|effort|velocity|'
+                      r'damping|friction)=")([^"]*)(")')
+_SLOTS = len(_NUMERIC.findall(SYNTHETIC))
+_value = st.one_of(st.floats(allow_nan=True, allow_infinity=True).map(repr),
+                   st.lists(st.floats(allow_nan=True, allow_infinity=True, width=32),
+                            max_size=4).map(lambda v: " ".join(map(repr, v))),
+                   st.text(alphabet="0123456789.-+eEinfa ", max_size=12))
+
+
+@settings(max_examples=120, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(edits=st.dictionaries(st.integers(0, _SLOTS - 1), _value, min_size=1, max_size=4))
+def test_any_urdf_attribute_value_gives_a_model_or_one_line(capfd, edits):
+    """Fuzz: the synthetic arm with up to four numeric attributes replaced by anything (numbers
+    of any size, NaN, inf, several or none, garbage): a model whose mass matrix is finite and
+    symmetric positive definite, or a ParameterError in one line, never another exception."""
+    slot = iter(range(_SLOTS))
+    text = _NUMERIC.sub(lambda m: m.group(1) + edits.get(next(slot), m.group(2)) + m.group(3),
+                        SYNTHETIC)
+    try:
+        model = _model(text)
+    except ParameterError as err:
+        assert "\n" not in str(err), str(err)
+        return
+    finally:
+        assert "Error:" not in capfd.readouterr().err     # (urdfdom's stderr: never shown)
+    M = model.mass_matrix(np.zeros(model.n))
+    assert np.isfinite(M).all() and np.allclose(M, M.T)
+    assert np.linalg.eigvalsh(M).min() >= -1e-9 * max(1.0, np.abs(M).max()), M

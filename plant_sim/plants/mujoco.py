@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from plant_sim.plants import mujoco_checks as checks
 from plant_sim.plants.base import Box, Plant, PlantWork, Skeleton
 from robotctl_ros.models.task_space import (
     TASK_COORDINATES,
@@ -65,6 +66,7 @@ def _mujoco():
     except ImportError:
         raise ParameterError("plant.kind", "plant 'mujoco' needs MuJoCo: pip install "
                              "'robotctl_ros[mujoco]' (or pip install mujoco)") from None
+    checks.route_warnings(mujoco)
     return mujoco
 
 
@@ -92,18 +94,21 @@ class MujocoPlant(Plant):
         path = resolve_path(params.model)
         if not path.is_file():
             raise ParameterError("plant.model", f"no such file '{params.model}' ({path})")
+        warned = len(checks.WARNINGS)
         try:
             spec_ = mj.MjSpec.from_file(str(path))
         except Exception as err:           # (MuJoCo's parser: its own words)
             raise ParameterError("plant.model", f"MuJoCo cannot load '{params.model}': "
-                                 f"{str(err).strip().splitlines()[0]}") from None
+                                 f"{checks.one_line(err)}") from None
+        checks.check_loaded(warned, params.model)
         self._edit(spec_, params, path.suffix.lower() == ".urdf")
         try:
             self.mj_model = spec_.compile()
         except Exception as err:
             raise ParameterError("plant.model", f"MuJoCo cannot compile '{params.model}': "
-                                 f"{str(err).strip().splitlines()[0]}") from None
+                                 f"{checks.one_line(err)}") from None
         m = self.mj_model
+        checks.check_physics(mj, m, params.model)
         m.opt.integrator = getattr(mj.mjtIntegrator, f"mjINT_{params.integrator.upper()}")
         n = self.n
         self._jnt = [mj.mj_name2id(m, mj.mjtObj.mjOBJ_JOINT, j) for j in self.joint_names]
@@ -243,8 +248,12 @@ class MujocoPlant(Plant):
         self._set(data, t, x)
         data.ctrl[:] = 0.0
         data.ctrl[self._act] = u
+        counts = checks.step_counts(mj, data)
         for _ in range(substeps):
             mj.mj_step(m, data)
+        bad = checks.bad_step(mj, data, counts)
+        if bad is not None:     # (MuJoCo reset the state: the run must not go on with it)
+            raise FloatingPointError(f"MuJoCo: {bad}")
         out = np.empty(x.size)
         mj.mj_getState(m, data, out, self._state)
         return out

@@ -45,7 +45,8 @@ class ControllerParams:
                                         "controls; incoming states are matched by name",
                                         min_size=1, unique=True)
     state_timeout_s: float = spec(0.5, "joint states older than this (sim or wall time, by "
-                                  "use_sim_time) are refused as stale", unit="s", low=0.0,
+                                  "use_sim_time) are refused as stale (and ones more than "
+                                  "period_s ahead as from the future)", unit="s", low=0.0,
                                   strict_low=True)
     realtime: RealtimeParams = spec(RealtimeParams, "OS real-time setup of the controller's "
                                     "process (priority, lock_memory; spin_us is the plant's)")

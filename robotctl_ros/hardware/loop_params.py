@@ -23,7 +23,8 @@ class LoopNodeParams:
     telemetry_rate_hz: float = spec(200.0, "telemetry rate: every round(sample rate / this) "
                                     "samples (at most the sample rate)", unit="Hz", low=0.0,
                                     strict_low=True)
-    wait_for_subscribers: int = spec(0, "start once joint_states has this many subscribers "
+    wait_for_subscribers: int = spec(0, "start once joint_states, the commands, reference "
+                                     "and controller/state each have this many subscribers "
                                      "(a recorder: 1), matched for 0.5 s", low=0)
     cpu: int = spec(-1, "pin the loop's process to this CPU and its telemetry process to the "
                     "others (-1: no pinning)", low=-1)

@@ -42,6 +42,7 @@ class ReadStatus(IntEnum):
     NON_FINITE_EFFORT = 6   # an effort is not finite
     LABEL = 7               # a command labelled for other joints (or another order)
     LENGTH = 8              # a command of another length than the receiver's joints
+    BEYOND_BOUND = 9        # a command value beyond the receiver's bound (0: undriven)
 
 
 @njit(cache=True, nogil=True)
@@ -176,12 +177,12 @@ def read_joint_state(raw, names, index, need_velocity, need_effort, q, dq, effor
 
 
 @njit(cache=True, nogil=True)
-def read_command(raw, label, actuated, u, one, one_bytes):
+def read_command(raw, label, bound, u, one, one_bytes):
     """The std_msgs/Float64MultiArray ``raw`` into u (the receiver's joints, in order): its
     layout's first label, if it has one, must be ``label`` (uint8: the receiver's joints,
-    comma-separated), its values finite, as many as u, and 0 where ``actuated`` is 0. Its
-    :class:`ReadStatus` (NON_FINITE or LENGTH also for a non-zero value on an undriven
-    coordinate: the caller's slow path says which)."""
+    comma-separated), its values finite, as many as u, and |u_i| <= ``bound`` (0 on an
+    undriven coordinate, inf: any). Its :class:`ReadStatus` (BEYOND_BOUND also for a
+    non-zero value on an undriven coordinate: the caller's slow path says which)."""
     if raw.size < 8:
         return ReadStatus.MALFORMED
     dims = _u32(raw, 4)
@@ -210,6 +211,8 @@ def read_command(raw, label, actuated, u, one, one_bytes):
         return ReadStatus.LENGTH
     for i in range(u.size):
         u[i] = _double(raw, d_at + 8 * i, one, one_bytes)
-        if not np.isfinite(u[i]) or (actuated[i] == 0 and u[i] != 0.0):
+        if not np.isfinite(u[i]):
             return ReadStatus.NON_FINITE
+        if abs(u[i]) > bound[i]:
+            return ReadStatus.BEYOND_BOUND
     return ReadStatus.OK

@@ -56,7 +56,7 @@ class Answer(IntEnum):
     SIZES = 5               # names and positions (or velocities) differ in number
     NON_FINITE = 6          # a position or velocity is not finite
     STALE = 7               # older than the freshness window on the node clock
-    FUTURE = 8              # ahead of the node clock by more than the window
+    FUTURE = 8              # ahead of the node clock by more than one period
     UNMATCHED = 9           # nobody would receive the command: left unanswered
     NO_EFFORT = 10          # the law reads the effort, the message carries none
     NON_FINITE_EFFORT = 11  # an effort is not finite
@@ -88,7 +88,8 @@ def answer(raw, now_ns, matched, proto, names, index, params, consts, states, la
     """The controller's answer to the JointState ``raw`` (uint8) at ``now_ns`` on its clock
     with ``matched`` command subscribers: its :class:`Answer`. In order: the joints read by
     name (``names``: the name block ``index`` maps; sizes and finiteness), the stamp against
-    the last answered (re-sends), the freshness window, a subscriber to answer, the effort
+    the last answered (re-sends), the freshness window (no older than the timeout, no more
+    than one period ahead), a subscriber to answer, the effort
     where the law reads it, then the controller's step of the loop at t = stamp - origin
     (:data:`~robotctl_ros.kernels.loop.Step` CONTROL: the reference, the safety layer, the
     law), and, answered, the command and the due telemetry written to the outbox (``box``:
@@ -115,7 +116,7 @@ def answer(raw, now_ns, matched, proto, names, index, params, consts, states, la
     proto[AGE_NS] = age
     if age > proto[TIMEOUT_NS]:
         return Answer.STALE
-    if -age > proto[TIMEOUT_NS]:
+    if -age > proto[PERIOD_NS]:
         return Answer.FUTURE
     if matched == 0:
         return Answer.UNMATCHED

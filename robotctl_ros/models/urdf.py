@@ -14,7 +14,11 @@ Units: m, rad, kg, kg·m², N·m (N for a prismatic joint).
 """
 from __future__ import annotations
 
+import contextlib
 import functools
+import os
+import sys
+import tempfile
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,7 +27,7 @@ import numpy as np
 
 from robotctl_ros.kernels import chain as kernels
 from robotctl_ros.models.base import Model, ModelData
-from robotctl_ros.params import REQUIRED, ParameterError, spec
+from robotctl_ros.params import MAX_MAGNITUDE, REQUIRED, ParameterError, spec
 
 #: the joint types the kernels support, and how Pinocchio names their models
 _REVOLUTE = {"JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned"}
@@ -107,6 +111,10 @@ def _bad(key: str, problem: str) -> ParameterError:
 #: a URDF larger than this is refused before it is parsed (a 7-joint arm's is tens of kB;
 #: meshes are referenced, not inlined)
 MAX_URDF_BYTES = 2 << 20
+#: the most joints that are not fixed a URDF may have (refused before parsing): Pinocchio's
+#: data for n joints costs about n³ (100 joints 0.06 s, 400 joints 9 s: a time bomb); a
+#: humanoid with hands has about 60, an arm 6 or 7
+MAX_URDF_JOINTS = 128
 
 
 def read_urdf(urdf: str, robot_description: str) -> tuple[str, str]:
@@ -149,7 +157,8 @@ def resolve_path(urdf: str) -> Path:
 
 def _check_xml(text: str, key: str, root_link: str, tip_link: str) -> None:
     """What the kernels refuse, said with the URDF element: malformed XML, unknown links,
-    closed chains, and on the chain mimic, floating or planar joints and inverted limits."""
+    closed chains; on the chain mimic, floating or planar joints and inverted limits; and
+    what the chain moves, physically impossible values (:func:`_check_physics`)."""
     try:
         robot = ET.fromstring(text)
     except ET.ParseError as err:
@@ -157,21 +166,50 @@ def _check_xml(text: str, key: str, root_link: str, tip_link: str) -> None:
         raise _bad(key, f"malformed URDF XML at line {line}, column {col}: {err}") from None
     if robot.tag != "robot":
         raise _bad(key, f"the URDF's root element is <{robot.tag}>, not <robot>")
-    _check_physics(robot, key)
+    free = sum(j.get("type") != "fixed" for j in robot.findall("joint"))
+    if free > MAX_URDF_JOINTS:
+        raise _bad(key, f"{free} joints that are not fixed: a URDF of at most "
+                   f"{MAX_URDF_JOINTS} is read (an arm has 6 or 7; the model's data grows as "
+                   f"n³)")
     links = [link.get("name") for link in robot.findall("link")]
+    for which, link in (("root_link", root_link), ("tip_link", tip_link)):
+        if link not in links:
+            raise _bad(which, f"<link name='{link}'> is not in the URDF (its links: "
+                       f"{', '.join(links) or 'none'})")
+    path = _chain_path(_parents(robot, key), root_link, tip_link)
+    for joint in path:
+        _check_chain_joint(joint, key, root_link, tip_link)
+    moving = [j for j in path if j.get("type") in _MOVING_TYPES]
+    if not moving:
+        raise _bad("tip_link", f"no moving joint between <link name='{root_link}'> and "
+                   f"<link name='{tip_link}'>")
+    _check_physics(robot, key, _subtree(robot, moving[0].find("child").get("link")))
+
+
+def _parents(robot: ET.Element, key: str) -> dict[str, ET.Element]:
+    """Each link's parent joint; a joint whose parent or child is not a link, or a link with
+    two parents (a closed chain), refused naming the joint."""
+    links = {link.get("name") for link in robot.findall("link")}
     parent_of: dict[str, ET.Element] = {}
     for joint in robot.findall("joint"):
-        child = joint.find("child")
-        name = child.get("link") if child is not None else None
+        for end in ("parent", "child"):
+            element = joint.find(end)
+            if element is None or element.get("link") not in links:
+                said = "none" if element is None else f"<{end} link='{element.get('link')}'>"
+                raise _bad(key, f"<joint name='{joint.get('name')}'> {end}: {said} is not a "
+                           f"link of the URDF")
+        name = joint.find("child").get("link")
         if name in parent_of:
             raise _bad(key, f"<link name='{name}'> is the child of <joint name="
                        f"'{parent_of[name].get('name')}'> and <joint name='{joint.get('name')}'>"
                        f": a closed chain, which a URDF tree (and the kernels) cannot hold")
         parent_of[name] = joint
-    for which, link in (("root_link", root_link), ("tip_link", tip_link)):
-        if link not in links:
-            raise _bad(which, f"<link name='{link}'> is not in the URDF (its links: "
-                       f"{', '.join(links)})")
+    return parent_of
+
+
+def _chain_path(parent_of: dict[str, ET.Element], root_link: str, tip_link: str
+                ) -> list[ET.Element]:
+    """The joints from root_link down to tip_link, in order."""
     path, link = [], tip_link
     while link != root_link:
         joint = parent_of.get(link)
@@ -180,38 +218,45 @@ def _check_xml(text: str, key: str, root_link: str, tip_link: str) -> None:
                        f"'{root_link}'> (root_link): no chain joins them")
         path.append(joint)
         link = joint.find("parent").get("link")
-    for joint in reversed(path):
-        name, kind = joint.get("name"), joint.get("type")
-        where = f"<joint name='{name}' type='{kind}'>"
-        if kind in ("floating", "planar"):
-            raise _bad(key, f"{where} on the chain {root_link} -> {tip_link}: a {kind} joint "
-                       f"(a moving base) is not supported; root the chain below it")
-        if kind not in (*_MOVING_TYPES, "fixed"):
-            raise _bad(key, f"{where}: the kernels support revolute, continuous, prismatic "
-                       f"and fixed joints")
-        if joint.find("mimic") is not None:
-            raise _bad(key, f"{where} has a <mimic>: mimic joints are not supported on the "
-                       f"chain")
-        limit = joint.find("limit")
-        if kind in ("revolute", "prismatic") and limit is not None:
-            lo, hi = float(limit.get("lower", 0.0)), float(limit.get("upper", 0.0))
-            if lo > hi:
-                raise _bad(key, f"{where}<limit lower='{lo}' upper='{hi}'>: lower above upper")
-    if not any(j.get("type") in _MOVING_TYPES for j in path):
-        raise _bad("tip_link", f"no moving joint between <link name='{root_link}'> and "
-                   f"<link name='{tip_link}'>")
+    return path[::-1]
+
+
+def _check_chain_joint(joint: ET.Element, key: str, root_link: str, tip_link: str) -> None:
+    name, kind = joint.get("name"), joint.get("type")
+    where = f"<joint name='{name}' type='{kind}'>"
+    if kind in ("floating", "planar"):
+        raise _bad(key, f"{where} on the chain {root_link} -> {tip_link}: a {kind} joint "
+                   f"(a moving base) is not supported; root the chain below it")
+    if kind not in (*_MOVING_TYPES, "fixed"):
+        raise _bad(key, f"{where}: the kernels support revolute, continuous, prismatic "
+                   f"and fixed joints")
+    if joint.find("mimic") is not None:
+        raise _bad(key, f"{where} has a <mimic>: mimic joints are not supported on the chain")
+    limit = joint.find("limit")
+    if kind in ("revolute", "prismatic") and limit is not None:
+        lo, hi = (_numbers(limit, a, f"{where}<limit>", key, "0")[0] for a in ("lower", "upper"))
+        if lo > hi:
+            raise _bad(key, f"{where}<limit lower='{lo:g}' upper='{hi:g}'>: lower above upper")
 
 
 def _numbers(element: ET.Element, attribute: str, where: str, key: str,
              default: str = "0 0 0") -> np.ndarray:
-    """The numbers of ``attribute`` (space-separated), refused unless all finite."""
+    """The numbers of ``attribute`` (space-separated; three for a vector, ``xyz`` and
+    ``rpy``, else one), refused unless so many, all finite and (but a <limit>'s, where 1e16
+    is the exporters' "none") within ±MAX_MAGNITUDE."""
     text = element.get(attribute, default)
+    count = 3 if attribute in ("xyz", "rpy") else 1
     try:
         values = np.array([float(v) for v in text.split()])
     except ValueError:
         raise _bad(key, f"{where} {attribute}='{text}': not numbers") from None
+    if values.size != count:
+        raise _bad(key, f"{where} {attribute}='{text}': {values.size} numbers, {count} needed")
     if not np.all(np.isfinite(values)):
         raise _bad(key, f"{where} {attribute}='{text}': not finite")
+    if element.tag != "limit" and np.any(np.abs(values) > MAX_MAGNITUDE):
+        raise _bad(key, f"{where} {attribute}='{text}': beyond ±{MAX_MAGNITUDE:g} (SI units: "
+                   f"no arm has it)")
     return values
 
 
@@ -219,9 +264,11 @@ _INERTIA = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
 
 
 def _check_inertial(link: ET.Element, key: str) -> None:
-    """A link's <inertial>: finite, mass >= 0, the inertia (about the centre of mass)
-    positive semidefinite. (Positive definite with the triangle inequalities is what a rigid
-    body has; the PUMA 560's published link 1, Izz alone, is not, and is kept.)"""
+    """A link's <inertial> what a rigid body can have (physical consistency, Wensing et al.
+    2017): finite; mass >= 0 kg; the inertia about the centre of mass symmetric with principal
+    moments >= 0 satisfying the triangle inequalities I_a + I_b >= I_c (to a relative 1e-6, a
+    CAD export's rounding); a massless link holds no inertia. (The limits of that set, which
+    legal URDFs ship, pass: a massless frame, a point mass, a slender rod.)"""
     inertial = link.find("inertial")
     if inertial is None:
         return
@@ -229,7 +276,7 @@ def _check_inertial(link: ET.Element, key: str) -> None:
     mass_el, inertia_el = inertial.find("mass"), inertial.find("inertia")
     mass = _numbers(mass_el, "value", f"{where}/<mass>", key, "0")[0] \
         if mass_el is not None else 0.0
-    if mass < 0.0:
+    if not mass >= 0.0:
         raise _bad(key, f"{where}/<mass value='{mass:g}'>: a mass must be >= 0 kg")
     origin = inertial.find("origin")
     if origin is not None:
@@ -242,10 +289,19 @@ def _check_inertial(link: ET.Element, key: str) -> None:
     I = np.array([[i["ixx"], i["ixy"], i["ixz"]], [i["ixy"], i["iyy"], i["iyz"]],
                   [i["ixz"], i["iyz"], i["izz"]]])
     moments = np.linalg.eigvalsh(I)
-    if moments[0] < -1e-12 * max(abs(moments).max(), 1e-300):
-        raise _bad(key, f"{where}/<inertia ixx='{i['ixx']:g}' ... izz='{i['izz']:g}'>: not "
-                   f"positive semidefinite (principal moments "
-                   f"{[float(f'{m:.6g}') for m in moments]} kg·m²): no body has it")
+    said = (f"{where}/<inertia ixx='{i['ixx']:g}' ixy='{i['ixy']:g}' ixz='{i['ixz']:g}' "
+            f"iyy='{i['iyy']:g}' iyz='{i['iyz']:g}' izz='{i['izz']:g}'>")
+    principal = [float(f"{m:.6g}") for m in moments]
+    tolerance = max(1e-6 * abs(moments).max(), 1e-15)   # (a CAD export's rounding, 1e-35s)
+    if mass == 0.0 and abs(moments).max() > 0.0:
+        raise _bad(key, f"{said}: an inertia without mass (<mass value='0'>): no body has it")
+    if moments[0] < -tolerance:
+        raise _bad(key, f"{said}: not positive semidefinite (principal moments {principal} "
+                   f"kg·m²): no body has it")
+    if moments[0] + moments[1] < moments[2] - tolerance:
+        raise _bad(key, f"{said}: the principal moments {principal} kg·m² break the triangle "
+                   f"inequality ({principal[0]:g} + {principal[1]:g} < {principal[2]:g}): no "
+                   f"body has it")
 
 
 def _check_joint_numbers(joint: ET.Element, key: str) -> None:
@@ -259,9 +315,12 @@ def _check_joint_numbers(joint: ET.Element, key: str) -> None:
     axis = joint.find("axis")
     if axis is not None and joint.get("type") != "fixed":
         xyz = _numbers(axis, "xyz", f"{where}/<axis>", key, "1 0 0")
-        if xyz.size != 3 or not np.linalg.norm(xyz) > 0.0:
+        if not np.linalg.norm(xyz) > 0.0:
             raise _bad(key, f"{where}/<axis xyz='{axis.get('xyz')}'>: an axis needs three "
                        f"values, not all zero")
+        if abs(np.linalg.norm(xyz) - 1.0) > 1e-3:
+            raise _bad(key, f"{where}/<axis xyz='{axis.get('xyz')}'>: not a unit vector "
+                       f"(norm {np.linalg.norm(xyz):.6g}): give it normalized")
     limit = joint.find("limit")
     if limit is not None:
         values = {a: _numbers(limit, a, f"{where}/<limit>", key, "0")[0]
@@ -271,13 +330,35 @@ def _check_joint_numbers(joint: ET.Element, key: str) -> None:
                 raise _bad(key, f"{where}/<limit {a}='{values[a]:g}'>: must be >= 0")
 
 
-def _check_physics(robot: ET.Element, key: str) -> None:
-    """Every link's inertial and every joint's numbers, physically possible (before
-    Pinocchio's parser sees the file)."""
-    for link in robot.findall("link"):
-        _check_inertial(link, key)
+def _subtree(robot: ET.Element, top: str) -> set[str]:
+    """``top`` and every link below it: what the chain's first moving joint moves (the
+    chain's links and the branches locked onto them)."""
+    children: dict[str, list[str]] = {}
     for joint in robot.findall("joint"):
-        _check_joint_numbers(joint, key)
+        parent, child = joint.find("parent"), joint.find("child")
+        if parent is not None and child is not None:
+            children.setdefault(parent.get("link"), []).append(child.get("link"))
+    out: set[str] = set()
+    todo = [top]
+    while todo:
+        link = todo.pop()
+        if link not in out:
+            out.add(link)
+            todo.extend(children.get(link, ()))
+    return out
+
+
+def _check_physics(robot: ET.Element, key: str, moved: set[str]) -> None:
+    """The inertials of the ``moved`` links and the numbers of the joints above them,
+    physically possible (before Pinocchio's parser sees the file; what does not move with the
+    chain, a mobile base's antenna, is not the chain's)."""
+    for link in robot.findall("link"):
+        if link.get("name") in moved:
+            _check_inertial(link, key)
+    for joint in robot.findall("joint"):
+        child = joint.find("child")
+        if child is not None and child.get("link") in moved:
+            _check_joint_numbers(joint, key)
 
 
 def _parent_joint(frame) -> int:
@@ -289,10 +370,15 @@ def _chain_model(text: str, key: str, root_link: str, tip_link: str):
     locked at neutral), its data at q = 0 (frames and joint Jacobians), and the root link's
     placement. Links are looked up as body frames (a joint may share a link's name)."""
     import pinocchio as pin
-    try:
-        full = pin.buildModelFromXML(text)
-    except Exception as err:    # (Pinocchio's parser: its own words)
-        raise _bad(key, f"Pinocchio cannot build a model from this URDF: {err}") from None
+    failure = None
+    with _stderr_captured() as said:
+        try:
+            full = pin.buildModelFromXML(joints_apart(text))
+        except Exception as err:    # (Pinocchio's parser: its words, urdfdom's first line)
+            failure = err
+    if failure is not None:
+        raise _bad(key, f"Pinocchio cannot build a model from this URDF: {failure}"
+                   + (f" (urdfdom: {said[0]})" if said else ""))
     body = pin.FrameType.BODY
     tip_parent = _parent_joint(full.frames[full.getFrameId(tip_link, body)])
     root_parent = _parent_joint(full.frames[full.getFrameId(root_link, body)])
@@ -307,16 +393,61 @@ def _chain_model(text: str, key: str, root_link: str, tip_link: str):
     return model, data, data.oMf[model.getFrameId(root_link, body)]
 
 
+@contextlib.contextmanager
+def _stderr_captured():
+    """urdfdom writes its complaints to the process's stderr (fd 2): taken while Pinocchio
+    parses, its ``Error:`` lines handed to the caller (a list, filled on exit), never left on
+    the user's terminal."""
+    said: list[str] = []
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile() as sink:
+        os.dup2(sink.fileno(), 2)
+        try:
+            yield said
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            sink.seek(0)
+            said += [line.strip().removeprefix("Error:").strip() for line in
+                     sink.read().decode(errors="replace").splitlines()
+                     if line.strip().startswith("Error:")]
+
+
+#: appended to a joint's name that is also a link's, for Pinocchio (whose reduced models look
+#: frames up by name alone), taken off again for the chain's joint names
+_APART = "#joint"
+
+
+def joints_apart(text: str) -> str:
+    """The URDF with each joint named as a link renamed (its mimics too): legal URDF,
+    Unitree's Z1 has ``gripperStator`` twice, that Pinocchio's buildReducedModel refuses."""
+    robot = ET.fromstring(text)
+    links = {link.get("name") for link in robot.findall("link")}
+    shared = {j.get("name") for j in robot.findall("joint")} & links
+    if not shared:
+        return text
+    for joint in robot.findall("joint"):
+        if joint.get("name") in shared:
+            joint.set("name", joint.get("name") + _APART)
+        mimic = joint.find("mimic")
+        if mimic is not None and mimic.get("joint") in shared:
+            mimic.set("joint", mimic.get("joint") + _APART)
+    return ET.tostring(robot, encoding="unicode")
+
+
 def _joint(model, data, i: int, root, key: str) -> dict:
     """Joint i of the reduced model as the chain's per-joint entries (:class:`Chain`)."""
     import pinocchio as pin
-    joint, name = model.joints[i], model.names[i]
+    joint, name = model.joints[i], model.names[i].removesuffix(_APART)
     short = joint.shortname()
     if short not in _REVOLUTE | _CONTINUOUS | _PRISMATIC:
         raise _bad(key, f"<joint name='{name}'>: Pinocchio made it a {short}, which the "
                    f"kernels do not support")
     placement = model.jointPlacements[i] if i > 1 else root.inverse() * model.jointPlacements[i]
-    S = pin.getJointJacobian(model, data, i, pin.ReferenceFrame.LOCAL)[:, joint.idx_v]
+    # (a one-joint model's 6 x 1 Jacobian comes back as a vector)
+    S = np.reshape(pin.getJointJacobian(model, data, i, pin.ReferenceFrame.LOCAL),
+                   (6, -1))[:, joint.idx_v]
     prismatic, about_z = short in _PRISMATIC, short in ("JointModelRZ", "JointModelRUBZ")
     axis = S[:3] if prismatic else S[3:]
     body = model.inertias[i]

@@ -66,7 +66,8 @@ class ControllerNode(IntakeNode):
         self._declare()
         self.joint_names = self.loop.joint_names
         self.signal_labels = list(self.loop.signal_labels)
-        self.intake = Intake(self, self.joint_names, self.loop.params.state_timeout_s)
+        self.intake = Intake(self, self.joint_names, self.loop.params.state_timeout_s,
+                             ahead_s=self.loop.params.period_s)
         self.responder = Responder(self)
         self.wrench = WrenchPairing()
         #: states dropped unanswered because a newer one was already queued behind them

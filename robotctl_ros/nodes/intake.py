@@ -17,11 +17,15 @@ CLOCK_TOPIC = "/clock"
 
 class Intake:
     def __init__(self, node: ManagedNode, joint_names, timeout_s: float,
-                 need_velocity: bool = True, topic: str = "joint_states"):
+                 need_velocity: bool = True, topic: str = "joint_states",
+                 ahead_s: float | None = None):
+        """``timeout_s``: how old a sample may be on the node clock; ``ahead_s``: how far
+        ahead of it (the controller: one period; None: ``timeout_s`` too)."""
         self.node = node
         self.topic = topic
         self.reader = JointStateReader(joint_names, topic, need_velocity)
         self.timeout_ns = round(timeout_s * 1e9)
+        self.ahead_ns = self.timeout_ns if ahead_s is None else round(ahead_s * 1e9)
         self.rejected = 0
         self.last_rejection = ""
         #: "wall" (use_sim_time false), "running" (a /clock has been seen), "waiting" (sim
@@ -74,12 +78,12 @@ class Intake:
 
     def fresh(self, t_ns: int, consequence: str) -> bool:
         """Whether the stamp is within ``state_timeout_s`` of the node clock (sim or wall
-        time), in the past or the future; any other is refused."""
+        time) in the past and ``ahead_s`` in the future; any other is refused."""
         now = self.clock_ns(consequence)
         if now is None:
             return False
         age_ns = now - t_ns
-        if abs(age_ns) > self.timeout_ns:
+        if age_ns > self.timeout_ns or -age_ns > self.ahead_ns:
             self.refuse(self.age_problem(t_ns, age_ns, consequence))
             return False
         return True
@@ -89,9 +93,11 @@ class Intake:
         if age_ns > 0:
             return (f"{self.topic}: stale sample (stamp {t_ns * 1e-9:.6f} s is "
                     f"{age_ns * 1e-9:.3f} s old > state_timeout_s); {consequence}")
+        ahead = "one period" if self.ahead_ns != self.timeout_ns else "state_timeout_s"
         return (f"{self.topic}: sample from the future (stamp {t_ns * 1e-9:.6f} s is "
-                f"{-age_ns * 1e-9:.3f} s ahead of the node clock > state_timeout_s: is the "
-                f"publisher on another clock, or use_sim_time wrong?); {consequence}")
+                f"{-age_ns * 1e-9:.6f} s ahead of the node clock, more than {ahead} "
+                f"({self.ahead_ns * 1e-9:g} s): is the publisher on another clock, or "
+                f"use_sim_time wrong?); {consequence}")
 
 
 def newest(subscription, msg):

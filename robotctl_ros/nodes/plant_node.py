@@ -70,7 +70,7 @@ class PlantNode(Node):
         self.markers = MarkerOutput(self, plant, self.params.markers, self.sim.period_ns,
                                     handover, draw=self.ring is None)
         self.live = LiveParameters(self, PLANT_NODE, flat, self._retuned, self.params.period_s,
-                                   events)
+                                   events, self.params.duration_s)
         self.started = self.done = False
         self.failure = ""   # why the run stopped early (a diverging state), if it did
         self.throttle = Throttle()      # (per-sample log lines: once a second per kind)
@@ -88,9 +88,8 @@ class PlantNode(Node):
             self.realtime_tick = self.realtime.tick
         self.get_logger().info(
             f"plant '{plant.kind}' ({self.params.mode}, {1 / self.params.period_s:.0f} Hz, "
-            f"{self.params.substeps} RK4 substeps), input {self.commands.topic}; actuator "
-            f"limits: " + (f"{self.sim.limit.tolist()} (saturated samples counted)"
-                           if self.sim.saturates else "none (limits.effort not set)"))
+            f"{self.params.substeps} RK4 substeps), input {self.commands.topic}; "
+            f"{self.sim.actuators()}")
 
     def _advertise(self, handover: Handover | None, realtime: bool) -> None:
         """joint_states (the control path) and the telemetry, each at its rate (realtime; in
@@ -101,10 +100,9 @@ class PlantNode(Node):
         clock = not realtime or tele.sim_clock
         pubs = {WRENCH: out(WrenchStamped, "wrench", QOS_DEPTH),
                 TRUTH: out(JointState, "ground_truth/joint_states", QOS_DEPTH),
-                OUTPUTS: (out(JointState, "plant/outputs", QOS_DEPTH) if plant.output_labels
-                          else None),
+                OUTPUTS: plant.output_labels and out(JointState, "plant/outputs", QOS_DEPTH),
                 CLOCK: out(ClockMsg, "/clock", QOS_DEPTH) if clock else None}
-        self.telemetry = {m: p for m, p in pubs.items() if p is not None}
+        self.telemetry = {m: p for m, p in pubs.items() if p}
         every = {WRENCH: tele.wrench_every, TRUTH: tele.truth_every,
                  OUTPUTS: tele.truth_every, CLOCK: 1} if realtime else {}
         self._every = {m: every.get(m, 1) for m in self.telemetry}
@@ -112,9 +110,8 @@ class PlantNode(Node):
         self._due[[JOINT_STATES, *self.telemetry]] = True
         self.ring = open_ring(self, tele.ring, [self.pub_state, *self.telemetry.values()])
         if self.ring is not None:
-            topics = [self.pub_state.topic_name] + [
-                pubs[m].topic_name if pubs[m] is not None else None
-                for m in (WRENCH, TRUTH, OUTPUTS, CLOCK)]
+            topics = [self.pub_state.topic_name] + [pubs[m].topic_name if pubs[m] else None
+                                                    for m in (WRENCH, TRUTH, OUTPUTS, CLOCK)]
             self.sim.step.hand_off(self.ring, topics)
 
     def _retuned(self, flat: dict):
@@ -158,11 +155,14 @@ class PlantNode(Node):
         self._publish_state(fault)
         box, inputs = sim.step.outbox, []
         for m, pub in self.telemetry.items():
-            if self._due[m] and getattr(pub, "subscribers", True):
-                data = box.message(m)
+            matched = getattr(pub, "subscribers", True)
+            if not self._due[m] or not (matched or m == WRENCH):
+                continue
+            data = box.message(m)
+            if matched:
                 pub.publish(data)
-                if m == WRENCH:
-                    inputs.append((pub, data))
+            if m == WRENCH:        # (a re-send carries it, its reader matched by then or not)
+                inputs.append((pub, data))
         if self.lockstep is not None:
             self.lockstep.inputs = inputs
         if self.markers.due(k):

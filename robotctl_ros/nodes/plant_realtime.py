@@ -47,7 +47,7 @@ class RealtimeMode:
         self.wall_stamps = not p.telemetry.sim_clock
         self._epoch_ns = 0
         self._skipped_seen = 0          # deadlines skipped up to the last tick (integrated)
-        self._skipped_base = 0          # deadlines skipped before the run's clock started
+        self._integrated = 0            # the periods of skipped deadlines integrated
         #: while sample 0 awaits its command: when the deadlines start anyway (monotonic [s])
         self._first_answer_by: float | None = None
         self.latency_ns: int | None = None  # the last sample -> its command round trip
@@ -83,9 +83,10 @@ class RealtimeMode:
 
     @property
     def periods_skipped(self) -> int:
-        """The periods of deadlines skipped since the run's clock started: integrated with the
-        command held, no sample published for them."""
-        return self.deadline.skipped - self._skipped_base if self.node.started else 0
+        """The periods of deadlines skipped since the run's clock started that were integrated
+        with the command held, no sample published for them (a deadline skipped as the run
+        stops, never integrated, is not one)."""
+        return self._integrated
 
     def answered(self) -> bool:
         """As many valid commands have arrived as states were published (commands carry no
@@ -109,10 +110,10 @@ class RealtimeMode:
             published = self._first_answered()
         else:
             published = self._next_sample()
+        stats = node.diagnostics.stats
+        stats.deadlines_skipped = self.periods_skipped   # (the last tick's catch-up included)
         if published:
-            stats = node.diagnostics.stats
             stats.sample(start, now_ns(), self.latency_ns, lateness_ns)
-            stats.deadlines_skipped = self.periods_skipped
             self.latency_ns = None
 
     def _watchdog(self) -> None:
@@ -134,7 +135,7 @@ class RealtimeMode:
         gc.freeze()          # what exists now is never collected: short gen-2 pauses
         if node.params.wait_for_first_command:
             self._first_answer_by = time.monotonic() + FIRST_ANSWER_S
-        self._skipped_seen = self._skipped_base = self.deadline.skipped
+        self._skipped_seen = self.deadline.skipped
         return node.publish_sample()
 
     def _first_answered(self) -> bool:
@@ -147,7 +148,7 @@ class RealtimeMode:
             return False
         self._first_answer_by = None
         self.deadline.restart()
-        self._skipped_seen = self._skipped_base = self.deadline.skipped
+        self._skipped_seen = self.deadline.skipped
         return False
 
     def _next_sample(self) -> bool:
@@ -174,6 +175,7 @@ class RealtimeMode:
                 if node.last_sample():
                     break
                 node.sim.advance(self.held.u_hold)
+                self._integrated += 1
         except PlantDiverged as err:
             node.stop(str(err))
             return False
@@ -214,6 +216,9 @@ class RealtimeMode:
                            f" ({count} matched)")
         if node.ring is not None and not node.ring.ready:
             missing.append(f"the recorder on the telemetry ring {node.ring.name}")
+        if node.ring is not None and node.diagnostics.pub.get_subscription_count() == 0:
+            # (the recorder's, over DDS: the run's statistics, its watchdog trips, are there)
+            missing.append(f"a subscriber of {node.diagnostics.pub.topic_name}")
         return ", ".join(missing)
 
     def _overloaded(self, lateness_ns: int) -> bool:

@@ -23,7 +23,7 @@ from rclpy.node import Node
 from robotctl_ros.bag import changes
 from robotctl_ros.nodes.conversions import QOS_DEPTH
 from robotctl_ros.params import ParameterError, build, describe, reject_unknown
-from robotctl_ros.retune import Schedule, check_live
+from robotctl_ros.retune import EVENTS, Schedule, check_live
 from robotctl_ros.scenario import ROS_BUILTIN
 
 
@@ -92,9 +92,10 @@ class LiveParameters:
 
     def __init__(self, node: Node, role: str, flat: dict[str, Any],
                  rebuild: Callable[[dict[str, Any]], Any], period_s: float,
-                 events: list | None = None):
+                 events: list | None = None, end_s: float = 0.0):
         self.node, self.role, self.rebuild = node, role, rebuild
         self.flat = dict(flat)
+        check_events(events or [], self.flat, rebuild, role, end_s)
         self.schedule = Schedule(events or [], period_s)
         self.pending: list[tuple[dict[str, Any], Any]] = []     # (values, rebuilt)
         self.accepted = self.refused = 0
@@ -133,6 +134,25 @@ class LiveParameters:
                                         values))
         self.node.get_logger().info(f"parameters changed at the sample stamped "
                                     f"{stamp_ns * 1e-9:.6f} s: {values}")
+
+
+def check_events(events: list, flat: dict[str, Any], rebuild: Callable[[dict[str, Any]], Any],
+                 role: str, end_s: float = 0.0) -> None:
+    """A node's scheduled changes validated at start as a live set is (``rebuild`` on the
+    values with each change and those before it), each at or past ``end_s`` (the run's end
+    where the node knows it; 0: it runs until stopped) refused: it would never apply."""
+    for change in events:
+        where = f"{role}.{EVENTS}{change.name}"
+        if end_s > 0 and change.t_s >= end_s:
+            raise ParameterError(f"{where}.t_s", f"{change.t_s} s is at or past the run's end "
+                                 f"(duration_s {end_s} s): it would never apply")
+        flat = {**flat, **change.values}
+        try:
+            rebuild(flat)
+        except ParameterError as err:
+            key = err.key.removeprefix(f"{role}.")
+            raise ParameterError(f"{where}.set.{key}", f"(at t = {change.t_s} s) "
+                                 f"{err.problem}") from None
 
 
 def _plain(value):

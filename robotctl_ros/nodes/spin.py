@@ -9,6 +9,7 @@ import time
 from collections.abc import Callable
 
 import rclpy
+from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
@@ -101,6 +102,7 @@ def _final_statistics(node: Node, executor) -> None:
         return
     diagnostics.publish()
     node.get_logger().info("final loop statistics " + json.dumps(diagnostics.stats.summary()))
+    diagnostics.pub.wait_for_all_acked(Duration(seconds=1.0))   # (the recorder has them)
     deadline = time.monotonic() + 0.2
     while executor is not None and time.monotonic() < deadline:
         executor.spin_once(timeout_sec=0.02)

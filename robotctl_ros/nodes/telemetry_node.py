@@ -121,6 +121,14 @@ class TelemetryPublisher:
                 self.scene, self.pub_markers = scene, pub(MarkerArray, "robot_markers", 10)
         self.pub_state = self.topics[0][1]
 
+    def readers(self) -> int:
+        """The fewest subscriptions matched on joint_states, the commands, reference and
+        controller/state (the topics every recorder of the loop takes: sample 0 waits for all
+        of them, not joint_states alone, or a loaded machine's later discovery of the others
+        loses their first messages)."""
+        pubs = (self.pub_state, self.command[0], *(pub for _, pub, _, _ in self.after))
+        return min(pub.get_subscription_count() for pub in pubs)
+
     def publish(self, row: np.ndarray, epoch_ns: int, period_ns: int) -> None:
         c = self.c
         stamp = epoch_ns + int(row[0]) * period_ns
@@ -167,7 +175,7 @@ def _main(spec: TelemetrySpec, name: str, width: int, slots: int, lock) -> None:
             epoch, period = int(ring.header[1]), int(ring.header[2])
             for row in rows:
                 out.publish(row, epoch, period)
-            ring.header[READERS] = out.pub_state.get_subscription_count()
+            ring.header[READERS] = out.readers()
             if closed and not len(rows):
                 break
             time.sleep(POLL_S)
