@@ -50,9 +50,13 @@ def test_a_realtime_run_whose_controller_stops_at_a_soft_limit(tmp_path, capsys)
 
 @pytest.mark.wallclock
 def test_a_realtime_run_whose_law_refuses_samples(tmp_path, capsys):
-    # the barrier on the first mode's deflection far inside what the hub's motion excites
+    # the barrier on the first mode's deflection far inside what the hub's motion excites;
+    # the plant's overload guard off (10 kHz over topics on 2 cores misses deadlines, and the
+    # guard could stop the run before the law refuses: what this test checks is the refusal)
     scenario = with_values(load_scenario(CONFIG / "flexible_absmc_blf.yaml"),
-                           {"controller.law.kb": [0.25, 1e-6, 0.05]})
+                           {"controller.law.kb": [0.25, 1e-6, 0.05],
+                            "plant_sim.realtime.max_consecutive_misses": 0,
+                            "plant_sim.realtime.max_miss_share": 1.0})
     code, line, info, report = _run(tmp_path, capsys, scenario, "run", "--mode", "realtime",
                                     "--duration", "0.5")
     _assert_failed(code, line, info, report, "controller: its law refused ")
