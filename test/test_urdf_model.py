@@ -458,58 +458,48 @@ def test_what_only_urdfdom_refuses_is_said_in_the_one_line_not_on_stderr(capfd):
     assert "Error" not in capfd.readouterr().err
 
 
-@pytest.mark.parametrize(("edit", "words"), [
-    (lambda s: s.replace('<origin xyz="0 0 0.1" rpy="0 0 0.7"/>', '<origin xyz="0 0.1"/>'),
+@pytest.mark.parametrize(("old", "new", "words"), [
+    ('<origin xyz="0 0 0.1" rpy="0 0 0.7"/>', '<origin xyz="0 0.1"/>',
      "<joint name='j4'>/<origin> xyz='0 0.1': 2 numbers, 3 needed"),
-    (lambda s: s.replace('<mass value="0.7"/>', '<mass value=""/>'),
+    ('<mass value="0.7"/>', '<mass value=""/>',
      "<link name='d'>/<inertial>/<mass> value='': 0 numbers, 1 needed"),
-    (lambda s: s.replace('<mass value="0.7"/>', '<mass value="1e300"/>'),
+    ('<mass value="0.7"/>', '<mass value="1e300"/>',
      "value='1e300': beyond ±1e+12"),
-    (lambda s: s.replace('<axis xyz="1 0 0"/>', '<axis xyz="2 0 0"/>'),
+    ('<axis xyz="1 0 0"/>', '<axis xyz="2 0 0"/>',
      "<joint name='j4'>/<axis xyz='2 0 0'>: not a unit vector (norm 2)"),
-    (lambda s: s.replace('<joint name="j4" type="revolute"><parent link="c"/>',
-                         '<joint name="j4" type="revolute"><parent link="nowhere"/>'),
+    ('<joint name="j4" type="revolute"><parent link="c"/>',
+                         '<joint name="j4" type="revolute"><parent link="nowhere"/>',
      "<joint name='j4'> parent: <parent link='nowhere'> is not a link of the URDF"),
-])
-def test_malformed_or_absurd_urdf_numbers_are_refused(edit, words):
-    text = edit(SYNTHETIC)
-    assert text != SYNTHETIC
-    with pytest.raises(ParameterError) as err:
-        _model(text)
-    assert words in err.value.problem, str(err.value)
-
-
-@pytest.mark.parametrize(("edit", "words"), [
-    (lambda s: s.replace('<mass value="0.7"/>', '<mass value="-0.7"/>'),
+    ('<mass value="0.7"/>', '<mass value="-0.7"/>',
      "<link name='d'>/<inertial>/<mass value='-0.7'>: a mass must be >= 0 kg"),
-    (lambda s: s.replace('<mass value="0.7"/>', '<mass value="0"/>'),
+    ('<mass value="0.7"/>', '<mass value="0"/>',
      "izz='0.001'>: an inertia without mass (<mass value='0'>)"),
-    (lambda s: s.replace('ixx="0.001" ixy="0.0001"', 'ixx="0.004" ixy="0.0001"'),
+    ('ixx="0.001" ixy="0.0001"', 'ixx="0.004" ixy="0.0001"',
      "break the triangle inequality"),
-    (lambda s: s.replace('ixx="0.001" ixy="0.0001"', 'ixx="inf" ixy="0.0001"'),
+    ('ixx="0.001" ixy="0.0001"', 'ixx="inf" ixy="0.0001"',
      "<link name='d'>/<inertial>/<inertia> ixx='inf': not finite"),
-    (lambda s: s.replace('ixx="0.001" ixy="0.0001"', 'ixx="nan" ixy="0.0001"'),
+    ('ixx="0.001" ixy="0.0001"', 'ixx="nan" ixy="0.0001"',
      "<link name='d'>/<inertial>/<inertia> ixx='nan': not finite"),
-    (lambda s: s.replace('ixx="0.001" ixy="0.0001"', 'ixx="-0.001" ixy="0.0001"'),
+    ('ixx="0.001" ixy="0.0001"', 'ixx="-0.001" ixy="0.0001"',
      "<link name='d'>/<inertial>/<inertia ixx='-0.001' ixy='0.0001' ixz='0' iyy='0.0015' "
      "iyz='0' izz='0.001'>: not positive semidefinite"),
-    (lambda s: s.replace('<origin xyz="0.01 0.02 0.03"/><mass value="0.7"/>',
-                         '<origin xyz="0.01 nan 0.03"/><mass value="0.7"/>'),
+    ('<origin xyz="0.01 0.02 0.03"/><mass value="0.7"/>',
+                         '<origin xyz="0.01 nan 0.03"/><mass value="0.7"/>',
      "<link name='d'>/<inertial>/<origin> xyz='0.01 nan 0.03': not finite"),
-    (lambda s: s.replace('<axis xyz="1 0 0"/>\n    <limit lower="-3"',
-                         '<axis xyz="0 0 0"/>\n    <limit lower="-3"'),
+    ('<axis xyz="1 0 0"/>\n    <limit lower="-3"',
+                         '<axis xyz="0 0 0"/>\n    <limit lower="-3"',
      "<joint name='j4'>/<axis xyz='0 0 0'>: an axis needs three values, not all zero"),
-    (lambda s: s.replace('<limit lower="-3" upper="3" effort="10" velocity="5"/>',
-                         '<limit lower="-3" upper="inf" effort="10" velocity="5"/>'),
+    ('<limit lower="-3" upper="3" effort="10" velocity="5"/>',
+                         '<limit lower="-3" upper="inf" effort="10" velocity="5"/>',
      "<limit> upper='inf': not finite"),
-    (lambda s: s.replace('<limit lower="-3" upper="3" effort="10" velocity="5"/>',
-                         '<limit lower="-3" upper="3" effort="-10" velocity="5"/>'),
+    ('<limit lower="-3" upper="3" effort="10" velocity="5"/>',
+                         '<limit lower="-3" upper="3" effort="-10" velocity="5"/>',
      "<joint name='j4'>/<limit effort='-10'>: must be >= 0"),
 ])
-def test_physically_impossible_urdf_values_are_refused_before_parsing(edit, words):
+def test_physically_impossible_urdf_values_are_refused_before_parsing(old, new, words):
     """Checked before Pinocchio's parser (its stderr never is the message), one line naming
     the element; the key is where the URDF came from (the scenario adds its section)."""
-    text = edit(SYNTHETIC)
+    text = SYNTHETIC.replace(old, new)
     assert text != SYNTHETIC
     with pytest.raises(ParameterError) as err:
         _model(text)
