@@ -61,13 +61,16 @@ class Tuner:
     ("controller", ["-p", "controller:events.bad.t_s:=0.2",
                     "-p", "controller:events.bad.set.law.k:=[60.0, -1.0, 100.0]"],
      "controller.events.bad.set.law.k[1]", "(at t = 0.2 s) must be >= 0"),
+    ("controller", ["-p", "controller:law.k:=[60.0, 1.0e308, 100.0]"],
+     "controller.law.k[1]", "1e+308 is beyond ±1e+12"),
     ("plant_sim", ["-p", "plant_sim:duration_s:=1.0", "-p", "plant_sim:events.late.t_s:=1.5",
                    "-p", "plant_sim:events.late.set.plant.model.m:=[1.0, 1.0, 3.0]"],
      "plant_sim.events.late.t_s", "1.5 s is at or past the run's end"),
 ])
-def test_a_nodes_own_bad_event_is_refused_at_start_naming_it(node, extra, key, words):
-    """Started by hand: a node's own scheduled change is validated as a live set would be,
-    at start, and one past the run's end is refused, not left to run with no word."""
+def test_a_node_started_by_hand_refuses_bad_values_and_events_at_start(node, extra, key, words):
+    """Started by hand: a gain no arm has (1e308) is refused as in a file; a node's own
+    scheduled change is validated as a live set would be, at start, and one past the run's end
+    is refused, not left to run with no word."""
     from robotctl_ros.nodes.plant_node import PlantNode
     h = RosHarness(["--ros-args", "--params-file", str(SMC), *extra])
     try:
@@ -125,10 +128,13 @@ def test_a_gain_set_while_running_changes_the_command_from_the_next_sample(contr
     assert not refused.successful and "controller.law.k[1]': must be >= 0.0" in refused.reason
     wrong_size = tune(doubles("law.lam", [1.0, 2.0]))
     assert not wrong_size.successful and "expected 3 values" in wrong_size.reason
+    absurd = tune(doubles("law.k", [30.0, 1e308, 50.0]))      # (the schema's bound, as at start)
+    assert not absurd.successful and "controller.law.k[1]': 1e+308 is beyond ±1e+12" in \
+        absurd.reason
     assert np.abs(sample(2)).tolist() == [30.0, 20.0, 50.0]          # nothing changed
     fixed = tune(double("period_s", 0.002))
     assert not fixed.successful and "read-only" in fixed.reason
-    assert ctrl.live.accepted == 1 and ctrl.live.refused == 2
+    assert ctrl.live.accepted == 1 and ctrl.live.refused == 3
     sets = [p.name for e in announced if e.node == "/controller" for p in e.changed_parameters]
     assert sets == ["law.k"]                  # the accepted set only, on /parameter_events
 
