@@ -364,6 +364,17 @@ def test_every_plant_bounds_the_commands_its_actuators_do_not_saturate(path):
         assert a10 < 5 * a or a >= 0.5 * ACCELERATION_BOUND, (names[i], a)
 
 
+def test_the_plants_start_up_line_gives_its_actuator_limits_and_command_bound():
+    sim_params, plant = load_scenario(SCARA).plant()
+    line = Simulator(plant, sim_params).actuators()
+    assert line.startswith("actuator limits: none (limits.effort not set); commands refused "
+                           "beyond [")
+    limited = load_scenario(CONFIG / "ur5e_pd_gravity.yaml").plant()
+    assert Simulator(limited[1], limited[0]).actuators().startswith(
+        "actuator limits: [150.0, 150.0, 150.0, 28.0, 28.0, 28.0] (saturated samples counted); "
+        "commands refused beyond [inf, inf, inf, inf, inf, inf]")
+
+
 def acceleration(plant, sim_params, i: int, command: float) -> float:
     """q̈_i [rad/s²] over the first period of ``command`` on joint i alone, less the unforced."""
     x0, h, m = plant.initial_state(), sim_params.period_s, sim_params.substeps
