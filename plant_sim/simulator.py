@@ -6,7 +6,7 @@ in a controller that reads it back from a message stamp.
 """
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -143,26 +143,24 @@ def actuator_limit(params: SimulatorParams, faults: FaultInjector, plant: Plant)
 ACCELERATION_BOUND = 1e6
 
 
-def command_bound(plant: Plant, limit: np.ndarray, period_s: float, substeps: int
-                  ) -> np.ndarray:
+def command_bound(plant: Plant, limit: np.ndarray, one_period: Callable[[np.ndarray],
+                  np.ndarray], period_s: float) -> np.ndarray:
     """|u_i| the plant takes, per joint: inf where the actuators saturate (``limit`` finite:
     they clip instead), 0 on an undriven coordinate, else the command that would accelerate
     joint i by :data:`ACCELERATION_BOUND` from the initial state (from the model: the
-    response of q_i over one period to a unit command, less the unforced one, is ½ a h²)."""
-    x0 = plant.initial_state()
-    work = plant.make_work(len(x0))
+    response of q_i over one period to a unit command, less the unforced one, is ½ a h²;
+    ``one_period(u)``: the state after one period from the initial one with u held)."""
     u = np.zeros(plant.n)
-    free = plant.measure(plant.integrate(0.0, x0, u, period_s, substeps, work))[0]
+    free = plant.measure(one_period(u))[0]
     bound = np.zeros(plant.n)
     for i in range(plant.n):
         if not plant.actuated[i]:
             continue
         u[:] = 0.0
         u[i] = 1.0
-        moved = plant.measure(plant.integrate(0.0, x0, u, period_s, substeps, work))[0][i]
-        gain = 2.0 * abs(moved - free[i]) / period_s ** 2   # [rad/s² per N·m, N or V]
+        gain = 2.0 * abs(plant.measure(one_period(u))[0][i] - free[i]) / period_s ** 2
         bound[i] = np.inf if np.isfinite(limit[i]) or not gain > 0.0 else \
-            ACCELERATION_BOUND / gain
+            ACCELERATION_BOUND / gain           # (gain: rad/s² per N·m, N or V)
     return bound
 
 
@@ -177,8 +175,6 @@ class Simulator:
         self.substeps = params.substeps
         self.limit = actuator_limit(params, self.faults, plant)
         self.saturates = bool(np.isfinite(self.limit).any())
-        #: |u_i| a command may hold (:func:`command_bound`): beyond it, refused
-        self.bound = command_bound(plant, self.limit, params.period_s, params.substeps)
         self.k = 0
         self._why = ""       # what an engine said when its step failed
         self.step = PlantStep(plant, self.period_ns, params.substeps, self.limit,
@@ -191,6 +187,8 @@ class Simulator:
         self._all = np.ones(5, np.bool_)
         self._measure = np.zeros(5, np.bool_)
         self.warm_up()
+        #: |u_i| a command may hold (:func:`command_bound`): beyond it, refused
+        self.bound = command_bound(plant, self.limit, self.one_period, params.period_s)
 
     def actuators(self) -> str:
         """The actuators' limits and the command bound, in words (the start-up line)."""
@@ -199,6 +197,19 @@ class Simulator:
         return (f"actuator limits: {limits}; commands refused beyond "
                 f"{[float(f'{b:.4g}') for b in self.bound]} (inf: saturated instead, 0: "
                 f"undriven)")
+
+    def one_period(self, u: np.ndarray) -> np.ndarray:
+        """The state after one period from the current one with ``u`` held (the actuators'
+        saturation included), by the run's own compiled step: nothing kept."""
+        keep = [a.copy() if isinstance(a, np.ndarray) else a for a in self.step.states]
+        try:
+            self.step.actuate(self.k, np.asarray(u, float))
+            return self.step.s["x"].copy()
+        finally:
+            self.step.law_status[:] = 0
+            for a, b in zip(self.step.states, keep, strict=True):
+                if isinstance(a, np.ndarray):
+                    a[...] = b
 
     def warm_up(self) -> None:
         """Load (or compile) the steps now (a tick and a period's integration, as a realtime

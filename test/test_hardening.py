@@ -144,6 +144,7 @@ def test_finite_but_absurd_model_values_are_refused_naming_the_key():
         validate(path, nodes)
 
 
+@pytest.mark.compile_heavy     # (the UR5e's PD step: 50 s under numba 0.59 cold)
 @pytest.mark.parametrize(("q1", "refused"), [(0.01, False), (0.2, True)])
 def test_gains_the_actuators_cannot_follow_at_the_initial_error_are_refused(q1, refused):
     """The UR5e's PD (kp 2000 N·m/rad, limits.effort 150 N·m from its URDF): 0.01 rad of
@@ -335,6 +336,7 @@ def test_an_absurd_command_stops_the_plant_instead_of_making_nan():
     assert sim.k == 0
 
 
+@pytest.mark.compile_heavy     # (every plant kind's step: minutes under numba 0.59 cold)
 @pytest.mark.parametrize("path", scenarios())
 def test_every_plant_bounds_the_commands_its_actuators_do_not_saturate(path):
     """Where no effort limit saturates, a command that would accelerate a joint by 1e6 rad/s²
@@ -359,7 +361,7 @@ def test_every_plant_bounds_the_commands_its_actuators_do_not_saturate(path):
         # what the bound means: that command accelerates the joint by about 1e6 rad/s² (the
         # probe's gain, friction and coupling included: within 2x), unless the plant's own
         # drive clamps first (a PMDC supply: ten times the command, the same acceleration)
-        a, a10 = (acceleration(plant, sim_params, i, c * sim.bound[i]) for c in (1.0, 10.0))
+        a, a10 = (acceleration(sim, i, c * sim.bound[i]) for c in (1.0, 10.0))
         assert a <= 2 * ACCELERATION_BOUND, (names[i], a)
         assert a10 < 5 * a or a >= 0.5 * ACCELERATION_BOUND, (names[i], a)
 
@@ -375,13 +377,12 @@ def test_the_plants_start_up_line_gives_its_actuator_limits_and_command_bound():
         "commands refused beyond [inf, inf, inf, inf, inf, inf]")
 
 
-def acceleration(plant, sim_params, i: int, command: float) -> float:
+def acceleration(sim, i: int, command: float) -> float:
     """q̈_i [rad/s²] over the first period of ``command`` on joint i alone, less the unforced."""
-    x0, h, m = plant.initial_state(), sim_params.period_s, sim_params.substeps
-    u = np.zeros(plant.n)
-    free = plant.measure(plant.integrate(0.0, x0, u, h, m))[0][i]
+    u = np.zeros(sim.plant.n)
+    free = sim.plant.measure(sim.one_period(u))[0][i]
     u[i] = command
-    return 2 * abs(plant.measure(plant.integrate(0.0, x0, u, h, m))[0][i] - free) / h ** 2
+    return 2 * abs(sim.plant.measure(sim.one_period(u))[0][i] - free) / sim.period_ns ** 2 * 1e18
 
 
 # -- messages into the nodes ---------------------------------------------------------------------
