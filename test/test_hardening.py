@@ -371,10 +371,11 @@ def test_the_plants_start_up_line_gives_its_actuator_limits_and_command_bound():
     line = Simulator(plant, sim_params).actuators()
     assert line.startswith("actuator limits: none (limits.effort not set); commands refused "
                            "beyond [")
-    limited = load_scenario(CONFIG / "ur5e_pd_gravity.yaml").plant()
-    assert Simulator(limited[1], limited[0]).actuators().startswith(
-        "actuator limits: [150.0, 150.0, 150.0, 28.0, 28.0, 28.0] (saturated samples counted); "
-        "commands refused beyond [inf, inf, inf, inf, inf, inf]")
+    limited = with_value("plant_sim", "limits.effort", [80.0, 80.0, 40.0])
+    sim_params, plant = validate(SCARA, limited).plant()
+    assert Simulator(plant, sim_params).actuators().startswith(
+        "actuator limits: [80.0, 80.0, 40.0] (saturated samples counted); commands refused "
+        "beyond [inf, inf, inf]")
 
 
 def acceleration(sim, i: int, command: float) -> float:
