@@ -465,6 +465,8 @@ def test_what_only_urdfdom_refuses_is_said_in_the_one_line_not_on_stderr(capfd):
      "<link name='d'>/<inertial>/<mass> value='': 0 numbers, 1 needed"),
     ('<mass value="0.7"/>', '<mass value="1e300"/>',
      "value='1e300': beyond ±1e+12"),
+    ('<origin xyz="0.1 -0.2 0.3" rpy="0.2 -0.1 0.4"/>', '<origin xyz="0 36401256 0"/>',
+     "<joint name='mount'>/<origin> xyz='0 36401256 0': beyond ±100 m"),
     ('<axis xyz="1 0 0"/>', '<axis xyz="2 0 0"/>',
      "<joint name='j4'>/<axis xyz='2 0 0'>: not a unit vector (norm 2)"),
     ('<joint name="j4" type="revolute"><parent link="c"/>',

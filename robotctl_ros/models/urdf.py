@@ -111,6 +111,10 @@ def _bad(key: str, problem: str) -> ParameterError:
 #: a URDF larger than this is refused before it is parsed (a 7-joint arm's is tens of kB;
 #: meshes are referenced, not inlined)
 MAX_URDF_BYTES = 2 << 20
+#: |xyz| of an <origin> [m]: a link (or its centre of mass) farther than this from its parent
+#: is refused (the chain kernels work in the root's frame: 36,000 km away, m·r² has no digits
+#: left for the arm's own inertia and the mass matrix comes out indefinite)
+MAX_OFFSET_M = 100.0
 #: the most joints that are not fixed a URDF may have (refused before parsing): Pinocchio's
 #: data for n joints costs about n³ (100 joints 0.06 s, 400 joints 9 s: a time bomb); a
 #: humanoid with hands has about 60, an arm 6 or 7
@@ -177,7 +181,8 @@ def _check_xml(text: str, key: str, root_link: str, tip_link: str) -> None:
             raise _bad(which, f"<link name='{link}'> is not in the URDF (its links: "
                        f"{', '.join(links) or 'none'})")
     path = _chain_path(_parents(robot, key), root_link, tip_link)
-    for joint in path:
+    for joint in path:                  # (fixed ones before the first moving joint included:
+        _check_joint_numbers(joint, key)        # they place the chain)
         _check_chain_joint(joint, key, root_link, tip_link)
     moving = [j for j in path if j.get("type") in _MOVING_TYPES]
     if not moving:
@@ -254,6 +259,9 @@ def _numbers(element: ET.Element, attribute: str, where: str, key: str,
         raise _bad(key, f"{where} {attribute}='{text}': {values.size} numbers, {count} needed")
     if not np.all(np.isfinite(values)):
         raise _bad(key, f"{where} {attribute}='{text}': not finite")
+    if element.tag == "origin" and attribute == "xyz" and np.any(np.abs(values) > MAX_OFFSET_M):
+        raise _bad(key, f"{where} {attribute}='{text}': beyond ±{MAX_OFFSET_M:g} m (no arm's "
+                   f"link is that far from its parent; the kernels lose their digits)")
     if element.tag != "limit" and np.any(np.abs(values) > MAX_MAGNITUDE):
         raise _bad(key, f"{where} {attribute}='{text}': beyond ±{MAX_MAGNITUDE:g} (SI units: "
                    f"no arm has it)")
