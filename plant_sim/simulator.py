@@ -6,6 +6,7 @@ in a controller that reads it back from a message stamp.
 """
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -198,29 +199,31 @@ class Simulator:
                 f"{[float(f'{b:.4g}') for b in self.bound]} (inf: saturated instead, 0: "
                 f"undriven)")
 
-    def one_period(self, u: np.ndarray) -> np.ndarray:
-        """The state after one period from the current one with ``u`` held (the actuators'
-        saturation included), by the run's own compiled step: nothing kept."""
+    @contextlib.contextmanager
+    def _nothing_kept(self):
+        """The step's states (and law status) as they were when the block is left."""
         keep = [a.copy() if isinstance(a, np.ndarray) else a for a in self.step.states]
         try:
-            self.step.actuate(self.k, np.asarray(u, float))
-            return self.step.s["x"].copy()
+            yield
         finally:
             self.step.law_status[:] = 0
             for a, b in zip(self.step.states, keep, strict=True):
                 if isinstance(a, np.ndarray):
                     a[...] = b
 
+    def one_period(self, u: np.ndarray) -> np.ndarray:
+        """The state after one period from the current one with ``u`` held (the actuators'
+        saturation included), by the run's own compiled step: nothing kept."""
+        with self._nothing_kept():
+            self.step.actuate(self.k, np.asarray(u, float))
+            return self.step.s["x"].copy()
+
     def warm_up(self) -> None:
         """Load (or compile) the steps now (a tick and a period's integration, as a realtime
         plant makes them through a skipped deadline, on a copy of the state: nothing kept)."""
-        keep = [a.copy() if isinstance(a, np.ndarray) else a for a in self.step.states]
-        self.step.tick(1, 0, np.zeros(self.plant.n), self._draws, self._all)
-        self.step.actuate(1, np.zeros(self.plant.n))
-        self.step.law_status[:] = 0
-        for a, b in zip(self.step.states, keep, strict=True):
-            if isinstance(a, np.ndarray):
-                a[...] = b
+        with self._nothing_kept():
+            self.step.tick(1, 0, np.zeros(self.plant.n), self._draws, self._all)
+            self.step.actuate(1, np.zeros(self.plant.n))
 
     @property
     def plant(self) -> Plant:

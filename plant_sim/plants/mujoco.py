@@ -109,6 +109,7 @@ class MujocoPlant(Plant):
                                  f"{checks.one_line(err)}") from None
         m = self.mj_model
         checks.check_physics(mj, m, params.model)
+        self._bad = checks.bad_warnings(mj)
         m.opt.integrator = getattr(mj.mjtIntegrator, f"mjINT_{params.integrator.upper()}")
         n = self.n
         self._jnt = [mj.mj_name2id(m, mj.mjtObj.mjOBJ_JOINT, j) for j in self.joint_names]
@@ -248,12 +249,11 @@ class MujocoPlant(Plant):
         self._set(data, t, x)
         data.ctrl[:] = 0.0
         data.ctrl[self._act] = u
-        counts = checks.step_counts(mj, data)
+        before = checks.bad_count(data, self._bad)
         for _ in range(substeps):
             mj.mj_step(m, data)
-        bad = checks.bad_step(mj, data, counts)
-        if bad is not None:     # (MuJoCo reset the state: the run must not go on with it)
-            raise FloatingPointError(f"MuJoCo: {bad}")
+        if checks.bad_count(data, self._bad) > before:    # (MuJoCo reset or zeroed: the run
+            raise FloatingPointError(f"MuJoCo: {checks.bad_step()}")    # must not go on)
         out = np.empty(x.size)
         mj.mj_getState(m, data, out, self._state)
         return out

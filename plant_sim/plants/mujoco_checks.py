@@ -89,15 +89,17 @@ def _name(mj, m, kind: str, i: int) -> str:
     return f"{kind.lower()} '{name}'"
 
 
-def bad_step(mj, data, counts: list[int]) -> str | None:
-    """What MuJoCo warned while stepping ``data`` (its state or acceleration not a number:
-    MuJoCo then resets the state, which would go on unseen), or None; ``counts``: the
-    warnings' numbers before the step."""
-    for name, before in zip(_BAD, counts, strict=True):
-        if data.warning[getattr(mj.mjtWarning, name)].number > before:
-            return WARNINGS[-1] if WARNINGS else name
-    return None
+def bad_warnings(mj) -> tuple[int, ...]:
+    """The indices of :data:`_BAD` in ``MjData.warning`` (looked up once, by the plant)."""
+    return tuple(int(getattr(mj.mjtWarning, name)) for name in _BAD)
 
 
-def step_counts(mj, data) -> list[int]:
-    return [int(data.warning[getattr(mj.mjtWarning, name)].number) for name in _BAD]
+def bad_count(data, bad: tuple[int, ...]) -> int:
+    """How often the warnings ``bad`` have been raised on ``data``."""
+    return sum(data.warning[i].number for i in bad)
+
+
+def bad_step() -> str:
+    """What MuJoCo said of a step it found bad (its state, acceleration or command not a
+    number or huge: it then resets the state or zeroes the command and goes on)."""
+    return WARNINGS[-1] if WARNINGS else "a bad step"

@@ -181,14 +181,16 @@ def _check_xml(text: str, key: str, root_link: str, tip_link: str) -> None:
             raise _bad(which, f"<link name='{link}'> is not in the URDF (its links: "
                        f"{', '.join(links) or 'none'})")
     path = _chain_path(_parents(robot, key), root_link, tip_link)
-    for joint in path:                  # (fixed ones before the first moving joint included:
-        _check_joint_numbers(joint, key)        # they place the chain)
+    for joint in path:
         _check_chain_joint(joint, key, root_link, tip_link)
     moving = [j for j in path if j.get("type") in _MOVING_TYPES]
     if not moving:
         raise _bad("tip_link", f"no moving joint between <link name='{root_link}'> and "
                    f"<link name='{tip_link}'>")
-    _check_physics(robot, key, _subtree(robot, moving[0].find("child").get("link")))
+    moved = _subtree(robot, moving[0].find("child").get("link"))
+    for joint in path[:path.index(moving[0])]:      # (the fixed ones placing the chain)
+        _check_joint_numbers(joint, key)
+    _check_physics(robot, key, moved)
 
 
 def _parents(robot: ET.Element, key: str) -> dict[str, ET.Element]:

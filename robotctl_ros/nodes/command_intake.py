@@ -36,6 +36,7 @@ class CommandIntake:
         self.last_rejection = ""
         self.publishers = 0
         self._label = np.frombuffer(cdr.joint_label(plant.joint_names).encode(), np.uint8)
+        self._bound = node.sim.bound          # |u_i| taken (Simulator.bound)
         self._u = np.zeros(plant.n)
         self._one = np.zeros(1)
         self.subscription = node.create_subscription(
@@ -56,14 +57,14 @@ class CommandIntake:
 
     def read(self, raw: bytes) -> np.ndarray | None:
         """The command of ``raw`` (a copy), or None after refusing it (counted, said)."""
-        status = read_command(np.frombuffer(raw, np.uint8), self._label, self.node.sim.bound,
+        status = read_command(np.frombuffer(raw, np.uint8), self._label, self._bound,
                               self._u, self._one, self._one.view(np.uint8))
         if status == ReadStatus.OK:
             return self._u.copy()
         try:
             msg = deserialize_message(raw, Float64MultiArray)
             check_command(msg.data, self.plant.joint_names, self.topic, self.plant.actuated,
-                          command_label(msg.layout), self.node.sim.bound)
+                          command_label(msg.layout), self._bound)
             problem = f"{self.topic}: command refused ({ReadStatus(status).name.lower()})"
         except CommandError as err:
             problem = str(err)

@@ -153,17 +153,17 @@ class PlantNode(Node):
             self.stop(str(err))
             return False
         self._publish_state(fault)
-        box, inputs = sim.step.outbox, []
+        box, inputs, resent = sim.step.outbox, [], self.lockstep is not None
         for m, pub in self.telemetry.items():
             matched = getattr(pub, "subscribers", True)
-            if not self._due[m] or not (matched or m == WRENCH):
+            if not self._due[m] or not (matched or (resent and m == WRENCH)):
                 continue
             data = box.message(m)
             if matched:
                 pub.publish(data)
-            if m == WRENCH:        # (a re-send carries it, its reader matched by then or not)
+            if resent and m == WRENCH:      # (a lockstep re-send carries it, matched or not)
                 inputs.append((pub, data))
-        if self.lockstep is not None:
+        if resent:
             self.lockstep.inputs = inputs
         if self.markers.due(k):
             self.markers.sample(k, stamp, sim.x[:sim.plant.n].copy(),
