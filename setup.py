@@ -41,6 +41,7 @@ PLUGINS = {
         "task_line": "robotctl_ros.reference.task_line:TaskLine",
         "hold": "robotctl_ros.reference.hold:Hold",
         "joint_via_points": "robotctl_ros.reference.via_points:JointViaPoints",
+        "trajectory": "robotctl_ros.reference.trajectory:Trajectory",
     },
     "models": {
         "scara": "robotctl_ros.models.scara:ScaraModel",
@@ -78,8 +79,10 @@ setup(
         (f"share/{PACKAGE}/arms", sorted(glob(f"{PACKAGE}/arms/*.urdf")
                                          + glob(f"{PACKAGE}/arms/*.xml"))),
     ],
-    # the shipped arms' URDFs and MuJoCo scene (package://robotctl_ros/arms/<file>)
-    package_data={PACKAGE: ["arms/*.urdf", "arms/*.xml"]},
+    # the shipped arms' URDFs and MuJoCo scene (package://robotctl_ros/arms/<file>), the
+    # example trajectories (package://robotctl_ros/trajectories/<file>)
+    package_data={PACKAGE: ["arms/*.urdf", "arms/*.xml", "trajectories/*.yaml",
+                           "trajectories/*.csv"]},
     # the ranges the tests cover: the oldest (requirements-oldest.txt, Python 3.12, as Ubuntu
     # 24.04 + Jazzy) to the newest (requirements.lock); ROS installs take numpy, PyYAML,
     # matplotlib, numba and Pinocchio from apt via rosdep (package.xml)

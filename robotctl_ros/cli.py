@@ -12,6 +12,8 @@
                  [--seed S] [--duration S] [--out DIR]     with sampled parameters, a Parquet
                  [--scheduler tcp://HOST:8786]             table, sweep.md, the worst runs' bags
     robotctl bag recover BAG [--out NEW]                    rebuild a bag after a SIGKILL
+    robotctl send-trajectory [FILE] [--joints J ... --point  a JointTrajectory to a running
+                 T:Q1,Q2,...] [--controller /controller]  controller (trajectory reference)
     robotctl params [KIND ...]                              parameter tables of plants/laws
     robotctl warm [SCENARIO ...] [--jobs N]                 compile the shipped scenarios'
                                                           kernels ahead of their first run
@@ -167,6 +169,27 @@ def _params(args) -> int:
     return 0
 
 
+def _send_trajectory(args) -> int:
+    from robotctl_ros.nodes.send_trajectory import send, targets
+    from robotctl_ros.paramfile import resolve_path
+    from robotctl_ros.reference.joint_trajectory import load
+    if (args.file is None) == (not args.point):
+        raise UsageError("send-trajectory: give a FILE, or --joints and --point (not both)")
+    if args.file is not None:
+        msg = load(resolve_path(args.file, "FILE"))
+    elif not args.joints:
+        raise UsageError("send-trajectory: --point needs --joints (the joints it moves)")
+    else:
+        msg = targets(args.joints, args.point)
+    if args.stamp is not None:
+        if not 0 <= args.stamp < 1e9:
+            raise UsageError(f"--stamp: {args.stamp} s: a time >= 0 (0: start on arrival)")
+        msg = msg.restamped(round(args.stamp * 1e9), msg.time_from_start >= 0, 0.0)
+    topic = send(msg, args.controller, args.timeout)
+    print(f"sent {len(msg.time_from_start)} points of {list(msg.joint_names)} to {topic}")
+    return 0
+
+
 def _warm(args) -> int:
     from robotctl_ros.papers import config_dir
     from robotctl_ros.warm import warm
@@ -245,12 +268,25 @@ def _add_analysis_commands(sub) -> None:
 
 
 def _add_tool_commands(sub) -> None:
-    """``bag recover``, ``params`` and ``warm``."""
+    """``bag recover``, ``send-trajectory``, ``params`` and ``warm``."""
     p = sub.add_parser("bag", help="bag utilities")
     bag_sub = p.add_subparsers(dest="bag_command", required=True)
     r = bag_sub.add_parser("recover", help="rebuild a bag whose recorder was killed")
     r.add_argument("bag", help="the bag directory")
     r.add_argument("--out", default=None, help="new bag (default: <bag>.recovered)")
+    p = sub.add_parser("send-trajectory", help="send a trajectory_msgs/JointTrajectory to a "
+                       "running controller (reference kind trajectory)")
+    p.add_argument("file", nargs="?", default=None, help="a trajectory file (YAML or CSV, "
+                   "docs/trajectories.md; package://robotctl_ros/... or a path)")
+    p.add_argument("--joints", nargs="+", default=[], help="the joints --point moves")
+    p.add_argument("--point", action="append", default=[], metavar="T:Q1,Q2,...",
+                   help="a target: seconds from the start, one position per joint; repeatable")
+    p.add_argument("--controller", default="/controller", help="the controller node "
+                   "(default /controller: the topic /controller/joint_trajectory)")
+    p.add_argument("--stamp", type=float, default=None, metavar="S", help="header.stamp [s]"
+                   " (default: the file's, 0 = start on arrival)")
+    p.add_argument("--timeout", type=float, default=10.0, metavar="S", help="wait this long "
+                   "for the controller and its acknowledgement (default 10)")
     p = sub.add_parser("params", help="print the parameter reference (docs/parameters.md)")
     p.add_argument("kinds", nargs="*", help="only these kinds")
     p = sub.add_parser("warm", help="compile scenarios' kernels into the kernel cache ahead of "
@@ -272,7 +308,7 @@ def parser() -> argparse.ArgumentParser:
 
 #: the commands that are not a run, by name
 TOOLS = {"params": _params, "warm": _warm, "report": _report, "compare": _compare,
-         "bag": _recover, "sweep": _sweep}
+         "bag": _recover, "sweep": _sweep, "send-trajectory": _send_trajectory}
 
 
 def _dispatch(args) -> int:

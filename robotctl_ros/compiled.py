@@ -68,6 +68,8 @@ def unsupported(scenario: Scenario, parts: RunParts | None = None) -> str | None
         return "an observer of other joints than the plant's"
     if any(getattr(sim.faults, key) for key in REALTIME_ONLY):
         return "message faults (realtime only)"
+    if loop.trajectory is not None and loop.trajectory.listed:
+        return "listed trajectories (reference.send_files) swap the reference between samples"
     if scenario.events:
         return "scheduled changes (robotctl.events) swap values between samples"
     return None

@@ -15,6 +15,8 @@ import yaml
 from robotctl_ros.params import MAX_LIST, ParameterError
 
 WILDCARD = "/**"
+#: where ``package://robotctl_ros/`` points: this package (the shipped arms are in arms/)
+PACKAGE_DIR = Path(__file__).resolve().parent
 #: a scenario is a few kB; a larger file is refused before it is parsed
 MAX_FILE_BYTES = 1 << 20
 
@@ -204,3 +206,19 @@ def _represent_str(dumper: yaml.SafeDumper, value: str):
 
 
 RclDumper.add_representer(str, _represent_str)
+
+
+def resolve_path(value: str, key: str) -> Path:
+    """A file named by the parameter ``key``: package://robotctl_ros/... in this package,
+    package://<other>/... in that ROS package's share directory (ament_index), else a path."""
+    if not value.startswith("package://"):
+        return Path(value).expanduser()
+    package, _, rest = value[len("package://"):].partition("/")
+    if package == "robotctl_ros":
+        return PACKAGE_DIR / rest
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        return Path(get_package_share_directory(package)) / rest
+    except Exception as err:    # (no ament index here, or no such package)
+        raise ParameterError(key, f"cannot resolve '{value}': package '{package}' not found "
+                             f"({type(err).__name__}); give a file path instead") from None

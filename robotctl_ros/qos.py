@@ -46,6 +46,8 @@ class ControllerQos:
     state: InputQos = spec(InputQos, "joint_states (and wrench) subscriptions")
     command: TopicQos = spec(TopicQos, "commands/<effort|voltage> publisher")
     telemetry: TopicQos = spec(TopicQos, "reference and controller/state publishers")
+    trajectory: TopicQos = spec(TopicQos, "~/joint_trajectory subscription and "
+                                "controller/trajectory publisher (reference kind trajectory)")
 
 
 @dataclass(frozen=True)

@@ -27,7 +27,7 @@ LIVE: dict[str, tuple[str, ...]] = {
 }
 #: keys under a live prefix that stay fixed: they select code or name the joints
 FIXED = frozenset({"law.kind", "reference.kind", "plant.kind", "plant.joint_names",
-                   "reference.coordinates"})
+                   "reference.coordinates", "reference.send_at_s", "reference.send_files"})
 EVENTS = "events."
 
 

@@ -9,7 +9,7 @@ import numpy as np
 from plant_sim.faults import REALTIME_ONLY
 from plant_sim.simulator import Simulator, check_command
 from robotctl_ros.bag import cdr
-from robotctl_ros.bag.contract import NODE_ONLY_TOPICS, bag_topic
+from robotctl_ros.bag.contract import NODE_ONLY_TOPICS, TRAJECTORY_TOPIC, bag_topic
 from robotctl_ros.bag.from_rows import write_rows
 from robotctl_ros.bag.offline import OfflineBag
 from robotctl_ros.bag.sample import plant_topics
@@ -148,6 +148,7 @@ class OfflineGraph:
         self._write(t_ns, [(bag_topic(self.topic), c.view(COMMAND)),
                            ("/reference", c.view(REFERENCE)),
                            ("/controller/state", c.view(SIGNALS))])
+        self._trajectories(k, t_ns)
         self._markers(k, t_ns)
         q_true = np.concatenate([s["q_true"], s["truth_q"]])
         dq_true = np.concatenate([s["dq_true"], s["truth_dq"]])
@@ -178,6 +179,18 @@ class OfflineGraph:
             for node, e in events:
                 if e in due:
                     self.sink.parameter_change(t_ns, node, e.values)
+
+    def _trajectories(self, k: int, t_ns: int) -> None:
+        """The listed trajectories due at the next sample, taken behind this one (as the
+        controller node takes them), each recorded as taken."""
+        follower = self.loop.trajectory
+        if follower is None or not follower.due(k + 1):
+            return
+        taken = follower.take(t_ns + self.sim.period_ns, 0)
+        if taken.refused:
+            raise RunFailed(f"offline run: a listed trajectory refused at {t_ns * 1e-9:.6f} s: "
+                            f"{taken.refused[0]}")
+        self._write(t_ns, [(bag_topic(TRAJECTORY_TOPIC), msg.to_cdr()) for msg in taken.taken])
 
     def _observe(self, t_ns: int, s) -> np.ndarray:
         """The observer node's sample: its estimate and observer/joint_states."""

@@ -20,7 +20,7 @@ import yaml
 
 from plant_sim.plants import Plant
 from plant_sim.simulator import PlantDiverged, Simulator, SimulatorParams, parse_plant_node
-from robotctl_ros.bag.contract import CONTRACT_TOPICS, CONTROLLER_INPUTS
+from robotctl_ros.bag.contract import CONTRACT_TOPICS, CONTROLLER_INPUTS, TRAJECTORY_TOPIC
 from robotctl_ros.bag.recording import RecorderParams
 from robotctl_ros.control.base import ControlLawError
 from robotctl_ros.control.limits import LimitExceeded
@@ -166,6 +166,8 @@ class Scenario:
             skip.add("plant/outputs")
         if OBSERVER_NODE not in self.nodes:
             skip.add("observer/joint_states")
+        if self.nodes.get(CONTROLLER_NODE, {}).get("reference.kind") != "trajectory":
+            skip.add(TRAJECTORY_TOPIC)
         return [t for t in CONTRACT_TOPICS if t not in skip]
 
     def write_params_file(self, path: str | Path) -> Path:

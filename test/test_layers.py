@@ -30,7 +30,8 @@ LAYERS = (
                       "robotctl_ros.cli")),
 )
 ROS = ("rclpy", "sensor_msgs", "std_msgs", "geometry_msgs", "rosgraph_msgs",
-       "visualization_msgs", "diagnostic_msgs", "lifecycle_msgs", "builtin_interfaces")
+       "visualization_msgs", "diagnostic_msgs", "lifecycle_msgs", "builtin_interfaces",
+       "trajectory_msgs")
 FIRST_ROS_LAYER = 4
 
 

@@ -31,7 +31,7 @@ from robotctl_ros.models.task_space import (
     euler_rate_matrix_inverse,
     rpy_zyx,
 )
-from robotctl_ros.models.urdf import resolve_path
+from robotctl_ros.paramfile import resolve_path
 from robotctl_ros.params import REQUIRED, ParameterError, spec
 
 INTEGRATORS = ("RK4", "implicitfast", "implicit", "Euler")
@@ -91,7 +91,7 @@ class MujocoPlant(Plant):
     def __init__(self, params: MujocoPlantParams):
         super().__init__(params)
         mj = self._mj
-        path = resolve_path(params.model)
+        path = resolve_path(params.model, "plant.model")
         if not path.is_file():
             raise ParameterError("plant.model", f"no such file '{params.model}' ({path})")
         warned = len(checks.WARNINGS)

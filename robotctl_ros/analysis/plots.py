@@ -37,16 +37,21 @@ def signal_groups(labels: tuple[str, ...]) -> dict[str, list[int]]:
     return groups
 
 
-def _mark(fig, changes: list[float]) -> None:
-    """A dotted line on every axis at each time [s] values changed while the run ran."""
+def _mark(fig, changes: list[float], trajectories: list[float] = ()) -> None:
+    """On every axis a dotted line at each time [s] values changed while the run ran, a dashed
+    one where each trajectory taken starts."""
     for ax in fig.axes:
         for t in changes:
             ax.axvline(t, color="0.4", ls=":", lw=1.0)
+        for t in trajectories:
+            ax.axvline(t, color="tab:green", ls="--", lw=1.0)
 
 
-def run_figures(rec: RunRecord, out: Path, title: str, changes: list[float] = ()) -> list[Path]:
+def run_figures(rec: RunRecord, out: Path, title: str, changes: list[float] = (),
+                trajectories: list[float] = ()) -> list[Path]:
     """positions, errors, control, and one figure of the law's internal signals; ``changes``:
-    times [s] values changed while running, marked on each."""
+    times [s] values changed while running, ``trajectories``: times trajectories taken start,
+    marked on each."""
     out.mkdir(parents=True, exist_ok=True)
     n = len(rec.joint_names)
     paths = []
@@ -56,26 +61,26 @@ def run_figures(rec: RunRecord, out: Path, title: str, changes: list[float] = ()
         ax.plot(rec.t, rec.qd[:, j], "--", label="q_d")
         ax.set_ylabel(rec.joint_names[j])
         ax.legend(loc="lower right")
-    _mark(fig, changes)
+    _mark(fig, changes, trajectories)
     paths.append(_save(fig, out / "positions.png"))
     fig, axes = _grid(n, f"{title}: tracking error e = q - q_d")
     for j, ax in enumerate(axes):
         ax.plot(rec.t, rec.error[:, j])
         ax.set_ylabel(rec.joint_names[j])
-    _mark(fig, changes)
+    _mark(fig, changes, trajectories)
     paths.append(_save(fig, out / "errors.png"))
     fig, axes = _grid(len(rec.command_names), f"{title}: control input u")
     for j, ax in enumerate(axes):
         ax.plot(rec.t, rec.u[:, j], lw=0.8)
         ax.set_ylabel(rec.command_names[j])
-    _mark(fig, changes)
+    _mark(fig, changes, trajectories)
     paths.append(_save(fig, out / "control.png"))
     if rec.output_labels:
         fig, axes = _grid(len(rec.output_labels), f"{title}: plant outputs", 1.8)
         for ax, label in zip(axes, rec.output_labels, strict=True):
             ax.plot(rec.t, rec.output(label), lw=0.8)
             ax.set_ylabel(label)
-        _mark(fig, changes)
+        _mark(fig, changes, trajectories)
         paths.append(_save(fig, out / "outputs.png"))
     if rec.dq_est is not None:
         fig, axes = _grid(n, f"{title}: rates, true and observed")
@@ -84,7 +89,7 @@ def run_figures(rec: RunRecord, out: Path, title: str, changes: list[float] = ()
             ax.plot(rec.t, rec.dq_est[:, j], "--", label="observer")
             ax.set_ylabel(rec.joint_names[j])
             ax.legend(loc="upper right", fontsize="small")
-        _mark(fig, changes)
+        _mark(fig, changes, trajectories)
         paths.append(_save(fig, out / "observer.png"))
     groups = signal_groups(rec.signal_labels)
     if groups:
@@ -94,7 +99,7 @@ def run_figures(rec: RunRecord, out: Path, title: str, changes: list[float] = ()
                 ax.plot(rec.t, rec.signals[:, c], lw=0.8, label=rec.signal_labels[c])
             ax.set_ylabel(name)
             ax.legend(loc="upper right", fontsize="small")
-        _mark(fig, changes)
+        _mark(fig, changes, trajectories)
         paths.append(_save(fig, out / "signals.png"))
     return paths
 

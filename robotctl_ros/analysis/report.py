@@ -13,6 +13,7 @@ from typing import Any, NamedTuple
 from robotctl_ros.analysis.metrics import clean, compute_metrics, loop_summary, segment_metrics
 from robotctl_ros.analysis.plots import arm_figure, compare_figures, run_figures
 from robotctl_ros.bag import changes
+from robotctl_ros.bag.contract import TRAJECTORY_TOPIC
 from robotctl_ros.bag.reader import NOT_ANALYSED, read_topics, record_from_topics, time_origin_ns
 from robotctl_ros.bag.writer import BagError
 from robotctl_ros.paramfile import load_params_file
@@ -60,10 +61,25 @@ def analyse(path: str | Path, progress=None) -> Analysis:
         metrics["changes"] = [{"t_s": (t - origin) * 1e-9, "node": node, "values": values}
                               for t, node, values in changed]
         metrics["segments"] = segment_metrics(rec, [c["t_s"] for c in metrics["changes"]])
+    if taken := trajectories_taken(topics, origin):
+        metrics["trajectories"] = taken
     loops = loop_summary(topics.get("/diagnostics", []))
     if loops:
         metrics["loops"] = clean(loops)
     return Analysis(rec, metrics, out, topics.get("/robot_markers", []))
+
+
+def trajectories_taken(topics: dict[str, list[Any]], origin_ns: int) -> list[dict[str, Any]]:
+    """The trajectories the controller took (``controller/trajectory``): when each starts and
+    ends [s of the run], its joints and points."""
+    out = []
+    for m in topics.get(f"/{TRAJECTORY_TOPIC}", []):
+        stamp = m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec
+        times = [p.time_from_start.sec + p.time_from_start.nanosec * 1e-9 for p in m.points]
+        start = (stamp - origin_ns) * 1e-9
+        out.append({"t_s": start, "end_s": start + (times[-1] if times else 0.0),
+                    "joints": list(m.joint_names), "points": len(times)})
+    return out
 
 
 def _table(rows: list[tuple[str, list]], header: list[str]) -> str:
@@ -95,8 +111,8 @@ def write_report(path: str | Path, title: str | None = None, progress=None) -> P
     out.mkdir(parents=True, exist_ok=True)
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     title = title or out.name
-    figures = run_figures(rec, out, title,
-                          [c["t_s"] for c in metrics.get("changes", [])])
+    figures = run_figures(rec, out, title, [c["t_s"] for c in metrics.get("changes", [])],
+                          [t["t_s"] for t in metrics.get("trajectories", [])])
     if markers:
         figures.append(arm_figure(markers, out / "arm.png", title))
     failed = [f"**Failed**: {p}" for p in metrics.get("problems", [])] + [""] * (
@@ -110,12 +126,21 @@ def write_report(path: str | Path, title: str | None = None, progress=None) -> P
                 if h == header]
         md += ["", _table(rows, ["metric"] + metrics[header])]
     md += [""]
-    md += _change_tables(metrics)
+    md += _change_tables(metrics) + _trajectory_list(metrics)
     md += _extra_tables({title: metrics})
     md += [f"![{f.stem}]({f.name})" for f in figures]
     report = out / "report.md"
     report.write_text("\n".join(md) + "\n")
     return report
+
+
+def _trajectory_list(metrics: dict[str, Any]) -> list[str]:
+    """The trajectories taken (dashed lines on the figures)."""
+    if "trajectories" not in metrics:
+        return []
+    return ["## trajectories followed", ""] + [
+        f"- {t['t_s']:.6f} s to {t['end_s']:.6f} s: {t['points']} points, {t['joints']}"
+        for t in metrics["trajectories"]] + [""]
 
 
 def _change_tables(metrics: dict[str, Any]) -> list[str]:

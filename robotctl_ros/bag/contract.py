@@ -32,6 +32,8 @@ CONTRACT_TOPICS: dict[str, str] = {
     # values changed while running, stamped with the sample they took effect at; and rclpy's
     # own announcements of every declaration and accepted set (no sample index)
     "parameter_changes": "rcl_interfaces/msg/ParameterEvent",
+    # the trajectories a ``trajectory`` reference took, each stamped with the time it starts
+    "controller/trajectory": "trajectory_msgs/msg/JointTrajectory",
     "/parameter_events": "rcl_interfaces/msg/ParameterEvent",
 }
 
@@ -41,6 +43,9 @@ PER_SAMPLE_TOPICS = frozenset({
     "/clock", "joint_states", "ground_truth/joint_states", "wrench", "commands/effort",
     "commands/voltage", "reference", "controller/state", "plant/outputs",
     "observer/joint_states", "robot_markers"})
+
+#: the controller's record of the trajectories it took (docs/trajectories.md)
+TRAJECTORY_TOPIC = "controller/trajectory"
 
 #: topics only running nodes publish: an offline run writes neither
 NODE_ONLY_TOPICS = ("/diagnostics", "/parameter_events")

@@ -16,6 +16,7 @@ from robotctl_ros.control import LAWS, ControlLaw
 from robotctl_ros.control.base import ControlLawError
 from robotctl_ros.control.limits import CommandLimits, LimitExceeded, beyond_message, pack
 from robotctl_ros.control.step import ControllerStep
+from robotctl_ros.control.trajectories import TrajectoryFollower
 from robotctl_ros.kernels.loop import LoopStatus
 from robotctl_ros.models import MODELS
 from robotctl_ros.params import (
@@ -101,11 +102,17 @@ class ControlLoop:
                        reference.relative)
         self.stepper = ControllerStep(self, period_ns(params.period_s),
                                       round(params.state_timeout_s * 1e9))
+        #: the trajectories it is sent, where its reference follows them (``trajectory``)
+        self.trajectory = (TrajectoryFollower(self) if getattr(reference, "follows_messages",
+                                                                False) else None)
 
     def reset(self) -> None:
         """A new run (a controller activated again starts afresh): the law state, the last
-        command (0: the slew limit starts from rest), the posture of the first sample."""
+        command (0: the slew limit starts from rest), the posture of the first sample; no
+        trajectory (``trajectory``: the posture held)."""
         self.stepper.reset()
+        if self.trajectory is not None:
+            self.trajectory.reset()
 
     def adopt(self, new: ControlLoop) -> None:
         """Run on with ``new``'s law, reference and limits (values changed while running,
@@ -118,6 +125,8 @@ class ControlLoop:
         self.params, self.law, self.reference, self.pc = (new.params, new.law, new.reference,
                                                           new.pc)
         self.stepper.adopt(self)
+        if self.trajectory is not None:       # (the trajectory followed carries over)
+            self.trajectory.apply()
 
     @property
     def signal_labels(self) -> tuple[str, ...]:

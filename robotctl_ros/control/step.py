@@ -52,6 +52,7 @@ from robotctl_ros.reference import Desired
 NO_PLANT = {"sensors": no_sensors, "derivative": no_derivative, "plant_outputs": no_outputs,
             "plant_truth": no_truth, "observer_advance": no_observer}
 _CONTROL = int(Step.CONTROL)
+_REF_P = SAMPLE_PARAMS.index("ref_p")
 
 
 class PythonLaw:
@@ -176,6 +177,13 @@ class ControllerStep:
         self.params = tuple(packed[name] for name in SAMPLE_PARAMS)
         self.parts = safety_parts(loop.pc, self.n)
         self.consts = (self.period_ns, 1, 1, InputKind.MEASURED, np.inf, 0, 0, self.parts)
+
+    def swap_reference(self, ref_p: np.ndarray) -> None:
+        """The reference's packed p from the next sample on (a trajectory taken: the same
+        kernel, new values)."""
+        params = list(self.params)
+        params[_REF_P] = np.ascontiguousarray(ref_p, float)
+        self.params = tuple(params)
 
     def reset(self) -> None:
         """A new run (an activation): the law state from z(0), the last command 0 (the slew

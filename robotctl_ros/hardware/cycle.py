@@ -18,6 +18,7 @@ from robotctl_ros.hardware.simulated import SimulatedArm
 from robotctl_ros.observers import Observer
 from robotctl_ros.params import ParameterError
 from robotctl_ros.reference import Desired
+from robotctl_ros.reference.joint_trajectory import TrajectoryRefused
 from robotctl_ros.sampling import seconds
 
 
@@ -137,7 +138,16 @@ class ControlCycle:
         out = loop.step(t, q_in, dq_in, effort, wrench)
         u = check_command(out.u, hw.joint_names, self.topic, hw.actuated)
         hw.write(u, stamp_ns)
+        if loop.trajectory is not None and loop.trajectory.due(k + 1):
+            self._take_listed(t_ns + self.period_ns)
         return CycleSample(q, dq, effort, wrench, dq_est, truth, outputs, out, u)
+
+    def _take_listed(self, t_next_ns: int) -> None:
+        """The listed trajectories due at the next sample, taken behind this one (as the
+        controller node takes them; a refusal stops the loop)."""
+        refused = self.loop.trajectory.take(t_next_ns, 0).refused
+        if refused:
+            raise TrajectoryRefused("reference.send_files", refused[0])
 
 
 class CompiledCycle:

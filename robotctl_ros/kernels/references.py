@@ -105,9 +105,13 @@ def via_points_sample(t, p, qd, dqd, ddqd):
     n = qd.size
     times, coef = int(p[F.times]), int(p[F.coefficients])
     k = int(p[F.times + 1]) - times - 1          # segments
-    s = 0
-    while s < k - 1 and t >= p[times + s + 1]:
-        s += 1
+    s, hi = 0, k - 1          # (the last segment starting at or before t: bisection)
+    while s < hi:
+        mid = (s + hi + 1) // 2
+        if t >= p[times + mid]:
+            s = mid
+        else:
+            hi = mid - 1
     tau = min(max(t - p[times + s], 0.0), p[times + s + 1] - p[times + s])
     moving = p[times] <= t <= p[times + k]
     for i in range(n):

@@ -21,12 +21,12 @@ import sys
 import tempfile
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from robotctl_ros.kernels import chain as kernels
 from robotctl_ros.models.base import Model, ModelData
+from robotctl_ros.paramfile import resolve_path
 from robotctl_ros.params import MAX_MAGNITUDE, REQUIRED, ParameterError, spec
 
 #: the joint types the kernels support, and how Pinocchio names their models
@@ -36,8 +36,6 @@ _CONTINUOUS = {"JointModelRUBX", "JointModelRUBY", "JointModelRUBZ",
 _PRISMATIC = {"JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned"}
 #: URDF joint types on a chain: moving ones, and fixed
 _MOVING_TYPES = ("revolute", "continuous", "prismatic")
-#: where ``package://robotctl_ros/`` points: this package (the shipped arms are in arms/)
-_PACKAGE = Path(__file__).resolve().parent.parent
 
 
 @dataclass(frozen=True)
@@ -133,7 +131,7 @@ def read_urdf(urdf: str, robot_description: str) -> tuple[str, str]:
         if len(robot_description) > MAX_URDF_BYTES:
             raise _bad("robot_description", f"{len(robot_description)} characters: {too_big}")
         return robot_description, "robot_description"
-    path = resolve_path(urdf)
+    path = resolve_path(urdf, "urdf")
     try:
         if path.is_file() and path.stat().st_size > MAX_URDF_BYTES:
             raise _bad("urdf", f"'{urdf}' has {path.stat().st_size} bytes: {too_big}")
@@ -141,22 +139,6 @@ def read_urdf(urdf: str, robot_description: str) -> tuple[str, str]:
     except OSError as err:
         raise _bad("urdf", f"cannot read the URDF file '{urdf}' ({path}): "
                    f"{err.strerror or err}") from None
-
-
-def resolve_path(urdf: str) -> Path:
-    """A URDF path: package://robotctl_ros/... in this package, package://<other>/... in that
-    ROS package's share directory (ament_index), else a path."""
-    if not urdf.startswith("package://"):
-        return Path(urdf).expanduser()
-    package, _, rest = urdf[len("package://"):].partition("/")
-    if package == "robotctl_ros":
-        return _PACKAGE / rest
-    try:
-        from ament_index_python.packages import get_package_share_directory
-        return Path(get_package_share_directory(package)) / rest
-    except Exception as err:    # (no ament index here, or no such package)
-        raise _bad("urdf", f"cannot resolve '{urdf}': package '{package}' not found "
-                   f"({type(err).__name__}); give a file path instead") from None
 
 
 def _check_xml(text: str, key: str, root_link: str, tip_link: str) -> None:

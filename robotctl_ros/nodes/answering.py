@@ -123,6 +123,8 @@ class Responder:
             node.get_logger().info(f"time origin: the laws' t = 0 is the stamp {stamp} ns "
                                    f"({stamp * 1e-9:.6f} s) of the first sample answered")
         node.diagnostics.stats.sample(start, now_ns())
+        if node.trajectories is not None:
+            node.trajectories.after(stamp)
 
     def _refused(self, status: int, raw: bytes) -> None:
         """A state not answered, said (a state beyond a soft limit stops the controller)."""

@@ -1,9 +1,10 @@
 """The generic controller node: hosts any registered control law (the protocol:
 docs/protocol.md).
 
-Subscribes to ``joint_states`` (joints matched by name, so any publisher - simulator or hardware
-driver - will do; its ``effort`` too if the law reads it) and to ``wrench`` if the law reads the
-contact force (the sample of the state's stamp); each state's bytes go into the compiled
+Subscribes to ``joint_states`` (joints matched by name: any publisher, simulator or driver;
+its ``effort`` if the law reads it), to ``wrench`` if the law reads the contact force (the
+sample of the state's stamp) and, for a ``trajectory`` reference, to ``~/joint_trajectory``
+(:mod:`robotctl_ros.nodes.trajectory_topic`); each state's bytes go into the compiled
 controller step, one call per sample (:mod:`robotctl_ros.nodes.answering`), which writes
 ``commands/<effort|voltage>`` (Float64MultiArray in ``joint_names`` order, labelled in
 ``layout.dim[0].label``: ros2_control's forward-command convention), ``reference`` (JointState:
@@ -11,8 +12,7 @@ q_d in position, q̇_d in velocity) and ``controller/state`` (JointState: the la
 label), these two every ``telemetry_every`` answered samples, the command always first, headers
 with the sample's stamp. With ``telemetry_ring`` (``robotctl run --mode realtime`` sets it) the
 step also hands the command and the telemetry to the recorder's ring
-(:mod:`robotctl_ros.bag.handoff`), and the telemetry goes onto DDS only while a subscription is
-matched (:mod:`robotctl_ros.nodes.outlets`).
+(:mod:`robotctl_ros.bag.handoff`), the telemetry on DDS only while a subscription is matched.
 
 A managed (lifecycle) node (:mod:`robotctl_ros.nodes.managed`): it commands only while active.
 The laws' t = stamp - t0, t0 the stamp of the first sample answered after activation (logged, on
@@ -48,6 +48,7 @@ from robotctl_ros.nodes.ros_params import (
     override_values,
 )
 from robotctl_ros.nodes.throttle import Throttle
+from robotctl_ros.nodes.trajectory_topic import TrajectoryTopic
 from robotctl_ros.params import ParameterError
 from robotctl_ros.retune import is_live, split_schedule
 from robotctl_ros.scenario import CONTROLLER_NODE, ROS_BUILTIN
@@ -78,13 +79,13 @@ class ControllerNode(IntakeNode):
         self.limit_stop = ""
         #: samples the law refused (ControlLawError) and the last one's reason
         self.law_refused, self.last_law_refusal = 0, ""
-        #: the age [ns] on the node clock of the first state answered since the last
-        #: activation (None: none answered yet): how far behind a reactivation starts
+        #: the age [ns] of the first state answered since activation (None: none yet)
         self.first_answer_age_ns: int | None = None
         #: the last command published [N·m / N or V], in joint_names order
         self.last_command = np.zeros(0)
         self._input_subs: list = []
         self.pub_command = self.pub_reference = self.pub_signals = self.ring = None
+        self.trajectories: TrajectoryTopic | None = None
         self.diagnostics = LoopDiagnostics(self, "control", self.loop.params.period_s,
                                            status=self.status)
         set_up_realtime(self, self.loop.params.realtime)
@@ -147,6 +148,8 @@ class ControllerNode(IntakeNode):
             self._input_subs.append(self.subscribe(WrenchStamped, "wrench", self._on_wrench,
                                                    qos.state, "qos.state.reliability",
                                                    raw=True))
+        if self.loop.trajectory is not None:
+            self.trajectories = TrajectoryTopic(self)
 
     @property
     def state_subscription(self):
@@ -165,10 +168,6 @@ class ControllerNode(IntakeNode):
         origin = int(self.loop.stepper.proto[ORIGIN_NS]) if self.loop is not None else -1
         return origin if origin >= 0 else None
 
-    @property
-    def period_mismatches(self) -> int:
-        return int(self.loop.stepper.proto[MISMATCHES]) if self.loop is not None else 0
-
     def deactivate(self) -> None:
         u = self.loop.law.safe_command()
         self.pub_command.publish(cdr.float64_multi_array(u, cdr.joint_label(self.joint_names)))
@@ -183,14 +182,17 @@ class ControllerNode(IntakeNode):
             self.destroy_subscription(sub)
         for pub in (self.pub_command, self.pub_reference, self.pub_signals):
             self.destroy_publisher(pub)
-        self._input_subs = []
+        if self.trajectories is not None:
+            self.trajectories.close()
+        self._input_subs, self.trajectories = [], None
         self.pub_command = self.pub_reference = self.pub_signals = None
         self.loop = None
 
     def status(self) -> dict[str, str]:
         out = super().status()
         out["time_origin_ns"] = "none" if self.time_origin_ns is None else str(self.time_origin_ns)
-        out["period_mismatches"] = str(self.period_mismatches)
+        out["period_mismatches"] = str(int(self.loop.stepper.proto[MISMATCHES]) if self.loop
+                                       else 0)
         out["superseded"] = str(self.superseded)
         out["activations"] = str(self.activations)
         out["limited_samples"] = "none" if self.loop is None else str(
@@ -203,6 +205,8 @@ class ControllerNode(IntakeNode):
         out["telemetry_every"] = str(self.loop.params.telemetry_every if self.loop else 1)
         if self.ring is not None:
             out["telemetry_lost"] = str(self.ring.lost)
+        if self.trajectories is not None:
+            out.update(self.trajectories.status())
         return out
 
     # -- per sample -------------------------------------------------------------------------
