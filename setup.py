@@ -42,6 +42,7 @@ PLUGINS = {
         "hold": "robotctl_ros.reference.hold:Hold",
         "joint_via_points": "robotctl_ros.reference.via_points:JointViaPoints",
         "trajectory": "robotctl_ros.reference.trajectory:Trajectory",
+        "fourier": "robotctl_ros.reference.fourier:FourierSeries",
     },
     "models": {
         "scara": "robotctl_ros.models.scara:ScaraModel",

@@ -14,6 +14,9 @@
     robotctl bag recover BAG [--out NEW]                    rebuild a bag after a SIGKILL
     robotctl send-trajectory [FILE] [--joints J ... --point  a JointTrajectory to a running
                  T:Q1,Q2,...] [--controller /controller]  controller (trajectory reference)
+    robotctl excite SCENARIO --out S                        an excitation trajectory scenario
+    robotctl identify BAG --urdf F --root R --tip T         base parameters and friction from
+                 --out DIR [--held-out BAG]                 a bag: an identified URDF, a report
     robotctl params [KIND ...]                              parameter tables of plants/laws
     robotctl warm [SCENARIO ...] [--jobs N]                 compile the shipped scenarios'
                                                           kernels ahead of their first run
@@ -190,6 +193,38 @@ def _send_trajectory(args) -> int:
     return 0
 
 
+def _excite(args) -> int:
+    from robotctl_ros.identify.commands import excite
+    from robotctl_ros.scenario import load_scenario
+    out = Path(args.out)
+    if out.exists() and not args.force:
+        raise UsageError(f"--out {out}: exists (give --force to replace it)")
+    cond = excite(load_scenario(args.scenario), out, args.period, args.periods,
+                  args.harmonics, args.max_acceleration, args.iterations)
+    print(f"excitation written to {out}: {args.periods} periods of {args.period:g} s, "
+          f"{args.harmonics} harmonics; condition number of the base regressor {cond:.4g}")
+    return 0
+
+
+def _identify(args) -> int:
+    from robotctl_ros.identify.commands import identify
+    from robotctl_ros.scenario import load_scenario
+    out = Path(args.out)
+    if (out / "identified.urdf").exists() and not args.force:
+        raise UsageError(f"--out {out}: holds an identification already (give --force to "
+                         f"replace it)")
+    scenario = load_scenario(args.scenario) if args.scenario else None
+    result = identify(Path(args.bag), args.urdf, args.root, args.tip, out, args.cutoff_hz,
+                      args.min_speed, Path(args.held_out) if args.held_out else None,
+                      scenario=scenario)
+    fit = result.fit
+    print(f"identified {result.base.size} base parameters from {result.samples.t.size} "
+          f"samples (torque from {result.samples.source}); condition number {fit.cond:.4g}")
+    print(f"  {out}/identified.urdf, nominal.yaml{', scenario.yaml' if scenario else ''}, "
+          f"identification.md")
+    return 0
+
+
 def _warm(args) -> int:
     from robotctl_ros.papers import config_dir
     from robotctl_ros.warm import warm
@@ -267,6 +302,38 @@ def _add_analysis_commands(sub) -> None:
                    "(the laws over a grid of one model error, robustness/)")
 
 
+def _add_identification_commands(sub) -> None:
+    """``excite`` and ``identify``."""
+    p = sub.add_parser("excite", help="design an excitation trajectory for a scenario's arm "
+                       "(its nominal URDF): a ready scenario tracking it")
+    p.add_argument("scenario", help="a scenario with a nominal.kind urdf (its plant, law "
+                   "and limits kept)")
+    p.add_argument("--out", required=True, help="the scenario written")
+    p.add_argument("--period", type=float, default=10.0, help="period [s] (default 10)")
+    p.add_argument("--periods", type=int, default=2, help="periods run (default 2)")
+    p.add_argument("--harmonics", type=int, default=5, help="L per joint (default 5)")
+    p.add_argument("--max-acceleration", type=float, default=6.0, metavar="RAD_S2",
+                   help="|q̈| bound per joint (default 6)")
+    p.add_argument("--iterations", type=int, default=150, help="optimiser iterations")
+    p.add_argument("--force", action="store_true", help="replace --out")
+    p = sub.add_parser("identify", help="base parameters and friction of a URDF arm from a "
+                       "bag: an identified URDF, a nominal section, a report")
+    p.add_argument("bag", help="a bag with joint_states (position; effort, or commands)")
+    p.add_argument("--urdf", required=True, help="the arm's URDF (path or package://)")
+    p.add_argument("--root", required=True, help="the chain's root link")
+    p.add_argument("--tip", required=True, help="the chain's tip link")
+    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--held-out", default=None, metavar="BAG", help="a second run to check "
+                   "the prediction on")
+    p.add_argument("--scenario", default=None, help="also write this scenario with the "
+                   "identified nominal model")
+    p.add_argument("--cutoff-hz", type=float, default=10.0, help="low-pass cutoff of "
+                   "positions, regressor and torques (default 10 Hz)")
+    p.add_argument("--min-speed", type=float, default=0.05, metavar="RAD_S", help="rows of "
+                   "a joint slower than this are left out (Coulomb friction near rest)")
+    p.add_argument("--force", action="store_true", help="replace an identification in --out")
+
+
 def _add_tool_commands(sub) -> None:
     """``bag recover``, ``send-trajectory``, ``params`` and ``warm``."""
     p = sub.add_parser("bag", help="bag utilities")
@@ -287,6 +354,7 @@ def _add_tool_commands(sub) -> None:
                    " (default: the file's, 0 = start on arrival)")
     p.add_argument("--timeout", type=float, default=10.0, metavar="S", help="wait this long "
                    "for the controller and its acknowledgement (default 10)")
+    _add_identification_commands(sub)
     p = sub.add_parser("params", help="print the parameter reference (docs/parameters.md)")
     p.add_argument("kinds", nargs="*", help="only these kinds")
     p = sub.add_parser("warm", help="compile scenarios' kernels into the kernel cache ahead of "
@@ -308,7 +376,8 @@ def parser() -> argparse.ArgumentParser:
 
 #: the commands that are not a run, by name
 TOOLS = {"params": _params, "warm": _warm, "report": _report, "compare": _compare,
-         "bag": _recover, "sweep": _sweep, "send-trajectory": _send_trajectory}
+         "bag": _recover, "sweep": _sweep, "send-trajectory": _send_trajectory,
+         "excite": _excite, "identify": _identify}
 
 
 def _dispatch(args) -> int:

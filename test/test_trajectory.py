@@ -248,9 +248,10 @@ def test_a_listed_trajectory_the_controller_cannot_follow_is_refused_at_start(
         _panda(scenario_file, **values).build()
 
 
-def test_the_listed_trajectory_runs_the_same_on_the_per_sample_and_ros_paths(scenario_file):
-    """(the per-sample path is the one with listed trajectories: the compiled loop says why
-    it does not take them)"""
+@pytest.mark.compile_heavy
+def test_without_listed_trajectories_the_compiled_loop_runs_it(scenario_file):
+    """Listed trajectories run per sample (the compiled loop says why it does not take them);
+    without, the fused loop holds the posture as the per-sample steps do."""
     from robotctl_ros.compiled import unsupported
     scen = _panda(scenario_file)
     assert "listed trajectories" in unsupported(scen)

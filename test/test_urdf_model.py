@@ -129,8 +129,8 @@ def check_against_pinocchio(text: str, root: str, tip: str, states: int = 200,
         M = np.triu(M) + np.triu(M, 1).T
         assert relative(model.mass_matrix(q), M) < TOL
         assert relative(model.bias(q, dq), pin.rnea(ref, data, qp, dq, np.zeros(model.n))) < TOL
-        assert relative(model.inverse_dynamics(q, dq, ddq), pin.rnea(ref, data, qp, dq, ddq)) \
-            < TOL
+        assert relative(model.inverse_dynamics(q, dq, ddq) - model.joint_friction(dq),
+                        pin.rnea(ref, data, qp, dq, ddq)) < TOL
         assert relative(model.forward_dynamics(q, dq, tau), pin.aba(ref, data, qp, dq, tau)) \
             < TOL
         J = np.reshape(pin.computeFrameJacobian(ref, data, qp, tip_id,

@@ -40,12 +40,17 @@ def open_reader(path: str | Path) -> Reader:
 
 def read_topics(path: str | Path,
                 progress: Callable[[int, int], None] | None = None,
-                skip: Collection[str] = ()) -> dict[str, list[Any]]:
+                skip: Collection[str] = (),
+                only: Collection[str] | None = None) -> dict[str, list[Any]]:
     """``{topic: [decoded message, ...]}`` in log order; checks counts against metadata.
-    ``skip``: topics left out (not decoded)."""
+    ``skip``: topics left out (not decoded); ``only``: these topics alone (where present)."""
     reader = open_reader(path)
-    wanted = [c for c in reader.connections if c.topic not in skip]
+    wanted = [c for c in reader.connections if c.topic not in skip
+              and (only is None or c.topic in only)]
     out: dict[str, list[Any]] = {c.topic: [] for c in wanted}
+    if not wanted:              # (rosbags reads every connection for an empty list)
+        reader.close()
+        return out
     done = 0
     total = sum(c.msgcount for c in wanted)
     try:

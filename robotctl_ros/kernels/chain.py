@@ -35,6 +35,9 @@ CHAIN_MODEL = ParamLayout(
     ParamField("gravity", 3, "gravity in the root frame [m/s²] (e.g. [0, 0, -9.81])"),
     ParamField("tool_R", 9, "the tool frame's rotation in the last joint's frame (row-major)"),
     ParamField("tool_p", 3, "its origin there [m]"),
+    ParamField("friction_slope", 1, "v_s of the joints' smooth Coulomb sign tanh(q̇/v_s) "
+                                    "[rad/s, m/s] (the inverse dynamics'; the plant's is "
+                                    "its own)"),
     ParamField("links", "any", "per joint (LINK entries each): the joint's placement in the "
                                "frame before (R row-major, p [m]), its axis, its kind (0 "
                                "revolute, 1 prismatic, 2 revolute about +z), the moving "
@@ -53,7 +56,9 @@ CHAIN_LINK = ParamLayout(
     ParamField("com", 3, "its centre of mass in the joint's frame [m]"),
     ParamField("inertia", 6, "its inertia about the centre of mass: xx, xy, xz, yy, yz, zz "
                              "[kg·m²]"),
-    ParamField("armature", 1, "the rotor armature [kg·m², kg]"))
+    ParamField("armature", 1, "the rotor armature [kg·m², kg]"),
+    ParamField("damping", 1, "viscous joint friction b [N·m·s/rad, N·s/m]"),
+    ParamField("coulomb", 1, "Coulomb joint friction f_c [N·m, N]"))
 #: one joint's block of the scratch ``w`` (the tool frame's block after the joints')
 CHAIN_SCRATCH = ParamLayout(
     "chain_joint_scratch",
@@ -67,7 +72,7 @@ CHAIN_SCRATCH = ParamLayout(
     ParamField("Ic", 10, "the composite inertia of the subtree, as I"))
 #: entries of one joint in ``links``
 LINK = CHAIN_LINK.size
-_PR, _PP, _AX, _KIND, _MASS, _COM, _IN, _ARM = CHAIN_LINK.offsets
+_PR, _PP, _AX, _KIND, _MASS, _COM, _IN, _ARM, _DAMP, _COUL = CHAIN_LINK.offsets
 #: scratch entries per joint
 PER_JOINT = CHAIN_SCRATCH.size
 _R, _P, _S, _V, _A, _I, _F, _IC = CHAIN_SCRATCH.offsets
@@ -370,9 +375,23 @@ def model_forward(mp, q, dq, tau, w, ddq):
 
 @njit(cache=True)
 def model_inverse(mp, q, dq, ddq, w, tau):
-    """τ = M q̈ + C q̇ + g (a call of its own: the tests, the benchmark)."""
+    """τ = M q̈ + C q̇ + g + b q̇ + f_c tanh(q̇/v_s), the joints' friction included (the nominal
+    model of computed torque: :func:`joint_friction`)."""
     frames(mp, q, 0, w)
     inverse_dynamics(mp, dq, 0, ddq, 0, True, w, tau, 0)
+    joint_friction(mp, dq, tau)
+
+
+@njit(cache=True)
+def joint_friction(mp, dq, tau):
+    """τ += b q̇ + f_c tanh(q̇/v_s) per joint (CHAIN_LINK's damping and coulomb, v_s the
+    model's friction_slope)."""
+    L, v_s = _C.links, mp[_C.friction_slope]
+    for i in range(tau.size):
+        o = L + LINK * i
+        b, f = mp[o + _DAMP], mp[o + _COUL]
+        if b != 0.0 or f != 0.0:
+            tau[i] += b * dq[i] + f * math.tanh(dq[i] / v_s)
 
 
 @njit(cache=True)

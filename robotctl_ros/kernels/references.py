@@ -124,3 +124,35 @@ def via_points_sample(t, p, qd, dqd, ddqd):
         else:
             dqd[i] = 0.0
             ddqd[i] = 0.0
+
+
+FOURIER = ParamLayout(
+    "fourier",
+    ParamField("omega_f", 1, "ω_f, the base frequency: the motion repeats every 2π/ω_f [rad/s]"),
+    ParamField("offset", "joint", "q_i0, the centre of each joint's motion [rad, m]"),
+    ParamField("coefficients", "any", "a_il then b_il (joint-major, l = 1..L) of the "
+                                      "velocity's series [rad/s, m/s]"))
+_FB, _FJ = FOURIER.base, FOURIER.per_joint
+
+
+@njit(cache=True)
+def fourier_sample(t, p, qd, dqd, ddqd):
+    """The finite Fourier series of excitation (Swevers et al. 1997): per joint
+    q_d,i = q_i0 + Σ_l (a_il sin(l ω_f t) - b_il cos(l ω_f t)) / (l ω_f), its rate
+    Σ_l a_il cos + b_il sin and acceleration; p: :data:`FOURIER`."""
+    n = qd.size
+    w = p[_FB.omega_f]
+    oc = _FB.offset + _FJ.offset * n
+    oa = _FB.coefficients + _FJ.coefficients * n
+    L = (p.size - oa) // (2 * n)
+    ob = oa + n * L
+    for i in range(n):
+        q, dq, ddq = p[oc + i], 0.0, 0.0
+        for m in range(L):
+            wl = (m + 1) * w
+            s, c = math.sin(wl * t), math.cos(wl * t)
+            a, b = p[oa + i * L + m], p[ob + i * L + m]
+            q += (a * s - b * c) / wl
+            dq += a * c + b * s
+            ddq += wl * (b * c - a * s)
+        qd[i], dqd[i], ddqd[i] = q, dq, ddq

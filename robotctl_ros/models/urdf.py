@@ -55,6 +55,15 @@ class UrdfModelParams:
                                        "prismatic)", low=0.0)
     gravity: tuple[float, ...] = spec((0.0, 0.0, -9.81), "gravity in the URDF's world frame "
                                       "(its root link's)", unit="m/s^2", size=3)
+    damping: tuple[float, ...] = spec((), "viscous joint friction b per joint in the inverse "
+                                      "dynamics (computed torque); empty: the URDF's "
+                                      "<dynamics damping>", unit="N·m·s/rad (N·s/m)",
+                                      low=0.0)
+    friction: tuple[float, ...] = spec((), "Coulomb joint friction f_c per joint, as f_c "
+                                       "tanh(q̇/friction_slope); empty: the URDF's <dynamics "
+                                       "friction>", unit="N·m (N)", low=0.0)
+    friction_slope: float = spec(0.01, "v_s of the smooth sign tanh(q̇/v_s) of the Coulomb "
+                                 "friction", unit="rad/s (m/s)", low=0.0, strict_low=True)
 
 
 @dataclass(frozen=True)
@@ -353,11 +362,11 @@ def _check_physics(robot: ET.Element, key: str, moved: set[str]) -> None:
             _check_joint_numbers(joint, key)
 
 
-def _parent_joint(frame) -> int:
+def parent_joint(frame) -> int:
     return frame.parentJoint if hasattr(frame, "parentJoint") else frame.parent
 
 
-def _chain_model(text: str, key: str, root_link: str, tip_link: str):
+def chain_model(text: str, key: str, root_link: str, tip_link: str):
     """The URDF's Pinocchio model reduced to the joints root_link -> tip_link (the others
     locked at neutral), its data at q = 0 (frames and joint Jacobians), and the root link's
     placement. Links are looked up as body frames (a joint may share a link's name)."""
@@ -372,8 +381,8 @@ def _chain_model(text: str, key: str, root_link: str, tip_link: str):
         raise _bad(key, f"Pinocchio cannot build a model from this URDF: {failure}"
                    + (f" (urdfdom: {said[0]})" if said else ""))
     body = pin.FrameType.BODY
-    tip_parent = _parent_joint(full.frames[full.getFrameId(tip_link, body)])
-    root_parent = _parent_joint(full.frames[full.getFrameId(root_link, body)])
+    tip_parent = parent_joint(full.frames[full.getFrameId(tip_link, body)])
+    root_parent = parent_joint(full.frames[full.getFrameId(root_link, body)])
     support = list(full.supports[tip_parent])
     chain_ids = support[support.index(root_parent) + 1:]
     lock = [j for j in range(1, full.njoints) if j not in chain_ids]
@@ -468,7 +477,7 @@ def _link_frames(model, root) -> tuple:
     frames = []
     for frame in model.frames:
         if frame.type == pin.FrameType.BODY:
-            j = _parent_joint(frame)
+            j = parent_joint(frame)
             place = frame.placement if j > 0 else root.inverse() * frame.placement
             frames.append((frame.name, j - 1, place.rotation.copy(), place.translation.copy()))
     return tuple(frames)
@@ -480,14 +489,14 @@ def load_chain(text: str, key: str, root_link: str, tip_link: str) -> Chain:
     from, for errors). Cached: the same URDF and links parse once per process."""
     import pinocchio as pin
     _check_xml(text, key, root_link, tip_link)
-    model, data, root = _chain_model(text, key, root_link, tip_link)
+    model, data, root = chain_model(text, key, root_link, tip_link)
     n = model.njoints - 1
     joints = [_joint(model, data, i, root, key) for i in range(1, n + 1)]
     if not joints:
         raise _bad("tip_link", f"no moving joint between <link name='{root_link}'> and "
                    f"<link name='{tip_link}'>")
     tip = model.frames[model.getFrameId(tip_link, pin.FrameType.BODY)]
-    if _parent_joint(tip) != n:
+    if parent_joint(tip) != n:
         raise _bad("tip_link", f"<link name='{tip_link}'> does not move with the chain's last "
                    f"joint")
     column = {name: [j[name] for j in joints] for name in joints[0]}
@@ -500,19 +509,22 @@ def load_chain(text: str, key: str, root_link: str, tip_link: str) -> Chain:
         link_frames=_link_frames(model, root), urdf_text=text)
 
 
-def pack_chain(chain: Chain, armature: np.ndarray, gravity_world: np.ndarray) -> np.ndarray:
+def pack_chain(chain: Chain, armature: np.ndarray, gravity_world: np.ndarray,
+               damping: np.ndarray, coulomb: np.ndarray, friction_slope: float) -> np.ndarray:
     """The packed model ``mp`` of the chain kernels (:data:`~robotctl_ros.kernels.chain.
-    CHAIN_MODEL`), gravity turned into the root frame."""
+    CHAIN_MODEL`), gravity turned into the root frame; the joints' friction the inverse
+    dynamics adds (b, f_c per joint, v_s)."""
     I = chain.inertia
     columns = {"R": chain.placement_R.reshape(chain.n, 9), "p": chain.placement_p,
                "axis": chain.axis, "kind": chain.kinds, "mass": chain.mass, "com": chain.com,
                "inertia": np.column_stack([I[:, 0, 0], I[:, 0, 1], I[:, 0, 2], I[:, 1, 1],
-                                           I[:, 1, 2], I[:, 2, 2]]), "armature": armature}
+                                           I[:, 1, 2], I[:, 2, 2]]), "armature": armature,
+               "damping": damping, "coulomb": coulomb}
     links = np.vstack([kernels.CHAIN_LINK.pack(**{k: v[j] for k, v in columns.items()})
                        for j in range(chain.n)])
     return kernels.CHAIN_MODEL.pack(chain.n, n=chain.n, gravity=chain.root_R.T @ gravity_world,
                                     tool_R=chain.tool_R.ravel(), tool_p=chain.tool_p,
-                                    links=links.ravel())
+                                    friction_slope=friction_slope, links=links.ravel())
 
 
 class UrdfModel(Model):
@@ -531,18 +543,34 @@ class UrdfModel(Model):
         self.chain = load_chain(text, key, p.root_link, p.tip_link)
         self.n = self.chain.n
         self.joint_names = self.chain.joint_names
-        if p.armature and len(p.armature) != self.n:
-            raise ParameterError("armature", f"expected {self.n} values (one per joint of "
-                                 f"the chain: {', '.join(self.joint_names)}) or none, got "
-                                 f"{len(p.armature)}")
+        self._per_joint(p.armature, "armature", np.zeros(self.n))
         self.armature = np.array(p.armature, float) if p.armature else np.zeros(self.n)
-        self._packed = pack_chain(self.chain, self.armature, np.array(p.gravity, float))
+        self.damping = self._per_joint(p.damping, "damping", self.chain.damping)
+        self.coulomb = self._per_joint(p.friction, "friction", self.chain.friction)
+        self._packed = pack_chain(self.chain, self.armature, np.array(p.gravity, float),
+                                  self.damping, self.coulomb, p.friction_slope)
         #: scratch entries of the kernels (a caller's :meth:`create_data`)
         self.work_size = kernels.work_size(self.n)
+
+    def _per_joint(self, values: tuple[float, ...], key: str, default: np.ndarray
+                   ) -> np.ndarray:
+        """A per-joint parameter (n values, or none: ``default``)."""
+        if values and len(values) != self.n:
+            raise ParameterError(key, f"expected {self.n} values (one per joint of the "
+                                 f"chain: {', '.join(self.joint_names)}) or none, got "
+                                 f"{len(values)}")
+        return np.array(values, float) if values else np.asarray(default, float)
 
     def pack(self) -> np.ndarray:
         """The packed model ``mp`` (:data:`~robotctl_ros.kernels.chain.CHAIN_MODEL`)."""
         return self._packed
+
+    def joint_friction(self, dq: np.ndarray) -> np.ndarray:
+        """b q̇ + f_c tanh(q̇/v_s) [N·m, N]: the joints' friction :meth:`inverse_dynamics`
+        adds."""
+        tau = np.zeros(self.n)
+        kernels.joint_friction(self._packed, self._q(dq), tau)
+        return tau
 
     def _q(self, q) -> np.ndarray:
         return np.ascontiguousarray(q, dtype=float)
@@ -566,7 +594,8 @@ class UrdfModel(Model):
         return self.bias(q, np.zeros(self.n), data)
 
     def inverse_dynamics(self, q, dq, ddq, data: ModelData | None = None) -> np.ndarray:
-        """τ = M(q) q̈ + C(q, q̇) q̇ + g(q) (armature included) [N·m, N]."""
+        """τ = M(q) q̈ + C(q, q̇) q̇ + g(q) + the joints' friction (:meth:`joint_friction`;
+        armature included) [N·m, N]."""
         tau = np.empty(self.n)
         kernels.model_inverse(self._packed, self._q(q), self._q(dq), self._q(ddq),
                               self._work(data), tau)
