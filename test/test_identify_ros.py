@@ -7,9 +7,9 @@ from __future__ import annotations
 import json
 
 import pytest
+from test_identify import Arm, _record
 
 from robotctl_ros.cli import main
-from test_identify import Arm, _record
 
 DURATION_S = 12.0
 
