@@ -23,7 +23,7 @@ LAYERS = (
         "robotctl_ros.observers")),
     ("scenarios and loops", ("robotctl_ros.scenario", "robotctl_ros.compiled",
                              "robotctl_ros.runner", "robotctl_ros.hardware",
-                             "robotctl_ros.analysis")),
+                             "robotctl_ros.analysis", "robotctl_ros.identify")),
     ("ROS nodes", ("robotctl_ros.nodes",)),
     ("applications", ("robotctl_ros.launch", "robotctl_ros.rundir", "robotctl_ros.sweep",
                       "robotctl_ros.papers", "robotctl_ros.paramdoc", "robotctl_ros.warm",

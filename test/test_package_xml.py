@@ -17,13 +17,15 @@ ROSDEP = {"numpy": "python3-numpy", "yaml": "python3-yaml", "matplotlib": "pytho
           "mcap": "mcap-ros2-support", "mcap_ros2": "mcap-ros2-support",
           "pytest": "python3-pytest", "hypothesis": "python3-hypothesis",
           "websockets": "python3-websockets", "numba": "python3-numba",
+          "scipy": "python3-scipy",
           # pip only (rosdistro has no key): the live view, the sweep table, the Dask engine
           "foxglove": None, "pyarrow": None, "distributed": None,
           # an optional extra, the MuJoCo plant: rosdistro's pip key
           "mujoco": "python3-mujoco-pip"}
 ROS = {"rclpy", "ament_index_python", "builtin_interfaces", "rcl_interfaces"}
 OWN = {"robotctl_ros", "plant_sim", "conftest", "ros_helpers", "parallel", "test_lockstep_ros",
-       "test_retune", "test_urdf_model", "arms"}    # (arms: scripts/arms.py, the shipped URDFs)
+       "test_retune", "test_urdf_model", "test_identify",
+       "arms"}    # (arms: scripts/arms.py, the shipped URDFs)
 
 
 def imports(*roots: str) -> set[str]:

@@ -53,6 +53,9 @@ UNREACHED = {
        for arm in ("scara_plant", "planar3_plant") for f in ("F_t", "omega_f")},
     **{(arm, "omega_d"): ("the disturbance is off (D = 0)", lambda v: not v["D"].any())
        for arm in ("scara_plant", "planar3_plant")},
+    ("joint_via_points", "times"): ("a spline that holds one posture (the trajectory "
+                                    "reference before any trajectory): its times change "
+                                    "nothing", lambda v: not v["coefficients"].any()),
     ("puma_pmdc_plant", "x_e"): ("the wall acts in contact only; the probe is in free space",
                                  _always),
     ("puma_pmdc_plant", "k_e"): ("the wall acts in contact only; the probe is in free space",

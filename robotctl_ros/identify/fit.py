@@ -62,8 +62,9 @@ def physical_full(base, fit: Fit, theta_nominal: np.ndarray, n: int,
         return np.concatenate([L @ (base.beta(theta) - fit.beta),
                                regularisation * (theta - theta_nominal) / scale])
     phi0 = _phi(theta_nominal, n)
+    # (max_nfev: measured, the fit settles by ~100 evaluations; 2000 took 70 s for nothing)
     result = scipy.optimize.least_squares(residual, phi0, method="trf", x_scale="jac",
-                                          max_nfev=2000)
+                                          max_nfev=150)
     return _theta(result.x, n)
 
 
