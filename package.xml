@@ -29,11 +29,12 @@
   <exec_depend>mcap-ros2-support</exec_depend>
   <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-sqlalchemy</exec_depend>
   <!-- the optional MuJoCo plant engine (extra [mujoco]); a pip key: on Ubuntu 24.04 run rosdep
        with PIP_BREAK_SYSTEM_PACKAGES=1 -->
   <exec_depend>python3-mujoco-pip</exec_depend>
   <!-- pip only (rosdep has no key): foxglove-sdk (the live view), pyarrow (robotctl sweep),
-       distributed (the Dask engine of robotctl sweep) -->
+       distributed (the Dask engine of robotctl sweep and tune), optuna (robotctl tune) -->
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-pytest-timeout</test_depend>

@@ -17,6 +17,8 @@
     robotctl excite SCENARIO --out S                        an excitation trajectory scenario
     robotctl identify BAG --urdf F --root R --tip T         base parameters and friction from
                  --out DIR [--held-out BAG]                 a bag: an identified URDF, a report
+    robotctl tune SCENARIO --vary K=LO:HI ... --objective E  gains by an optimiser, robust over
+                 [--robust-vary KEY=DIST] [--scheduler A]   the plant's variants
     robotctl params [KIND ...]                              parameter tables of plants/laws
     robotctl warm [SCENARIO ...] [--jobs N]                 compile the shipped scenarios'
                                                           kernels ahead of their first run
@@ -225,6 +227,30 @@ def _identify(args) -> int:
     return 0
 
 
+def _tune(args) -> int:
+    from robotctl_ros.scenario import load_scenario
+    from robotctl_ros.sweep.plan import parse_vary
+    from robotctl_ros.tune.commands import improvement, setup_of, tune
+    scenario = load_scenario(args.scenario)
+    setup = setup_of(scenario, args.vary, args.objective,
+                     [parse_vary(v) for v in args.robust_vary], args.variants,
+                     args.robust_stat, args.duration, args.max_limited_share, args.seed)
+    out = Path(args.out) if args.out else _default_out(args.scenario).with_name(
+        f"{Path(args.scenario).stem}-tune")
+
+    def progress(done, total, study):
+        best = [t.values[0] for t in study.trials if t.state.name == "COMPLETE"]
+        print(f"  {done}/{total} candidates, best {min(best) if best else float('nan'):.6g}",
+              file=sys.stderr, flush=True)
+    start = time.monotonic()
+    result = tune(setup, out, args.trials, args.batch, args.sampler, args.scheduler,
+                  args.held_out, progress)
+    print(f"tuned in {time.monotonic() - start:.1f} s: {out}/tuned.yaml {result.values}; "
+          f"held out, shipped {result.shipped} vs tuned {result.tuned} "
+          f"({improvement(result):.3g}x); report {out}/tune.md")
+    return 0
+
+
 def _warm(args) -> int:
     from robotctl_ros.papers import config_dir
     from robotctl_ros.warm import warm
@@ -302,6 +328,35 @@ def _add_analysis_commands(sub) -> None:
                    "(the laws over a grid of one model error, robustness/)")
 
 
+def _add_tune_command(sub) -> None:
+    p = sub.add_parser("tune", help="gains found by an optimiser (optuna), robust over the "
+                       "plant's variants, locally or on a Dask cluster")
+    p.add_argument("scenario", help="scenario params file")
+    p.add_argument("--vary", nargs="+", action="extend", default=[],
+                   metavar="KEY=LOW:HIGH[:log]", help="controller keys tuned: law.kp=10:500:log "
+                   "(every joint alike), law.kp[*]=... (one per joint), law.kd[2]=...")
+    p.add_argument("--objective", action="append", default=[], metavar="EXPR",
+                   help="[w*]METRIC[:max|sum|mean] + ... of metrics.json's keys, e.g. "
+                   "window.rms_error:max + 1e-3*control.total_variation:sum; twice: a Pareto "
+                   "front")
+    p.add_argument("--robust-vary", action="append", default=[], metavar="KEY=DIST",
+                   help="the plant's variants, as robotctl sweep --vary")
+    p.add_argument("--variants", type=int, default=8, help="variants per candidate")
+    p.add_argument("--robust-stat", default="worst", help="worst or qNN over the variants")
+    p.add_argument("--max-limited-share", type=float, default=0.05, help="a candidate whose "
+                   "command the limits change in more of the samples fails (default 0.05)")
+    p.add_argument("--trials", type=int, default=100, help="candidates (default 100)")
+    p.add_argument("--batch", type=int, default=8, help="candidates asked and run at once")
+    p.add_argument("--sampler", choices=("tpe", "cmaes", "nsga2"), default="tpe")
+    p.add_argument("--held-out", type=int, default=16, help="variants the study never saw, "
+                   "shipped against tuned")
+    p.add_argument("--duration", type=float, default=None, help="simulated seconds per run")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a Dask scheduler "
+                   "(tcp://HOST:8786); default: this machine")
+    p.add_argument("--out", default=None, help="study directory (resumed if it holds one)")
+
+
 def _add_identification_commands(sub) -> None:
     """``excite`` and ``identify``."""
     p = sub.add_parser("excite", help="design an excitation trajectory for a scenario's arm "
@@ -355,6 +410,7 @@ def _add_tool_commands(sub) -> None:
     p.add_argument("--timeout", type=float, default=10.0, metavar="S", help="wait this long "
                    "for the controller and its acknowledgement (default 10)")
     _add_identification_commands(sub)
+    _add_tune_command(sub)
     p = sub.add_parser("params", help="print the parameter reference (docs/parameters.md)")
     p.add_argument("kinds", nargs="*", help="only these kinds")
     p = sub.add_parser("warm", help="compile scenarios' kernels into the kernel cache ahead of "
@@ -377,7 +433,7 @@ def parser() -> argparse.ArgumentParser:
 #: the commands that are not a run, by name
 TOOLS = {"params": _params, "warm": _warm, "report": _report, "compare": _compare,
          "bag": _recover, "sweep": _sweep, "send-trajectory": _send_trajectory,
-         "excite": _excite, "identify": _identify}
+         "excite": _excite, "identify": _identify, "tune": _tune}
 
 
 def _dispatch(args) -> int:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import functools
 import math
 import typing
 from collections.abc import Mapping
@@ -90,7 +91,9 @@ class ParamInfo:
     symbol: str = ""             # the paper's symbol, where the schema names it
 
 
+@functools.cache
 def _hints(cls: type) -> dict[str, Any]:
+    """A schema's field types (resolved once per class: a sweep validates every variant)."""
     return typing.get_type_hints(cls)
 
 

@@ -255,7 +255,7 @@ def validate(path: Path, nodes: dict[str, dict[str, Any]]) -> Scenario:
         raise ParameterError(f"{CONTROLLER_NODE}.joint_names", f"{list(loop.joint_names)} "
                              f"differ from the plant's {list(plant.joint_names)}: commands are "
                              f"in the plant's joint order")
-    _check_wiring(scenario, plant, loop)
+    _check_wiring(scenario, sim, plant, loop)
     _check_telemetry(sim, loop, run)
     events = _events(scenario, nodes.get(RUN_NODE, {}), sim.period_s)
     if events:
@@ -343,7 +343,8 @@ def _check_telemetry(sim: SimulatorParams, loop: ControlLoop, run: RunParams) ->
                              f"set 1")
 
 
-def _check_wiring(scenario: Scenario, plant: Plant, loop: ControlLoop) -> None:
+def _check_wiring(scenario: Scenario, sim: SimulatorParams, plant: Plant,
+                  loop: ControlLoop) -> None:
     """The controller's input topic exists and carries what the law needs; the observer reads
     joints the plant publishes; a barrier law's bound holds at t = 0."""
     source = scenario.run.controller_input
@@ -376,10 +377,10 @@ def _check_wiring(scenario: Scenario, plant: Plant, loop: ControlLoop) -> None:
         loop.law.check_start(q0, loop.reference.sample(0.0))
     except ParameterError as err:
         raise err.under(f"{CONTROLLER_NODE}.") from None
-    _check_first_command(scenario, loop, plant, x0, q0, dq0)
+    _check_first_command(sim, loop, plant, x0, q0, dq0)
 
 
-def _check_first_command(scenario: Scenario, loop: ControlLoop, plant: Plant, x0, q0,
+def _check_first_command(sim_params: SimulatorParams, loop: ControlLoop, plant: Plant, x0, q0,
                          dq0) -> None:
     """The controller's first sample from the plant's start: a start beyond the soft limits, a
     command cut to ``limits.effort`` (gains the actuators cannot follow at the initial error),
@@ -412,7 +413,6 @@ def _check_first_command(scenario: Scenario, loop: ControlLoop, plant: Plant, x0
     if not np.isfinite(u).all():
         problem = "is not finite"
     else:
-        sim_params = scenario.plant()[0]
         try:
             Simulator(plant, sim_params).advance(np.asarray(u))
         except PlantDiverged:

@@ -26,6 +26,7 @@ LAYERS = (
                              "robotctl_ros.analysis", "robotctl_ros.identify")),
     ("ROS nodes", ("robotctl_ros.nodes",)),
     ("applications", ("robotctl_ros.launch", "robotctl_ros.rundir", "robotctl_ros.sweep",
+                      "robotctl_ros.tune",
                       "robotctl_ros.papers", "robotctl_ros.paramdoc", "robotctl_ros.warm",
                       "robotctl_ros.cli")),
 )

@@ -19,7 +19,8 @@ ROSDEP = {"numpy": "python3-numpy", "yaml": "python3-yaml", "matplotlib": "pytho
           "websockets": "python3-websockets", "numba": "python3-numba",
           "scipy": "python3-scipy",
           # pip only (rosdistro has no key): the live view, the sweep table, the Dask engine
-          "foxglove": None, "pyarrow": None, "distributed": None,
+          "foxglove": None, "pyarrow": None, "distributed": None, "optuna": None,
+          "sqlalchemy": "python3-sqlalchemy",
           # an optional extra, the MuJoCo plant: rosdistro's pip key
           "mujoco": "python3-mujoco-pip"}
 ROS = {"rclpy", "ament_index_python", "builtin_interfaces", "rcl_interfaces"}

@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from robotctl_ros.control.loop import LIMITED_SIGNAL
 from robotctl_ros.record import RunRecord
 
 
@@ -122,6 +123,8 @@ def compute_metrics(rec: RunRecord, reach_band: tuple[float, ...] = (0.02,),
         col = rec.signals[:, i]
         signals[label] = {"max_abs": np.max(np.abs(col)),
                           "max_abs_window": np.max(np.abs(col[win])) if win.any() else None}
+        if label == LIMITED_SIGNAL:    # (the samples whose command the limits changed)
+            signals[label]["share"] = float(np.mean(col > 0)) if col.size else 0.0
     extra: dict[str, Any] = {}
     if rec.output_labels:
         extra["outputs"] = output_metrics(rec, win)

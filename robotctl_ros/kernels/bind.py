@@ -18,6 +18,7 @@ import hashlib
 import types
 from collections.abc import Callable, Iterable, Mapping
 
+import numpy as np
 from numba import njit
 from numba.core.registry import CPUDispatcher
 
@@ -123,7 +124,39 @@ def entry(fn: Callable, *args) -> Callable:
     arguments must keep these types (dtypes, layouts, read-only flags)."""
     if not isinstance(fn, CPUDispatcher):
         return fn
+    key = _signature(args)
+    known = getattr(fn, ENTRIES, None)
+    if known is None:
+        known = {}
+        setattr(fn, ENTRIES, known)
+    if key is not None and key in known:
+        return known[key]
     types_ = tuple(fn.typeof_pyval(a) for a in args)
     if types_ not in fn.overloads:
         fn.compile(types_)
-    return fn.overloads[types_].entry_point
+    point = fn.overloads[types_].entry_point
+    if key is not None:
+        known[key] = point
+    return point
+
+
+#: the dispatcher's attribute holding its entry points by argument signature
+#: (:func:`_signature`): numba's typing of nested tuples costs milliseconds per call, and each
+#: new step of the same structure (a sweep's every variant) would pay it again
+ENTRIES = "_robotctl_entries"
+
+
+def _signature(value):
+    """What numba's type of ``value`` depends on, cheaply (arrays: dtype, ndim, layout,
+    flags; tuples: their entries'; scalars: their class), or None where it cannot say (then
+    numba types it)."""
+    if isinstance(value, np.ndarray):
+        flags = value.flags
+        layout = "C" if flags.c_contiguous else "F" if flags.f_contiguous else "A"
+        return ("a", value.dtype.str, value.ndim, layout, flags.writeable, flags.aligned)
+    if isinstance(value, tuple):
+        parts = tuple(_signature(v) for v in value)
+        return None if None in parts else ("t", parts)
+    if isinstance(value, (bool, int, float, np.generic)):
+        return ("s", type(value))
+    return None
