@@ -186,7 +186,8 @@ def test_each_fault_did_what_it_models(fault_runs):
     runs = {name: r[0] for name, r in fault_runs.items()}
     faults = {name: plant.message_faults for name, plant in runs.items()}
     assert faults["dropped states"].dropped > 0.1 * runs["dropped states"].sim.k
-    assert faults["lost commands"].lost > 0.2 * runs["lost commands"].sim.k
+    sent = len(fault_runs["lost commands"][2]["/commands/effort"])   # (30 % of what arrived:
+    assert faults["lost commands"].lost > 0.2 * sent     # a loaded controller answers fewer)
     assert faults["delayed states"].delayed > 0 and runs["none"].commands.watchdog.trips == 0
     _, stale_ctrl, stale = fault_runs["stale states"]
     assert stale_ctrl.rejected > 0                       # refused every stale state, said so
