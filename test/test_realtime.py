@@ -167,7 +167,7 @@ def fault_runs(tmp_path_factory):
     return out
 
 
-@pytest.mark.slow
+@pytest.mark.wallclock       # (realtime runs judged by their timing: the watchdog's trips)
 def test_fault_table_no_crash_no_non_finite_complete_bag(fault_runs):
     for name, (plant, _, topics) in fault_runs.items():
         truth = topics["/ground_truth/joint_states"]
@@ -181,7 +181,7 @@ def test_fault_table_no_crash_no_non_finite_complete_bag(fault_runs):
         assert states == published - faults.dropped - faults.pending, name
 
 
-@pytest.mark.slow
+@pytest.mark.wallclock
 def test_each_fault_did_what_it_models(fault_runs):
     runs = {name: r[0] for name, r in fault_runs.items()}
     faults = {name: plant.message_faults for name, plant in runs.items()}
