@@ -56,10 +56,6 @@ def dds_domain() -> int:
 
 os.environ["ROS_DOMAIN_ID"] = str(dds_domain())
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-# Fast DDS's intraprocess delivery off for the tests (the profile says why: a deadlock of
-# several participants in one process, which no timeout can end)
-os.environ.setdefault("FASTRTPS_DEFAULT_PROFILES_FILE",
-                      str(REPO / "test" / "fastdds_no_intraprocess.xml"))
 os.environ.pop("ROS_LOCALHOST_ONLY", None)
 
 

@@ -32,6 +32,20 @@ def bags(tmp_path_factory):
     return base / "offline", base / "ros"
 
 
+def once(msgs: list) -> list:
+    """The messages without lockstep re-sends: the plant publishes an outstanding sample again
+    (the same stamp, the same bytes) when its command is late (a loaded machine), and the
+    recorder records what was published."""
+    out, last = [], None
+    for m in msgs:
+        stamp = getattr(getattr(m, "header", None), "stamp", None)
+        key = None if stamp is None else (stamp.sec, stamp.nanosec)
+        if key is None or key != last:
+            out.append(m)
+        last = key
+    return out
+
+
 def values(msg):
     """Every field of a decoded message as plain Python/numpy values, recursively."""
     if hasattr(msg, "__slots__") or hasattr(msg, "__dataclass_fields__"):
@@ -46,6 +60,7 @@ def values(msg):
 
 def test_ros_and_offline_bags_decode_to_the_same_values_with_rosbags(bags):
     offline, ros = (read_topics(b) for b in bags)
+    ros = {t: once(m) for t, m in ros.items()}
     assert set(offline) == set(ros) - {"/diagnostics", "/parameter_events"} == {
         "/clock", "/joint_states", "/ground_truth/joint_states", "/wrench", "/commands/effort",
         "/reference", "/controller/state", "/robot_markers", "/parameter_changes"}
@@ -79,6 +94,7 @@ def plain(msg):
 
 def test_mcap_ros2_support_decodes_the_same(bags):
     offline, ros = (mcap_messages(b) for b in bags)
+    ros = {t: once(m) for t, m in ros.items()}
     via_rosbags = read_topics(bags[0])
     assert set(offline) == set(ros) - {"/diagnostics", "/parameter_events"} == {
         t for t, m in via_rosbags.items()
@@ -113,8 +129,9 @@ def test_metadata_counts_match_the_file(bags, which):
     assert {t: c for t, c in listed.items() if c} == counted
     assert listed["/parameter_changes"] == 0          # (recorded, and nothing changed)
     assert meta["message_count"] == sum(counted.values())
+    resent = sum(len(m) - len(once(m)) for m in read_topics(bag).values())
     assert sum(c for t, c in counted.items()
-               if t not in ("/diagnostics", "/parameter_events")) == 3500 + 16   # + markers
+               if t not in ("/diagnostics", "/parameter_events")) == 3500 + 16 + resent
     assert meta["storage_identifier"] == "mcap" and meta["version"] == 8
     for t in meta["topics_with_message_count"]:
         assert t["topic_metadata"]["offered_qos_profiles"]  # stored for replay
