@@ -129,7 +129,8 @@ def test_metadata_counts_match_the_file(bags, which):
     assert {t: c for t, c in listed.items() if c} == counted
     assert listed["/parameter_changes"] == 0          # (recorded, and nothing changed)
     assert meta["message_count"] == sum(counted.values())
-    resent = sum(len(m) - len(once(m)) for m in read_topics(bag).values())
+    resent = sum(len(m) - len(once(m)) for t, m in read_topics(bag).items()
+                 if t not in ("/diagnostics", "/parameter_events"))
     assert sum(c for t, c in counted.items()
                if t not in ("/diagnostics", "/parameter_events")) == 3500 + 16 + resent
     assert meta["storage_identifier"] == "mcap" and meta["version"] == 8

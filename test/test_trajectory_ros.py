@@ -97,6 +97,9 @@ def _ur5e_following(tmp_path) -> Scenario:
     for key in [k for k in ctrl if k.startswith("reference.")]:
         del ctrl[key]
     ctrl["reference.kind"] = "trajectory"
+    # (a host stall of a third of a second must not make the plant's watchdog drop the arm:
+    # what this test checks is the following, the watchdog has its own tests)
+    nodes["plant_sim"]["command_timeout_s"] = 1.0
     return Scenario(scen.path, nodes, scen.run)
 
 
