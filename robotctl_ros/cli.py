@@ -175,6 +175,8 @@ def _params(args) -> int:
 
 
 def _send_trajectory(args) -> int:
+    from dataclasses import replace
+
     from robotctl_ros.nodes.send_trajectory import send, targets
     from robotctl_ros.paramfile import resolve_path
     from robotctl_ros.reference.joint_trajectory import load
@@ -189,7 +191,7 @@ def _send_trajectory(args) -> int:
     if args.stamp is not None:
         if not 0 <= args.stamp < 1e9:
             raise UsageError(f"--stamp: {args.stamp} s: a time >= 0 (0: start on arrival)")
-        msg = msg.restamped(round(args.stamp * 1e9), msg.time_from_start >= 0, 0.0)
+        msg = replace(msg, stamp_ns=round(args.stamp * 1e9))
     topic = send(msg, args.controller, args.timeout)
     print(f"sent {len(msg.time_from_start)} points of {list(msg.joint_names)} to {topic}")
     return 0

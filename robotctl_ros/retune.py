@@ -55,11 +55,17 @@ class ScheduledChange:
 
     def sample(self, period_s: float) -> int:
         """The sample it takes effect at (a whole number of periods, else a ParameterError)."""
-        k = round(self.t_s / period_s)
-        if abs(k * period_s - self.t_s) > 1e-9 * max(1.0, self.t_s):
-            raise ParameterError(f"{EVENTS}{self.name}.t_s", f"{self.t_s} s is not a sample "
-                                 f"time of period {period_s} s (e.g. {k * period_s:.9g} s)")
-        return k
+        return sample_at(self.t_s, period_s, f"{EVENTS}{self.name}.t_s")
+
+
+def sample_at(t_s: float, period_s: float, key: str) -> int:
+    """The sample of time ``t_s`` [s]: a whole number of periods, else a ParameterError on
+    ``key``."""
+    k = round(t_s / period_s)
+    if abs(k * period_s - t_s) > 1e-9 * max(1.0, t_s):
+        raise ParameterError(key, f"{t_s} s is not a sample time of period {period_s} s (e.g. "
+                             f"{k * period_s:.9g} s)")
+    return k
 
 
 def split_schedule(flat: Mapping[str, Any], node: str

@@ -14,6 +14,7 @@ from robotctl_ros.kernels.safety import SAFETY
 from robotctl_ros.params import ParameterError
 from robotctl_ros.reference.joint_trajectory import TrajectoryMessage, TrajectoryRefused, check
 from robotctl_ros.reference.trajectory import Spline, follow
+from robotctl_ros.retune import sample_at
 from robotctl_ros.sampling import period_ns
 
 
@@ -43,11 +44,7 @@ class TrajectoryFollower:
         self.reset()
 
     def _listed(self, t_s: float, msg: TrajectoryMessage, key: str):
-        period = self.period_ns * 1e-9
-        k = round(t_s / period)
-        where = key.replace("send_files", "send_at_s")
-        if abs(k * period - t_s) > 1e-9 * max(1.0, t_s):
-            raise ParameterError(where, f"{t_s} s is not a sample time of period {period} s")
+        k = sample_at(t_s, self.period_ns * 1e-9, key.replace("send_files", "send_at_s"))
         if msg.stamp_ns and msg.stamp_ns * 1e-9 + msg.time_from_start[-1] < t_s:
             raise ParameterError(key, f"every point is before its send time {t_s} s (stamp_s "
                                  f"{msg.stamp_ns * 1e-9} s; 0 starts on arrival)")

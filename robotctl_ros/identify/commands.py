@@ -21,6 +21,11 @@ from robotctl_ros.scenario import CONTROLLER_NODE, PLANT_NODE, RUN_NODE, Scenari
 MAX_COND = 1e7
 
 
+def _finite_range(lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The positions random states are drawn from: the limits, ±π where a joint has none."""
+    return np.where(np.isfinite(lower), lower, -np.pi), np.where(np.isfinite(upper), upper, np.pi)
+
+
 def _nominal_model(scenario: Scenario) -> UrdfModel:
     model = scenario.controller().model
     if not isinstance(model, UrdfModel):
@@ -51,8 +56,7 @@ def excite(scenario: Scenario, out: Path, period_s: float, periods: int, harmoni
                                                        2.0), float)
     limits = Limits(q0, np.minimum(reach, np.pi), velocity,
                     np.full(model.n, max_acceleration))
-    base = BaseParameters.of(regressor, (np.where(np.isfinite(lower), lower, -np.pi),
-                                         np.where(np.isfinite(upper), upper, np.pi)))
+    base = BaseParameters.of(regressor, _finite_range(lower, upper))
     ex = design(regressor, base, limits, period_s, harmonics, iterations=iterations)
     nodes = {name: dict(flat) for name, flat in scenario.nodes.items()}
     ctrl = nodes[CONTROLLER_NODE]
@@ -94,8 +98,7 @@ def identify(bag: Path, urdf: str, root: str, tip: str, out: Path, cutoff_hz: fl
                                       gravity=tuple(gravity)))
     regressor = ChainRegressor.of(model)
     c = model.chain
-    base = BaseParameters.of(regressor, (np.where(np.isfinite(c.lower), c.lower, -np.pi),
-                                         np.where(np.isfinite(c.upper), c.upper, np.pi)))
+    base = BaseParameters.of(regressor, _finite_range(c.lower, c.upper))
     def base_rows(q, dq, ddq):
         return base.columns(regressor.rows(q, dq, ddq))
     samples, Yb = prepare(read_record(bag, model.joint_names), cutoff_hz, base_rows)
