@@ -3,6 +3,7 @@ cache, the same after ``robotctl warm SCENARIO`` (what ``scripts/dev.sh``'s set-
 a second run (the cache as warm as it gets), each in a fresh process.
 
     python benchmarks/bench_coldstart.py [--scenario config/scara_rbfnn_fsmc.yaml]
+    python benchmarks/bench_coldstart.py --every     # each shipped scenario's first simulate
 
 Printed per case: the wall time of the whole command (``simulate``: the run, its bag, metrics,
 report and figures; ``--duration`` given), and for ``run`` the time from the process start to
@@ -40,7 +41,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--scenario", default="config/scara_rbfnn_fsmc.yaml")
     parser.add_argument("--duration", type=float, default=1.0)
+    parser.add_argument("--every", action="store_true", help="each shipped scenario's first "
+                        "simulate on an empty cache, and its next once the background compile "
+                        "is done")
     args = parser.parse_args()
+    if args.every:
+        return every(args.duration)
     load = os.getloadavg()
     print(f"{args.scenario}, --duration {args.duration}, {os.cpu_count()} CPUs, load average "
           f"{load[0]:.2f} at the start, {time.strftime('%Y-%m-%d %H:%M')}\n")
@@ -70,6 +76,36 @@ def main() -> None:
         wall, first = timed(["run", args.scenario, "--duration", str(args.duration),
                              "--out", str(Path(tmp) / "run-empty")], env)
         print(f"| empty, run first | | {wall:.2f} | {first:.2f} |")
+
+
+def every(duration: float) -> None:
+    """Per shipped scenario, on a cache of its own: the first ``robotctl simulate`` (its loop
+    per sample while the compiled loop compiles in the background), the seconds until that
+    compile is done, and the next simulate."""
+    load = os.getloadavg()
+    print(f"every shipped scenario, --duration {duration}, {os.cpu_count()} CPUs, load "
+          f"average {load[0]:.2f} at the start, {time.strftime('%Y-%m-%d %H:%M')}\n")
+    print("| scenario | first simulate [s] | background compile done after [s] | "
+          "next simulate [s] |")
+    print("| --- | ---: | ---: | ---: |")
+    for path in sorted((REPO / "config").glob("*.yaml")):
+        with tempfile.TemporaryDirectory() as tmp:
+            cache = Path(tmp) / "kernels"
+            env = {**os.environ, "ROBOTCTL_KERNEL_CACHE": str(cache),
+                   "ROBOTCTL_BACKGROUND_COMPILE": "1"}
+            try:
+                first, _ = timed(["simulate", str(path), "--duration", str(duration), "--out",
+                                  str(Path(tmp) / "a")], env)
+            except SystemExit as err:
+                print(f"| {path.stem} | {err} | | |")
+                continue
+            t0 = time.perf_counter()
+            while list(cache.glob("*/compiling-*.pid")):
+                time.sleep(0.2)
+            waited = time.perf_counter() - t0
+            second, _ = timed(["simulate", str(path), "--duration", str(duration), "--out",
+                               str(Path(tmp) / "b")], env)
+            print(f"| {path.stem} | {first:.2f} | {waited:.1f} | {second:.2f} |", flush=True)
 
 
 if __name__ == "__main__":

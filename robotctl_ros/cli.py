@@ -86,17 +86,15 @@ def _run(args, ros: bool) -> int:
 
 def _run_one(path: Path, out: Path, duration: float | None, ros: bool,
              mode: str = "lockstep", live: int | None = None) -> None:
-    """One recorded run into the run directory ``out``, with its report."""
-    metrics, report, wall = record_run(path, out, duration, mode if ros else "offline", live,
-                                       _progress)
+    """One recorded run into the run directory ``out``, with its report; what compiles said
+    on stderr as it compiles."""
+    from robotctl_ros.kernels.compiling import saying
+    with saying(lambda text: print(text, file=sys.stderr, flush=True)):
+        metrics, report, wall = record_run(path, out, duration, mode if ros else "offline",
+                                           live, _progress)
     mode = MODES[mode if ros else "offline"]
     print(f"{mode} run of {path} ({metrics['law']}): {metrics['duration_s']:.3f} s "
           f"simulated in {wall:.2f} s wall (real-time factor {metrics['duration_s'] / wall:.1f})")
-    if not ros:
-        from robotctl_ros.compiled import unsupported
-        from robotctl_ros.scenario import load_scenario
-        why = unsupported(load_scenario(str(path)))
-        print("  the closed loop " + ("compiled" if why is None else f"per sample: {why}"))
     print(_summary(metrics))
     print(f"run directory {out}: bag/, scenario.yaml, metrics.json, {report.name}, figures")
 
@@ -262,6 +260,14 @@ def _warm(args) -> int:
         raise ParameterError("scenario", f"no such file: {', '.join(missing)}")
     if args.jobs is not None and args.jobs < 1:
         raise ParameterError("--jobs", f"must be >= 1, got {args.jobs}")
+    if args.loop:
+        from robotctl_ros.kernels.compiling import saying
+        from robotctl_ros.warm import warm_loop
+        with saying(print):
+            for path in paths:
+                name, seconds, what = warm_loop(str(path))
+                print(f"{name}: {what} ({seconds:.1f} s)")
+        return 0
     warm(paths, args.jobs)
     return 0
 
@@ -420,6 +426,9 @@ def _add_tool_commands(sub) -> None:
     p.add_argument("scenarios", nargs="*", help="scenario files (default: every shipped one)")
     p.add_argument("--jobs", type=int, default=None, help="worker processes (default: one "
                    "per core)")
+    p.add_argument("--loop", action="store_true", help="only the compiled closed loop "
+                   "(robotctl simulate's), in this process, always (what simulate starts in "
+                   "the background when a scenario's loop is not compiled yet)")
 
 
 def parser() -> argparse.ArgumentParser:

@@ -23,7 +23,7 @@ from plant_sim.simulator import (
 )
 from robotctl_ros.control.base import ControlLawError, Measured
 from robotctl_ros.control.limits import LimitExceeded, beyond_message
-from robotctl_ros.kernels.bind import bind, entry
+from robotctl_ros.kernels.bind import bind, entry, load
 from robotctl_ros.kernels.integrate import no_outputs, no_truth
 from robotctl_ros.kernels.loop import (
     ALL_STEPS,
@@ -176,6 +176,13 @@ class CompiledLoop:
         done, status = self.module.run(*self._inputs(n_samples, vars(p), rec,
                                                      self._law_status))
         return rec, int(done), int(status)
+
+    def cached(self) -> bool:
+        """Whether the loop's compiled code is here already (loaded from the kernel cache if
+        it is there), without compiling it."""
+        p = self.pack(1)
+        return load(self.module.run, *self._inputs(1, vars(p), np.zeros((1, self.width)),
+                                                   np.zeros(1, np.int64)))
 
     def run_batch(self, n_samples: int, runs: Sequence[Packed], threads: bool = True
                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -4,6 +4,7 @@ made), ``metrics.json``, ``report.md`` and figures; what ``robotctl simulate``, 
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import sys
 import time
@@ -42,7 +43,9 @@ def record_run(path: Path, out: Path, duration: float | None, mode: str = "offli
             "law": scenario.controller().law.kind, "requested_s": requested}
     t0 = time.perf_counter()
     try:
-        _execute(scenario, out, out / BAG, duration, mode, live, progress)
+        how = _execute(scenario, out, out / BAG, duration, mode, live, progress)
+        if how:
+            info["loop"] = how
     except Exception as err:
         _failed(out, {**info, "wall_time_s": round(time.perf_counter() - t0, 3)}, [str(err)])
         raise
@@ -90,8 +93,11 @@ def _failed(out: Path, info: dict[str, Any], failures: list[str]) -> None:
 
 
 def _execute(scenario, out: Path, bag: Path, duration: float | None, mode: str,
-             live: int | None, progress) -> None:
-    """The run itself, in ``mode``; the bag written to ``bag``."""
+             live: int | None, progress) -> str | None:
+    """The run itself, in ``mode``; the bag written to ``bag``. Offline: how the loop ran
+    (compiled, per sample and why), also said on stdout; the loop of a scenario not compiled
+    yet is compiled in the background (:func:`robotctl_ros.warm.in_background`) unless
+    ``ROBOTCTL_BACKGROUND_COMPILE=0``."""
     if mode in ("realtime", INPROCESS):
         what = "one process per node" if mode == "realtime" else "the in-process control loop"
         print(f"{mode}: {what}, {duration or scenario.run.duration_s} s of wall time (logs in "
@@ -102,8 +108,15 @@ def _execute(scenario, out: Path, bag: Path, duration: float | None, mode: str,
         run_lockstep(scenario, bag, duration, progress=progress, live_port=live)
     else:
         from robotctl_ros.runner import simulate
+        from robotctl_ros.warm import in_background
+        how: list[str] = []
+        meanwhile = (None if os.environ.get("ROBOTCTL_BACKGROUND_COMPILE", "1") == "0" else
+                     lambda: in_background(scenario.path))
         writer = BagWriter(bag)
         try:
-            simulate(scenario, duration, progress=progress, bag=writer)
+            simulate(scenario, duration, progress=progress, bag=writer, meanwhile=meanwhile,
+                     say=lambda text: (how.append(text), print(f"  {text}", flush=True)))
         finally:
             writer.close()
+        return how[0]
+    return None

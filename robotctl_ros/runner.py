@@ -18,6 +18,7 @@ from robotctl_ros.compiled import CompiledLoop, unsupported
 from robotctl_ros.control.base import ControlLawError
 from robotctl_ros.control.limits import LimitExceeded, beyond_message
 from robotctl_ros.errors import RobotctlError
+from robotctl_ros.kernels.bind import interpreting
 from robotctl_ros.kernels.cdr import ReadStatus, read_command
 from robotctl_ros.kernels.loop import LoopStatus
 from robotctl_ros.kernels.steps import (
@@ -51,9 +52,18 @@ class RunFailed(RobotctlError, RuntimeError):
     """A lockstep run stopped on an error (the plant's state diverged)."""
 
 
+#: the longest run stepped per sample, interpreted, while its compiled loop compiles in the
+#: background (:func:`simulate`'s ``meanwhile``): 150-250 µs a sample interpreted here
+#: (SCARA, Panda, 1 kHz; the flexible link at 10 kHz 1.5 s a simulated second), against the
+#: 6-15 s a closed loop takes to compile (docs/benchmarks.md, the inner loop)
+INTERPRETED_SAMPLES = 20_000
+
+
 def simulate(scenario: Scenario, duration_s: float | None = None,
              progress: Callable[[int, int], None] | None = None,
-             bag: BagWriter | None = None, per_sample: bool = False) -> RunRecord:
+             bag: BagWriter | None = None, per_sample: bool = False,
+             meanwhile: Callable[[], str] | None = None,
+             say: Callable[[str], None] | None = None) -> RunRecord:
     """Run the scenario offline for ``duration_s`` (default: the scenario's) and record it.
 
     Where the scenario's plant, law and reference have kernels (:mod:`robotctl_ros.compiled`),
@@ -63,10 +73,39 @@ def simulate(scenario: Scenario, duration_s: float | None = None,
     controller's answer to the message it reads, the plant's reading of the command. Both give
     the same record bit for bit; with ``bag``, every sample's contract messages as the nodes
     publish them.
+
+    ``meanwhile`` (given: the run does not wait for compiled families): where the compiled
+    loop is not in the kernel cache and the run is at most :data:`INTERPRETED_SAMPLES` long,
+    ``meanwhile()`` is called (it starts the loop's compile elsewhere, for the next run; it
+    returns what it did) and this run steps per sample with its families interpreted
+    (:func:`~robotctl_ros.kernels.bind.interpreting`: the same kernels, the same numbers); a
+    run as short that has no compiled loop (events, listed trajectories) steps interpreted as
+    well, rather than compile the nodes' families for it. ``say``: told which way the run
+    goes.
     """
+    say = say or (lambda _text: None)
     parts = scenario.build()
-    if not per_sample and unsupported(scenario, parts) is None:
-        return simulate_compiled(scenario, duration_s, progress, bag, parts)
+    why = None if per_sample else unsupported(scenario, parts)
+    short = meanwhile is not None and scenario.samples(duration_s) <= INTERPRETED_SAMPLES
+    if why is not None and short:        # (no compiled loop to start; no per-sample families
+        say(f"the closed loop per sample, interpreted: {why}")  # compiled for one short run)
+        with interpreting():
+            return _per_sample(scenario, scenario.build(), duration_s, progress, bag)
+    if per_sample or why is not None:
+        say("the closed loop per sample" + (f": {why}" if why else ""))
+        return _per_sample(scenario, parts, duration_s, progress, bag)
+    loop = CompiledLoop(scenario, parts)
+    if not short or loop.cached():
+        say("the closed loop compiled")
+        return simulate_compiled(scenario, duration_s, progress, bag, parts, loop)
+    say(f"the closed loop per sample, interpreted (its compiled loop is not in the kernel "
+        f"cache: {meanwhile()})")
+    with interpreting():
+        return _per_sample(scenario, scenario.build(), duration_s, progress, bag)
+
+
+def _per_sample(scenario: Scenario, parts: RunParts, duration_s: float | None, progress,
+                bag: BagWriter | None) -> RunRecord:
     sim_params = parts.sim
     for key in REALTIME_ONLY:
         if getattr(sim_params.faults, key):
@@ -250,12 +289,12 @@ class OfflineGraph:
 
 def simulate_compiled(scenario: Scenario, duration_s: float | None = None,
                       progress: Callable[[int, int], None] | None = None,
-                      bag: BagWriter | None = None, parts: RunParts | None = None
-                      ) -> RunRecord:
+                      bag: BagWriter | None = None, parts: RunParts | None = None,
+                      loop: CompiledLoop | None = None) -> RunRecord:
     """:func:`simulate` as one compiled call; the bag (if any) written from the record rows.
     A failed run writes the samples it completed and raises as the per-sample loop does.
-    ``parts``: the scenario's, if built already."""
-    loop = CompiledLoop(scenario, parts)
+    ``parts``, ``loop``: the scenario's, if built already."""
+    loop = loop or CompiledLoop(scenario, parts)
     n = scenario.samples(duration_s)
     rec, done, status = loop.run_rows(n)
     if bag is not None:

@@ -26,6 +26,7 @@ from robotctl_ros.control.base import ControlLawError
 from robotctl_ros.control.limits import LimitExceeded
 from robotctl_ros.control.loop import ControlLoop, parse_controller_node
 from robotctl_ros.hardware.loop_params import LoopNodeParams
+from robotctl_ros.kernels.bind import interpreting
 from robotctl_ros.observers import Observer, parse_observer_node
 from robotctl_ros.paramfile import RclDumper, load_params_file
 from robotctl_ros.params import ParameterError, build, describe, reject_unknown, spec
@@ -216,7 +217,14 @@ def with_values(scenario: Scenario, values: dict[str, Any]) -> Scenario:
 
 
 def validate(path: Path, nodes: dict[str, dict[str, Any]]) -> Scenario:
-    """Check every node section and their consistency; the :class:`Scenario` if all is well."""
+    """Check every node section and their consistency; the :class:`Scenario` if all is well.
+    (The checks' families run interpreted: the first sample's check compiles no per-sample
+    step, only the kernels any run calls.)"""
+    with interpreting():
+        return _validated(path, nodes)
+
+
+def _validated(path: Path, nodes: dict[str, dict[str, Any]]) -> Scenario:
     for required in (PLANT_NODE, CONTROLLER_NODE):
         if required not in nodes:
             raise ParameterError(required, f"{path}: missing node section '{required}'")

@@ -9,11 +9,17 @@ scenario has one). Done once per kernel version: a marker in the cache directory
 (:func:`robotctl_ros.kernels.cache_dir`, named by the scenarios' contents) makes the next
 call return at once; a scenario whose plant needs an extra that is not installed is skipped,
 said so.
+
+:func:`in_background` starts ``robotctl warm --loop SCENARIO`` (the compiled closed loop
+alone) as a detached low-priority process: what ``robotctl simulate`` does when a scenario's
+loop is not in the cache yet (an edited law), stepping that run per sample meanwhile.
 """
 from __future__ import annotations
 
 import hashlib
 import os
+import subprocess
+import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
@@ -47,10 +53,57 @@ def warm_one(path: str) -> Result:
     return name, time.perf_counter() - t0, what
 
 
+def warm_loop(path: str) -> Result:
+    """Compile the scenario file ``path``'s closed loop (what ``robotctl simulate`` runs),
+    and the kernels its interpreted per-sample run calls (what the next edit's run calls
+    meanwhile); then release the background lock of :func:`in_background`."""
+    from robotctl_ros.compiled import CompiledLoop
+    from robotctl_ros.kernels.bind import interpreting
+    from robotctl_ros.runner import simulate
+    from robotctl_ros.scenario import load_scenario
+    t0 = time.perf_counter()
+    try:
+        scenario = load_scenario(path)
+        CompiledLoop(scenario).run_rows(2)
+        with interpreting():
+            simulate(scenario, 2 * scenario.plant()[0].period_s, per_sample=True)
+    finally:
+        _lock(Path(path)).unlink(missing_ok=True)
+    return Path(path).stem, time.perf_counter() - t0, "the compiled loop"
+
+
+def _lock(path: Path) -> Path:
+    """The file holding the pid of the background compile of this scenario file's loop."""
+    from robotctl_ros.kernels import cache_dir
+    key = hashlib.sha256(str(path.resolve()).encode() + path.read_bytes()).hexdigest()[:16]
+    return cache_dir() / f"compiling-{key}.pid"
+
+
+def in_background(path: Path) -> str:
+    """Start compiling the scenario file ``path``'s closed loop in a detached process at the
+    lowest priority (unless one is at it already); what was done, in words."""
+    lock = _lock(path)
+    try:
+        pid = int(lock.read_text())
+        os.kill(pid, 0)
+        return f"compiling it in the background already (pid {pid})"
+    except (OSError, ValueError):
+        pass
+    lock.parent.mkdir(parents=True, exist_ok=True)
+    log = lock.with_suffix(".log")
+    with open(log, "w") as out:
+        proc = subprocess.Popen(
+            ["nice", "-n", "19", sys.executable, "-m", "robotctl_ros.cli", "warm", "--loop",
+             str(path)], stdin=subprocess.DEVNULL, stdout=out, stderr=subprocess.STDOUT,
+            start_new_session=True)
+    lock.write_text(str(proc.pid))
+    return f"compiling it in the background for the next run (pid {proc.pid}, log {log})"
+
+
 def marker(paths: list[Path]) -> Path:
     """The file that says these scenarios are compiled for this kernel version."""
-    from robotctl_ros.kernels import cache_dir
-    h = hashlib.sha256()
+    from robotctl_ros.kernels import cache_dir, source_hash
+    h = hashlib.sha256(source_hash().encode())
     for p in sorted(paths):
         h.update(p.name.encode() + p.read_bytes())
     return cache_dir() / f"warm-{h.hexdigest()[:16]}"

@@ -114,10 +114,11 @@ case "${1:-}" in
     # 3. once the subset is done too, with the machine to themselves, the tests paced and
     #    judged by the wall clock (marker wallclock: realtime runs, the 1 kHz example driver,
     #    the watchdogs)
-    subset="not slow and not claims and not compile_heavy"
+    # (the oldest versions run what they can break: the rule of docs/testing.md, test/oldest.py)
+    subset="oldest and not wallclock and not claims"
     log=$(mktemp)
     if (python312) >/dev/null 2>&1; then
-      ( { bash "${BASH_SOURCE[0]}" setup-oldest && \
+      ( { bash "${BASH_SOURCE[0]}" setup-oldest && echo "$SECONDS" > "$log.setup" && \
           ROBOTCTL_TEST_DOMAIN_BASE=51 ROBOTCTL_KERNEL_CACHE=$PWD/$VENV_OLDEST/kernels \
           nice -n 19 "$VENV_OLDEST/bin/python" -m pytest -q -p no:cacheprovider -n auto \
           --dist loadfile -m "$subset"; } > "$log" 2>&1; echo $? > "$log.rc" ) &
@@ -128,19 +129,25 @@ case "${1:-}" in
     fi
     setup
     rc=0
+    t_setup=$SECONDS
     echo "== the suite but its wall-clock tests, on every core (set up in ${SECONDS} s)"
     "$VENV/bin/python" -m pytest -n auto --dist loadfile -m "not wallclock" || rc=$?
+    t_suite=$SECONDS
+    phases="set-up ${t_setup} s, the suite $((t_suite - t_setup)) s (done at ${t_suite} s)"
     if [ -n "${oldest:-}" ]; then
       wait "$oldest" || true     # (its status is in $log.rc)
       echo "== oldest supported versions (Python 3.12, requirements-oldest.lock):" \
         "pytest -m '$subset' (done at ${SECONDS} s)"
       tail -n 25 "$log"
       [ "$(cat "$log.rc")" = 0 ] || rc=1
-      rm -f "$log" "$log.rc"
+      phases="$phases, the oldest versions done at ${SECONDS} s (set up at $(cat "$log.setup" \
+        2>/dev/null || echo '?') s)"
+      rm -f "$log" "$log.rc" "$log.setup"
     fi
+    t_wall=$SECONDS
     echo "== the wall-clock tests, alone: pytest -m wallclock (from ${SECONDS} s)"
     "$VENV/bin/python" -m pytest -m wallclock || rc=$?
-    echo "== done in ${SECONDS} s"
+    echo "== done in ${SECONDS} s: $phases, the wall-clock tests $((SECONDS - t_wall)) s"
     exit $rc
     ;;
   setup-oldest)

@@ -57,14 +57,21 @@ def dds_domain() -> int:
 os.environ["ROS_DOMAIN_ID"] = str(dds_domain())
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 os.environ.pop("ROS_LOCALHOST_ONLY", None)
+# `robotctl simulate` waits for a compiled loop not in the cache rather than stepping per
+# sample while a detached process compiles it (test_inner_loop.py tests that, on its own)
+os.environ["ROBOTCTL_BACKGROUND_COMPILE"] = "0"
 
 
 def pytest_collection_modifyitems(items):
     """The claims (the papers' full-length scenarios) and the wall-clock tests are slow as well,
-    so that `-m "not slow"`, the quick inner loop, leaves them out."""
+    so that `-m "not slow"`, the quick inner loop, leaves them out; the tests the
+    oldest-versions environment runs are marked ``oldest`` (the rule: test/oldest.py)."""
+    from oldest import select
     for item in items:
         if item.get_closest_marker("claims") or item.get_closest_marker("wallclock"):
             item.add_marker(pytest.mark.slow)
+    for item in select(items):
+        item.add_marker(pytest.mark.oldest)
 
 
 @pytest.fixture

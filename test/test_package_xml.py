@@ -24,7 +24,8 @@ ROSDEP = {"numpy": "python3-numpy", "yaml": "python3-yaml", "matplotlib": "pytho
           # an optional extra, the MuJoCo plant: rosdistro's pip key
           "mujoco": "python3-mujoco-pip"}
 ROS = {"rclpy", "ament_index_python", "builtin_interfaces", "rcl_interfaces"}
-OWN = {"robotctl_ros", "plant_sim", "conftest", "ros_helpers", "parallel", "test_lockstep_ros",
+OWN = {"robotctl_ros", "plant_sim", "conftest", "ros_helpers", "parallel", "oldest",
+       "test_lockstep_ros",
        "test_retune", "test_urdf_model", "test_identify",
        "arms"}    # (arms: scripts/arms.py, the shipped URDFs)
 

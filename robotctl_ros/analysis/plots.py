@@ -23,7 +23,11 @@ def _save(fig, path: Path) -> Path:
     axes[-1].set_xlabel("t [s]")
     for ax in axes:
         ax.grid(True, alpha=0.3)
-    fig.tight_layout()
+    # (fixed margins in inches for the title, the axis labels and the ticks: a third of the
+    # figures' time went into tight_layout measuring every text)
+    w, h = fig.get_size_inches()
+    fig.subplots_adjust(left=0.95 / w, right=1 - 0.2 / w, top=1 - 0.55 / h, bottom=0.5 / h,
+                        hspace=0.12)
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return path

@@ -14,9 +14,11 @@ function, the same order of operations, run by Python.
 """
 from __future__ import annotations
 
+import contextlib
 import hashlib
+import threading
 import types
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 
 import numpy as np
 from numba import njit
@@ -75,8 +77,11 @@ def bind(templates: Iterable[Callable], kernels: Mapping[str, object],
     name. Compiled unless a bound value is a plain Python callable (or ``interpreted``)."""
     family = list(templates)
     if interpreted is None:
-        interpreted = not all(compiled(v) for v in kernels.values())
+        interpreted = getattr(_MODE, "interpreted", False) or not all(
+            compiled(v) for v in kernels.values())
     tag = digest(kernels)
+    BOUND_TO.setdefault(tag, ", ".join(
+        f"{name}={_short(v)}" for name, v in sorted(kernels.items()) if callable(v)))
     key = (tuple(id(fn) for fn in family), tag, interpreted)
     if not interpreted and key in _BOUND:      # (loaded once per process: a dispatcher
         return _BOUND[key]                     # loads its cached code at its first call)
@@ -96,6 +101,36 @@ def bind(templates: Iterable[Callable], kernels: Mapping[str, object],
     if not interpreted:
         _BOUND[key] = space
     return space
+
+
+#: what each binding digest bound, in words (``law_step=sliding.smc_step, ...``): how a
+#: compiling family is named to a user (:mod:`robotctl_ros.kernels.compiling`)
+BOUND_TO: dict[str, str] = {}
+
+
+def _short(value) -> str:
+    fn = getattr(value, "py_func", value)
+    module = getattr(fn, "__module__", "") or ""
+    name = getattr(fn, "__qualname__", type(fn).__qualname__).partition("__")[0]
+    return f"{module.rpartition('.')[2]}.{name}"
+
+
+#: this thread's default for the families bound in it (:func:`interpreting`)
+_MODE = threading.local()
+
+
+@contextlib.contextmanager
+def interpreting() -> Iterator[None]:
+    """The families bound in this thread inside the block run interpreted: the templates run
+    by Python, calling the compiled kernels bound into them (what a run does while its
+    families' compiled copies are not in the cache yet: the kernels compile in a fraction of
+    the time the families take)."""
+    before = getattr(_MODE, "interpreted", False)
+    _MODE.interpreted = True
+    try:
+        yield
+    finally:
+        _MODE.interpreted = before
 
 
 #: the compiled families bound in this process, by templates and digest
@@ -138,6 +173,23 @@ def entry(fn: Callable, *args) -> Callable:
     if key is not None:
         known[key] = point
     return point
+
+
+def load(fn: Callable, *args) -> bool:
+    """Whether ``fn`` has its compiled code for these arguments' types now: compiled in this
+    process, or found in the kernel cache and loaded (never compiled here); True where ``fn``
+    is interpreted."""
+    if not isinstance(fn, CPUDispatcher):
+        return True
+    types_ = tuple(fn.typeof_pyval(a) for a in args)
+    if types_ in fn.overloads:
+        return True
+    # (what the dispatcher's compile() does first; numba has no public "load only")
+    result = fn._cache.load_overload(types_, fn.targetctx)
+    if result is None:
+        return False
+    fn.add_overload(result)
+    return True
 
 
 #: the dispatcher's attribute holding its entry points by argument signature
