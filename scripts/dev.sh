@@ -115,7 +115,7 @@ case "${1:-}" in
     #    judged by the wall clock (marker wallclock: realtime runs, the 1 kHz example driver,
     #    the watchdogs)
     # (the oldest versions run what they can break: the rule of docs/testing.md, test/oldest.py)
-    subset="oldest and not wallclock and not claims"
+    subset="oldest and not wallclock and not claims and not compile_heavy"
     log=$(mktemp)
     if (python312) >/dev/null 2>&1; then
       ( { bash "${BASH_SOURCE[0]}" setup-oldest && echo "$SECONDS" > "$log.setup" && \

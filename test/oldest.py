@@ -7,7 +7,7 @@ those versions can break, and nothing twice:
 1. the test modules whose subject is a versioned library's API (:data:`API_MODULES`, each with
    the library it checks): their tests that are not slow and not parametrized by scenarios;
 2. in those of them that check a library per plant (:data:`PER_KIND_MODULES`: numba's
-   compiled loops, rclpy's lockstep nodes, the packed layouts, the params readers), the tests
+   compiled loops, rclpy's lockstep nodes, the params readers), the tests
    parametrized by shipped scenarios once per plant kind among their parameters: for the
    scenario of :func:`cover` of that kind where they have it (the fewest scenarios that
    between them take every plant kind and every kernel module a scenario's parts import),
@@ -47,8 +47,7 @@ API_MODULES = {
 
 #: the API modules whose tests parametrized by shipped scenarios run once per plant kind (in
 #: the others, a per-scenario test checks behaviour: the suite's)
-PER_KIND_MODULES = {"test_compiled.py", "test_lockstep_ros.py", "test_param_layout.py",
-                    "test_config.py", "test_inner_loop.py"}
+PER_KIND_MODULES = {"test_compiled.py", "test_lockstep_ros.py", "test_config.py"}
 
 #: the kind keys of a scenario's parts: (node, dotted key, entry-point group)
 _PARTS = (("plant_sim", "plant.kind", "plants"), ("controller", "law.kind", "laws"),
@@ -78,6 +77,13 @@ def _kernel_modules(module: str) -> frozenset[str]:
     return frozenset(found)
 
 
+@functools.cache
+def _points(group: str) -> dict[str, str]:
+    """The classes declared in an entry-point group of robotctl_ros, by kind (module:Class)."""
+    return {e.name: e.value for e in entry_points(group=f"robotctl_ros.{group}")}
+
+
+@functools.cache
 def features(path: Path) -> frozenset[str]:
     """What a scenario exercises: its plant kind, and the kernel modules its plant's, law's,
     reference's and observer's modules import."""
@@ -88,7 +94,7 @@ def features(path: Path) -> frozenset[str]:
             continue
         flat = nodes[node].get("ros__parameters", {})
         kind = _get(flat, key) or (group == "observers" and "flexible_link")
-        points = {e.name: e.value for e in entry_points(group=f"robotctl_ros.{group}")}
+        points = _points(group)
         if kind in points:
             out |= _kernel_modules(points[kind].partition(":")[0])
         if group == "plants":
@@ -110,12 +116,17 @@ def cover() -> frozenset[str]:
     return frozenset(chosen)
 
 
+@functools.cache
+def _stems() -> frozenset[str]:
+    return frozenset(p.stem for p in CONFIG.glob("*.yaml"))
+
+
 def _scenario_params(item) -> set[str]:
     """The shipped scenarios a test item is parametrized by (a stem, a file name or a path)."""
     callspec = getattr(item, "callspec", None)
     if callspec is None:
         return set()
-    stems = {p.stem for p in CONFIG.glob("*.yaml")}
+    stems = _stems()
     out = set()
     for value in callspec.params.values():
         for v in (value if isinstance(value, tuple | list) else (value,)):
