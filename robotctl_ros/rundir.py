@@ -110,12 +110,17 @@ def _execute(scenario, out: Path, bag: Path, duration: float | None, mode: str,
         from robotctl_ros.runner import simulate
         from robotctl_ros.warm import in_background
         how: list[str] = []
+
+        def say(text: str) -> None:
+            how.append(text)
+            print(f"  {text}", flush=True)
+
         meanwhile = (None if os.environ.get("ROBOTCTL_BACKGROUND_COMPILE", "1") == "0" else
                      lambda: in_background(scenario.path))
         writer = BagWriter(bag)
         try:
             simulate(scenario, duration, progress=progress, bag=writer, meanwhile=meanwhile,
-                     say=lambda text: (how.append(text), print(f"  {text}", flush=True)))
+                     say=say)
         finally:
             writer.close()
         return how[0]
