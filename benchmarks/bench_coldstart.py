@@ -19,7 +19,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from common import REPO  # (puts the repo on sys.path, isolates DDS)
+from common import REPO, wait_background  # (puts the repo on sys.path, isolates DDS)
 
 
 def timed(args: list[str], env: dict) -> tuple[float, float | None]:
@@ -99,10 +99,7 @@ def every(duration: float) -> None:
             except SystemExit as err:
                 print(f"| {path.stem} | {err} | | |")
                 continue
-            t0 = time.perf_counter()
-            while list(cache.glob("*/compiling-*.pid")):
-                time.sleep(0.2)
-            waited = time.perf_counter() - t0
+            waited = wait_background(cache)
             second, _ = timed(["simulate", str(path), "--duration", str(duration), "--out",
                                str(Path(tmp) / "b")], env)
             print(f"| {path.stem} | {first:.2f} | {waited:.1f} | {second:.2f} |", flush=True)

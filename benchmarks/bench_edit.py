@@ -25,7 +25,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from common import REPO  # (puts the repo on sys.path, isolates DDS)
+from common import REPO, wait_background  # (puts the repo on sys.path, isolates DDS)
 
 KERNEL = "robotctl_ros/kernels/sliding.py"
 SIGN = ("u[i] = -p[K + i] * np.sign(signals[i])", "u[i] = -(p[K + i] * np.sign(signals[i]))")
@@ -49,16 +49,6 @@ def simulate(tree: Path, env: dict, scenario: str, duration: float) -> tuple[flo
     names = re.findall(r"^compiling (\S+)", run.stderr, re.M)
     seconds = [float(s) for s in re.findall(r"^  compiled in ([\d.]+) s", run.stderr, re.M)]
     return wall, path, list(zip(names, seconds, strict=False))
-
-
-def wait_background(cache: Path, timeout_s: float = 600) -> float:
-    """Wait for the background compiles started in ``cache`` to finish; seconds waited."""
-    t0 = time.perf_counter()
-    while list(cache.glob("*/compiling-*.pid")):
-        if time.perf_counter() - t0 > timeout_s:
-            raise SystemExit("the background compile did not finish")
-        time.sleep(0.2)
-    return time.perf_counter() - t0
 
 
 def edit(path: Path, old: str | None, new: str) -> None:

@@ -12,6 +12,17 @@ os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 os.environ.setdefault("ROS_DOMAIN_ID", str(1 + os.getpid() % 100))
 
 
+def wait_background(cache: Path, timeout_s: float = 600) -> float:
+    """Wait for the background compiles ``robotctl simulate`` started in the kernel cache
+    ``cache`` (their pid files, robotctl_ros.warm.in_background) to end; seconds waited."""
+    t0 = time.perf_counter()
+    while list(cache.glob("*/compiling-*.pid")):
+        if time.perf_counter() - t0 > timeout_s:
+            raise SystemExit(f"the background compile in {cache} did not end in {timeout_s} s")
+        time.sleep(0.2)
+    return time.perf_counter() - t0
+
+
 def per_call_us(fn, args_list, repeat=3) -> float:
     """Best-of-``repeat`` mean wall time of ``fn(*args)`` over ``args_list`` [µs]."""
     best = float("inf")

@@ -62,13 +62,15 @@ def warm_loop(path: str) -> Result:
     from robotctl_ros.runner import simulate
     from robotctl_ros.scenario import load_scenario
     t0 = time.perf_counter()
+    lock = _lock(Path(path))     # (named now: the file may be edited while this compiles)
     try:
         scenario = load_scenario(path)
-        CompiledLoop(scenario).run_rows(2)
+        loop = CompiledLoop(scenario)
+        loop.run_rows(2)
         with interpreting():
-            simulate(scenario, 2 * scenario.plant()[0].period_s, per_sample=True)
+            simulate(scenario, 2 * loop.sim_params.period_s, per_sample=True)
     finally:
-        _lock(Path(path)).unlink(missing_ok=True)
+        lock.unlink(missing_ok=True)
     return Path(path).stem, time.perf_counter() - t0, "the compiled loop"
 
 

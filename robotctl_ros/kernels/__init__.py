@@ -161,8 +161,7 @@ class PackageCacheLocator(caching._CacheLocator):
     their entries live in ``CACHE_DIR/<folder in the package>``, stamped by the content of
     what they depend on (:func:`source_stamp`)."""
 
-    def __init__(self, py_func, py_file: str, folder: str):
-        self._py_file = py_file
+    def __init__(self, py_func, folder: str):
         self._py_func = py_func
         self._lineno = py_func.__code__.co_firstlineno
         #: a template's bound copy (:mod:`robotctl_ros.kernels.bind`): the digest of what was
@@ -186,7 +185,7 @@ class PackageCacheLocator(caching._CacheLocator):
             folder = Path("kernels", path.parent.relative_to(_SOURCES)).as_posix()
         else:
             return None          # someone else's function: numba's own locators
-        self = cls(py_func, py_file, folder)
+        self = cls(py_func, folder)
         try:
             self.ensure_cache_path()
         except OSError:

@@ -80,8 +80,9 @@ def bind(templates: Iterable[Callable], kernels: Mapping[str, object],
         interpreted = getattr(_MODE, "interpreted", False) or not all(
             compiled(v) for v in kernels.values())
     tag = digest(kernels)
-    BOUND_TO.setdefault(tag, ", ".join(
-        f"{name}={_short(v)}" for name, v in sorted(kernels.items()) if callable(v)))
+    if tag not in BOUND_TO:
+        BOUND_TO[tag] = ", ".join(f"{name}={short_name(v)}" for name, v in sorted(kernels.items())
+                                  if callable(v))
     key = (tuple(id(fn) for fn in family), tag, interpreted)
     if not interpreted and key in _BOUND:      # (loaded once per process: a dispatcher
         return _BOUND[key]                     # loads its cached code at its first call)
@@ -108,7 +109,9 @@ def bind(templates: Iterable[Callable], kernels: Mapping[str, object],
 BOUND_TO: dict[str, str] = {}
 
 
-def _short(value) -> str:
+def short_name(value) -> str:
+    """A kernel (or a bound copy, or a Python callable) as ``module.function``:
+    ``sliding.smc_step``, ``loop.run``."""
     fn = getattr(value, "py_func", value)
     module = getattr(fn, "__module__", "") or ""
     name = getattr(fn, "__qualname__", type(fn).__qualname__).partition("__")[0]

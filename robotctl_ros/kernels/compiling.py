@@ -9,15 +9,14 @@ from collections.abc import Callable, Iterator
 
 from numba.core import event
 
-from robotctl_ros.kernels.bind import BINDING, BOUND_TO
+from robotctl_ros.kernels.bind import BINDING, BOUND_TO, short_name
 
 
 def describe(dispatcher) -> str:
     """A compiled function in words: ``loop.run (law_step=sliding.smc_step, ...)`` for a
     template's bound copy, ``sliding.smc_step`` for a kernel."""
-    fn = dispatcher.py_func
-    name = f"{fn.__module__.rpartition('.')[2]}.{fn.__qualname__.partition('__')[0]}"
-    tag = getattr(fn, BINDING, "")
+    name = short_name(dispatcher)
+    tag = getattr(dispatcher.py_func, BINDING, "")
     return f"{name} ({BOUND_TO.get(tag, tag)})" if tag else name
 
 
